@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.25)
+project(granserve VERSION 0.1.0 LANGUAGES CXX
+  DESCRIPTION "Simulation and analysis server for vibrated granular mixtures")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GRAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRAN_WERROR "Treat compiler warnings as errors" OFF)
+option(GRAN_BUILD_TESTS "Build the tests and benchmarks" ON)
+
+# --- Dependencies: system packages only -------------------------------------
+# Each missing dependency stops configure with the Debian package to install.
+function(gran_require found what package)
+  if(NOT ${found})
+    message(FATAL_ERROR "${what} not found: install the Debian package ${package} "
+                        "(sudo apt-get install ${package}), or run scripts/start.")
+  endif()
+endfunction()
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 QUIET NO_MODULE)
+gran_require(Eigen3_FOUND "Eigen3" libeigen3-dev)
+find_package(SUNDIALS 6 QUIET)
+gran_require(SUNDIALS_FOUND "SUNDIALS (CVODE)" libsundials-dev)
+find_package(nlohmann_json 3.10 QUIET)
+gran_require(nlohmann_json_FOUND "nlohmann-json" nlohmann-json3-dev)
+find_package(PNG QUIET)
+gran_require(PNG_FOUND "libpng" libpng-dev)
+find_package(PkgConfig QUIET)
+gran_require(PKG_CONFIG_FOUND "pkg-config" pkg-config)
+pkg_check_modules(HTTPLIB QUIET IMPORTED_TARGET cpp-httplib)
+gran_require(HTTPLIB_FOUND "cpp-httplib" libcpp-httplib-dev)
+pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
+gran_require(OSMESA_FOUND "OSMesa" libosmesa6-dev)
+if(GRAN_BUILD_TESTS)
+  find_package(GTest QUIET)
+  gran_require(GTest_FOUND "GoogleTest" libgtest-dev)
+  find_package(benchmark QUIET)
+  gran_require(benchmark_FOUND "Google Benchmark" libbenchmark-dev)
+endif()
+
+# --- Flags for our own targets (never global) --------------------------------
+add_library(gran_warnings INTERFACE)
+target_compile_options(gran_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${GRAN_WERROR}>:-Werror>)
+
+# Sanitizer flags propagate (PUBLIC) so that every executable links the runtime.
+add_library(gran_sanitize INTERFACE)
+if(GRAN_SANITIZE)
+  target_compile_options(gran_sanitize INTERFACE
+    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(gran_sanitize INTERFACE -fsanitize=address,undefined)
+endif()
+
+set(GRAN_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+
+add_subdirectory(core)
+add_subdirectory(server)
+if(GRAN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

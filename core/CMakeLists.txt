@@ -1,0 +1,14 @@
+# granular_core: the physics. Links none of httplib, JSON, OpenGL.
+add_library(granular_core STATIC
+  # foundation
+  config.cpp
+  control_parameter.cpp
+  # event-driven engine
+  # mean-field model
+  # analysis
+)
+target_include_directories(granular_core PUBLIC "${PROJECT_SOURCE_DIR}")
+target_compile_features(granular_core PUBLIC cxx_std_20)
+target_link_libraries(granular_core
+  PUBLIC Eigen3::Eigen Threads::Threads gran_sanitize
+  PRIVATE gran_warnings)

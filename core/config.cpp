@@ -1,0 +1,178 @@
+#include "core/config.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace gran {
+
+std::string to_string(const ConfigIssue& issue) {
+  return issue.field + " = " + issue.value + ": " + issue.allowed;
+}
+
+const char* to_string(RestitutionLaw law) {
+  switch (law) {
+    case RestitutionLaw::kVelocityDependent: return "velocity_dependent";
+    case RestitutionLaw::kConstant: return "constant";
+  }
+  return "?";
+}
+
+const char* to_string(Waveform waveform) {
+  switch (waveform) {
+    case Waveform::kTriangle: return "triangle";
+    case Waveform::kSawtooth: return "sawtooth";
+    case Waveform::kSine: return "sine";
+    case Waveform::kNone: return "none";
+  }
+  return "?";
+}
+
+const char* to_string(InitialLayout layout) {
+  switch (layout) {
+    case InitialLayout::kRandom: return "random";
+    case InitialLayout::kLattice: return "lattice";
+  }
+  return "?";
+}
+
+namespace {
+
+std::string show(double value) {
+  std::ostringstream out;
+  out.precision(17);
+  out << value;
+  return out.str();
+}
+
+// Collects issues with a uniform wording; each check names the field.
+class Checker {
+ public:
+  explicit Checker(std::vector<ConfigIssue>& issues) : issues_(issues) {}
+
+  void positive(const std::string& field, double value) {
+    if (!(std::isfinite(value) && value > 0.0)) add(field, show(value), "a finite number > 0");
+  }
+  void non_negative(const std::string& field, double value) {
+    if (!(std::isfinite(value) && value >= 0.0)) add(field, show(value), "a finite number >= 0");
+  }
+  void in_unit_interval(const std::string& field, double value) {
+    if (!(value > 0.0 && value <= 1.0)) add(field, show(value), "a number in (0, 1]");
+  }
+  void add(const std::string& field, const std::string& value, const std::string& allowed) {
+    issues_.push_back({field, value, allowed});
+  }
+
+ private:
+  std::vector<ConfigIssue>& issues_;
+};
+
+}  // namespace
+
+int SimConfig::total_count() const {
+  int n = 0;
+  for (const SpeciesDef& s : species) n += s.count;
+  return n;
+}
+
+double SimConfig::mean_diameter() const {
+  double sum = 0.0;
+  int n = 0;
+  for (const SpeciesDef& s : species) {
+    sum += s.count * s.diameter;
+    n += s.count;
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
+double SimConfig::cutoff_velocity() const {
+  if (restitution.v0 > 0.0) return restitution.v0;
+  return std::sqrt(gravity * mean_diameter());
+}
+
+std::vector<ConfigIssue> SimConfig::validate() const {
+  std::vector<ConfigIssue> issues;
+  Checker check(issues);
+
+  if (species.empty() || species.size() > 16) {
+    check.add("species", std::to_string(species.size()) + " entries", "1 to 16 species");
+  }
+  double max_diameter = 0.0;
+  double disk_area = 0.0;
+  for (std::size_t i = 0; i < species.size(); ++i) {
+    const SpeciesDef& s = species[i];
+    const std::string key = "species." + std::to_string(i);
+    if (s.count < 0) check.add(key + ".count", std::to_string(s.count), "an integer >= 0");
+    check.positive(key + ".mass", s.mass);
+    check.positive(key + ".diameter", s.diameter);
+    if (s.diameter > max_diameter) max_diameter = s.diameter;
+    if (s.count > 0 && s.diameter > 0.0) disk_area += s.count * M_PI * s.diameter * s.diameter / 4;
+  }
+  if (total_count() <= 0) check.add("species", "0 disks in total", "at least one disk");
+
+  check.positive("box.width", box.width);
+  check.positive("box.height", box.height);
+  if (std::isfinite(box.width) && box.width > 0 && std::isfinite(box.height) && box.height > 0) {
+    if (max_diameter >= box.width) {
+      check.add("box.width", show(box.width), "> the largest diameter " + show(max_diameter));
+    }
+    if (max_diameter + 2 * drive.amplitude >= box.height) {
+      check.add("box.height", show(box.height),
+                "> the largest diameter plus the stroke 2A = " +
+                    show(max_diameter + 2 * drive.amplitude));
+    }
+    // Random placement of hard disks jams near an area fraction of 0.55.
+    const double area_fraction = disk_area / (box.width * box.height);
+    if (area_fraction > 0.5) {
+      check.add("species", "area fraction " + show(area_fraction),
+                "disks covering at most 0.5 of the box (so an initial state can be placed)");
+    }
+  }
+
+  if (compartments < 1 || compartments > 64) {
+    check.add("compartments", std::to_string(compartments), "an integer from 1 to 64");
+  }
+  if (compartments > 1) {
+    check.positive("barrier.height", barrier.height);
+    if (barrier.height >= box.height) {
+      check.add("barrier.height", show(barrier.height),
+                "< box.height = " + show(box.height));
+    }
+    check.non_negative("barrier.thickness", barrier.thickness);
+    if (compartments > 0 && barrier.thickness >= box.width / compartments) {
+      check.add("barrier.thickness", show(barrier.thickness),
+                "< the compartment width " + show(box.width / compartments));
+    }
+    if (box.periodic_x) {
+      check.add("box.periodic_x", "true", "false when compartments > 1 (barriers need walls)");
+    }
+  }
+
+  check.non_negative("gravity", gravity);
+  if (box.periodic_z && gravity != 0.0) {
+    check.add("box.periodic_z", "true", "false when gravity != 0");
+  }
+  if (box.periodic_z && drive.waveform != Waveform::kNone) {
+    check.add("box.periodic_z", "true", "false unless drive.waveform is \"none\"");
+  }
+
+  check.in_unit_interval("restitution.r", restitution.r);
+  check.non_negative("restitution.v0", restitution.v0);
+  if (restitution.law == RestitutionLaw::kVelocityDependent && restitution.v0 == 0.0 &&
+      gravity == 0.0) {
+    check.add("restitution.v0", "0 (sqrt(g sigma) with g = 0)",
+              "> 0 when gravity is 0 and the law is velocity_dependent");
+  }
+  check.in_unit_interval("restitution.base", restitution.base);
+
+  if (drive.waveform != Waveform::kNone) {
+    check.non_negative("drive.amplitude", drive.amplitude);
+    check.positive("drive.frequency", drive.frequency);
+  } else {
+    check.non_negative("drive.frequency", drive.frequency);
+  }
+
+  check.non_negative("initial.temperature", initial.temperature);
+  return issues;
+}
+
+}  // namespace gran

@@ -1,0 +1,97 @@
+// Configuration of an event-driven run: a plain struct with defaults at the
+// member and a validate() that lists every problem by field name. Units are
+// physical and CGS throughout: cm, g, s, Hz; energies in erg.
+//
+// The JSON codec lives in server/config_json.*; core never sees JSON.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace gran {
+
+/// One problem with a configuration: the dotted key path, the value as the
+/// user gave it, and what is allowed.
+struct ConfigIssue {
+  std::string field;    ///< dotted path, e.g. "species.1.mass"
+  std::string value;    ///< the offending value, printed
+  std::string allowed;  ///< what is allowed, e.g. "> 0"
+};
+
+/// Formats an issue as "field = value: allowed".
+std::string to_string(const ConfigIssue& issue);
+
+struct SpeciesDef {
+  std::string name = "light";
+  int count = 60;
+  double mass = 6.545e-2;  ///< g
+  double diameter = 0.5;   ///< cm
+};
+
+struct BoxDef {
+  double width = 34.0;    ///< Lx, cm: the whole box, all compartments
+  double height = 41.2;   ///< Lz, cm
+  bool periodic_x = false;
+  bool periodic_z = false;
+};
+
+struct BarrierDef {
+  double height = 6.0;     ///< h, cm, measured from the base's mean height z = 0
+  double thickness = 0.0;  ///< cm; 0 is the paper's zero-thickness wall
+};
+
+enum class RestitutionLaw { kVelocityDependent, kConstant };
+const char* to_string(RestitutionLaw law);
+
+struct RestitutionDef {
+  RestitutionLaw law = RestitutionLaw::kVelocityDependent;
+  double r = 0.85;     ///< restitution above v0 (or the constant value)
+  double v0 = 0.0;     ///< cm/s; 0 means the paper's sqrt(g sigma)
+  double base = 1.0;   ///< restitution of the base in its own frame
+};
+
+enum class Waveform { kTriangle, kSawtooth, kSine, kNone };
+const char* to_string(Waveform waveform);
+
+struct DriveDef {
+  Waveform waveform = Waveform::kTriangle;
+  double amplitude = 0.2;   ///< A, cm: half the peak-to-peak stroke
+  double frequency = 47.0;  ///< nu, Hz
+};
+
+enum class InitialLayout { kRandom, kLattice };
+const char* to_string(InitialLayout layout);
+
+struct InitialDef {
+  double temperature = 100.0;  ///< erg: <m v^2/2> per particle, Maxwellian
+  InitialLayout layout = InitialLayout::kRandom;
+};
+
+/// Everything an event-driven run needs. Defaults are the paper's Section V
+/// parameters with the `snapshot` width.
+struct SimConfig {
+  std::vector<SpeciesDef> species = {
+      {"light", 60, 6.545e-2, 0.5},
+      {"heavy", 30, 5.236e-1, 0.5},
+  };
+  BoxDef box;
+  int compartments = 2;  ///< 1 means no barrier; K-1 evenly spaced barriers
+  BarrierDef barrier;
+  double gravity = 981.0;  ///< cm/s^2 along -z
+  RestitutionDef restitution;
+  DriveDef drive;
+  InitialDef initial;
+  std::uint64_t seed = 1;
+
+  /// Every problem with this configuration; empty when it can be run.
+  std::vector<ConfigIssue> validate() const;
+
+  int total_count() const;
+  /// Number-weighted mean diameter: the sigma of eq. (R) and of v0.
+  double mean_diameter() const;
+  /// The cutoff velocity v0 of alpha(Vn): restitution.v0, or sqrt(g sigma).
+  double cutoff_velocity() const;
+};
+
+}  // namespace gran

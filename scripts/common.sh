@@ -1,0 +1,40 @@
+# Shared by scripts/start and scripts/test: install what is missing from
+# Debian's packages, then configure and build. Sourced, not run.
+set -euo pipefail
+
+GRAN_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+GRAN_BUILD="${GRAN_BUILD:-$GRAN_ROOT/build}"
+GRAN_JOBS="${GRAN_JOBS:-$(nproc)}"
+
+# Debian packages the build and the tests need.
+GRAN_PACKAGES=(build-essential cmake pkg-config libeigen3-dev libsundials-dev
+  libcpp-httplib-dev nlohmann-json3-dev libosmesa6-dev libpng-dev libgtest-dev
+  libbenchmark-dev)
+
+gran_log() { printf '\033[1m[granserve]\033[0m %s\n' "$*" >&2; }
+
+gran_as_root() {
+  if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi
+}
+
+# Installs the packages of $@ that dpkg does not know as installed.
+gran_install_packages() {
+  local missing=()
+  for pkg in "$@"; do
+    dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" ||
+      missing+=("$pkg")
+  done
+  if [ "${#missing[@]}" -gt 0 ]; then
+    gran_log "installing: ${missing[*]}"
+    gran_as_root apt-get update -q
+    gran_as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${missing[@]}"
+  fi
+}
+
+gran_build() {
+  gran_install_packages "${GRAN_PACKAGES[@]}"
+  gran_log "configuring in $GRAN_BUILD"
+  cmake -S "$GRAN_ROOT" -B "$GRAN_BUILD" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+  gran_log "building with $GRAN_JOBS jobs"
+  cmake --build "$GRAN_BUILD" -j "$GRAN_JOBS"
+}

@@ -1,0 +1,27 @@
+# granserve_lib: HTTP, JSON codecs, rendering; the executables are it plus main().
+add_library(granserve_lib STATIC
+  # foundation
+  config_json.cpp
+  http_server.cpp
+  json_path.cpp
+  json_reader.cpp
+  presets.cpp
+  server_options.cpp
+  # event-driven engine
+  # mean-field model
+  # sessions, rendering
+  # analysis
+)
+target_compile_features(granserve_lib PUBLIC cxx_std_20)
+target_compile_definitions(granserve_lib
+  PRIVATE GRAN_VERSION="${PROJECT_VERSION}" GRAN_SOURCE_DIR="${GRAN_SOURCE_DIR}")
+target_link_libraries(granserve_lib
+  PUBLIC granular_core nlohmann_json::nlohmann_json PkgConfig::HTTPLIB
+         PkgConfig::OSMESA PNG::PNG Threads::Threads gran_sanitize
+  PRIVATE gran_warnings)
+
+add_executable(granserve granserve_main.cpp)
+target_link_libraries(granserve PRIVATE granserve_lib gran_warnings)
+
+add_executable(gransim gransim_main.cpp)
+target_link_libraries(gransim PRIVATE granserve_lib gran_warnings)

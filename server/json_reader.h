@@ -1,0 +1,64 @@
+// Strict reading of JSON objects into plain structs: every key must be known,
+// every value of the right type; errors name the dotted key path, the value
+// and what is allowed.
+#pragma once
+
+#include <cstdint>
+#include <initializer_list>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace gran {
+
+/// A problem with one field of a JSON document. field() is the dotted path.
+class FieldError : public std::runtime_error {
+ public:
+  FieldError(std::string field, const std::string& message)
+      : std::runtime_error(field.empty() ? message : field + ": " + message),
+        field_(std::move(field)) {}
+  const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
+/// Joins a parent path and a key: ("box", "width") -> "box.width".
+std::string join_path(const std::string& parent, const std::string& key);
+
+/// Short printable form of a JSON value for error messages.
+std::string show_json(const nlohmann::json& value);
+
+/// Reads one JSON object. Each getter leaves `out` untouched when the key is
+/// absent (the struct default stays). finish() throws on any key no getter
+/// asked for.
+class ObjectReader {
+ public:
+  ObjectReader(const nlohmann::json& object, std::string path);
+
+  const std::string& path() const { return path_; }
+  bool has(const char* key) const;
+  const nlohmann::json* get(const char* key);  ///< marks the key known
+
+  void number(const char* key, double& out);
+  void integer(const char* key, int& out, long long lo, long long hi);
+  void unsigned_integer(const char* key, std::uint64_t& out);
+  void boolean(const char* key, bool& out);
+  void string(const char* key, std::string& out);
+  /// A string that must be one of `choices`; returns its index, or -1 if absent.
+  int choice(const char* key, std::initializer_list<const char*> choices);
+  /// Marks keys as known without reading them (metadata).
+  void ignore(std::initializer_list<const char*> keys);
+
+  /// Throws FieldError naming the first unknown key.
+  void finish() const;
+
+ private:
+  const nlohmann::json& object_;
+  std::string path_;
+  std::set<std::string> known_;
+};
+
+}  // namespace gran

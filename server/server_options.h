@@ -1,0 +1,26 @@
+// granserve's command-line flags.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace gran {
+
+struct ServerOptions {
+  std::string host = "127.0.0.1";  ///< loopback unless told otherwise
+  int port = 8080;                 ///< 0 picks a free port
+  std::string web_root;            ///< empty: default_web_root()
+  std::string presets_dir;         ///< empty: default_presets_dir()
+  std::string data_dir;            ///< empty: sessions are not persisted
+  int threads = 8;                 ///< HTTP worker threads
+  int max_sessions = 16;
+};
+
+/// The usage text, listing every flag.
+const char* server_usage();
+
+/// Parses argv (without the program name). Throws UsageError naming the flag
+/// and the allowed values. Sets `help` for --help.
+ServerOptions parse_server_options(const std::vector<std::string>& args, bool& help);
+
+}  // namespace gran

@@ -1,0 +1,32 @@
+include(GoogleTest)
+
+# gran_add_test(NAME SOURCE LIBS lib...): one test executable per test file,
+# its tests registered with CTest one by one.
+function(gran_add_test name source)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main gran_warnings)
+  target_compile_definitions(${name} PRIVATE GRAN_SOURCE_DIR="${GRAN_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "GRAN_SOURCE_DIR=${GRAN_SOURCE_DIR}")
+endfunction()
+
+# foundation
+gran_add_test(control_parameter_test control_parameter_test.cpp LIBS granular_core)
+gran_add_test(config_test config_test.cpp LIBS granular_core)
+gran_add_test(config_json_test config_json_test.cpp LIBS granserve_lib)
+gran_add_test(json_path_test json_path_test.cpp LIBS granserve_lib)
+gran_add_test(presets_test presets_test.cpp LIBS granserve_lib)
+gran_add_test(http_server_test http_server_test.cpp LIBS granserve_lib)
+# event-driven engine
+# mean-field model
+# sessions, rendering
+# analysis
+
+# Benchmarks: report figures, never fail.
+add_executable(gran_bench
+  bench/bench_main.cpp
+  # benchmark sources
+)
+target_link_libraries(gran_bench PRIVATE granserve_lib benchmark::benchmark gran_warnings)
+target_compile_definitions(gran_bench PRIVATE GRAN_SOURCE_DIR="${GRAN_SOURCE_DIR}")

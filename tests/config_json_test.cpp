@@ -1,0 +1,59 @@
+#include "server/config_json.h"
+
+#include <gtest/gtest.h>
+
+#include "server/json_reader.h"
+
+namespace {
+
+using nlohmann::json;
+
+std::string field_of(const json& doc) {
+  try {
+    gran::sim_config_from_json(doc);
+  } catch (const gran::FieldError& e) {
+    return e.field();
+  }
+  return "<no error>";
+}
+
+TEST(ConfigJson, RoundTripsEveryKey) {
+  gran::SimConfig config;
+  config.species[1].mass = 0.1309;
+  config.drive.waveform = gran::Waveform::kSine;
+  config.restitution.law = gran::RestitutionLaw::kConstant;
+  config.initial.layout = gran::InitialLayout::kLattice;
+  config.seed = 42;
+  const json doc = gran::to_json(config);
+  const gran::SimConfig back = gran::sim_config_from_json(doc);
+  EXPECT_EQ(gran::to_json(back), doc);
+}
+
+TEST(ConfigJson, PartialDocumentKeepsDefaults) {
+  const gran::SimConfig config = gran::sim_config_from_json({{"box", {{"width", 40.0}}}});
+  EXPECT_DOUBLE_EQ(config.box.width, 40.0);
+  EXPECT_DOUBLE_EQ(config.box.height, gran::SimConfig{}.box.height);
+}
+
+TEST(ConfigJson, ErrorsNameTheKey) {
+  EXPECT_EQ(field_of({{"box", {{"widht", 1.0}}}}), "box.widht");
+  EXPECT_EQ(field_of({{"box", {{"width", "wide"}}}}), "box.width");
+  EXPECT_EQ(field_of({{"drive", {{"waveform", "square"}}}}), "drive.waveform");
+  EXPECT_EQ(field_of({{"species", json::array({{{"count", 2.5}}})}}), "species.0.count");
+  EXPECT_EQ(field_of({{"species", json::array({{{"mass", -1.0}}})}}), "species.0.mass");
+  EXPECT_EQ(field_of({{"restitution", {{"r", 0.0}}}}), "restitution.r");
+  EXPECT_EQ(field_of({{"colour", "red"}}), "colour");
+  EXPECT_EQ(field_of({{"model", "meanfield"}}), "model");
+}
+
+TEST(ConfigJson, ErrorMessageSaysWhatIsAllowed) {
+  try {
+    gran::sim_config_from_json({{"drive", {{"waveform", "square"}}}});
+    FAIL() << "no error";
+  } catch (const gran::FieldError& e) {
+    EXPECT_NE(std::string(e.what()).find("\"triangle\""), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("square"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

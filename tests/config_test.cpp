@@ -1,0 +1,53 @@
+#include "core/config.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+bool mentions(const std::vector<gran::ConfigIssue>& issues, const std::string& field) {
+  return std::any_of(issues.begin(), issues.end(),
+                     [&](const gran::ConfigIssue& i) { return i.field == field; });
+}
+
+TEST(SimConfig, DefaultsArePaperParametersAndValid) {
+  const gran::SimConfig config;
+  EXPECT_TRUE(config.validate().empty());
+  EXPECT_EQ(config.total_count(), 90);
+  EXPECT_DOUBLE_EQ(config.mean_diameter(), 0.5);
+  // v0 = sqrt(g sigma) by default (paper, Section II).
+  EXPECT_DOUBLE_EQ(config.cutoff_velocity(), std::sqrt(981.0 * 0.5));
+}
+
+TEST(SimConfig, ValidateNamesEveryBadField) {
+  gran::SimConfig config;
+  config.species[1].mass = -1.0;
+  config.restitution.r = 1.5;
+  config.barrier.height = 100.0;
+  config.drive.frequency = 0.0;
+  const auto issues = config.validate();
+  EXPECT_TRUE(mentions(issues, "species.1.mass"));
+  EXPECT_TRUE(mentions(issues, "restitution.r"));
+  EXPECT_TRUE(mentions(issues, "barrier.height"));
+  EXPECT_TRUE(mentions(issues, "drive.frequency"));
+  EXPECT_EQ(issues.size(), 4u);
+}
+
+TEST(SimConfig, RejectsADensityTooHighToPlace) {
+  gran::SimConfig config;
+  config.species[0].count = 100000;
+  EXPECT_TRUE(mentions(config.validate(), "species"));
+}
+
+TEST(SimConfig, RejectsPeriodicAlongGravity) {
+  gran::SimConfig config;
+  config.box.periodic_z = true;
+  EXPECT_TRUE(mentions(config.validate(), "box.periodic_z"));
+  config.gravity = 0.0;
+  config.drive.waveform = gran::Waveform::kNone;
+  EXPECT_FALSE(mentions(config.validate(), "box.periodic_z"));
+}
+
+}  // namespace
