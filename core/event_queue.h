@@ -1,0 +1,146 @@
+// The event queue of the event-driven engine: it only orders.
+//
+// Scheme (one event per disk, Smallenburg/Paul style): every disk owns one
+// slot holding its earliest predicted event. The queue keys slots by event
+// time, ties broken by slot index, so the order of events never depends on
+// the queue's internal layout (the heap and the calendar queue give the same
+// bits). Stale events are dropped lazily: a disk-disk event remembers the
+// partner's collision counter; if the partner took part in another event
+// since, the counters differ and the owner is simply re-predicted.
+//
+// Two interchangeable queues with the same small interface:
+//   EventHeap      an indexed binary heap of (time, slot): O(log N) update;
+//   CalendarQueue  Paul's bucket queue: O(1) expected update and pop when the
+//                  bucket width matches the event rate; bucket lists unsorted.
+// The engine uses `EventQueue` (the faster one, measured in
+// tests/bench/engine_bench.cpp and docs/performance.md).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace gran {
+
+/// "Nothing scheduled": +infinity (the same value as predict.h's kNoEventTime).
+inline constexpr double kNoEventTime = std::numeric_limits<double>::infinity();
+
+/// What an event does; the partner field j means something per kind.
+enum class EventKind : std::uint8_t {
+  kNone,        ///< nothing scheduled (time = kNoEventTime)
+  kDiskDisk,    ///< j = partner disk
+  kWallLeft,    ///< x = radius
+  kWallRight,   ///< x = Lx - radius
+  kWallTop,     ///< z = Lz - radius
+  kBase,        ///< the vibrated base
+  kBarrier,     ///< j = barrier index, part = which part (face, point, top)
+  kCellLeft,    ///< leaves its cell through the left boundary
+  kCellRight,
+  kCellDown,
+  kCellUp,
+};
+
+/// Short lower-case name ("disk_disk", "wall_left", ...).
+const char* to_string(EventKind kind);
+
+/// A scheduled event: 24 bytes.
+struct Event {
+  double time = kNoEventTime;           ///< absolute simulated time, s
+  std::uint32_t i = 0;            ///< the disk owning the event
+  std::uint32_t j = 0;            ///< partner disk, or barrier index
+  std::uint32_t counter = 0;      ///< partner's collision counter at prediction
+  EventKind kind = EventKind::kNone;
+  std::uint8_t part = 0;          ///< barrier part (see collide/predict)
+};
+static_assert(sizeof(Event) == 24, "Event should stay compact");
+
+/// Indexed binary heap of slots keyed by (time, slot).
+class EventHeap {
+ public:
+  /// n slots, all unscheduled (time kNoEventTime).
+  void reset(std::uint32_t n);
+  /// Sets the key of `slot` (kNoEventTime parks it).
+  void update(std::uint32_t slot, double time);
+  /// The slot with the earliest time; only meaningful if !empty().
+  std::uint32_t top() const { return heap_[0].slot; }
+  double top_time() const { return heap_.empty() ? kNoEventTime : heap_[0].time; }
+  bool empty() const { return heap_.empty() || heap_[0].time == kNoEventTime; }
+  double time_of(std::uint32_t slot) const { return heap_[pos_[slot]].time; }
+  std::uint32_t size() const { return static_cast<std::uint32_t>(pos_.size()); }
+  /// Heap property and index map are consistent.
+  bool check() const;
+  std::size_t memory_bytes() const;
+
+ private:
+  struct Entry {
+    double time;
+    std::uint32_t slot;
+  };
+  static bool less(const Entry& a, const Entry& b) {
+    return a.time < b.time || (a.time == b.time && a.slot < b.slot);
+  }
+  void sift_up(std::uint32_t p);
+  void sift_down(std::uint32_t p);
+
+  std::vector<Entry> heap_;
+  std::vector<std::uint32_t> pos_;
+};
+
+/// Calendar (bucket) queue of slots keyed by (time, slot): unsorted buckets
+/// of width w over a window of nb buckets, later events in an overflow list
+/// that is redistributed when the window is used up; w is re-tuned at each
+/// redistribution from the observed rate of pops.
+class CalendarQueue {
+ public:
+  void reset(std::uint32_t n);
+  void update(std::uint32_t slot, double time);
+  std::uint32_t top() const {
+    if (!top_valid_) find_top();
+    return top_;
+  }
+  double top_time() const {
+    if (!top_valid_) find_top();
+    return top_ == kNoSlot ? kNoEventTime : node_[top_].time;
+  }
+  bool empty() const { return top_time() == kNoEventTime; }
+  double time_of(std::uint32_t slot) const { return node_[slot].time; }
+  std::uint32_t size() const { return static_cast<std::uint32_t>(node_.size()); }
+  bool check() const;
+  std::size_t memory_bytes() const;
+
+ private:
+  static constexpr std::uint32_t kNoSlot = 0xffffffffu;
+  static constexpr std::int32_t kParked = -1;    // time kNoEventTime: in no list
+  static constexpr std::int32_t kOverflow = -2;  // in the overflow list
+  struct Node {
+    double time = kNoEventTime;
+    std::uint32_t next = kNoSlot;
+    std::uint32_t prev = kNoSlot;
+    std::int32_t bucket = kParked;
+  };
+  void link(std::uint32_t slot);
+  void unlink(std::uint32_t slot);
+  void find_top() const;
+  void redistribute() const;
+  std::uint32_t& head_of(std::int32_t bucket) const {
+    return bucket == kOverflow ? overflow_head_ : heads_[static_cast<std::uint32_t>(bucket)];
+  }
+
+  mutable std::vector<Node> node_;
+  mutable std::vector<std::uint32_t> heads_;
+  mutable std::uint32_t overflow_head_ = kNoSlot;
+  mutable double width_ = 1.0;        // bucket width w, s
+  mutable double origin_ = 0.0;       // start time of bucket window
+  mutable std::uint32_t cur_ = 0;     // first possibly non-empty bucket
+  mutable std::uint32_t top_ = kNoSlot;
+  mutable bool top_valid_ = false;
+  mutable std::uint32_t in_buckets_ = 0;
+  mutable double last_top_time_ = 0.0;
+  mutable std::uint64_t pops_since_ = 0;  // distinct top changes since redistribution
+  mutable double window_start_time_ = 0.0;
+};
+
+/// The queue the engine uses (the faster in engine_bench).
+using EventQueue = EventHeap;
+
+}  // namespace gran
