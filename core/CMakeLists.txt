@@ -4,6 +4,9 @@ add_library(granular_core STATIC
   config.cpp
   control_parameter.cpp
   # event-driven engine
+  drive.cpp
+  predict.cpp
+  collide.cpp
   # mean-field model
   # analysis
 )

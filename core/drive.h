@@ -18,12 +18,12 @@
 // A contact is a time with G <= 0 and G' < 0 (approaching in the base frame);
 // the earliest such time is taken, found in relative time tau = t - t_now.
 // 1. Window. The base lives in the band [zlo, zhi] = offset -+ A. While the
-//    disk bottom is above zhi nothing can happen; once it is below zlo the
-//    contact must already have happened. So the search runs over the times the
-//    bottom spends at or below zhi (up to two intervals of the parabola,
-//    from level_z crossings) and stops at the time the bottom reaches zlo
-//    (there G <= 0 for sure: that time is returned if round-off hid the root
-//    before it, so a disk never ends up below the base).
+//    disk bottom is above zhi nothing can happen, so the search runs over the
+//    times the bottom is at or below zhi: [0, first up-crossing of zhi] and
+//    [next down-crossing of zhi, t_horizon] (level_z). The search always ends:
+//    once the bottom is below zlo the gap is <= 0, and the first segment/piece
+//    on which the base moves into the disk returns (a round-off overlap is
+//    thus resolved as soon as the disk approaches, never left to grow).
 // 2. Triangle and sawtooth: on each linear segment [ta, tb] of the base
 //    (between kinks, or between drops) G is an exact quadratic:
 //      G(ta + s) = c + b s - g s^2/2, c = G(ta), b = vz(ta) - v_seg.

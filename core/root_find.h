@@ -1,0 +1,111 @@
+// Bracketed root finding shared by the predictors (core/predict.cpp) and the
+// base contact (core/drive.cpp). Internal to core: header-only, templates on
+// plain functors (no std::function, no allocation).
+//
+// DERIVATION (first approach on a piece)
+// On a piece [p, q] where f' is monotone (the caller cuts the time axis at the
+// zeros of f''), f' has at most one zero r. So f is monotone on [p, r] and on
+// [r, q] (or on all of [p, q]). The first time in [p, q] at which f <= 0 while
+// f decreases (a gap closing) is then:
+//   - the start u of the first decreasing stretch, if f(u) <= 0 already;
+//   - else the root of f inside the decreasing stretch [u, w], if f(w) <= 0;
+//   - else none in this piece.
+// A tangency (grazing) is a minimum of f, i.e. an end w of a decreasing
+// stretch: f(w) <= 0 is tested directly, so it is never stepped over.
+// Each root is found by safeguarded Newton: a Newton step from the latest
+// point when it stays inside the bracket and shrinks fast enough, a bisection
+// otherwise (Numerical Recipes' rtsafe), to a bracket of a few ulps.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/predict.h"
+
+namespace gran::detail {
+
+/// A function value and its derivative.
+struct FD {
+  double f;
+  double df;
+};
+
+/// A function value and its first two derivatives.
+struct FD2 {
+  double f;
+  double d1;
+  double d2;
+};
+
+/// Root of a monotone fn (returning FD) on [xl, xh] given fl = f(xl) and
+/// fh = f(xh) of opposite signs (or one of them zero). Converges to a few ulps.
+template <class Fn>
+inline double safe_newton(Fn&& fn, double xl, double xh, double fl, double fh) {
+  if (fl == 0.0) return xl;
+  if (fh == 0.0) return xh;
+  double a = xl, b = xh;  // invariant: f(a) < 0 < f(b)
+  if (fl > 0.0) std::swap(a, b);
+  constexpr double kEps = std::numeric_limits<double>::epsilon();
+  double x = 0.5 * (xl + xh);
+  double dx_old = std::abs(xh - xl);
+  double dx = dx_old;
+  FD v = fn(x);
+  for (int it = 0; it < 100; ++it) {
+    if (v.f == 0.0) return x;
+    if (v.f < 0.0) a = x; else b = x;
+    const double lo = std::min(a, b), hi = std::max(a, b);
+    const double tol = 2.0 * kEps * (std::abs(lo) + std::abs(hi)) +
+                       std::numeric_limits<double>::denorm_min();
+    if (hi - lo <= tol) return x;
+    double xn = 0.0;
+    bool bisect = !(v.df != 0.0);
+    if (!bisect) {
+      xn = x - v.f / v.df;
+      bisect = !(xn > lo && xn < hi) || std::abs(2.0 * v.f) > std::abs(dx_old * v.df);
+    }
+    dx_old = dx;
+    if (bisect) xn = lo + 0.5 * (hi - lo);
+    dx = xn - x;
+    if (xn == x) return x;
+    if (!bisect && std::abs(dx) <= tol) return xn;
+    x = xn;
+    v = fn(x);
+  }
+  return x;
+}
+
+/// First time in [p, q] at which f <= 0 while f is decreasing (see the
+/// derivation above), or kNever. fn returns FD2; f' must be monotone on [p, q].
+template <class Fn>
+inline double first_approach_on_piece(Fn&& fn, double p, double q) {
+  const FD2 vp = fn(p);
+  const FD2 vq = fn(q);
+  auto f_fd = [&fn](double t) {
+    const FD2 v = fn(t);
+    return FD{v.f, v.d1};
+  };
+  auto d_fd = [&fn](double t) {
+    const FD2 v = fn(t);
+    return FD{v.d1, v.d2};
+  };
+  auto decreasing = [&](double u, double fu, double w, double fw) {
+    if (fu <= 0.0) return u;
+    if (fw > 0.0) return kNever;
+    return safe_newton(f_fd, u, w, fu, fw);
+  };
+  if (vp.d1 < 0.0 && vq.d1 > 0.0) {  // a minimum of f at r
+    const double r = safe_newton(d_fd, p, q, vp.d1, vq.d1);
+    return decreasing(p, vp.f, r, fn(r).f);
+  }
+  if (vp.d1 > 0.0 && vq.d1 < 0.0) {  // a maximum of f at r
+    const double r = safe_newton(d_fd, p, q, vp.d1, vq.d1);
+    return decreasing(r, fn(r).f, q, vq.f);
+  }
+  if (vp.d1 <= 0.0 && vq.d1 <= 0.0 && !(vp.d1 == 0.0 && vq.d1 == 0.0)) {
+    return decreasing(p, vp.f, q, vq.f);
+  }
+  return kNever;  // increasing (or flat) on the whole piece
+}
+
+}  // namespace gran::detail
