@@ -10,6 +10,7 @@ add_library(granserve_lib STATIC
   # event-driven engine
   # mean-field model
   # sessions, rendering
+  renderer.cpp
   # analysis
 )
 target_compile_features(granserve_lib PUBLIC cxx_std_20)

@@ -19,14 +19,17 @@ gran_add_test(json_path_test json_path_test.cpp LIBS granserve_lib)
 gran_add_test(presets_test presets_test.cpp LIBS granserve_lib)
 gran_add_test(http_server_test http_server_test.cpp LIBS granserve_lib)
 # event-driven engine
+gran_add_test(predict_test predict_test.cpp LIBS granular_core)
 # mean-field model
 # sessions, rendering
+gran_add_test(renderer_test renderer_test.cpp LIBS granserve_lib)
 # analysis
 
 # Benchmarks: report figures, never fail.
 add_executable(gran_bench
   bench/bench_main.cpp
   # benchmark sources
+  bench/render_bench.cpp
 )
 target_link_libraries(gran_bench PRIVATE granserve_lib benchmark::benchmark gran_warnings)
 target_compile_definitions(gran_bench PRIVATE GRAN_SOURCE_DIR="${GRAN_SOURCE_DIR}")
