@@ -19,6 +19,7 @@ gran_add_test(json_path_test json_path_test.cpp LIBS granserve_lib)
 gran_add_test(presets_test presets_test.cpp LIBS granserve_lib)
 gran_add_test(http_server_test http_server_test.cpp LIBS granserve_lib)
 # event-driven engine
+gran_add_test(predict_test predict_test.cpp LIBS granular_core)
 # mean-field model
 # sessions, rendering
 gran_add_test(renderer_test renderer_test.cpp LIBS granserve_lib)
