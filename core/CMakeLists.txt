@@ -7,11 +7,21 @@ add_library(granular_core STATIC
   drive.cpp
   predict.cpp
   collide.cpp
+  event_queue.cpp
+  cell_grid.cpp
+  observers.cpp
+  invariants.cpp
+  state_io.cpp
+  simulation.cpp
   # mean-field model
+  mean_field.cpp
+  cvode_integrator.cpp
   # analysis
 )
 target_include_directories(granular_core PUBLIC "${PROJECT_SOURCE_DIR}")
 target_compile_features(granular_core PUBLIC cxx_std_20)
 target_link_libraries(granular_core
   PUBLIC Eigen3::Eigen Threads::Threads gran_sanitize
-  PRIVATE gran_warnings)
+  PRIVATE gran_warnings
+  SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared)

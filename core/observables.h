@@ -1,8 +1,15 @@
 // What the observers accumulate during a run, copied out as plain data.
-// DRAFT from the foundation: the engine issue fills and may extend it.
+// Owned by the engine (issue 3). Time averages (profiles, histograms,
+// temperatures) come from regular sampling: `SamplingDef::averages_per_sample`
+// evenly spaced looks per occupation-sample interval (16 by default, i.e. 16
+// per driving period), so every phase of the drive is seen. The collision
+// counts, energies, wall fluxes and the pressure are exact tallies over
+// events (the kinetic part of the pressure is an exact time integral).
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace gran {
@@ -12,6 +19,8 @@ struct Histogram {
   double lo = 0.0;
   double hi = 0.0;
   std::vector<double> counts;
+  double underflow = 0.0;  ///< tallies below lo
+  double overflow = 0.0;   ///< tallies at or above hi
 };
 
 /// Time-averaged vertical profiles per species on bins of z.
@@ -23,22 +32,41 @@ struct Profiles {
   std::vector<std::vector<double>> temperature;
 };
 
+/// Momentum delivered per unit time and unit length (dyn/cm) to each wall:
+/// the mean normal force per unit length.
+struct WallFlux {
+  double left = 0.0;
+  double right = 0.0;
+  double top = 0.0;
+  double base = 0.0;
+};
+
 struct Observables {
-  double duration = 0.0;  ///< s of accumulation
-  /// collisions[compartment][a][b], a <= b used, counts of disk-disk events.
+  double duration = 0.0;  ///< s of accumulation (since t = 0)
+  std::uint64_t samples = 0;  ///< looks taken for the time averages
+  /// collisions[compartment][a][b], a <= b used, counts of disk-disk events;
+  /// the compartment is the one holding the contact point.
   std::vector<std::vector<std::vector<std::uint64_t>>> collisions;
   std::uint64_t base_collisions = 0;
-  double energy_injected = 0.0;    ///< erg, by the base
-  double energy_dissipated = 0.0;  ///< erg, by inelastic collisions
-  double energy_initial = 0.0;     ///< erg, kinetic + potential at the start
+  double energy_injected = 0.0;    ///< erg, work of the base
+  double energy_dissipated = 0.0;  ///< erg, inelastic disk-disk and base losses
+  double energy_initial = 0.0;     ///< erg, kinetic + potential at t = 0
   double energy_now = 0.0;         ///< erg
-  std::vector<double> temperature;  ///< per species, time-averaged <m v^2/2>
-  double pressure = 0.0;            ///< 2D, periodic runs only (else NaN)
+  /// Per species, time-averaged <m v^2/2> (erg): the paper's temperature.
+  std::vector<double> temperature;
+  /// 2D pressure (dyn/cm) from the kinetic plus collisional virial; only for
+  /// fully periodic runs (periodic_x and periodic_z), else NaN.
+  double pressure = 0.0;
+  WallFlux wall_flux;
   Profiles profiles;                       ///< whole box
   std::vector<Profiles> profiles_by_compartment;
   std::vector<std::vector<Histogram>> vx;  ///< [compartment][species]
   std::vector<std::vector<Histogram>> vz;  ///< [compartment][species]
   Histogram center_of_mass_x;
+  /// Processed events by kind name (disk_disk, base, cell_up, ...), and the
+  /// stale (invalidated) queue entries that were dropped.
+  std::vector<std::pair<std::string, std::uint64_t>> events_by_kind;
+  std::uint64_t stale_events = 0;
 };
 
 }  // namespace gran

@@ -49,6 +49,9 @@ class StalledError : public std::runtime_error {
 struct SamplingDef {
   double every_cycles = 1.0;  ///< > 0: one sample each this many periods
   double dt = 0.0;            ///< > 0 overrides every_cycles: seconds
+  /// Looks at the whole system for the time averages (profiles, histograms,
+  /// temperatures) per sample interval, evenly spaced; 0 turns them off.
+  int averages_per_sample = 16;
 };
 
 /// Why advance() returned.
@@ -81,6 +84,18 @@ class Simulation {
   Snapshot snapshot() const;
   /// Accumulated profiles, histograms, collision statistics and energies.
   Observables observables() const;
+
+  /// Sum of m v^2/2 + m g z over the disks now, erg.
+  double total_energy() const;
+  /// Total momentum (g cm/s) now, along x and z.
+  void momentum(double& px, double& pz) const;
+  /// FNV-1a hash of the bits of the whole dynamical state (every disk's
+  /// stored trajectory, collision counters, clocks, event count). Equal
+  /// hashes: bit-identical runs. The value changes whenever the algorithm or
+  /// its round-off changes, so it is compared between runs, not to a constant.
+  std::uint64_t state_hash() const;
+  /// Every violated invariant (core/invariants.h), empty when all hold.
+  std::vector<std::string> check_invariants() const;
 
   /// Writes the whole state (config, particles, clocks, RNG, observers).
   void save(std::ostream& out) const;
