@@ -119,7 +119,10 @@ BaseMotion BaseMotion::retuned(double t, double new_amplitude, double new_freque
   }
   const bool rising = v(t) >= 0.0;
   double u = (zt - offset) / new_amplitude;  // wanted w(f)
-  if (u > 1.0 || u < -1.0) {
+  if (waveform == Waveform::kSawtooth && u >= 1.0) {
+    u = -1.0;  // the sawtooth's top is its drop: restart from the bottom instead
+    out.offset = zt + new_amplitude;
+  } else if (u > 1.0 || u < -1.0) {
     u = u > 1.0 ? 1.0 : -1.0;  // start at the nearest extreme; offset takes the rest
     out.offset = zt - new_amplitude * u;
   }
@@ -130,7 +133,7 @@ BaseMotion BaseMotion::retuned(double t, double new_amplitude, double new_freque
       else if (u == -1.0) f = 0.75;   // bottom: about to rise
       else f = rising ? u / 4.0 : (2.0 - u) / 4.0;
       break;
-    case Waveform::kSawtooth:  // w = 2 frac(f + 1/2) - 1; u = 1 is the drop itself
+    case Waveform::kSawtooth:  // w = 2 frac(f + 1/2) - 1, u in [-1, 1)
       f = 0.5 * (u + 1.0) - 0.5;
       break;
     case Waveform::kSine: {
@@ -262,7 +265,9 @@ BaseContact next_base_contact(double z, double vz, double g, double t_now,
         const double c = z + lo * (vz - 0.5 * g * lo) - radius - (z_start + v_seg * (lo - tau_a));
         const double b = vz - g * lo - v_seg;
         const double ds = quadratic_gap_close(c, b, g);
-        if (lo + ds <= hi) {
+        // At the segment's end only a strictly closing gap counts: a gap that
+        // merely stops opening there (a resting disk at a kink) closes in the next.
+        if (lo + ds < hi || (lo + ds == hi && b - g * ds < 0.0)) {
           out = {t_now + lo + ds, v_seg};
           return out;
         }

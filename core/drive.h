@@ -80,8 +80,8 @@ struct BaseMotion {
   /// keeping the height continuous at t: the phase is chosen so that z(t) and
   /// the direction of motion are unchanged when |z(t) - offset| <= new
   /// amplitude; otherwise (the amplitude shrank past the current height) the
-  /// new wave starts at its extreme nearest the old height and `offset` takes
-  /// up the difference. Throws std::invalid_argument on amplitude < 0 or
+  /// new wave starts at its extreme nearest the old height (the sawtooth: at
+  /// its bottom) and `offset` takes up the difference. Throws std::invalid_argument on amplitude < 0 or
   /// frequency <= 0 (unless the waveform is kNone).
   BaseMotion retuned(double t, double amplitude, double frequency) const;
 };
