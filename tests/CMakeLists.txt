@@ -21,6 +21,7 @@ gran_add_test(http_server_test http_server_test.cpp LIBS granserve_lib)
 # event-driven engine
 gran_add_test(predict_test predict_test.cpp LIBS granular_core)
 gran_add_test(drive_test drive_test.cpp LIBS granular_core)
+gran_add_test(collide_test collide_test.cpp LIBS granular_core)
 # mean-field model
 # sessions, rendering
 gran_add_test(renderer_test renderer_test.cpp LIBS granserve_lib)
