@@ -19,10 +19,14 @@ gran_add_test(json_path_test json_path_test.cpp LIBS granserve_lib)
 gran_add_test(presets_test presets_test.cpp LIBS granserve_lib)
 gran_add_test(http_server_test http_server_test.cpp LIBS granserve_lib)
 # event-driven engine
+gran_add_test(event_queue_test event_queue_test.cpp LIBS granular_core)
+gran_add_test(simulation_test simulation_test.cpp LIBS granular_core)
 gran_add_test(predict_test predict_test.cpp LIBS granular_core)
 gran_add_test(drive_test drive_test.cpp LIBS granular_core)
 gran_add_test(collide_test collide_test.cpp LIBS granular_core)
 # mean-field model
+gran_add_test(mean_field_test mean_field_test.cpp LIBS granular_core)
+gran_add_test(cvode_integrator_test cvode_integrator_test.cpp LIBS granular_core)
 # sessions, rendering
 gran_add_test(renderer_test renderer_test.cpp LIBS granserve_lib)
 # analysis
