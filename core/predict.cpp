@@ -41,6 +41,7 @@ double disk_point(double x, double z, double vx, double vz, double g, double px,
   if (!linear_window(dx, vx, c, ta, tb)) return kNever;
   ta = std::max(ta, 0.0);
   tb = std::min(tb, horizon);
+  if (!(ta <= tb)) return kNever;  // the common case near a barrier: not in x within the horizon
   // ... and the z-window where the parabola is within the band |z - pz| <= c.
   if (g > 0.0) {
     // enters the band from below at level_z(+1), leaves it downward for good at level_z(-1)

@@ -47,28 +47,35 @@ inline double safe_newton(Fn&& fn, double xl, double xh, double fl, double fh) {
   double a = xl, b = xh;  // invariant: f(a) < 0 < f(b)
   if (fl > 0.0) std::swap(a, b);
   constexpr double kEps = std::numeric_limits<double>::epsilon();
-  double x = 0.5 * (xl + xh);
-  double dx_old = std::abs(xh - xl);
+  // Converged when the step is a few ulps of the root or of the bracket's
+  // width: below that, f is round-off and Newton would only jitter (a
+  // one-sided Newton approach leaves the bracket wide, so the test is on the
+  // step, not on the bracket alone).
+  const double w0 = std::abs(xh - xl);
+  const double tol_abs = 4.0 * kEps * w0 + std::numeric_limits<double>::denorm_min();
+  // start at the secant point: inside the bracket for a monotone f
+  double x = xl + (xh - xl) * (fl / (fl - fh));
+  if (!(x > std::min(xl, xh) && x < std::max(xl, xh))) x = 0.5 * (xl + xh);
+  double dx_old = w0;
   double dx = dx_old;
   FD v = fn(x);
   for (int it = 0; it < 100; ++it) {
     if (v.f == 0.0) return x;
     if (v.f < 0.0) a = x; else b = x;
     const double lo = std::min(a, b), hi = std::max(a, b);
-    const double tol = 2.0 * kEps * (std::abs(lo) + std::abs(hi)) +
-                       std::numeric_limits<double>::denorm_min();
+    const double tol = 2.0 * kEps * (std::abs(lo) + std::abs(hi)) + tol_abs;
     if (hi - lo <= tol) return x;
     double xn = 0.0;
     bool bisect = !(v.df != 0.0);
     if (!bisect) {
       xn = x - v.f / v.df;
+      if (std::abs(xn - x) <= tol) return xn;  // converged (x may sit on the bracket's end)
       bisect = !(xn > lo && xn < hi) || std::abs(2.0 * v.f) > std::abs(dx_old * v.df);
     }
     dx_old = dx;
     if (bisect) xn = lo + 0.5 * (hi - lo);
     dx = xn - x;
     if (xn == x) return x;
-    if (!bisect && std::abs(dx) <= tol) return xn;
     x = xn;
     v = fn(x);
   }
