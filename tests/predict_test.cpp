@@ -403,5 +403,57 @@ TEST(Predict, BarrierTouchingAfterReflectionDoesNotRecollide) {
   EXPECT_GT(checked, 500);
 }
 
+
+TEST(Predict, SingleDiskInABoxWithABarrierNeverPenetratesIt) {
+  // One disk under gravity between walls x = 0 and 20, a floor z = 0 and a
+  // ceiling z = 12, around a zero-thickness and a thick barrier, driven only
+  // by these predictors and collide.h, for 20000 events each: between events
+  // the barrier distance sampled finely never falls below the radius
+  // (beyond round-off), and the clock never stalls.
+  const double r = 0.25, g = 981.0;
+  for (double w : {0.0, 0.8}) {
+    const BarrierGeom b{10.0, 6.0, w};
+    double x = 3.0, z = 8.0, vx = 47.0, vz = 13.0, t = 0.0;
+    double worst = 1.0;
+    int same_time = 0, parts_seen = 0;
+    bool seen[7] = {};
+    for (int n = 0; n < 20000; ++n) {
+      double dt = kNever;
+      int kind = -1;  // 0 left wall, 1 right wall, 2 floor, 3 ceiling, 4 barrier
+      auto take = [&](double d, int k) {
+        if (d < dt) dt = d, kind = k;
+      };
+      if (vx < 0.0) take(line_x(x, vx, r), 0);
+      if (vx > 0.0) take(line_x(x, vx, 20.0 - r), 1);
+      take(level_z(z, vz, g, r, -1), 2);
+      take(level_z(z, vz, g, 12.0 - r, +1), 3);
+      const BarrierHit hit = disk_barrier(x, z, vx, vz, g, r, b, dt);
+      if (hit.part != BarrierPart::kNone && hit.dt <= dt) take(hit.dt, 4);
+      ASSERT_LT(dt, kNever);
+      for (int k = 1; k <= 16; ++k) {
+        const double s = dt * k / 16.0;
+        worst = std::min(worst, barrier_distance(b, x + vx * s, z + vz * s - 0.5 * g * s * s) - r);
+      }
+      x += vx * dt;
+      z += vz * dt - 0.5 * g * dt * dt;
+      vz -= g * dt;
+      t += dt;
+      same_time = dt == 0.0 ? same_time + 1 : 0;
+      ASSERT_LT(same_time, 4) << "stuck at t=" << t;
+      switch (kind) {
+        case 0: case 1: reflect_wall(vx); break;
+        case 2: case 3: reflect_wall(vz); break;
+        default:
+          collide_barrier(b, hit.part, x, z, vx, vz);
+          if (!seen[static_cast<int>(hit.part)]) ++parts_seen;
+          seen[static_cast<int>(hit.part)] = true;
+      }
+    }
+    // round-off: positions ~10 cm, 2e4 events
+    EXPECT_GT(worst, -1e-9) << "thickness " << w;
+    EXPECT_GE(parts_seen, 3) << "thickness " << w;
+  }
+}
+
 }  // namespace
 }  // namespace gran
