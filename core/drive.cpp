@@ -223,14 +223,17 @@ BaseContact next_base_contact(double z, double vz, double g, double t_now,
       const double n = std::floor(u), r = u - n;
       double j = 2.0 * n + (r < a1 ? 0.0 : (r < a2 ? 1.0 : 2.0));
       double p = s;
+      detail::FD2 vp = fn(p);
       for (;; j += 1.0) {
         const double q = std::min(e, std::max(p, break_tau(j)));
-        const double tau = detail::first_approach_on_piece(fn, p, q);
+        const detail::FD2 vq = fn(q);
+        const double tau = detail::first_approach_on_piece(fn, p, q, vp, vq);
         if (tau < kNever) {
           out = {t_now + tau, amp * w * std::cos(kTwoPi * (f_now + nu * tau))};
           return out;
         }
         p = q;
+        vp = vq;
         if (!(p < e)) break;
       }
     }
@@ -241,15 +244,21 @@ BaseContact next_base_contact(double z, double vz, double g, double t_now,
   // falling for even k) and sawtooth (one period between drops at 1/2 + k).
   const bool tri = base.waveform == Waveform::kTriangle;
   const double seg_len = tri ? 0.5 : 1.0;   // in periods
+  const double inv_nu = 1.0 / nu;
   const double q_first = tri ? 0.25 : 0.5;  // phase of segment 0's start
   for (int k = 0; k < nwin; ++k) {
     const double s = win_lo[k], e = win_hi[k];
     const double p_s = base.phase(t_now + s);
     // start one segment early: the floor may round either way at a kink
     double seg = std::floor((p_s - q_first) / seg_len) - 1.0;
+    // segment k starts at t0 + (q_first + k seg_len - phase0)/nu; each end is
+    // computed once and handed on, so consecutive segments share it exactly
+    auto seg_start = [&](double kseg) {
+      return base.t0 + (q_first + kseg * seg_len - base.phase0) * inv_nu - t_now;
+    };
+    double tau_a = seg_start(seg);
     for (;; seg += 1.0) {
-      const double tau_a = base.t0 + (q_first + seg * seg_len - base.phase0) / nu - t_now;
-      const double tau_b = base.t0 + (q_first + (seg + 1.0) * seg_len - base.phase0) / nu - t_now;
+      const double tau_b = seg_start(seg + 1.0);
       if (tau_a > e) break;
       const double lo = std::max(s, tau_a), hi = std::min(e, tau_b);
       if (lo <= hi) {
@@ -273,6 +282,7 @@ BaseContact next_base_contact(double z, double vz, double g, double t_now,
         }
       }
       if (!(tau_b < e)) break;
+      tau_a = tau_b;
     }
   }
   return out;

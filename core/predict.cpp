@@ -80,9 +80,12 @@ double disk_point(double x, double z, double vx, double vz, double g, double px,
     }
   }
   cuts[n++] = tb;
+  detail::FD2 va = fn(cuts[0]);
   for (int i = 0; i + 1 < n; ++i) {
-    const double t = detail::first_approach_on_piece(fn, cuts[i], cuts[i + 1]);
+    const detail::FD2 vb = fn(cuts[i + 1]);
+    const double t = detail::first_approach_on_piece(fn, cuts[i], cuts[i + 1], va, vb);
     if (t < kNever) return t;
+    va = vb;
   }
   return kNever;
 }

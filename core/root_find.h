@@ -83,11 +83,11 @@ inline double safe_newton(Fn&& fn, double xl, double xh, double fl, double fh) {
 }
 
 /// First time in [p, q] at which f <= 0 while f is decreasing (see the
-/// derivation above), or kNever. fn returns FD2; f' must be monotone on [p, q].
+/// derivation above), or kNever. fn returns FD2; f' must be monotone on [p, q];
+/// vp = fn(p) and vq = fn(q) are passed in (consecutive pieces share them).
 template <class Fn>
-inline double first_approach_on_piece(Fn&& fn, double p, double q) {
-  const FD2 vp = fn(p);
-  const FD2 vq = fn(q);
+inline double first_approach_on_piece(Fn&& fn, double p, double q, const FD2& vp,
+                                      const FD2& vq) {
   auto f_fd = [&fn](double t) {
     const FD2 v = fn(t);
     return FD{v.f, v.d1};
@@ -101,11 +101,20 @@ inline double first_approach_on_piece(Fn&& fn, double p, double q) {
     if (fw > 0.0) return kNever;
     return safe_newton(f_fd, u, w, fu, fw);
   };
-  if (vp.d1 < 0.0 && vq.d1 > 0.0) {  // a minimum of f at r
+  if (vp.d1 < 0.0 && vq.d1 > 0.0) {  // a minimum of f at r; f is convex here
+    if (vp.f <= 0.0) return p;
+    // f lies above both end tangents: their crossing bounds the minimum from
+    // below. Positive: no contact on this piece (the common, cheap case).
+    const double ts = (vq.f - vp.f - vq.d1 * q + vp.d1 * p) / (vp.d1 - vq.d1);
+    if (vp.f + vp.d1 * (std::min(std::max(ts, p), q) - p) > 0.0 &&
+        vq.f + vq.d1 * (std::min(std::max(ts, p), q) - q) > 0.0) {
+      return kNever;
+    }
     const double r = safe_newton(d_fd, p, q, vp.d1, vq.d1);
     return decreasing(p, vp.f, r, fn(r).f);
   }
-  if (vp.d1 > 0.0 && vq.d1 < 0.0) {  // a maximum of f at r
+  if (vp.d1 > 0.0 && vq.d1 < 0.0) {  // a maximum of f at r; f decreases after it
+    if (vq.f > 0.0) return kNever;     // f > f(q) > 0 on [r, q]
     const double r = safe_newton(d_fd, p, q, vp.d1, vq.d1);
     return decreasing(r, fn(r).f, q, vq.f);
   }
@@ -113,6 +122,12 @@ inline double first_approach_on_piece(Fn&& fn, double p, double q) {
     return decreasing(p, vp.f, q, vq.f);
   }
   return kNever;  // increasing (or flat) on the whole piece
+}
+
+/// The same, evaluating the ends itself.
+template <class Fn>
+inline double first_approach_on_piece(Fn&& fn, double p, double q) {
+  return first_approach_on_piece(fn, p, q, fn(p), fn(q));
 }
 
 }  // namespace gran::detail
