@@ -16,6 +16,7 @@ add_library(granular_core STATIC
   # mean-field model
   mean_field.cpp
   cvode_integrator.cpp
+  mean_field_analysis.cpp
   # analysis
 )
 target_include_directories(granular_core PUBLIC "${PROJECT_SOURCE_DIR}")

@@ -8,6 +8,7 @@ add_library(granserve_lib STATIC
   presets.cpp
   server_options.cpp
   # event-driven engine
+  cli_run.cpp
   # mean-field model
   # sessions, rendering
   renderer.cpp

@@ -10,6 +10,7 @@
 
 namespace gran {
 // Subcommands are declared here and defined in server/cli_<name>.cpp.
+int run_main(const std::vector<std::string>& args);
 }  // namespace gran
 
 namespace {
@@ -17,6 +18,7 @@ namespace {
 // Registered subcommands; each issue adds its own.
 const gran::Command kCommands[] = {
     {"help", "print this help", nullptr},
+    {"run", "event-driven simulation run, NDJSON samples + summary", gran::run_main},
 };
 
 void print_usage(FILE* out) {
