@@ -32,7 +32,7 @@ namespace gran {
 
 namespace {
 
-using nlohmann::json;
+using json = nlohmann::ordered_json;
 
 const char* kRunUsage =
     "usage: gransim run (--preset NAME | --config FILE.json | --load-state FILE)\n"
@@ -206,7 +206,7 @@ int run_main(const std::vector<std::string>& args) {
     if (!in) throw UsageError{"--load-state " + *load_state + ": cannot open the file"};
     sim = std::make_unique<Simulation>(Simulation::load(in));
   } else {
-    json doc;
+    nlohmann::json doc;
     if (preset) {
       doc = PresetStore(default_presets_dir()).load(*preset);
     } else {
