@@ -1,0 +1,74 @@
+// A thin client of granserve's REST API (docs/api.md). Every call resolves
+// to parsed JSON (or null for 204) and rejects with an ApiError carrying the
+// server's {"error": {"code", "message", "field"}}.
+
+export class ApiError extends Error {
+  constructor(status, message, field) {
+    super(field ? `${message} (field: ${field})` : message);
+    this.status = status;
+    this.field = field ?? null;
+  }
+}
+
+async function request(method, path, body) {
+  const init = { method, headers: {} };
+  if (body !== undefined) {
+    init.headers['Content-Type'] = 'application/json';
+    init.body = JSON.stringify(body);
+  }
+  let res;
+  try {
+    res = await fetch(path, init);
+  } catch (e) {
+    throw new ApiError(0, `cannot reach granserve: ${e.message}`);
+  }
+  if (res.status === 204) return null;
+  const text = await res.text();
+  let json = null;
+  try {
+    json = text ? JSON.parse(text) : null;
+  } catch {
+    json = null;
+  }
+  if (!res.ok) {
+    const err = json?.error;
+    throw new ApiError(res.status, err?.message ?? `${method} ${path}: HTTP ${res.status}`,
+      err?.field);
+  }
+  return json;
+}
+
+const enc = encodeURIComponent;
+
+export const api = {
+  health: () => request('GET', '/api/health'),
+  openapi: () => request('GET', '/api/openapi.json'),
+  presets: async () => {
+    const r = await request('GET', '/api/presets');
+    return Array.isArray(r) ? r : (r?.presets ?? []);
+  },
+  preset: (name) => request('GET', `/api/presets/${enc(name)}`),
+  sessions: async () => {
+    const r = await request('GET', '/api/sessions');
+    return Array.isArray(r) ? r : (r?.sessions ?? []);
+  },
+  session: (id) => request('GET', `/api/sessions/${enc(id)}`),
+  create: (body) => request('POST', '/api/sessions', body),
+  run: (id, cycles) => request('POST', `/api/sessions/${enc(id)}/run`, { cycles }),
+  pause: (id) => request('POST', `/api/sessions/${enc(id)}/pause`),
+  reset: (id) => request('POST', `/api/sessions/${enc(id)}/reset`),
+  remove: (id) => request('DELETE', `/api/sessions/${enc(id)}`),
+  patchConfig: (id, patch) => request('PATCH', `/api/sessions/${enc(id)}/config`, patch),
+  occupation: (id, since = 0) =>
+    request('GET', `/api/sessions/${enc(id)}/occupation?since=${since}`),
+  observables: (id) => request('GET', `/api/sessions/${enc(id)}/observables`),
+};
+
+/** URLs the page links to or loads directly. */
+export const urls = {
+  stream: (id) => `/api/sessions/${enc(id)}/stream`,
+  csv: (id) => `/api/sessions/${enc(id)}/occupation?since=0&format=csv`,
+  json: (id) => `/api/sessions/${enc(id)}/occupation?since=0`,
+  state: (id) => `/api/sessions/${enc(id)}/state`,
+  snapshot: (id, w, h) => `/api/sessions/${enc(id)}/snapshot.png?width=${w}&height=${h}`,
+};

@@ -1,0 +1,589 @@
+// granserve's page: choose a preset, edit its parameters (R or R_MF shown as
+// you type), create and drive sessions, watch the occupation numbers and the
+// snapshot live, change nu and A while a session runs, download the data.
+import { api, urls } from './api.js';
+import { OccupationChart } from './chart.js';
+import { controlParameter, controlParameterR, fmt, meanDiameter, sampleCounts } from './physics.js';
+import { SnapshotView } from './snapshot.js';
+
+const $ = (id) => document.getElementById(id);
+const METADATA_KEYS = ['model', 'figure', 'panel', 'description', 'paper', 'caption', 'seed'];
+
+// Form fields per model: path in the preset document, label, unit, input type.
+const EDMD_FIELDS = [
+  { group: 'Box' },
+  { path: 'box.width', label: 'L<sub>x</sub>', title: 'width of the whole box', unit: 'cm', hint: 'sigma' },
+  { path: 'box.height', label: 'L<sub>z</sub>', title: 'height of the box', unit: 'cm' },
+  { path: 'compartments', label: 'K', title: 'number of compartments (K - 1 barriers)', unit: 'compartments', int: true },
+  { path: 'barrier.height', label: 'h', title: 'barrier height above the base\'s mean height', unit: 'cm', hint: 'sigma' },
+  { path: 'barrier.thickness', label: 'w<sub>b</sub>', title: 'barrier thickness (0: the paper\'s thin wall)', unit: 'cm' },
+  { group: 'Drive and dissipation' },
+  { path: 'drive.amplitude', label: 'A', title: 'drive amplitude: half the peak-to-peak stroke', unit: 'cm', hint: 'sigma' },
+  { path: 'drive.frequency', label: '&nu;', title: 'drive frequency', unit: 'Hz' },
+  { path: 'drive.waveform', label: 'wave', title: 'base motion', options: ['triangle', 'sawtooth', 'sine', 'none'] },
+  { path: 'restitution.r', label: 'r', title: 'restitution coefficient above v0', unit: '' },
+  { path: 'restitution.law', label: 'law', title: 'restitution law', options: ['velocity_dependent', 'constant'] },
+  { path: 'gravity', label: 'g', title: 'gravity', unit: 'cm/s²' },
+  { path: 'initial.temperature', label: 'T<sub>0</sub>', title: 'initial kinetic energy per grain', unit: 'erg' },
+];
+const MEANFIELD_FIELDS = [
+  { group: 'Model' },
+  { path: 'R_MF', label: 'R<sub>MF</sub>', title: 'mean-field control parameter, eq. (RMF)', unit: '' },
+  { path: 'r', label: 'r', title: 'restitution coefficient', unit: '' },
+  { path: 'tau_s', label: '&tau;<sub>s</sub>', title: 'crossing time (time unit)', unit: '' },
+  { path: 'u_s', label: 'u<sub>s</sub>', title: 'threshold speed (speed unit)', unit: '' },
+];
+
+const state = {
+  presets: [],          // summaries from GET /api/presets
+  preset: null,         // the chosen preset's full document
+  edited: null,         // the form's current document
+  sessions: [],
+  current: null,        // {id, model, config, preset}
+  stream: null,         // EventSource of the current session
+  nextIndex: 0,         // index of the next sample expected
+  info: null,           // last GET /api/sessions/{id}
+};
+
+let chart;
+let snapshot;
+
+// ---------------------------------------------------------------- helpers --
+
+function getPath(obj, path) {
+  return path.split('.').reduce((o, k) => (o == null ? undefined : o[k]), obj);
+}
+
+function setPath(obj, path, value) {
+  const keys = path.split('.');
+  let o = obj;
+  for (const k of keys.slice(0, -1)) {
+    if (typeof o[k] !== 'object' || o[k] === null) o[k] = {};
+    o = o[k];
+  }
+  o[keys.at(-1)] = value;
+}
+
+/** The keys of `edited` that differ from `base` (whole arrays when changed). */
+function diff(base, edited) {
+  const out = {};
+  for (const [k, v] of Object.entries(edited)) {
+    if (METADATA_KEYS.includes(k)) continue;
+    const b = base?.[k];
+    if (v && typeof v === 'object' && !Array.isArray(v) && b && typeof b === 'object') {
+      const d = diff(b, v);
+      if (Object.keys(d).length) out[k] = d;
+    } else if (JSON.stringify(v) !== JSON.stringify(b)) {
+      out[k] = v;
+    }
+  }
+  return out;
+}
+
+let toastTimer;
+function showError(err) {
+  const el = $('toast');
+  el.textContent = err instanceof Error ? err.message : String(err);
+  el.hidden = false;
+  clearTimeout(toastTimer);
+  toastTimer = setTimeout(() => (el.hidden = true), 8000);
+  console.warn('granserve:', err);
+}
+
+async function guarded(fn) {
+  try {
+    return await fn();
+  } catch (e) {
+    showError(e);
+    return undefined;
+  }
+}
+
+function el(tag, attrs = {}, html = '') {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+  if (html) e.innerHTML = html;
+  return e;
+}
+
+// ------------------------------------------------------------ the form ------
+
+async function loadPresets() {
+  state.presets = await api.presets();
+  const select = $('preset');
+  select.innerHTML = '';
+  const groups = new Map();
+  for (const p of state.presets) {
+    const model = p.model ?? p.parameters?.model ?? 'edmd';
+    const label = model === 'meanfield' ? 'Mean-field model' : 'Event-driven simulation';
+    if (!groups.has(label)) groups.set(label, el('optgroup', { label }));
+    const opt = el('option', { value: p.name });
+    opt.textContent = p.name;
+    groups.get(label).append(opt);
+  }
+  for (const g of groups.values()) select.append(g);
+  const initial = state.presets.find((p) => p.name === 'panels4-C') ?? state.presets[0];
+  if (initial) {
+    select.value = initial.name;
+    choosePreset(initial.name);
+  }
+}
+
+function choosePreset(name) {
+  const summary = state.presets.find((p) => p.name === name);
+  if (!summary) return;
+  const doc = summary.parameters ?? summary.config ?? summary;
+  state.preset = structuredClone({ ...doc, model: summary.model ?? doc.model ?? 'edmd' });
+  state.edited = structuredClone(state.preset);
+  $('preset-description').textContent = summary.description ?? doc.description ?? '';
+  const paper = doc.paper ?? summary.paper;
+  $('preset-paper').textContent = paper ? `Paper: ${paper}` : '';
+  buildForm();
+  updateControlParameter();
+}
+
+function fieldInput(f, value) {
+  if (f.options) {
+    const s = el('select', { 'data-path': f.path });
+    for (const o of f.options) {
+      const opt = el('option', { value: o });
+      opt.textContent = o;
+      s.append(opt);
+    }
+    s.value = value ?? f.options[0];
+    return s;
+  }
+  return el('input', {
+    type: 'number',
+    step: 'any',
+    'data-path': f.path,
+    value: value ?? '',
+    ...(f.int ? { step: '1', min: '1' } : {}),
+  });
+}
+
+function buildForm() {
+  const form = $('params');
+  form.innerHTML = '';
+  const doc = state.edited;
+  const model = doc.model;
+
+  // Species table.
+  const species = doc.species ?? [];
+  const table = el('table', { class: 'species' });
+  const cols = model === 'meanfield' ? ['count', 'mass'] : ['count', 'mass', 'diameter'];
+  const units = { count: '', mass: model === 'meanfield' ? '' : 'g', diameter: 'cm' };
+  table.innerHTML = `<thead><tr><th>species</th>${cols
+    .map((c) => `<th>${c}${units[c] ? ` (${units[c]})` : ''}</th>`)
+    .join('')}</tr></thead>`;
+  const tbody = el('tbody');
+  species.forEach((s, i) => {
+    const tr = el('tr');
+    tr.append(el('td', {}, `<span class="key ${i === 0 ? 'light' : i === 1 ? 'heavy' : ''}">${s.name}</span>`));
+    for (const c of cols) {
+      const td = el('td');
+      td.append(el('input', {
+        type: 'number', step: c === 'count' ? '1' : 'any', min: '0',
+        'data-path': `species.${i}.${c}`, value: s[c] ?? '',
+      }));
+      tr.append(td);
+    }
+    tbody.append(tr);
+  });
+  table.append(tbody);
+  form.append(el('h3', {}, 'Grains'), table);
+
+  // Scalar fields, in groups.
+  const fields = model === 'meanfield' ? MEANFIELD_FIELDS : EDMD_FIELDS;
+  let grid = null;
+  for (const f of fields) {
+    if (f.group) {
+      form.append(el('h3', {}, f.group));
+      grid = el('div', { class: 'fields' });
+      form.append(grid);
+      continue;
+    }
+    const value = getPath(doc, f.path);
+    if (value === undefined && model === 'meanfield') continue;
+    const label = el('label', { class: 'field', title: f.title ?? '' },
+      `<span class="name">${f.label}</span>`);
+    label.append(fieldInput(f, value));
+    label.append(el('span', { class: 'unit', 'data-hint': f.hint ? f.path : '' }, f.unit ?? ''));
+    grid.append(label);
+  }
+  form.append(el('h3', {}, 'Run'));
+  const seedGrid = el('div', { class: 'fields' });
+  const seed = el('label', { class: 'field' }, '<span class="name">seed</span>');
+  seed.append(el('input', { type: 'number', step: '1', min: '0', id: 'seed', value: doc.seed ?? 1 }));
+  seed.append(el('span', { class: 'unit' }));
+  seedGrid.append(seed);
+  form.append(seedGrid);
+  updateHints();
+}
+
+function readForm() {
+  const doc = structuredClone(state.preset);
+  for (const input of $('params').querySelectorAll('[data-path]')) {
+    const path = input.dataset.path;
+    const raw = input.value;
+    const value = input.tagName === 'SELECT' ? raw : raw === '' ? NaN : Number(raw);
+    const keys = path.split('.');
+    if (keys[0] === 'species') {
+      doc.species[Number(keys[1])][keys[2]] = value;
+    } else {
+      setPath(doc, path, value);
+    }
+  }
+  state.edited = doc;
+  return doc;
+}
+
+function updateHints() {
+  const doc = state.edited;
+  const sigma = meanDiameter(doc.species ?? []);
+  for (const span of $('params').querySelectorAll('[data-hint]')) {
+    const path = span.dataset.hint;
+    if (!path) continue;
+    const v = Number(getPath(doc, path));
+    const unit = span.textContent.split(' ')[0];
+    span.textContent = Number.isFinite(sigma) && sigma > 0 ? `${unit} = ${fmt(v / sigma)} σ` : unit;
+  }
+}
+
+function updateControlParameter() {
+  const doc = state.edited;
+  const cp = controlParameter(doc.model, doc);
+  $('cp-name').innerHTML = cp.name === 'R_MF' ? 'R<sub>MF</sub>' : 'R';
+  $('cp-value').textContent = fmt(cp.value);
+  const caption = state.preset?.caption?.[cp.name];
+  $('cp-caption').textContent = caption !== undefined ? `(paper's caption: ${caption})` : '';
+}
+
+async function createSession() {
+  const doc = readForm();
+  const body = { model: doc.model, preset: $('preset').value, config: diff(state.preset, doc) };
+  const seed = Number($('seed').value);
+  if (Number.isFinite(seed)) body.seed = seed;
+  const created = await api.create(body);
+  await refreshSessions();
+  await selectSession(created.id, created);
+  return created;
+}
+
+// ------------------------------------------------------------ sessions ------
+
+async function refreshSessions() {
+  state.sessions = await api.sessions();
+  const tbody = $('sessions').querySelector('tbody');
+  tbody.innerHTML = '';
+  for (const s of state.sessions) {
+    const tr = el('tr', { 'data-id': s.id, class: s.id === state.current?.id ? 'selected' : '' });
+    const cells = [s.id, s.model, s.preset ?? '', s.state ?? '', fmt(s.cycle ?? s.t, 4)];
+    for (const c of cells) {
+      const td = el('td');
+      td.textContent = c ?? '';
+      tr.append(td);
+    }
+    tr.addEventListener('click', () => guarded(() => selectSession(s.id)));
+    tbody.append(tr);
+  }
+  $('no-sessions').hidden = state.sessions.length > 0;
+}
+
+function closeStream() {
+  if (state.stream) state.stream.close();
+  state.stream = null;
+}
+
+/** Makes `id` the session shown on the right; `created` is POST's answer. */
+async function selectSession(id, created) {
+  closeStream();
+  const info = created ?? (await api.session(id));
+  const config = info.config ?? {};
+  const model = info.model ?? config.model ?? 'edmd';
+  state.current = { id, model, config, preset: info.preset, derived: info.derived ?? {} };
+  state.info = info;
+  state.nextIndex = 0;
+  const species = (config.species ?? []).map((s) => s.name);
+  chart.reset({
+    species,
+    compartments: config.compartments ?? 2,
+    xLabel: model === 'meanfield' ? 't / τ_s' : 't / T (cycles)',
+  });
+  $('session-title').textContent = `Session ${id}`;
+  $('meanfield-view').hidden = model !== 'meanfield';
+  $('snapshot-box').hidden = model === 'meanfield';
+  setDownloads(id, model);
+  buildLiveControls();
+  for (const tr of $('sessions').querySelectorAll('tr[data-id]')) {
+    tr.classList.toggle('selected', tr.dataset.id === String(id));
+  }
+  await loadHistory(id);
+  openStream(id);
+  await pollStatus();
+  snapshot.show(model === 'meanfield' ? null : id, config.box);
+  if (model === 'meanfield') showPhaseDiagrams();
+}
+
+function xOf(sample) {
+  return state.current.model === 'meanfield' ? sample.t : (sample.cycle ?? sample.t);
+}
+
+function addSample(sample, index) {
+  if (index !== undefined && index < state.nextIndex) return;  // already shown
+  chart.push(xOf(sample), sampleCounts(sample));
+  state.nextIndex = (index ?? state.nextIndex) + 1;
+  if (sample.change || sample.config_change) {
+    const c = sample.change ?? sample.config_change;
+    chart.mark(xOf(sample), typeof c === 'string' ? c : describeChange(c));
+  }
+}
+
+async function loadHistory(id) {
+  let since = 0;
+  for (;;) {
+    const r = await api.occupation(id, since);
+    const samples = r?.samples ?? [];
+    samples.forEach((s, k) => addSample(s, s.index ?? since + k));
+    const next = r?.next ?? since + samples.length;
+    if (!samples.length || next <= since) break;
+    since = next;
+  }
+  state.nextIndex = Math.max(state.nextIndex, since);
+}
+
+function openStream(id) {
+  const es = new EventSource(urls.stream(id));
+  state.stream = es;
+  const onSample = (e) => {
+    if (state.stream !== es) return;
+    let sample;
+    try {
+      sample = JSON.parse(e.data);
+    } catch {
+      return;
+    }
+    const idx = e.lastEventId !== '' && Number.isFinite(Number(e.lastEventId))
+      ? Number(e.lastEventId) : sample.index;
+    addSample(sample, idx);
+  };
+  es.addEventListener('message', onSample);
+  es.addEventListener('sample', onSample);
+  es.addEventListener('config', (e) => {
+    const change = JSON.parse(e.data);
+    chart.mark(change.cycle ?? chart.data[0].at(-1) ?? 0, describeChange(change.config ?? change));
+  });
+  es.addEventListener('state', () => pollStatus());
+  es.onerror = () => {
+    // EventSource reconnects by itself, sending Last-Event-ID.
+  };
+}
+
+function describeChange(c) {
+  if (!c || typeof c !== 'object') return '';
+  const parts = [];
+  const nu = c.drive?.frequency ?? c.frequency;
+  const A = c.drive?.amplitude ?? c.amplitude;
+  const r = c.restitution?.r ?? c.r;
+  if (nu !== undefined) parts.push(`ν=${fmt(nu)} Hz`);
+  if (A !== undefined) parts.push(`A=${fmt(A)} cm`);
+  if (r !== undefined) parts.push(`r=${fmt(r)}`);
+  if (c.R_MF !== undefined) parts.push(`R_MF=${fmt(c.R_MF)}`);
+  return parts.join(', ');
+}
+
+async function pollStatus() {
+  const cur = state.current;
+  if (!cur) return;
+  let info;
+  try {
+    info = await api.session(cur.id);
+  } catch (e) {
+    if (e.status === 404) {
+      forgetCurrent();
+      return;
+    }
+    throw e;
+  }
+  if (state.current !== cur) return;
+  state.info = info;
+  const st = info.state ?? '–';
+  $('state').textContent = st;
+  $('state').className = `state ${st}`;
+  $('st-t').textContent = fmt(info.t, 5);
+  $('st-cycle').textContent = fmt(info.cycle, 6);
+  $('st-events').textContent = fmt(info.events, 4);
+  $('st-eps').textContent = fmt(info.events_per_second ?? info.events_per_s, 3);
+  const p = info.progress;
+  const frac = typeof p === 'number' ? p : p?.fraction ?? (p?.done && p?.total ? p.done / p.total : 0);
+  $('st-progress').value = Number.isFinite(frac) ? frac : 0;
+  const running = st === 'running';
+  $('run').disabled = running;
+  $('pause').disabled = !running;
+  $('reset').disabled = false;
+  $('delete').disabled = false;
+  snapshot.setRunning(running);
+}
+
+function forgetCurrent() {
+  closeStream();
+  state.current = null;
+  $('session-title').textContent = 'No session selected';
+  $('state').textContent = '–';
+  for (const id of ['run', 'pause', 'reset', 'delete']) $(id).disabled = true;
+  $('downloads').hidden = true;
+  $('live-controls').hidden = true;
+  snapshot.show(null);
+}
+
+function setDownloads(id, model) {
+  $('downloads').hidden = false;
+  $('dl-csv').href = urls.csv(id);
+  $('dl-csv').download = `granserve-${id}-occupation.csv`;
+  $('dl-json').href = urls.json(id);
+  $('dl-json').download = `granserve-${id}-occupation.json`;
+  $('dl-state').href = urls.state(id);
+  $('dl-state').download = `granserve-${id}-state.json`;
+  $('dl-png').hidden = model === 'meanfield';
+  $('dl-png').href = urls.snapshot(id, 1600, 1200);
+  $('dl-png').download = `granserve-${id}-snapshot.png`;
+}
+
+// -------------------------------------------------- live parameter sliders --
+
+function sliderSpecs(model, config) {
+  if (model === 'meanfield') {
+    return [
+      { path: 'R_MF', label: 'R<sub>MF</sub>', min: 1, max: 60, step: 0.5, unit: '' },
+      { path: 'r', label: 'r', min: 0.5, max: 1, step: 0.005, unit: '' },
+    ];
+  }
+  const nu = config.drive?.frequency ?? 47;
+  const A = config.drive?.amplitude ?? 0.2;
+  return [
+    { path: 'drive.frequency', label: '&nu;', min: 5, max: Math.max(100, 2 * nu), step: 0.5, unit: 'Hz' },
+    { path: 'drive.amplitude', label: 'A', min: 0.01, max: Math.max(1, 3 * A), step: 0.005, unit: 'cm' },
+  ];
+}
+
+function buildLiveControls() {
+  const box = $('live-controls');
+  box.innerHTML = '';
+  const { model, config } = state.current;
+  for (const s of sliderSpecs(model, config)) {
+    const value = getPath(config, s.path);
+    if (value === undefined) continue;
+    const label = el('label', { class: 'slider' }, `<span class="name">${s.label}</span>`);
+    const input = el('input', {
+      type: 'range', min: s.min, max: s.max, step: s.step, value, 'data-path': s.path,
+      'aria-label': s.path,
+    });
+    const out = el('output', {}, `${fmt(value, 4)} ${s.unit}`);
+    let timer;
+    input.addEventListener('input', () => {
+      out.textContent = `${fmt(Number(input.value), 4)} ${s.unit}`;
+      showLiveR(s.path, Number(input.value));
+      clearTimeout(timer);
+      timer = setTimeout(() => guarded(() => patchLive(s.path, Number(input.value))), 250);
+    });
+    label.append(input, out);
+    box.append(label);
+  }
+  box.append(el('span', { class: 'live-r', id: 'live-r' }));
+  showLiveR();
+  box.hidden = false;
+}
+
+function showLiveR(path, value) {
+  const { model, config } = state.current;
+  const cfg = structuredClone(config);
+  if (path) setPath(cfg, path, value);
+  const cp = model === 'meanfield' ? { name: 'R_MF', value: cfg.R_MF } : { name: 'R', value: controlParameterR(cfg) };
+  $('live-r').innerHTML = `${cp.name === 'R_MF' ? 'R<sub>MF</sub>' : 'R'} = <b>${fmt(cp.value)}</b>`;
+}
+
+async function patchLive(path, value) {
+  const cur = state.current;
+  const patch = {};
+  setPath(patch, path, value);
+  const r = await api.patchConfig(cur.id, patch);
+  if (state.current !== cur) return;
+  if (r?.config) cur.config = r.config;
+  else setPath(cur.config, path, value);
+  chart.mark(chart.data[0].at(-1) ?? 0, describeChange(patch));
+  showLiveR();
+}
+
+// ------------------------------------------------------ mean-field view -----
+
+let phaseRoutes = null;
+async function showPhaseDiagrams() {
+  const box = $('phase');
+  if (phaseRoutes === null) {
+    phaseRoutes = [];
+    try {
+      const spec = await api.openapi();
+      phaseRoutes = Object.keys(spec?.paths ?? {}).filter((p) => /phase/i.test(p));
+    } catch {
+      phaseRoutes = [];
+    }
+  }
+  if (!phaseRoutes.length) {
+    box.innerHTML = '<p class="note">Phase diagrams (the paper\'s phase1 and phase2 figures) ' +
+      'are computed by <code>gransim phase</code>; this server does not offer them over the API yet.</p>';
+    return;
+  }
+  box.innerHTML = `<p class="note">Phase-diagram routes offered by the server: ${phaseRoutes
+    .map((p) => `<code>${p}</code>`).join(', ')}.</p>`;
+}
+
+// ------------------------------------------------------------------ main ----
+
+async function main() {
+  chart = new OccupationChart($('chart'));
+  snapshot = new SnapshotView($('snapshot'));
+  window.granserve = {
+    get points() { return chart.points; },
+    get snapshotsLoaded() { return snapshot.loaded; },
+    get sessionId() { return state.current?.id ?? null; },
+  };
+
+  $('preset').addEventListener('change', () => choosePreset($('preset').value));
+  $('params').addEventListener('input', () => {
+    readForm();
+    updateHints();
+    updateControlParameter();
+  });
+  $('restore-preset').addEventListener('click', () => choosePreset($('preset').value));
+  $('create').addEventListener('click', () => guarded(createSession));
+  $('run').addEventListener('click', () => guarded(async () => {
+    const cycles = Number($('cycles').value);
+    await api.run(state.current.id, cycles);
+    await pollStatus();
+  }));
+  $('pause').addEventListener('click', () => guarded(async () => {
+    await api.pause(state.current.id);
+    await pollStatus();
+  }));
+  $('reset').addEventListener('click', () => guarded(async () => {
+    await api.reset(state.current.id);
+    await selectSession(state.current.id);
+  }));
+  $('delete').addEventListener('click', () => guarded(async () => {
+    await api.remove(state.current.id);
+    forgetCurrent();
+    await refreshSessions();
+  }));
+
+  await guarded(async () => {
+    const h = await api.health();
+    $('health').textContent = `server ${h.status} · v${h.version}`;
+    $('health').classList.add('ok');
+  });
+  await guarded(loadPresets);
+  await guarded(refreshSessions);
+  setInterval(() => guarded(pollStatus), 1000);
+  setInterval(() => refreshSessions().catch(() => {}), 3000);
+}
+
+main();

@@ -1,0 +1,71 @@
+// The paper's control parameter and what the form needs from a preset.
+// Pure functions: imported by the page and by tests/browser/physics.test.mjs.
+
+/** Defaults of core/config.h (the paper's Section V), cm g s Hz erg. */
+export const EDMD_DEFAULTS = Object.freeze({
+  gravity: 981.0,
+  box: { width: 34.0, height: 41.2 },
+  barrier: { height: 6.0, thickness: 0.0 },
+  restitution: { r: 0.85 },
+  drive: { amplitude: 0.2, frequency: 47.0 },
+});
+
+/** Number-weighted mean diameter of a species list (sigma of eq. R). */
+export function meanDiameter(species) {
+  let n = 0;
+  let sum = 0;
+  for (const s of species) {
+    n += s.count;
+    sum += s.count * s.diameter;
+  }
+  return n > 0 ? sum / n : NaN;
+}
+
+/**
+ * Eq. (R): R = g h / (A^2 nu^2) (1 - r^2) N^2 sigma^2 / Lx^2, with g gravity,
+ * h the barrier height, A the drive amplitude, nu its frequency, r the
+ * restitution, N the number of grains, sigma their number-weighted mean
+ * diameter and Lx the width of the whole box. NaN when undefined.
+ */
+export function controlParameterR(cfg) {
+  const g = cfg.gravity ?? EDMD_DEFAULTS.gravity;
+  const h = cfg.barrier?.height ?? EDMD_DEFAULTS.barrier.height;
+  const A = cfg.drive?.amplitude ?? EDMD_DEFAULTS.drive.amplitude;
+  const nu = cfg.drive?.frequency ?? EDMD_DEFAULTS.drive.frequency;
+  const r = cfg.restitution?.r ?? EDMD_DEFAULTS.restitution.r;
+  const Lx = cfg.box?.width ?? EDMD_DEFAULTS.box.width;
+  const species = cfg.species ?? [];
+  const N = species.reduce((a, s) => a + s.count, 0);
+  const sigma = meanDiameter(species);
+  const drive = A * nu;
+  const crowding = (N * sigma) / Lx;
+  const R = ((g * h) / (drive * drive)) * (1 - r * r) * crowding * crowding;
+  return Number.isFinite(R) ? R : NaN;
+}
+
+/** The control parameter shown for a config of either model. */
+export function controlParameter(model, cfg) {
+  if (model === 'meanfield') return { name: 'R_MF', value: Number(cfg.R_MF) };
+  return { name: 'R', value: controlParameterR(cfg) };
+}
+
+/** A number for display: 3 significant digits, no exponent in normal ranges. */
+export function fmt(x, digits = 3) {
+  if (x === null || x === undefined || !Number.isFinite(Number(x))) return '–';
+  const v = Number(x);
+  if (v === 0) return '0';
+  const a = Math.abs(v);
+  if (a >= 1e6 || a < 1e-3) return v.toExponential(digits - 1);
+  return Number(v.toPrecision(digits)).toString();
+}
+
+/**
+ * Splits an occupation sample into per-compartment, per-species counts.
+ * Accepts the API's {"compartments": [{"counts": [..]}, ..]} and the engine's
+ * {"counts": [[..], ..]}.
+ */
+export function sampleCounts(sample) {
+  if (Array.isArray(sample.compartments)) return sample.compartments.map((c) => c.counts ?? []);
+  if (Array.isArray(sample.counts)) return sample.counts;
+  return [];
+}
