@@ -1,0 +1,102 @@
+// Save/restore of the whole engine state (core/state_io.h via Simulation).
+#include "core/state_io.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <limits>
+#include <sstream>
+
+#include "core/simulation.h"
+
+namespace gran {
+namespace {
+
+SimConfig vibrated() {
+  SimConfig c;  // the paper's Section V defaults
+  c.box.width = 40.0;
+  c.seed = 9;
+  return c;
+}
+
+TEST(StateIo, RestoredRunContinuesBitIdentically) {
+  Simulation a(vibrated());
+  a.advance(150 / 47.0);
+  std::stringstream saved;
+  a.save(saved);
+  a.advance(300 / 47.0);
+  const auto tail_a = a.take_samples();
+
+  Simulation b = Simulation::load(saved);
+  EXPECT_EQ(b.time(), 150 / 47.0);
+  b.advance(300 / 47.0);
+  const auto tail_b = b.take_samples();
+
+  EXPECT_EQ(a.events(), b.events());
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+  // The samples match bit for bit; the 150 taken before the save were still
+  // queued in the engine, so they are part of the saved state too.
+  ASSERT_EQ(tail_a.size(), 300u);
+  ASSERT_EQ(tail_b.size(), 300u);
+  for (std::size_t k = 0; k < tail_b.size(); ++k) {
+    EXPECT_EQ(tail_a[k].t, tail_b[k].t);
+    EXPECT_EQ(tail_a[k].kinetic_total, tail_b[k].kinetic_total);
+    EXPECT_EQ(tail_a[k].counts, tail_b[k].counts);
+  }
+  // Observers too: the tallies continue from the saved values.
+  const Observables oa = a.observables(), ob = b.observables();
+  EXPECT_EQ(oa.energy_injected, ob.energy_injected);
+  EXPECT_EQ(oa.energy_dissipated, ob.energy_dissipated);
+  EXPECT_EQ(oa.collisions, ob.collisions);
+  EXPECT_EQ(oa.profiles.density, ob.profiles.density);
+  EXPECT_EQ(oa.temperature, ob.temperature);
+}
+
+TEST(StateIo, RestoreKeepsAPendingDriveChange) {
+  Simulation a(vibrated());
+  a.advance(10.3 / 47.0);
+  a.set_drive(0.25, 40.0);  // takes effect at phase 0.5, after the save
+  std::stringstream saved;
+  a.save(saved);
+  a.advance(0.5);
+  Simulation b = Simulation::load(saved);
+  b.advance(0.5);
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+  EXPECT_EQ(b.config().drive.frequency, 40.0);
+}
+
+TEST(StateIo, RejectsAFileThatIsNotAState) {
+  std::stringstream junk("hello world");
+  EXPECT_THROW(Simulation::load(junk), StateError);
+  Simulation a(vibrated());
+  std::stringstream saved;
+  a.save(saved);
+  std::string text = saved.str();
+  text.resize(text.size() / 2);  // truncated
+  std::stringstream cut(text);
+  EXPECT_THROW(Simulation::load(cut), StateError);
+}
+
+TEST(StateIo, HexFloatsRoundTripEveryDouble) {
+  const double values[] = {0.1, -1e-310, 1.0 / 3.0, 6.02e23, -0.0,
+                           std::numeric_limits<double>::infinity()};
+  std::stringstream s;
+  StateWriter w(s);
+  w.begin("test", 3);
+  w.key("values");
+  for (double v : values) w.f64(v);
+  w.str("two words");
+  w.end();
+  StateReader r(s);
+  r.begin("test", 3);
+  r.key("values");
+  for (double v : values) {
+    const double got = r.f64();
+    EXPECT_EQ(std::memcmp(&got, &v, sizeof v), 0) << v;
+  }
+  EXPECT_EQ(r.str(), "two words");
+  r.end();
+}
+
+}  // namespace
+}  // namespace gran
