@@ -18,6 +18,13 @@ add_library(granular_core STATIC
   cvode_integrator.cpp
   mean_field_analysis.cpp
   # analysis
+  chi_square.cpp
+  krouskop_talbot.cpp
+  occupation_series.cpp
+  regime.cpp
+  residence.cpp
+  spectrum.cpp
+  velocity_fit.cpp
 )
 target_include_directories(granular_core PUBLIC "${PROJECT_SOURCE_DIR}")
 target_compile_features(granular_core PUBLIC cxx_std_20)

@@ -13,6 +13,8 @@ add_library(granserve_lib STATIC
   # sessions, rendering
   renderer.cpp
   # analysis
+  cli_analyze.cpp
+  timeseries_io.cpp
 )
 target_compile_features(granserve_lib PUBLIC cxx_std_20)
 target_compile_definitions(granserve_lib

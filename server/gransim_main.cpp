@@ -11,6 +11,7 @@
 namespace gran {
 // Subcommands are declared here and defined in server/cli_<name>.cpp.
 int run_main(const std::vector<std::string>& args);
+int analyze_main(const std::vector<std::string>& args);  // server/cli_analyze.cpp
 }  // namespace gran
 
 namespace {
@@ -19,6 +20,7 @@ namespace {
 const gran::Command kCommands[] = {
     {"help", "print this help", nullptr},
     {"run", "event-driven simulation run, NDJSON samples + summary", gran::run_main},
+    {"analyze", "residence times, spectrum, regime, velocity fit of a series", gran::analyze_main},
 };
 
 void print_usage(FILE* out) {

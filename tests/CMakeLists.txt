@@ -33,6 +33,12 @@ gran_add_test(cvode_integrator_test cvode_integrator_test.cpp LIBS granular_core
 # sessions, rendering
 gran_add_test(renderer_test renderer_test.cpp LIBS granserve_lib)
 # analysis
+gran_add_test(residence_test residence_test.cpp LIBS granular_core)
+gran_add_test(spectrum_test spectrum_test.cpp LIBS granular_core)
+gran_add_test(velocity_fit_test velocity_fit_test.cpp LIBS granular_core)
+gran_add_test(krouskop_talbot_test krouskop_talbot_test.cpp LIBS granular_core)
+gran_add_test(regime_test regime_test.cpp LIBS granular_core)
+gran_add_test(timeseries_io_test timeseries_io_test.cpp LIBS granserve_lib)
 
 # Benchmarks: report figures, never fail.
 add_executable(gran_bench
