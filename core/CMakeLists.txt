@@ -17,6 +17,7 @@ add_library(granular_core STATIC
   mean_field.cpp
   cvode_integrator.cpp
   mean_field_analysis.cpp
+  phase_diagram.cpp
   # analysis
   chi_square.cpp
   krouskop_talbot.cpp

@@ -206,8 +206,14 @@ FixedPoint newton_fixed_point(const MeanFieldModel& model, const std::vector<dou
     }
     if (!accepted) ok = false;
   }
+  if (!ok || !std::isfinite(norm)) {
+    FixedPoint fail;
+    fail.state = y;
+    fail.residual = norm;
+    return fail;  // not converged; no eigenvalues at an invalid or unsettled state
+  }
   FixedPoint fp = analyse_fixed_point(model, y);
-  fp.converged = ok && fp.residual < 1e-9;
+  fp.converged = fp.residual < 1e-9;
   return fp;
 }
 
@@ -289,6 +295,9 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
   FixedPoint settled_fp;
   double t_prev = 0.0;
   int sign_prev = 0;
+  const double x_sym = N0 / K;
+  double c_prev = y[ix] - x_sym;
+  std::vector<double> crossings;
   {
     model.rhs(y.data(), d1.data());
     sign_prev = (d1[ix] > 0.0) - (d1[ix] < 0.0);
@@ -318,6 +327,19 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
       }
     }
     if (sign != 0) sign_prev = sign;
+    // Upward crossings of the symmetric plane x = N0/K (a Poincare section).
+    const double c_now = y[ix] - x_sym;
+    if (c_prev < 0.0 && c_now >= 0.0) {
+      double lo = t_prev, hi = t;
+      for (int k = 0; k < 60 && hi - lo > 1e-12 * std::max(1.0, hi); ++k) {
+        const double mid = 0.5 * (lo + hi);
+        I.dense_output(mid, 0, ybuf.data());
+        if (ybuf[ix] - x_sym < 0.0) lo = mid;
+        else hi = mid;
+      }
+      crossings.push_back(0.5 * (lo + hi));
+    }
+    c_prev = c_now;
     t_prev = t;
     while (observer && next_out <= t && next_out <= opt.t_max) {
       I.dense_output(next_out, 0, ybuf.data());
@@ -328,10 +350,14 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
       next_check = std::max(t + opt.check_interval, 1.05 * t);
       if (scaled_residual(model, y) < 1e-5) {
         FixedPoint fp = newton_fixed_point(model, y, 30);
-        if (fp.converged && fp.stable &&
-            scaled_distance(fp.state, y, scale) < opt.settle_distance) {
+        const double dist = fp.converged ? scaled_distance(fp.state, y, scale) : 1.0;
+        if (fp.converged && fp.stable && dist < opt.settle_distance) {
           settled = true;
           settled_fp = fp;
+        } else if (fp.converged && !fp.stable && dist < 1e-2) {
+          // Lingering near an unstable fixed point (a frozen, slow escape):
+          // check less often.
+          next_check = std::max(next_check, 2.0 * t);
         }
       }
     }
@@ -358,27 +384,26 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
   // Not converged within the horizon: the best available verdict.
   res.converged = false;
   FixedPoint fp = newton_fixed_point(model, y, 60);
-  const int n = static_cast<int>(res.maxima_x.size());
-  if (n >= 3) {
-    // Growing or sustained swings: call it oscillating only when the last
-    // swing is not smaller than the one before (a decaying envelope is an
-    // approach to a fixed point).
-    double lo_last = 1e300, lo_prev = 1e300;
-    for (size_t k = 0; k < res.minima_t.size(); ++k) {
-      if (res.minima_t[k] > res.maxima_t[n - 2] && res.minima_t[k] < res.maxima_t[n - 1])
-        lo_last = std::min(lo_last, res.minima_x[k]);
-      if (res.minima_t[k] > res.maxima_t[n - 3] && res.minima_t[k] < res.maxima_t[n - 2])
-        lo_prev = std::min(lo_prev, res.minima_x[k]);
-    }
-    const double amp_last = res.maxima_x[n - 1] - lo_last;
-    const double amp_prev = res.maxima_x[n - 2] - lo_prev;
-    if (lo_last < 1e299 && lo_prev < 1e299 && amp_last >= opt.min_amplitude * N0 &&
-        amp_last >= amp_prev * (1.0 - opt.cycle_tol)) {
-      res.regime = Regime::kOscillating;
-      res.period = res.maxima_t[n - 1] - res.maxima_t[n - 2];
-      res.amplitude = 0.5 * amp_last;
-      res.note = "oscillating, cycle not converged within the horizon";
-      return res;
+  const int nc = static_cast<int>(crossings.size());
+  if (nc >= 3) {
+    // Still swinging through the symmetric plane: the last crossing is recent
+    // on the scale of the last interval, and the interval is not stretching
+    // without bound (which would be an approach to an asymmetric state).
+    const double P = crossings[nc - 1] - crossings[nc - 2];
+    const double P0 = crossings[nc - 2] - crossings[nc - 3];
+    if (t - crossings[nc - 1] < 2.0 * P && P < 3.0 * P0) {
+      double hi = -1e300, lo = 1e300;
+      for (size_t k = 0; k < res.maxima_t.size(); ++k)
+        if (res.maxima_t[k] >= crossings[nc - 2]) hi = std::max(hi, res.maxima_x[k]);
+      for (size_t k = 0; k < res.minima_t.size(); ++k)
+        if (res.minima_t[k] >= crossings[nc - 2]) lo = std::min(lo, res.minima_x[k]);
+      if (hi > lo) {
+        res.regime = Regime::kOscillating;
+        res.period = P;
+        res.amplitude = 0.5 * (hi - lo);
+        res.note = "oscillating through the symmetric plane; cycle not converged within the horizon";
+        return res;
+      }
     }
   }
   if (fp.converged && fp.stable) {
@@ -387,10 +412,23 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
     res.note = "approaching a stable fixed point, not reached within the horizon";
     return res;
   }
+  const bool near_symmetric =
+      scaled_distance(res.symmetric.state, y, scale) < 0.05;
+  if (nc >= 2 && !near_symmetric) {
+    res.regime = Regime::kOscillating;
+    res.period = crossings[nc - 1] - crossings[nc - 2];
+    double hi = -1e300, lo = 1e300;
+    for (double v : res.maxima_x) hi = std::max(hi, v);
+    for (double v : res.minima_x) lo = std::min(lo, v);
+    res.amplitude = hi > lo ? 0.5 * (hi - lo) : 0.0;
+    res.note = "long swings through the symmetric plane, fewer than three within the horizon";
+    return res;
+  }
   if (lead > 0.0 && res.symmetric.eigenvalues.front().imag() == 0.0) {
     res.regime = Regime::kAsymmetric;
-    res.note = "frozen near the unstable symmetric state (real leading eigenvalue " +
-               std::to_string(lead) + "): symmetry breaks on a time longer than the horizon";
+    res.note = std::string(near_symmetric ? "frozen near" : "slowly leaving") +
+               " the unstable symmetric state (real leading eigenvalue " + std::to_string(lead) +
+               "): symmetry breaks on a time longer than the horizon";
     return res;
   }
   const bool sym_now = std::fabs(y[ix] - N0 / K) < 1e-3 * N0;

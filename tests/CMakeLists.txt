@@ -30,6 +30,8 @@ gran_add_test(collide_test collide_test.cpp LIBS granular_core)
 # mean-field model
 gran_add_test(mean_field_test mean_field_test.cpp LIBS granular_core)
 gran_add_test(cvode_integrator_test cvode_integrator_test.cpp LIBS granular_core)
+gran_add_test(mean_field_analysis_test mean_field_analysis_test.cpp LIBS granular_core)
+gran_add_test(phase_diagram_test phase_diagram_test.cpp LIBS granular_core)
 # sessions, rendering
 gran_add_test(renderer_test renderer_test.cpp LIBS granserve_lib)
 # analysis
