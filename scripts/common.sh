@@ -31,8 +31,25 @@ gran_install_packages() {
   fi
 }
 
+# The browser frontend and its test: Node.js with npm (either may come from
+# outside dpkg, so look for the commands first), Debian's chromium, and the
+# npm packages of web/package-lock.json (uPlot, playwright-core), installed
+# with npm ci when web/node_modules is missing or older than the lock file.
+gran_install_web() {
+  command -v node >/dev/null 2>&1 || gran_install_packages nodejs
+  command -v npm >/dev/null 2>&1 || gran_install_packages npm
+  gran_install_packages chromium
+  local web="$GRAN_ROOT/web"
+  if [ ! -f "$web/node_modules/.package-lock.json" ] ||
+    [ "$web/package-lock.json" -nt "$web/node_modules/.package-lock.json" ]; then
+    gran_log "installing the frontend's npm packages in $web"
+    (cd "$web" && npm ci --no-audit --no-fund)
+  fi
+}
+
 gran_build() {
   gran_install_packages "${GRAN_PACKAGES[@]}"
+  gran_install_web
   gran_log "configuring in $GRAN_BUILD"
   cmake -S "$GRAN_ROOT" -B "$GRAN_BUILD" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
   gran_log "building with $GRAN_JOBS jobs"

@@ -42,6 +42,19 @@ gran_add_test(krouskop_talbot_test krouskop_talbot_test.cpp LIBS granular_core)
 gran_add_test(regime_test regime_test.cpp LIBS granular_core)
 gran_add_test(timeseries_io_test timeseries_io_test.cpp LIBS granserve_lib)
 
+# Browser frontend: node's test runner, playwright-core from web/node_modules
+# (scripts/common.sh runs npm ci there) and Debian's chromium. The end-to-end
+# test reports SKIP only while granserve has no event-driven sessions.
+find_program(GRAN_NODE node)
+gran_require(GRAN_NODE "Node.js (for the browser tests)" nodejs)
+add_test(NAME browser_physics
+  COMMAND ${GRAN_NODE} --test --test-reporter=tap ${GRAN_SOURCE_DIR}/tests/browser/physics.test.mjs)
+add_test(NAME browser_frontend
+  COMMAND ${GRAN_NODE} --test --test-reporter=tap ${GRAN_SOURCE_DIR}/tests/browser/frontend.test.mjs)
+set_tests_properties(browser_physics browser_frontend PROPERTIES
+  ENVIRONMENT "GRAN_SOURCE_DIR=${GRAN_SOURCE_DIR};GRANSERVE=$<TARGET_FILE:granserve>;GRAN_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts"
+  SKIP_REGULAR_EXPRESSION "# SKIP" TIMEOUT 300)
+
 # Benchmarks: report figures, never fail.
 add_executable(gran_bench
   bench/bench_main.cpp

@@ -41,6 +41,8 @@ const state = {
   sessions: [],
   current: null,        // {id, model, config, preset}
   stream: null,         // EventSource of the current session
+  changes: new Set(),   // live changes already marked
+  live: {},             // live values after the last change, flat keys
   nextIndex: 0,         // index of the next sample expected
   info: null,           // last GET /api/sessions/{id}
 };
@@ -304,6 +306,10 @@ async function selectSession(id, created) {
   state.current = { id, model, config, preset: info.preset, derived: info.derived ?? {} };
   state.info = info;
   state.nextIndex = 0;
+  state.changes = new Set();
+  state.live = flatten({ drive: config.drive ?? {}, restitution: config.restitution ?? {},
+    ...(config.R_MF !== undefined ? { R_MF: config.R_MF } : {}),
+    ...(config.r !== undefined ? { r: config.r } : {}) });
   const species = (config.species ?? []).map((s) => s.name);
   chart.reset({
     species,
@@ -333,10 +339,32 @@ function addSample(sample, index) {
   if (index !== undefined && index < state.nextIndex) return;  // already shown
   chart.push(xOf(sample), sampleCounts(sample));
   state.nextIndex = (index ?? state.nextIndex) + 1;
-  if (sample.change || sample.config_change) {
-    const c = sample.change ?? sample.config_change;
-    chart.mark(xOf(sample), typeof c === 'string' ? c : describeChange(c));
+}
+
+/** A live parameter change {seq, t, cycle, set} as a marker on the chart. */
+function addChange(change) {
+  const key = `${change.seq}:${change.t}`;
+  if (state.changes.has(key)) return;
+  state.changes.add(key);
+  const x = state.current.model === 'meanfield' ? change.t : (change.cycle ?? change.t);
+  // The server reports every live value after the change; label only the
+  // ones that moved.
+  const now = flatten(change.set ?? {});
+  const moved = {};
+  for (const [k, v] of Object.entries(now)) {
+    if (state.live[k] !== v) moved[k] = v;
   }
+  state.live = { ...state.live, ...now };
+  chart.mark(x, describeChange(moved));
+}
+
+function flatten(obj, prefix = '', out = {}) {
+  for (const [k, v] of Object.entries(obj)) {
+    const key = prefix ? `${prefix}.${k}` : k;
+    if (v && typeof v === 'object' && !Array.isArray(v)) flatten(v, key, out);
+    else out[key] = v;
+  }
+  return out;
 }
 
 async function loadHistory(id) {
@@ -344,7 +372,7 @@ async function loadHistory(id) {
   for (;;) {
     const r = await api.occupation(id, since);
     const samples = r?.samples ?? [];
-    samples.forEach((s, k) => addSample(s, s.index ?? since + k));
+    samples.forEach((s, k) => addSample(s, s.seq ?? since + k));
     const next = r?.next ?? since + samples.length;
     if (!samples.length || next <= since) break;
     since = next;
@@ -353,7 +381,9 @@ async function loadHistory(id) {
 }
 
 function openStream(id) {
-  const es = new EventSource(urls.stream(id));
+  // Samples already shown are skipped with ?since; on a reconnect the
+  // browser sends Last-Event-ID (the last sample's seq), which wins.
+  const es = new EventSource(`${urls.stream(id)}?since=${state.nextIndex}`);
   state.stream = es;
   const onSample = (e) => {
     if (state.stream !== es) return;
@@ -363,28 +393,28 @@ function openStream(id) {
     } catch {
       return;
     }
-    const idx = e.lastEventId !== '' && Number.isFinite(Number(e.lastEventId))
-      ? Number(e.lastEventId) : sample.index;
+    const idx = sample.seq ?? (e.lastEventId !== '' ? Number(e.lastEventId) : undefined);
     addSample(sample, idx);
   };
   es.addEventListener('message', onSample);
-  es.addEventListener('sample', onSample);
-  es.addEventListener('config', (e) => {
-    const change = JSON.parse(e.data);
-    chart.mark(change.cycle ?? chart.data[0].at(-1) ?? 0, describeChange(change.config ?? change));
+  es.addEventListener('change', (e) => {
+    if (state.stream === es) addChange(JSON.parse(e.data));
   });
-  es.addEventListener('state', () => pollStatus());
+  es.addEventListener('status', (e) => {
+    if (state.stream === es) showStatus(JSON.parse(e.data));
+  });
   es.onerror = () => {
     // EventSource reconnects by itself, sending Last-Event-ID.
   };
 }
 
+/** "ν=50 Hz, A=0.2 cm" from a flat {"drive.frequency": 50, ...}. */
 function describeChange(c) {
   if (!c || typeof c !== 'object') return '';
   const parts = [];
-  const nu = c.drive?.frequency ?? c.frequency;
-  const A = c.drive?.amplitude ?? c.amplitude;
-  const r = c.restitution?.r ?? c.r;
+  const nu = c['drive.frequency'];
+  const A = c['drive.amplitude'];
+  const r = c['restitution.r'] ?? c.r;
   if (nu !== undefined) parts.push(`ν=${fmt(nu)} Hz`);
   if (A !== undefined) parts.push(`A=${fmt(A)} cm`);
   if (r !== undefined) parts.push(`r=${fmt(r)}`);
@@ -406,7 +436,13 @@ async function pollStatus() {
     throw e;
   }
   if (state.current !== cur) return;
-  state.info = info;
+  showStatus(info);
+}
+
+/** Fills the status line from GET /api/sessions/{id} or a stream status event. */
+function showStatus(info) {
+  if (!state.current || String(info.id) !== String(state.current.id)) return;
+  state.info = { ...state.info, ...info };
   const st = info.state ?? '–';
   $('state').textContent = st;
   $('state').className = `state ${st}`;
@@ -451,26 +487,31 @@ function setDownloads(id, model) {
 
 // -------------------------------------------------- live parameter sliders --
 
-function sliderSpecs(model, config) {
-  if (model === 'meanfield') {
-    return [
-      { path: 'R_MF', label: 'R<sub>MF</sub>', min: 1, max: 60, step: 0.5, unit: '' },
-      { path: 'r', label: 'r', min: 0.5, max: 1, step: 0.005, unit: '' },
-    ];
-  }
-  const nu = config.drive?.frequency ?? 47;
-  const A = config.drive?.amplitude ?? 0.2;
-  return [
-    { path: 'drive.frequency', label: '&nu;', min: 5, max: Math.max(100, 2 * nu), step: 0.5, unit: 'Hz' },
-    { path: 'drive.amplitude', label: 'A', min: 0.01, max: Math.max(1, 3 * A), step: 0.005, unit: 'cm' },
-  ];
+/** Sliders for the keys the session lets change while it runs (live_keys). */
+function sliderSpecs(config, liveKeys) {
+  const nu = Number(config.drive?.frequency ?? 47);
+  const A = Number(config.drive?.amplitude ?? 0.2);
+  const known = {
+    'drive.frequency': { label: '&nu;', min: 5, max: Math.max(100, 2 * nu), step: 0.5, unit: 'Hz' },
+    'drive.amplitude': { label: 'A', min: 0.01, max: Math.max(1, 3 * A), step: 0.005, unit: 'cm' },
+    'restitution.r': { label: 'r', min: 0.5, max: 1, step: 0.005, unit: '' },
+    r: { label: 'r', min: 0.5, max: 1, step: 0.005, unit: '' },
+    R_MF: { label: 'R<sub>MF</sub>', min: 0.5, max: 100, step: 0.5, unit: '' },
+  };
+  return liveKeys.map((path) => {
+    if (known[path]) return { path, ...known[path] };
+    const v = Math.abs(Number(getPath(config, path))) || 1;
+    return { path, label: path, min: 0, max: 3 * v, step: v / 100, unit: '' };
+  });
 }
 
 function buildLiveControls() {
   const box = $('live-controls');
   box.innerHTML = '';
-  const { model, config } = state.current;
-  for (const s of sliderSpecs(model, config)) {
+  const { config } = state.current;
+  const liveKeys = state.info?.live_keys ??
+    (state.current.model === 'meanfield' ? ['R_MF', 'r'] : ['drive.frequency', 'drive.amplitude']);
+  for (const s of sliderSpecs(config, liveKeys)) {
     const value = getPath(config, s.path);
     if (value === undefined) continue;
     const label = el('label', { class: 'slider' }, `<span class="name">${s.label}</span>`);
@@ -508,9 +549,10 @@ async function patchLive(path, value) {
   setPath(patch, path, value);
   const r = await api.patchConfig(cur.id, patch);
   if (state.current !== cur) return;
+  if (r?.derived) cur.derived = r.derived;
   if (r?.config) cur.config = r.config;
   else setPath(cur.config, path, value);
-  chart.mark(chart.data[0].at(-1) ?? 0, describeChange(patch));
+  // The stream's "change" event puts the marker where the engine applied it.
   showLiveR();
 }
 
@@ -582,6 +624,10 @@ async function main() {
   });
   await guarded(loadPresets);
   await guarded(refreshSessions);
+  // Show a session right away (granserve starts with a default one).
+  if (!state.current && state.sessions.length) {
+    await guarded(() => selectSession(state.sessions[0].id));
+  }
   setInterval(() => guarded(pollStatus), 1000);
   setInterval(() => refreshSessions().catch(() => {}), 3000);
 }
