@@ -4,7 +4,8 @@
 
 export class ApiError extends Error {
   constructor(status, message, field) {
-    super(field ? `${message} (field: ${field})` : message);
+    // granserve's messages start with the field; name it only when missing.
+    super(field && !message.includes(field) ? `${field}: ${message}` : message);
     this.status = status;
     this.field = field ?? null;
   }
@@ -70,5 +71,6 @@ export const urls = {
   csv: (id) => `/api/sessions/${enc(id)}/occupation?since=0&format=csv`,
   json: (id) => `/api/sessions/${enc(id)}/occupation?since=0`,
   state: (id) => `/api/sessions/${enc(id)}/state`,
+  observables: (id) => `/api/sessions/${enc(id)}/observables`,
   snapshot: (id, w, h) => `/api/sessions/${enc(id)}/snapshot.png?width=${w}&height=${h}`,
 };

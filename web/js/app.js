@@ -135,7 +135,11 @@ function choosePreset(name) {
   const summary = state.presets.find((p) => p.name === name);
   if (!summary) return;
   const doc = summary.parameters ?? summary.config ?? summary;
-  state.preset = structuredClone({ ...doc, model: summary.model ?? doc.model ?? 'edmd' });
+  state.preset = structuredClone({
+    ...doc,
+    model: summary.model ?? doc.model ?? 'edmd',
+    caption: summary.caption ?? doc.caption,
+  });
   state.edited = structuredClone(state.preset);
   $('preset-description').textContent = summary.description ?? doc.description ?? '';
   const paper = doc.paper ?? summary.paper;
@@ -266,7 +270,20 @@ async function createSession() {
   const body = { model: doc.model, preset: $('preset').value, config: diff(state.preset, doc) };
   const seed = Number($('seed').value);
   if (Number.isFinite(seed)) body.seed = seed;
-  const created = await api.create(body);
+  for (const bad of $('params').querySelectorAll('.bad')) bad.classList.remove('bad');
+  let created;
+  try {
+    created = await api.create(body);
+  } catch (e) {
+    // Point at the input the server complains about ("config.drive.amplitude").
+    const path = e.field?.replace(/^config\./, '');
+    const input = path && $('params').querySelector(`[data-path="${CSS.escape(path)}"]`);
+    if (input) {
+      input.classList.add('bad');
+      input.focus();
+    }
+    throw e;
+  }
   await refreshSessions();
   await selectSession(created.id, created);
   return created;
@@ -480,6 +497,8 @@ function setDownloads(id, model) {
   $('dl-json').download = `granserve-${id}-occupation.json`;
   $('dl-state').href = urls.state(id);
   $('dl-state').download = `granserve-${id}-state.json`;
+  $('dl-obs').href = urls.observables(id);
+  $('dl-obs').download = `granserve-${id}-observables.json`;
   $('dl-png').hidden = model === 'meanfield';
   $('dl-png').href = urls.snapshot(id, 1600, 1200);
   $('dl-png').download = `granserve-${id}-snapshot.png`;
@@ -599,8 +618,9 @@ async function main() {
   $('restore-preset').addEventListener('click', () => choosePreset($('preset').value));
   $('create').addEventListener('click', () => guarded(createSession));
   $('run').addEventListener('click', () => guarded(async () => {
-    const cycles = Number($('cycles').value);
-    await api.run(state.current.id, cycles);
+    // An empty field runs until paused.
+    const raw = $('cycles').value.trim();
+    await api.run(state.current.id, raw === '' ? null : Number(raw));
     await pollStatus();
   }));
   $('pause').addEventListener('click', () => guarded(async () => {

@@ -61,6 +61,10 @@ export class OccupationChart {
       hooks: { draw: [(u) => this.drawMarkers(u)] },
     };
     this.plot = new uPlot(opts, this.data, this.el);
+    this.empty = document.createElement('div');
+    this.empty.className = 'chart-empty';
+    this.empty.textContent = 'No samples yet: run the session.';
+    this.el.querySelector('.u-over')?.append(this.empty);
   }
 
   width() {
@@ -91,6 +95,7 @@ export class OccupationChart {
       }
     }
     this.el.dataset.points = String(this.points);
+    if (this.empty) this.empty.hidden = true;
     this.schedule();
   }
 

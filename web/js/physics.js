@@ -35,6 +35,9 @@ export function controlParameterR(cfg) {
   const r = cfg.restitution?.r ?? EDMD_DEFAULTS.restitution.r;
   const Lx = cfg.box?.width ?? EDMD_DEFAULTS.box.width;
   const species = cfg.species ?? [];
+  // Outside the physical range R has no meaning (the server rejects these).
+  if (species.some((s) => !(s.count >= 0) || !(s.diameter > 0))) return NaN;
+  if (!(Lx > 0) || !(A > 0) || !(nu > 0) || !(h > 0) || !(g >= 0) || !(r > 0 && r <= 1)) return NaN;
   const N = species.reduce((a, s) => a + s.count, 0);
   const sigma = meanDiameter(species);
   const drive = A * nu;
