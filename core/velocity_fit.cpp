@@ -135,7 +135,7 @@ RescaledDistribution rescale_samples(const std::vector<double>& vx, int bins, do
   return d;
 }
 
-RescaledDistribution rescale_histogram(const Histogram& h) {
+RescaledDistribution rescale_histogram(const Histogram& h, double outside) {
   const int bins = static_cast<int>(h.counts.size());
   if (bins < 2)
     throw std::invalid_argument("histogram: " + std::to_string(bins) +
@@ -155,8 +155,11 @@ RescaledDistribution rescale_histogram(const Histogram& h) {
     s2 += c * v * v;
   }
   if (!(n > 0.0)) throw std::invalid_argument("histogram: no counts");
+  if (!(outside >= 0.0))
+    throw std::invalid_argument("histogram: outside = " + std::to_string(outside) +
+                                ", must be >= 0");
   RescaledDistribution d;
-  d.samples = n;
+  d.samples = n + outside;
   d.v_rms = std::sqrt(s2 / n);
   if (!(d.v_rms > 0.0)) throw std::invalid_argument("histogram: all counts at v = 0, no rms");
   d.du = w / d.v_rms;

@@ -59,8 +59,9 @@ RescaledDistribution rescale_samples(const std::vector<double>& vx, int bins = 6
 
 /// Rescales a raw histogram of v_x (the engine's Observables::vx): v_rms from
 /// the bin centres (no Sheppard correction: its relative effect on v_rms^2 is
-/// w^2/(12 v_rms^2) for bins of width w), bins kept as given, in u.
-RescaledDistribution rescale_histogram(const Histogram& vx);
+/// w^2/(12 v_rms^2) for bins of width w), bins kept as given, in u. `outside`
+/// counts samples beyond [lo, hi): they enter n (the normalisation), not v_rms.
+RescaledDistribution rescale_histogram(const Histogram& vx, double outside = 0.0);
 
 struct VelocityFit {
   VelocityLaw law;

@@ -34,8 +34,9 @@ const char* kUsage =
     "  velocity-fit  v_x rescaled by v_rms, fit of A/(exp(b|u|^l)+exp(-b|u|^l))\n"
     "\n"
     "input: residence, spectrum, regime read gransim run/meanfield NDJSON or CSV\n"
-    "  (t,left_1,left_2,right_1,right_2); velocity-fit reads one v_x a line or a\n"
-    "  JSON histogram {\"lo\":..,\"hi\":..,\"counts\":[..]}. FILE '-' is stdin.\n"
+    "  (t,left_1,left_2,right_1,right_2); velocity-fit reads one v_x a line, a\n"
+    "  JSON histogram {\"lo\":..,\"hi\":..,\"counts\":[..]}, or a gransim run file\n"
+    "  (its summary's histograms.vx). FILE '-' is stdin.\n"
     "\n"
     "options:\n"
     "  --input FILE        the input (required)\n"
@@ -54,7 +55,9 @@ const char* kUsage =
     "  --discard F         regime: leading fraction dropped as transient (default 0.1)\n"
     "  --segments K        regime: Welch segments (default 4)\n"
     "  --u-max U           velocity-fit: histogram range [-U, U] in v/v_rms (default 6)\n"
-    "  --min-count N       velocity-fit: least counts of a fitted bin (default 5)\n";
+    "  --min-count N       velocity-fit: least counts of a fitted bin (default 5)\n"
+    "  --compartment C     velocity-fit of a gransim run file: compartment, 1-based\n"
+    "                      (default: every compartment); --species likewise\n";
 
 // JSON number, or null for NaN and infinities (JSON has neither).
 nlohmann::json num(double x) {
@@ -105,7 +108,7 @@ Args parse(const std::vector<std::string>& argv) {
        {"input", "out", "threshold", "species", "clock", "segment", "overlap", "window", "seed",
         "confidence", "censoring"}},
       {"regime", {"input", "out", "threshold", "species", "clock", "discard", "segments"}},
-      {"velocity-fit", {"input", "out", "bins", "u-max", "min-count"}},
+      {"velocity-fit", {"input", "out", "bins", "u-max", "min-count", "compartment", "species"}},
   };
   Args a;
   if (argv.empty()) throw UsageError{std::string("missing ANALYSIS\n\n") + kUsage};
@@ -202,6 +205,11 @@ nlohmann::json run_residence(const Args& a) {
   j["ci"] = {num(fit.ci_lo), num(fit.ci_hi)};
   j["fit"] = fit_json(fit);
   j["switches"] = iv.empty() ? 0 : static_cast<int>(iv.size()) - 1;
+  // The share of samples at or beyond the threshold: residence times mean
+  // plateaus only when it is large (see docs/analysis.md).
+  std::size_t decided = 0;
+  for (Side s : h.instant) decided += s != Side::kUndecided;
+  j["decided_fraction"] = h.instant.empty() ? 0.0 : static_cast<double>(decided) / h.instant.size();
   nlohmann::json cens = nlohmann::json::object();
   if (!iv.empty()) {
     cens["first"] = {{"side", to_string(iv.front().side)}, {"duration", iv.front().duration()}};
@@ -310,28 +318,15 @@ nlohmann::json run_regime(const Args& a) {
   return j;
 }
 
-nlohmann::json run_velocity_fit(const Args& a) {
-  const VelocityInput in = read_velocity_input_file(a.str("input", ""));
-  RescaledDistribution d;
-  if (in.is_histogram) {
-    if (a.has("bins") || a.has("u-max"))
-      throw UsageError{"--bins and --u-max apply to velocity samples, not to a histogram input"};
-    d = rescale_histogram(in.histogram);
-  } else {
-    d = rescale_samples(in.samples, static_cast<int>(a.integer("bins", 60, 2, 100000)),
-                        a.real("u-max", 6.0));
-  }
+nlohmann::json velocity_json(const RescaledDistribution& d, const Args& a) {
   const VelocityFit f = fit_velocity_law(d, VelocityLaw{}, a.real("min-count", 5.0));
   std::vector<double> model(d.u.size());
   for (std::size_t k = 0; k < d.u.size(); ++k) model[k] = f.law(d.u[k]);
   nlohmann::json cov = nlohmann::json::array();
   for (const auto& row : f.covariance) cov.push_back({num(row[0]), num(row[1]), num(row[2])});
   nlohmann::json j;
-  j["analysis"] = "velocity-fit";
-  j["input"] = in.is_histogram ? "histogram" : "samples";
   j["samples"] = d.samples;
   j["v_rms"] = d.v_rms;
-  j["law"] = "f(u) = A / (exp(beta |u|^lambda) + exp(-beta |u|^lambda)), u = v_x / v_rms";
   j["fit"] = {
       {"A", f.law.A},
       {"beta", f.law.beta},
@@ -349,6 +344,52 @@ nlohmann::json run_velocity_fit(const Args& a) {
                     {"density", nums(d.density)},
                     {"error", nums(d.error)},
                     {"model", nums(model)}};
+  return j;
+}
+
+nlohmann::json run_velocity_fit(const Args& a) {
+  const VelocityInput in = read_velocity_input_file(a.str("input", ""));
+  const char* law = "f(u) = A / (exp(beta |u|^lambda) + exp(-beta |u|^lambda)), u = v_x / v_rms";
+  if (in.kind != VelocityInput::Kind::kRun && (a.has("compartment") || a.has("species")))
+    throw UsageError{"--compartment and --species select histograms of a gransim run file only"};
+  if (in.kind != VelocityInput::Kind::kSamples && (a.has("bins") || a.has("u-max")))
+    throw UsageError{"--bins and --u-max apply to velocity samples, not to histograms"};
+  if (in.kind == VelocityInput::Kind::kRun) {
+    // Every (compartment, species) histogram of the run, or the selected ones.
+    const long K = static_cast<long>(in.vx.size());
+    const long c_sel = a.integer("compartment", 0, 1, K);
+    nlohmann::json fits = nlohmann::json::array();
+    for (long c = 1; c <= K; ++c) {
+      if (c_sel && c != c_sel) continue;
+      const long S = static_cast<long>(in.vx[c - 1].size());
+      const long s_sel = a.integer("species", 0, 1, S);
+      for (long m = 1; m <= S; ++m) {
+        if (s_sel && m != s_sel) continue;
+        nlohmann::json one;
+        one["compartment"] = c;
+        one["species"] = m;
+        try {
+          one.update(velocity_json(
+              rescale_histogram(in.vx[c - 1][m - 1], in.vx_outside[c - 1][m - 1]), a));
+        } catch (const std::invalid_argument& e) {
+          one["error"] = e.what();  // e.g. an empty compartment: reported, not fatal
+        }
+        fits.push_back(one);
+      }
+    }
+    return {{"analysis", "velocity-fit"}, {"input", "run"}, {"law", law}, {"fits", fits}};
+  }
+  RescaledDistribution d;
+  if (in.kind == VelocityInput::Kind::kHistogram) {
+    d = rescale_histogram(in.histogram, in.outside);
+  } else {
+    d = rescale_samples(in.samples, static_cast<int>(a.integer("bins", 60, 2, 100000)),
+                        a.real("u-max", 6.0));
+  }
+  nlohmann::json j = velocity_json(d, a);
+  j["analysis"] = "velocity-fit";
+  j["input"] = in.kind == VelocityInput::Kind::kHistogram ? "histogram" : "samples";
+  j["law"] = law;
   return j;
 }
 

@@ -244,6 +244,38 @@ OccupationSeries read_occupation_series_file(const std::string& path) {
   return read_occupation_series(f, path);
 }
 
+namespace {
+
+// A histogram object {"lo", "hi", "counts", "underflow"?, "overflow"?}.
+Histogram json_histogram(const nlohmann::json& j, const std::string& where, const std::string& name,
+                         int line, double& outside) {
+  if (!j.is_object()) throw SeriesReadError(name, line, where + ": expected a histogram object");
+  for (const char* key : {"lo", "hi", "counts"})
+    if (!j.contains(key)) throw SeriesReadError(name, line, where + ": missing \"" + key + "\"");
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (it.key() != "lo" && it.key() != "hi" && it.key() != "counts" && it.key() != "underflow" &&
+        it.key() != "overflow")
+      throw SeriesReadError(name, line,
+                            where + ": unknown key \"" + it.key() +
+                                "\" (allowed: lo, hi, counts, underflow, overflow)");
+  Histogram h;
+  h.lo = json_number(j["lo"], where + ".lo", name, line);
+  h.hi = json_number(j["hi"], where + ".hi", name, line);
+  if (!(h.hi > h.lo)) throw SeriesReadError(name, line, where + ": hi must exceed lo");
+  if (!j["counts"].is_array() || j["counts"].size() < 2)
+    throw SeriesReadError(name, line,
+                          where + ": \"counts\" must be an array of at least 2 numbers");
+  for (std::size_t k = 0; k < j["counts"].size(); ++k)
+    h.counts.push_back(
+        json_count(j["counts"][k], where + ".counts[" + std::to_string(k) + "]", name, line));
+  outside = 0.0;
+  for (const char* key : {"underflow", "overflow"})
+    if (j.contains(key)) outside += json_count(j[key], where + "." + key, name, line);
+  return h;
+}
+
+}  // namespace
+
 VelocityInput read_velocity_input(std::istream& in, const std::string& name) {
   VelocityInput v;
   std::string text;
@@ -252,35 +284,56 @@ VelocityInput read_velocity_input(std::istream& in, const std::string& name) {
     ++line;
     const std::string s = trim(text);
     if (s.empty() || s[0] == '#') continue;
-    if (s[0] == '{' && v.samples.empty() && !v.is_histogram) {
-      // The rest of the stream is the JSON object (it may span lines).
-      std::string rest = s;
+    if (s[0] == '{' && v.samples.empty()) {
+      // JSON: the rest of the stream is one object (it may span lines), or
+      // gransim run NDJSON whose last line is the summary.
+      const int first_line = line;
+      std::vector<std::string> lines = {s};
       std::string more;
-      while (std::getline(in, more)) rest += "\n" + more;
-      nlohmann::json j;
-      try {
-        j = nlohmann::json::parse(rest);
-      } catch (const nlohmann::json::parse_error& e) {
-        throw SeriesReadError(name, line, std::string("invalid JSON histogram: ") + e.what());
+      while (std::getline(in, more)) lines.push_back(more);
+      std::string all;
+      for (const std::string& l : lines) all += l + "\n";
+      nlohmann::json j = nlohmann::json::parse(all, nullptr, false);
+      int at = first_line;
+      if (j.is_discarded()) {
+        std::size_t last = lines.size();
+        while (last > 0 && trim(lines[last - 1]).empty()) --last;
+        at = first_line + static_cast<int>(last) - 1;
+        j = nlohmann::json::parse(lines[last - 1], nullptr, false);
+        if (j.is_discarded() || !j.is_object() || !j.contains("summary"))
+          throw SeriesReadError(name, at,
+                                "neither one JSON histogram object nor gransim run NDJSON ending "
+                                "with a {\"summary\": ..} line");
       }
-      for (const char* key : {"lo", "hi", "counts"})
-        if (!j.contains(key))
-          throw SeriesReadError(name, line, std::string("histogram: missing \"") + key + "\"");
-      for (auto it = j.begin(); it != j.end(); ++it)
-        if (it.key() != "lo" && it.key() != "hi" && it.key() != "counts")
-          throw SeriesReadError(
-              name, line, "histogram: unknown key \"" + it.key() + "\" (allowed: lo, hi, counts)");
-      v.is_histogram = true;
-      v.histogram.lo = json_number(j["lo"], "lo", name, line);
-      v.histogram.hi = json_number(j["hi"], "hi", name, line);
-      if (!(v.histogram.hi > v.histogram.lo))
-        throw SeriesReadError(name, line, "histogram: hi must exceed lo");
-      if (!j["counts"].is_array() || j["counts"].size() < 2)
-        throw SeriesReadError(name, line,
-                              "histogram: \"counts\" must be an array of at least 2 numbers");
-      for (std::size_t k = 0; k < j["counts"].size(); ++k)
-        v.histogram.counts.push_back(
-            json_count(j["counts"][k], "counts[" + std::to_string(k) + "]", name, line));
+      if (j.is_object() && j.contains("summary")) {
+        const nlohmann::json& sum = j["summary"];
+        if (!sum.is_object() || !sum.contains("histograms") || !sum["histograms"].is_object() ||
+            !sum["histograms"].contains("vx"))
+          throw SeriesReadError(name, at, "the summary has no histograms.vx");
+        const nlohmann::json& vx = sum["histograms"]["vx"];
+        if (!vx.is_array() || vx.empty())
+          throw SeriesReadError(name, at, "summary.histograms.vx must be a non-empty array");
+        v.kind = VelocityInput::Kind::kRun;
+        for (std::size_t a = 0; a < vx.size(); ++a) {
+          if (!vx[a].is_array())
+            throw SeriesReadError(name, at,
+                                  "summary.histograms.vx[" + std::to_string(a) +
+                                      "] must be an array (one histogram per species)");
+          v.vx.emplace_back();
+          v.vx_outside.emplace_back();
+          for (std::size_t m = 0; m < vx[a].size(); ++m) {
+            double outside = 0.0;
+            v.vx.back().push_back(json_histogram(
+                vx[a][m],
+                "summary.histograms.vx[" + std::to_string(a) + "][" + std::to_string(m) + "]", name,
+                at, outside));
+            v.vx_outside.back().push_back(outside);
+          }
+        }
+        return v;
+      }
+      v.kind = VelocityInput::Kind::kHistogram;
+      v.histogram = json_histogram(j, "histogram", name, at, v.outside);
       return v;
     }
     double x = 0.0;

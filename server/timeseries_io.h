@@ -13,9 +13,13 @@
 // Blank lines are skipped. t must increase strictly; counts must be finite
 // and >= 0. Any problem throws SeriesReadError "NAME:LINE: what is wrong".
 //
-// Velocity samples (velocity-fit): either one v_x a line (blank lines and
-// lines starting with '#' skipped), or one JSON object, a raw histogram of
-// v_x: {"lo": .., "hi": .., "counts": [..]} (the engine's histogram form).
+// Velocity input (velocity-fit), by its first non-blank character:
+// - a number: one v_x a line (blank lines and lines starting with '#' skipped);
+// - '{': either one JSON object, a raw histogram of v_x
+//     {"lo": .., "hi": .., "counts": [..], "underflow": .., "overflow": ..}
+//   (underflow and overflow optional: counts outside [lo, hi)), or a whole
+//   gransim run NDJSON file, whose final {"summary": ..} line holds
+//   histograms.vx[compartment][species] in that form.
 #pragma once
 
 #include <istream>
@@ -47,9 +51,13 @@ OccupationSeries read_occupation_series(std::istream& in, const std::string& nam
 OccupationSeries read_occupation_series_file(const std::string& path);
 
 struct VelocityInput {
-  bool is_histogram = false;
-  std::vector<double> samples;  ///< when !is_histogram
-  Histogram histogram;          ///< when is_histogram
+  enum class Kind { kSamples, kHistogram, kRun } kind = Kind::kSamples;
+  std::vector<double> samples;  ///< kSamples
+  Histogram histogram;          ///< kHistogram
+  double outside = 0.0;         ///< kHistogram: underflow + overflow
+  /// kRun: summary.histograms.vx[compartment][species] and their outside counts.
+  std::vector<std::vector<Histogram>> vx;
+  std::vector<std::vector<double>> vx_outside;
 };
 
 /// Reads velocity samples or a histogram (see above).

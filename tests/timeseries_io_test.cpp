@@ -99,11 +99,11 @@ TEST(TimeseriesIo, MalformedLinesAreErrorsNamingTheLine) {
 TEST(TimeseriesIo, ReadsVelocitySamplesOrAHistogram) {
   std::istringstream a("# v_x in cm/s\n1.5\n-2\n\n3e1\n");
   const VelocityInput v = read_velocity_input(a, "v");
-  EXPECT_FALSE(v.is_histogram);
+  EXPECT_EQ(v.kind, VelocityInput::Kind::kSamples);
   EXPECT_EQ(v.samples, (std::vector<double>{1.5, -2.0, 30.0}));
   std::istringstream b("{\"lo\": -10, \"hi\": 10,\n \"counts\": [1, 2, 3, 4]}\n");
   const VelocityInput h = read_velocity_input(b, "v");
-  EXPECT_TRUE(h.is_histogram);
+  EXPECT_EQ(h.kind, VelocityInput::Kind::kHistogram);
   EXPECT_DOUBLE_EQ(h.histogram.lo, -10.0);
   EXPECT_EQ(h.histogram.counts.size(), 4u);
   std::istringstream c("1.0\nfast\n");
@@ -115,6 +115,28 @@ TEST(TimeseriesIo, ReadsVelocitySamplesOrAHistogram) {
   }
   std::istringstream d("{\"lo\": 0, \"hi\": 1, \"counts\": [1, 2], \"bins\": 2}");
   EXPECT_THROW(read_velocity_input(d, "v"), SeriesReadError);
+  std::istringstream e(
+      "{\"lo\": 0, \"hi\": 1, \"counts\": [1, 2], \"underflow\": 3, \"overflow\": 1}");
+  EXPECT_DOUBLE_EQ(read_velocity_input(e, "v").outside, 4.0);
+}
+
+TEST(TimeseriesIo, ReadsVelocityHistogramsFromARunSummary) {
+  std::istringstream in(
+      R"({"t": 0, "compartments": [{"counts": [1, 2]}, {"counts": [3, 4]}]}
+{"summary": {"events": 3, "histograms": {"vx": [[{"lo": -1, "hi": 1, "counts": [1, 2], "underflow": 0, "overflow": 1}, {"lo": -1, "hi": 1, "counts": [3, 4]}], [{"lo": -2, "hi": 2, "counts": [5, 6, 7]}, {"lo": -1, "hi": 1, "counts": [0, 0]}]]}}}
+)");
+  const VelocityInput v = read_velocity_input(in, "run");
+  ASSERT_EQ(v.kind, VelocityInput::Kind::kRun);
+  ASSERT_EQ(v.vx.size(), 2u);
+  EXPECT_EQ(v.vx[1][0].counts.size(), 3u);
+  EXPECT_DOUBLE_EQ(v.vx_outside[0][0], 1.0);
+  std::istringstream bad("{\"t\": 0}\n{\"t\": 1}\n");
+  try {
+    read_velocity_input(bad, "run");
+    ADD_FAILURE() << "no error";
+  } catch (const SeriesReadError& e) {
+    EXPECT_EQ(e.line(), 2);  // the last line should have been the summary
+  }
 }
 
 }  // namespace
