@@ -59,6 +59,7 @@ set_tests_properties(browser_physics browser_frontend PROPERTIES
 add_executable(gran_bench
   bench/bench_main.cpp
   # benchmark sources
+  bench/predict_bench.cpp
   bench/render_bench.cpp
 )
 target_link_libraries(gran_bench PRIVATE granserve_lib benchmark::benchmark gran_warnings)
