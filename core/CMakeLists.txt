@@ -22,6 +22,7 @@ add_library(granular_core STATIC
   chi_square.cpp
   krouskop_talbot.cpp
   occupation_series.cpp
+  profiles.cpp
   regime.cpp
   residence.cpp
   spectrum.cpp
