@@ -45,6 +45,7 @@ struct CvodeIntegrator::Handles {
   std::unique_ptr<_generic_N_Vector, VectorDeleter> y;
   std::unique_ptr<_generic_N_Vector, VectorDeleter> atol;
   std::unique_ptr<_generic_N_Vector, VectorDeleter> constraints;
+  std::unique_ptr<_generic_N_Vector, VectorDeleter> dky;  // dense-output scratch
   std::unique_ptr<_generic_SUNMatrix, MatrixDeleter> A;
   std::unique_ptr<_generic_SUNLinearSolver, SolverDeleter> LS;
   std::unique_ptr<void, MemDeleter> mem;
@@ -195,10 +196,12 @@ void CvodeIntegrator::step(double t_stop, double* y, double* t) {
 }
 
 void CvodeIntegrator::dense_output(double t, int k, double* out) const {
-  // A temporary vector wrapping out: CVodeGetDky writes into it directly.
-  std::unique_ptr<_generic_N_Vector, VectorDeleter> v(N_VMake_Serial(n_, out, h_->ctx.get()));
-  if (!v) throw CvodeError("N_VMake_Serial failed", -1);
-  check(CVodeGetDky(h_->mem.get(), t, k, v.get()), "CVodeGetDky");
+  if (!h_->dky) {
+    h_->dky.reset(N_VNew_Serial(n_, h_->ctx.get()));
+    if (!h_->dky) throw CvodeError("N_VNew_Serial failed", -1);
+  }
+  check(CVodeGetDky(h_->mem.get(), t, k, h_->dky.get()), "CVodeGetDky");
+  std::memcpy(out, N_VGetArrayPointer(h_->dky.get()), sizeof(double) * n_);
 }
 
 std::vector<int> CvodeIntegrator::root_info() const {

@@ -286,12 +286,15 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
   };
 
   double t = 0.0;
+  long out_index = 0;  // outputs at (out_index + 1) * output_interval: no drift
   double next_out = opt.output_interval > 0.0 ? opt.output_interval : 2.0 * horizon + 1.0;
   double next_check = opt.check_interval;
   if (observer) observer(0.0, y.data());
   bool settled = false, oscillating = false;
   // With an observer every output time up to t_max is written.
-  const double t_min = observer ? opt.t_max : 0.0;
+  const double t_out_end = opt.output_until > 0.0 ? opt.output_until : opt.t_max;
+  const double t_min = observer ? t_out_end : 0.0;
+  horizon = std::max(horizon, t_min);
   FixedPoint settled_fp;
   double t_prev = 0.0;
   int sign_prev = 0;
@@ -341,10 +344,10 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
     }
     c_prev = c_now;
     t_prev = t;
-    while (observer && next_out <= t && next_out <= opt.t_max) {
+    while (observer && next_out <= t && next_out <= t_out_end * (1.0 + 1e-12)) {
       I.dense_output(next_out, 0, ybuf.data());
       observer(next_out, ybuf.data());
-      next_out += opt.output_interval;
+      next_out = opt.output_interval * static_cast<double>(++out_index + 1);
     }
     if (t >= next_check) {
       next_check = std::max(t + opt.check_interval, 1.05 * t);

@@ -10,6 +10,9 @@ add_library(granserve_lib STATIC
   # event-driven engine
   cli_run.cpp
   # mean-field model
+  mean_field_json.cpp
+  cli_meanfield.cpp
+  cli_phase.cpp
   # sessions, rendering
   renderer.cpp
   # analysis

@@ -12,6 +12,8 @@ namespace gran {
 // Subcommands are declared here and defined in server/cli_<name>.cpp.
 int run_main(const std::vector<std::string>& args);
 int analyze_main(const std::vector<std::string>& args);  // server/cli_analyze.cpp
+int meanfield_main(const std::vector<std::string>& args);  // server/cli_meanfield.cpp
+int phase_main(const std::vector<std::string>& args);      // server/cli_phase.cpp
 }  // namespace gran
 
 namespace {
@@ -21,6 +23,8 @@ const gran::Command kCommands[] = {
     {"help", "print this help", nullptr},
     {"run", "event-driven simulation run, NDJSON samples + summary", gran::run_main},
     {"analyze", "residence times, spectrum, regime, velocity fit of a series", gran::analyze_main},
+    {"meanfield", "mean-field run (CVODE), NDJSON states + regime summary", gran::meanfield_main},
+    {"phase", "mean-field phase diagram (phase1, phase2) as JSON", gran::phase_main},
 };
 
 void print_usage(FILE* out) {

@@ -7,6 +7,7 @@
 
 #include "server/config_json.h"
 #include "server/json_reader.h"
+#include "server/mean_field_json.h"
 
 #ifndef GRAN_SOURCE_DIR
 #define GRAN_SOURCE_DIR "."
@@ -41,14 +42,9 @@ json read_json_file(const fs::path& file) {
 
 namespace {
 
-// The mean-field keys the presets use; the mean-field codec checks values.
-void validate_meanfield_keys(const json& doc) {
-  ObjectReader in(doc, "");
-  in.ignore({"model", "figure", "panel", "description", "paper", "caption", "species", "r",
-             "R_MF", "eta", "tau_s", "u_s", "sigma", "area", "Lx", "t_end", "initial",
-             "sweep", "exchange_energy"});
-  in.finish();
-}
+// Mean-field documents: the mean-field codec checks keys and values (and the
+// sweep of phase presets).
+void validate_meanfield_keys(const json& doc) { validate_mean_field_document(doc); }
 
 }  // namespace
 

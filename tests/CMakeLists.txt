@@ -32,6 +32,7 @@ gran_add_test(mean_field_test mean_field_test.cpp LIBS granular_core)
 gran_add_test(cvode_integrator_test cvode_integrator_test.cpp LIBS granular_core)
 gran_add_test(mean_field_analysis_test mean_field_analysis_test.cpp LIBS granular_core)
 gran_add_test(phase_diagram_test phase_diagram_test.cpp LIBS granular_core)
+gran_add_test(mean_field_json_test mean_field_json_test.cpp LIBS granserve_lib)
 # sessions, rendering
 gran_add_test(renderer_test renderer_test.cpp LIBS granserve_lib)
 # analysis
@@ -60,6 +61,7 @@ set_tests_properties(browser_physics browser_frontend PROPERTIES
 add_executable(gran_bench
   bench/bench_main.cpp
   # benchmark sources
+  bench/mean_field_bench.cpp
   bench/predict_bench.cpp
   bench/render_bench.cpp
 )

@@ -66,9 +66,11 @@ TEST(PhaseDiagram, Phase1DirectCrossoverAtEqualMassesAndABandAtLargeRatio) {
     if (s.x == 7.0 && s.kind == "hopf") {
       hopf7 = true;
       EXPECT_GT(s.omega, 0.0);
-      for (const auto& t : d.transitions)
-        if (t.x == 7.0 && t.above == Regime::kOscillating && t.below == Regime::kSymmetric)
+      for (const auto& t : d.transitions) {
+        if (t.x == 7.0 && t.above == Regime::kOscillating && t.below == Regime::kSymmetric) {
           EXPECT_NEAR(t.R, s.R, 0.02 * s.R);  // supercritical: no hysteresis
+        }
+      }
     }
   }
   EXPECT_TRUE(pitch1);
