@@ -141,6 +141,6 @@ class CalendarQueue {
 };
 
 /// The queue the engine uses (the faster in engine_bench).
-using EventQueue = EventHeap;
+using EventQueue = CalendarQueue;
 
 }  // namespace gran

@@ -455,6 +455,27 @@ void Simulation::Impl::place_initial() {
     sys.kin[i].vx = s * normal(rng);
     sys.kin[i].vz = s * normal(rng);
   }
+  // Number the disks in cell order (row-major), so that neighbours in space
+  // are neighbours in memory: at N = 1e6 this keeps the neighbour scans in
+  // cache (disks move slowly against the box size).
+  std::vector<std::uint32_t> order(n);
+  for (std::uint32_t i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return grid.cell_of(a) < grid.cell_of(b);
+  });
+  std::vector<Kinematics> kin(n);
+  std::vector<std::uint16_t> species(n);
+  std::vector<std::uint32_t> cells(n);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    kin[k] = sys.kin[order[k]];
+    species[k] = sys.species[order[k]];
+    cells[k] = grid.cell_of(order[k]);
+  }
+  sys.kin.swap(kin);
+  sys.species.swap(species);
+  grid.build(n, grid.x0(), grid.cx(), grid.nx(), grid.periodic_x(), grid.z0(), grid.cz(),
+             grid.nz(), grid.periodic_z());
+  for (std::uint32_t k = n; k-- > 0;) grid.insert(k, cells[k]);
 }
 
 void Simulation::Impl::setup_observers() {
@@ -1102,6 +1123,19 @@ std::uint64_t Simulation::state_hash() const {
   mix(&m.t_now, sizeof(double));
   mix(&m.n_events, sizeof(std::uint64_t));
   return h;
+}
+
+std::size_t Simulation::memory_bytes() const {
+  const Impl& m = *impl_;
+  const Observers& o = m.obs;
+  const std::size_t obs_bytes =
+      sizeof(double) * (o.ke_species.capacity() + o.n_species.capacity() + o.prof_n.capacity() +
+                        o.prof_ke.capacity() + o.hist_vx.capacity() + o.hist_vz.capacity() +
+                        o.hist_v_out.capacity() + o.hist_com.capacity()) +
+      sizeof(std::uint64_t) * o.collisions.capacity();
+  return sizeof(Impl) + m.sys.memory_bytes() + m.grid.memory_bytes() + m.queue.memory_bytes() +
+         m.ev.capacity() * sizeof(Event) + m.base_vb.capacity() * sizeof(double) +
+         m.col_bar_lo.capacity() * 4 + obs_bytes;
 }
 
 std::vector<std::string> Simulation::check_invariants() const {

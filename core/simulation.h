@@ -94,6 +94,8 @@ class Simulation {
   /// hashes: bit-identical runs. The value changes whenever the algorithm or
   /// its round-off changes, so it is compared between runs, not to a constant.
   std::uint64_t state_hash() const;
+  /// Bytes held by the engine's arrays (particles, grid, queue, observers).
+  std::size_t memory_bytes() const;
   /// Every violated invariant (core/invariants.h), empty when all hold.
   std::vector<std::string> check_invariants() const;
 

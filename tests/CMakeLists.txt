@@ -61,6 +61,7 @@ set_tests_properties(browser_physics browser_frontend PROPERTIES
 add_executable(gran_bench
   bench/bench_main.cpp
   # benchmark sources
+  bench/engine_bench.cpp
   bench/mean_field_bench.cpp
   bench/predict_bench.cpp
   bench/render_bench.cpp

@@ -1,0 +1,115 @@
+// Event-driven engine benchmarks (issue 3): events per second and driving
+// cycles per second for panels4-C, events per second for elastic periodic
+// disks at area fraction 0.3 (N = 1e3 .. 1e6), memory per disk, and the
+// two event queues on the engine's access pattern (the "hold" model).
+//
+//   build-s/tests/gran_bench --benchmark_filter='Engine|Queue'
+//
+// Counters: events_per_s counts every processed event (cell crossings
+// included, stale queue entries not); collisions_per_s counts the physical
+// ones (disk-disk, walls, base, barrier); bytes_per_disk is
+// Simulation::memory_bytes() / N.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <string>
+
+#include "core/event_queue.h"
+#include "core/predict.h"
+#include "core/simulation.h"
+#include "server/config_json.h"
+#include "server/presets.h"
+
+namespace {
+
+using gran::Simulation;
+
+std::uint64_t physical_events(const Simulation& sim) {
+  std::uint64_t n = 0;
+  for (const auto& [name, count] : sim.observables().events_by_kind) {
+    if (name.rfind("cell_", 0) != 0) n += count;
+  }
+  return n;
+}
+
+void run_chunks(benchmark::State& state, Simulation& sim, std::uint64_t chunk) {
+  const std::uint64_t e0 = sim.events();
+  const std::uint64_t p0 = physical_events(sim);
+  const double c0 = sim.cycle();
+  for (auto _ : state) sim.advance(gran::kNever, chunk);
+  const double events = static_cast<double>(sim.events() - e0);
+  state.counters["events_per_s"] = benchmark::Counter(events, benchmark::Counter::kIsRate);
+  state.counters["collisions_per_s"] = benchmark::Counter(
+      static_cast<double>(physical_events(sim) - p0), benchmark::Counter::kIsRate);
+  state.counters["cycles_per_s"] =
+      benchmark::Counter(sim.cycle() - c0, benchmark::Counter::kIsRate);
+  state.counters["bytes_per_disk"] =
+      static_cast<double>(sim.memory_bytes()) / sim.config().total_count();
+  state.SetItemsProcessed(static_cast<std::int64_t>(events));
+}
+
+// panels4-C as the paper runs it: samples every cycle, 16 looks per cycle.
+void BM_EnginePanels4C(benchmark::State& state) {
+  const gran::PresetStore store(gran::default_presets_dir());
+  gran::SamplingDef sampling;
+  sampling.averages_per_sample = static_cast<int>(state.range(0));
+  Simulation sim(gran::sim_config_from_json(store.load("panels4-C")), sampling);
+  sim.advance(500 / 47.0);  // past the initial fall
+  run_chunks(state, sim, 1000000);
+}
+BENCHMARK(BM_EnginePanels4C)->Arg(16)->Arg(0)->ArgName("looks")->Unit(benchmark::kMillisecond);
+
+// Elastic periodic disks, no gravity, no barrier, area fraction 0.3.
+void BM_EnginePeriodic(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  gran::SimConfig c;
+  const double r = 0.25, phi = 0.3;
+  c.species = {{"a", n, 1.0, 2 * r}};
+  const double side = std::sqrt(n * M_PI * r * r / phi);
+  c.box = {side, side, true, true};
+  c.compartments = 1;
+  c.gravity = 0.0;
+  c.restitution.law = gran::RestitutionLaw::kConstant;
+  c.restitution.r = 1.0;
+  c.drive.waveform = gran::Waveform::kNone;
+  c.drive.frequency = 0.0;
+  c.initial.temperature = 1.0;
+  gran::SamplingDef sampling;
+  sampling.dt = 1e9;  // no samples inside the measurement
+  sampling.averages_per_sample = 0;
+  Simulation sim(c, sampling);
+  sim.advance(gran::kNever, 2ull * n);  // a couple of collisions per disk first
+  run_chunks(state, sim, 1000000);
+}
+BENCHMARK(BM_EnginePeriodic)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMillisecond);
+
+// The queues alone on the hold model: pop the earliest slot, reschedule it
+// and one random other slot a random time later (the engine's pattern: the
+// owner and the partner are re-predicted after each event).
+template <class Queue>
+void BM_QueueHold(benchmark::State& state) {
+  const std::uint32_t n = static_cast<std::uint32_t>(state.range(0));
+  Queue q;
+  q.reset(n);
+  std::mt19937_64 rng(1);
+  std::exponential_distribution<double> gap(1.0);
+  for (std::uint32_t s = 0; s < n; ++s) q.update(s, gap(rng));
+  for (auto _ : state) {
+    const std::uint32_t s = q.top();
+    const double now = q.top_time();
+    q.update(s, now + gap(rng));
+    q.update(static_cast<std::uint32_t>(rng() % n), now + gap(rng));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK_TEMPLATE(BM_QueueHold, gran::EventHeap)->Arg(1000)->Arg(100000)->Arg(1000000);
+BENCHMARK_TEMPLATE(BM_QueueHold, gran::CalendarQueue)->Arg(1000)->Arg(100000)->Arg(1000000);
+
+}  // namespace
