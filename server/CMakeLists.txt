@@ -14,11 +14,25 @@ add_library(granserve_lib STATIC
   cli_meanfield.cpp
   cli_phase.cpp
   # sessions, rendering
+  api_errors.cpp
+  base64.cpp
+  mean_field_engine.cpp
+  render_worker.cpp
   renderer.cpp
+  sample_series.cpp
+  session.cpp
+  session_engine.cpp
+  session_manager.cpp
   # analysis
   cli_analyze.cpp
   timeseries_io.cpp
 )
+# The OpenAPI document, embedded so that /api/openapi.json needs no files.
+file(READ "${PROJECT_SOURCE_DIR}/docs/openapi.json" GRAN_OPENAPI_JSON)
+configure_file(openapi_text.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/openapi_text.cpp" @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  "${PROJECT_SOURCE_DIR}/docs/openapi.json")
+target_sources(granserve_lib PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/openapi_text.cpp")
 target_compile_features(granserve_lib PUBLIC cxx_std_20)
 target_compile_definitions(granserve_lib
   PRIVATE GRAN_VERSION="${PROJECT_VERSION}" GRAN_SOURCE_DIR="${GRAN_SOURCE_DIR}")

@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  // A client that vanishes mid-response must not kill the server.
+  std::signal(SIGPIPE, SIG_IGN);
 
   try {
     gran::HttpServer server(options);
@@ -47,6 +49,12 @@ int main(int argc, char** argv) {
     // listen() also returns when the server failed; wake the waiter then.
     pthread_kill(waiter.native_handle(), SIGTERM);
     waiter.join();
+    // Save every session to --data-dir (restored at the next start).
+    const int saved = server.save_sessions();
+    if (!options.data_dir.empty()) {
+      std::fprintf(stderr, "granserve: saved %d session(s) to %s\n", saved,
+                   options.data_dir.c_str());
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "granserve: error: %s\n", e.what());
     return 1;

@@ -1,4 +1,5 @@
-// granserve's HTTP front: routes of the REST API and the static web root.
+// granserve's HTTP front: routes of the REST API (docs/api.md,
+// /api/openapi.json) and the static web root.
 #pragma once
 
 #include <memory>
@@ -8,8 +9,13 @@
 
 namespace gran {
 
+class SessionManager;
+
 class HttpServer {
  public:
+  /// Loads the presets, restores the sessions of options.data_dir and, when
+  /// none came back, creates the default session (options.default_session).
+  /// Throws std::runtime_error naming a bad directory or preset.
   explicit HttpServer(ServerOptions options);
   ~HttpServer();
   HttpServer(const HttpServer&) = delete;
@@ -20,12 +26,20 @@ class HttpServer {
   int bind();
   /// Serves until stop(); call after bind().
   void listen();
-  /// Thread-safe; makes listen() return.
+  /// Thread-safe; makes listen() return (open streams end within ~0.3 s).
   void stop();
   /// Blocks until listen() is serving requests.
   void wait_until_ready() const;
+  /// Pauses every session and writes it to options.data_dir (no-op without
+  /// one); returns how many were saved. Call after listen() returned.
+  int save_sessions();
 
   const ServerOptions& options() const;
+  SessionManager& sessions();
+  /// Streams open now (each holds one HTTP thread).
+  int open_streams() const;
+  /// Most streams served at once: threads - 2 (the rest keep the API usable).
+  int max_streams() const;
 
  private:
   struct Impl;
@@ -34,5 +48,8 @@ class HttpServer {
 
 /// The version string reported by /api/health.
 const char* granserve_version();
+
+/// The OpenAPI 3 document served at /api/openapi.json (docs/openapi.json).
+const char* openapi_json_text();
 
 }  // namespace gran

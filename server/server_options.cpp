@@ -8,7 +8,8 @@ namespace gran {
 
 const char* server_usage() {
   return "usage: granserve [--host 127.0.0.1] [--port 8080] [--web-root DIR] [--presets DIR]\n"
-         "                 [--data-dir DIR] [--threads N] [--max-sessions N]\n";
+         "                 [--data-dir DIR] [--threads N] [--max-sessions N]\n"
+         "                 [--default-session PRESET|none]\n";
 }
 
 namespace {
@@ -49,6 +50,9 @@ ServerOptions parse_server_options(const std::vector<std::string>& args, bool& h
       o.data_dir = value;
     } else if (flag == "--threads") {
       o.threads = parse_int(flag, value, 1, 256);
+    } else if (flag == "--default-session") {
+      if (value.empty()) throw UsageError{"--default-session: empty; allowed a preset name or none"};
+      o.default_session = value;
     } else if (flag == "--max-sessions") {
       o.max_sessions = parse_int(flag, value, 1, 10000);
     } else {

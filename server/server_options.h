@@ -12,8 +12,11 @@ struct ServerOptions {
   std::string web_root;            ///< empty: default_web_root()
   std::string presets_dir;         ///< empty: default_presets_dir()
   std::string data_dir;            ///< empty: sessions are not persisted
-  int threads = 8;                 ///< HTTP worker threads
+  int threads = 32;                ///< HTTP worker threads (a live stream holds one)
   int max_sessions = 16;
+  /// Preset of the session created at start when none was restored; "none":
+  /// start without one.
+  std::string default_session = "snapshot";
 };
 
 /// The usage text, listing every flag.

@@ -35,6 +35,9 @@ gran_add_test(phase_diagram_test phase_diagram_test.cpp LIBS granular_core)
 gran_add_test(mean_field_json_test mean_field_json_test.cpp LIBS granserve_lib)
 # sessions, rendering
 gran_add_test(renderer_test renderer_test.cpp LIBS granserve_lib)
+gran_add_test(http_api_test http_api_test.cpp LIBS granserve_lib)
+gran_add_test(http_stream_test http_stream_test.cpp LIBS granserve_lib)
+gran_add_test(session_persistence_test session_persistence_test.cpp LIBS granserve_lib)
 # analysis
 gran_add_test(residence_test residence_test.cpp LIBS granular_core)
 gran_add_test(spectrum_test spectrum_test.cpp LIBS granular_core)

@@ -222,7 +222,12 @@ function buildForm() {
   const seed = el('label', { class: 'field' }, '<span class="name">seed</span>');
   seed.append(el('input', { type: 'number', step: '1', min: '0', id: 'seed', value: doc.seed ?? 1 }));
   seed.append(el('span', { class: 'unit' }));
-  seedGrid.append(seed);
+  if (model !== 'meanfield') seedGrid.append(seed);  // the mean field is deterministic
+  const every = el('label', { class: 'field', title: 'one sample of the occupation numbers every this many cycles' },
+    '<span class="name">&Delta;t</span>');
+  every.append(el('input', { type: 'number', step: 'any', min: '0', id: 'sample-every', placeholder: '1' }));
+  every.append(el('span', { class: 'unit' }, model === 'meanfield' ? 'τ<sub>s</sub> per sample' : 'cycles per sample'));
+  seedGrid.append(every);
   form.append(seedGrid);
   updateHints();
 }
@@ -268,8 +273,10 @@ function updateControlParameter() {
 async function createSession() {
   const doc = readForm();
   const body = { model: doc.model, preset: $('preset').value, config: diff(state.preset, doc) };
-  const seed = Number($('seed').value);
-  if (Number.isFinite(seed)) body.seed = seed;
+  const seed = $('seed') ? Number($('seed').value) : NaN;
+  if (doc.model !== 'meanfield' && Number.isFinite(seed)) body.seed = seed;  // edmd only
+  const every = $('sample-every').value.trim();
+  if (every !== '') body.sample_every = Number(every);
   for (const bad of $('params').querySelectorAll('.bad')) bad.classList.remove('bad');
   let created;
   try {

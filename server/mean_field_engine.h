@@ -1,0 +1,19 @@
+// The mean-field model (core/mean_field.h) as a session engine: CVODE
+// advanced step by step on the session's worker thread, samples every
+// `sample_every` tau_s; R_MF (or eta) and r can change while it runs (the
+// model is rebuilt and CVODE restarted from the current state).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "server/session_engine.h"
+
+namespace gran {
+
+bool meanfield_engine_available();
+std::unique_ptr<SessionEngine> make_meanfield_engine(const EngineSpec& spec);
+std::unique_ptr<SessionEngine> load_meanfield_engine(const EngineSpec& spec,
+                                                     const std::string& saved);
+
+}  // namespace gran

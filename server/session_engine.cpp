@@ -1,0 +1,231 @@
+#include "server/session_engine.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/control_parameter.h"
+#include "core/simulation.h"
+#include "server/api_errors.h"
+#include "server/config_json.h"
+#include "server/json_reader.h"
+#include "server/mean_field_engine.h"
+
+namespace gran {
+
+using nlohmann::json;
+
+namespace {
+
+/// Whether `cycle` has reached `target` up to round-off in the clock.
+bool reached(double cycle, double target) {
+  return cycle >= target - 1e-9 * std::max(1.0, std::fabs(target));
+}
+
+json histogram_json(const Histogram& h) {
+  return {{"lo", h.lo}, {"hi", h.hi}, {"counts", h.counts}, {"underflow", h.underflow},
+          {"overflow", h.overflow}};
+}
+
+json profiles_json(const Profiles& p) {
+  return {{"z", p.z}, {"density", p.density}, {"temperature", p.temperature}};
+}
+
+json nan_as_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+json observables_json(const Observables& o, const SimConfig& config) {
+  json hist_vx = json::array(), hist_vz = json::array();
+  for (const auto& per_species : o.vx) {
+    json row = json::array();
+    for (const Histogram& h : per_species) row.push_back(histogram_json(h));
+    hist_vx.push_back(row);
+  }
+  for (const auto& per_species : o.vz) {
+    json row = json::array();
+    for (const Histogram& h : per_species) row.push_back(histogram_json(h));
+    hist_vz.push_back(row);
+  }
+  json by_compartment = json::array();
+  for (const Profiles& p : o.profiles_by_compartment) by_compartment.push_back(profiles_json(p));
+  json kinds = json::object();
+  for (const auto& [name, count] : o.events_by_kind) kinds[name] = count;
+  json species = json::array();
+  for (const SpeciesDef& s : config.species) species.push_back(s.name);
+  return {
+      {"species", species},
+      {"duration", o.duration},
+      {"samples", o.samples},
+      {"collisions", o.collisions},
+      {"base_collisions", o.base_collisions},
+      {"energy",
+       {{"injected", o.energy_injected},
+        {"dissipated", o.energy_dissipated},
+        {"initial", o.energy_initial},
+        {"now", o.energy_now}}},
+      {"temperature", o.temperature},
+      {"pressure", nan_as_null(o.pressure)},
+      {"wall_flux",
+       {{"left", o.wall_flux.left},
+        {"right", o.wall_flux.right},
+        {"top", o.wall_flux.top},
+        {"base", o.wall_flux.base}}},
+      {"profiles", profiles_json(o.profiles)},
+      {"profiles_by_compartment", by_compartment},
+      {"vx", hist_vx},
+      {"vz", hist_vz},
+      {"center_of_mass_x", histogram_json(o.center_of_mass_x)},
+      {"events_by_kind", kinds},
+      {"stale_events", o.stale_events},
+  };
+}
+
+SamplingDef sampling_for(double sample_every) {
+  SamplingDef s;
+  s.every_cycles = sample_every;
+  return s;
+}
+
+class EdmdEngine final : public SessionEngine {
+ public:
+  EdmdEngine(SimConfig requested, double sample_every, Simulation sim)
+      : requested_(std::move(requested)), sample_every_(sample_every), sim_(std::move(sim)) {
+    layout_.model = SessionModel::kEdmd;
+    layout_.compartments = sim_.config().compartments;
+    for (const SpeciesDef& s : sim_.config().species) layout_.species.push_back(s.name);
+  }
+
+  SessionModel model() const override { return SessionModel::kEdmd; }
+  const SeriesLayout& layout() const override { return layout_; }
+  double sample_every() const override { return sample_every_; }
+  double time() const override { return sim_.time(); }
+  double cycle() const override { return sim_.cycle(); }
+  std::uint64_t events() const override { return sim_.events(); }
+
+  bool advance(double target_cycle, std::uint64_t budget, double max_cycles) override {
+    const double c = sim_.cycle();
+    if (reached(c, target_cycle)) return true;
+    const double dc = std::min(target_cycle - c, max_cycles);
+    // cycle() runs at the frequency in force; a pending change only shortens
+    // or lengthens this chunk, the loop in the session keeps going.
+    const double t_end = sim_.time() + dc / sim_.config().drive.frequency;
+    sim_.advance(t_end, budget);
+    return reached(sim_.cycle(), target_cycle);
+  }
+
+  void take_rows(std::vector<double>& rows) override {
+    const SimConfig& in_force = sim_.config();
+    const int K = layout_.compartments;
+    const int S = layout_.species_count();
+    for (const OccupationSample& s : sim_.take_samples()) {
+      rows.push_back(s.t);
+      rows.push_back(s.cycle);
+      rows.push_back(static_cast<double>(s.events));
+      rows.push_back(in_force.drive.amplitude);
+      rows.push_back(in_force.drive.frequency);
+      rows.push_back(in_force.restitution.r);
+      for (int a = 0; a < K; ++a) {
+        for (int m = 0; m < S; ++m) {
+          const bool ok = a < static_cast<int>(s.counts.size()) &&
+                          m < static_cast<int>(s.counts[a].size());
+          rows.push_back(ok ? s.counts[a][m] : NAN);
+        }
+      }
+      for (int a = 0; a < K; ++a) {
+        for (int m = 0; m < S; ++m) {
+          const bool ok = a < static_cast<int>(s.kinetic.size()) &&
+                          m < static_cast<int>(s.kinetic[a].size());
+          rows.push_back(ok ? s.kinetic[a][m] : NAN);
+        }
+      }
+      rows.push_back(s.kinetic_total);
+      rows.push_back(s.potential_total);
+    }
+  }
+
+  json config() const override { return to_json(requested_); }
+  json derived() const override {
+    return {{"R", control_parameter_R(requested_)},
+            {"period", 1.0 / requested_.drive.frequency},
+            {"sigma", requested_.mean_diameter()}};
+  }
+  std::vector<std::string> live_keys() const override {
+    return {"drive.amplitude", "drive.frequency", "restitution.r"};
+  }
+
+  json apply_live(const json& patch) override {
+    SimConfig trial = requested_;
+    bool drive = false, restitution = false;
+    ObjectReader in(patch, "");
+    if (const json* d = in.get("drive")) {
+      ObjectReader dr(*d, "drive");
+      dr.number("amplitude", trial.drive.amplitude);
+      dr.number("frequency", trial.drive.frequency);
+      dr.finish();
+      drive = true;
+    }
+    if (const json* r = in.get("restitution")) {
+      ObjectReader rr(*r, "restitution");
+      rr.number("r", trial.restitution.r);
+      rr.finish();
+      restitution = true;
+    }
+    in.finish();
+    throw_if_invalid(trial);
+    if (drive) sim_.set_drive(trial.drive.amplitude, trial.drive.frequency);
+    if (restitution) sim_.set_restitution(trial.restitution.r);
+    requested_ = trial;
+    return {{"drive", {{"amplitude", trial.drive.amplitude}, {"frequency", trial.drive.frequency}}},
+            {"restitution", {{"r", trial.restitution.r}}}};
+  }
+
+  json observables() const override { return observables_json(sim_.observables(), requested_); }
+  bool has_snapshot() const override { return true; }
+  Snapshot snapshot() const override { return sim_.snapshot(); }
+
+  std::string save() const override {
+    std::ostringstream out;
+    sim_.save(out);
+    return out.str();
+  }
+
+ private:
+  SimConfig requested_;  // the config as the user set it (a drive change may be pending)
+  double sample_every_;
+  Simulation sim_;
+  SeriesLayout layout_;
+};
+
+SimConfig edmd_config(const json& doc) {
+  json copy = doc;
+  copy["model"] = "edmd";
+  return sim_config_from_json(copy);
+}
+
+}  // namespace
+
+bool meanfield_sessions_available() { return meanfield_engine_available(); }
+
+std::unique_ptr<SessionEngine> make_engine(const EngineSpec& spec) {
+  if (!(spec.sample_every > 0.0) || !(spec.sample_every <= 1e6)) {
+    throw ApiError(400, "sample_every = " + std::to_string(spec.sample_every) +
+                            ": allowed a number in (0, 1e6]", "sample_every");
+  }
+  if (spec.model == SessionModel::kMeanField) return make_meanfield_engine(spec);
+  SimConfig config = edmd_config(spec.config);
+  Simulation sim(config, sampling_for(spec.sample_every));
+  return std::make_unique<EdmdEngine>(std::move(config), spec.sample_every, std::move(sim));
+}
+
+std::unique_ptr<SessionEngine> load_engine(const EngineSpec& spec, const std::string& saved) {
+  if (spec.model == SessionModel::kMeanField) return load_meanfield_engine(spec, saved);
+  SimConfig config = edmd_config(spec.config);
+  std::istringstream in(saved);
+  Simulation sim = Simulation::load(in);
+  if (sim.config().total_count() != config.total_count() ||
+      sim.config().compartments != config.compartments) {
+    throw std::runtime_error("saved engine state does not match its config");
+  }
+  return std::make_unique<EdmdEngine>(std::move(config), spec.sample_every, std::move(sim));
+}
+
+}  // namespace gran

@@ -1,0 +1,474 @@
+// In-process tests of the REST API (docs/api.md): every route and every error
+// code, on a free loopback port. Sessions use the `snapshot` preset (90
+// disks: a cycle costs a few hundred events) with fixed seeds.
+#include <cmath>
+#include <set>
+
+#include "core/control_parameter.h"
+#include "server/config_json.h"
+#include "server/presets.h"
+#include "tests/api_test_support.h"
+
+namespace {
+
+using namespace gran_test;
+
+TEST(HttpApi, PresetsListEveryPresetWithItsDerivedR) {
+  ServerGuard g;
+  const Reply r = get(g, "/api/presets");
+  ASSERT_EQ(r.status, 200);
+  const gran::PresetStore store(std::string(GRAN_SOURCE_DIR) + "/assets/presets");
+  std::set<std::string> names;
+  for (const json& p : r.body["presets"]) {
+    names.insert(p["name"]);
+    EXPECT_TRUE(p.contains("figure"));
+    EXPECT_TRUE(p.contains("description"));
+    EXPECT_TRUE(p["parameters"].is_object());
+  }
+  EXPECT_EQ(names.size(), store.names().size());
+  for (const json& p : r.body["presets"]) {
+    if (p["name"] == "panels4-A") {
+      // The caption prints R = 5.8 rounded to one decimal.
+      EXPECT_NEAR(p["derived"]["R"].get<double>(), 5.8, 0.05);
+    }
+  }
+  const Reply one = get(g, "/api/presets/panels4-C");
+  ASSERT_EQ(one.status, 200);
+  EXPECT_EQ(one.body["model"], "edmd");
+  expect_error(get(g, "/api/presets/no-such"), 404, "name");
+}
+
+TEST(HttpApi, StartsWithAReadyDefaultSession) {
+  ServerGuard g;
+  const Reply r = get(g, "/api/sessions");
+  ASSERT_EQ(r.status, 200);
+  ASSERT_EQ(r.body["sessions"].size(), 1u);
+  EXPECT_EQ(r.body["sessions"][0]["preset"], "snapshot");
+  EXPECT_EQ(r.body["sessions"][0]["state"], "idle");
+
+  gran::ServerOptions none = test_options();
+  none.default_session = "none";
+  ServerGuard empty(none);
+  EXPECT_EQ(get(empty, "/api/sessions").body["sessions"].size(), 0u);
+}
+
+TEST(HttpApi, CreateResolvesPresetOverridesAndSeed) {
+  ServerGuard g;
+  const Reply r = post(g, "/api/sessions",
+                       json{{"preset", "snapshot"},
+                            {"config", {{"drive", {{"frequency", 40.0}}}}},
+                            {"seed", 7}});
+  ASSERT_EQ(r.status, 201) << r.text;
+  EXPECT_EQ(r.headers.find("Location")->second, "/api/sessions/" + r.body["id"].get<std::string>());
+  EXPECT_EQ(r.body["model"], "edmd");
+  EXPECT_EQ(r.body["config"]["drive"]["frequency"], 40.0);
+  EXPECT_EQ(r.body["config"]["drive"]["amplitude"], 0.2);
+  EXPECT_EQ(r.body["config"]["seed"], 7);
+  EXPECT_EQ(r.body["config"]["box"]["width"], 17.0);  // from the preset
+  const gran::SimConfig config = gran::sim_config_from_json(r.body["config"]);
+  EXPECT_DOUBLE_EQ(r.body["derived"]["R"].get<double>(), gran::control_parameter_R(config));
+
+  // Without a preset the defaults of core/config.h apply.
+  const Reply plain = post(g, "/api/sessions", json{{"model", "edmd"}});
+  ASSERT_EQ(plain.status, 201) << plain.text;
+  EXPECT_EQ(plain.body["config"]["box"]["width"], gran::SimConfig{}.box.width);
+}
+
+TEST(HttpApi, CreateRejectsBadRequestsNamingTheKey) {
+  ServerGuard g;
+  Reply r = post(g, "/api/sessions", std::string("{\"preset\": "));
+  expect_error(r, 400);
+  EXPECT_NE(r.body["error"]["message"].get<std::string>().find("JSON"), std::string::npos);
+  expect_error(post(g, "/api/sessions", std::string("[1, 2]")), 400);
+  expect_error(post(g, "/api/sessions", json{{"preset", "snapshot"}, {"colour", 1}}), 400,
+               "colour");
+  expect_error(post(g, "/api/sessions", json{{"preset", "snapshot"}, {"config", {{"foo", 1}}}}),
+               400, "config.foo");
+  expect_error(post(g, "/api/sessions",
+                    json{{"preset", "snapshot"}, {"config", {{"drive", {{"frequency", "x"}}}}}}),
+               400, "config.drive.frequency");
+  r = post(g, "/api/sessions",
+           json{{"preset", "snapshot"}, {"config", {{"restitution", {{"r", 1.5}}}}}});
+  expect_error(r, 400, "config.restitution.r");
+  EXPECT_NE(r.body["error"]["message"].get<std::string>().find("(0, 1]"), std::string::npos)
+      << r.text;
+  expect_error(post(g, "/api/sessions", json{{"preset", "nope"}}), 400, "preset");
+  expect_error(post(g, "/api/sessions", json{{"model", "meanfield"}, {"preset", "snapshot"}}), 400,
+               "model");
+  expect_error(post(g, "/api/sessions", json{{"model", "lattice-boltzmann"}}), 400, "model");
+  expect_error(post(g, "/api/sessions", json{{"preset", "snapshot"}, {"seed", -1}}), 400, "seed");
+  expect_error(post(g, "/api/sessions", json{{"preset", "snapshot"}, {"sample_every", 0}}), 400,
+               "sample_every");
+}
+
+TEST(HttpApi, MaxSessionsGives429) {
+  gran::ServerOptions o = test_options();
+  o.max_sessions = 2;  // the default session takes one
+  ServerGuard g(o);
+  create(g, json{{"preset", "snapshot"}});
+  expect_error(post(g, "/api/sessions", json{{"preset", "snapshot"}}), 429);
+  EXPECT_EQ(del(g, "/api/sessions/s1").status, 204);
+  EXPECT_EQ(post(g, "/api/sessions", json{{"preset", "snapshot"}}).status, 201);
+}
+
+TEST(HttpApi, OversizedBodyGives413) {
+  ServerGuard g;
+  const std::string big = "{\"preset\": \"" + std::string((1 << 20) + 16, 'x') + "\"}";
+  expect_error(post(g, "/api/sessions", big), 413);
+}
+
+TEST(HttpApi, UnknownSessionsAndRoutesGive404) {
+  ServerGuard g;
+  for (const char* path : {"/api/sessions/s99", "/api/sessions/s99/occupation",
+                           "/api/sessions/s99/stream", "/api/sessions/s99/observables",
+                           "/api/sessions/s99/snapshot.png", "/api/sessions/s99/state",
+                           "/api/sessions/s99/config", "/api/sessions/zz"}) {
+    expect_error(get(g, path), 404);
+  }
+  expect_error(post(g, "/api/sessions/s99/run", json{{"cycles", 1}}), 404, "id");
+  expect_error(post(g, "/api/sessions/s99/pause", json::object()), 404);
+  expect_error(post(g, "/api/sessions/s99/reset", json::object()), 404);
+  expect_error(patch(g, "/api/sessions/s99/config", json::object()), 404);
+  expect_error(del(g, "/api/sessions/s99"), 404);
+  expect_error(get(g, "/api/no-such-thing"), 404);
+  expect_error(get(g, "/api/sessions/s1/no-such-thing"), 404);
+}
+
+TEST(HttpApi, WrongMethodOnAKnownRouteGives405WithAllow) {
+  ServerGuard g;
+  Reply r = to_reply(g.client().Put("/api/sessions", "{}", "application/json"));
+  expect_error(r, 405);
+  EXPECT_NE(r.headers.find("Allow")->second.find("POST"), std::string::npos);
+  expect_error(del(g, "/api/health"), 405);
+  expect_error(post(g, "/api/sessions/s1", json::object()), 405);
+  expect_error(get(g, "/api/sessions/s1/run"), 405);
+  expect_error(to_reply(g.client().Post("/api/sessions/s1/stream")), 405);
+  r = to_reply(g.client().Options("/api/sessions/s1"));
+  EXPECT_EQ(r.status, 204);
+  EXPECT_NE(r.headers.find("Allow")->second.find("DELETE"), std::string::npos);
+}
+
+TEST(HttpApi, PostWithoutContentLengthIsRouted) {
+  // `curl -X POST URL` sends no Content-Length; httplib alone would say 400.
+  ServerGuard g;
+  httplib::Client c = g.client();
+  Reply r = to_reply(c.Post("/api/sessions/s1/pause"));
+  expect_error(r, 409);  // routed: the session is idle
+  r = to_reply(c.Post("/api/sessions/s1/run"));
+  EXPECT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(to_reply(c.Post("/api/sessions/s1/pause")).status, 200);
+}
+
+TEST(HttpApi, RunsTheRequestedCyclesThenFinishes) {
+  ServerGuard g;
+  Reply r = post(g, "/api/sessions/s1/run", json{{"cycles", 5}});
+  ASSERT_EQ(r.status, 200) << r.text;
+  // Five cycles take a millisecond: the run may be over already.
+  EXPECT_TRUE(r.body["state"] == "running" || r.body["state"] == "finished") << r.text;
+  const json s = wait_until_stopped(g, "s1");
+  EXPECT_EQ(s["state"], "finished");
+  // One sample per driving period: cycles 1..5.
+  EXPECT_EQ(s["samples"], 5);
+  EXPECT_NEAR(s["cycle"].get<double>(), 5.0, 1e-9);
+  EXPECT_GT(s["events"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(s["progress"]["fraction"], 1.0);
+  EXPECT_EQ(s["progress"]["requested_cycles"], 5.0);
+  // Runs continue from where they stopped.
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 2}}).status, 200);
+  EXPECT_NEAR(wait_until_stopped(g, "s1")["cycle"].get<double>(), 7.0, 1e-9);
+}
+
+TEST(HttpApi, RunBodyIsValidated) {
+  ServerGuard g;
+  expect_error(post(g, "/api/sessions/s1/run", json{{"cycles", -3}}), 400, "cycles");
+  expect_error(post(g, "/api/sessions/s1/run", json{{"cycles", "ten"}}), 400, "cycles");
+  expect_error(post(g, "/api/sessions/s1/run", json{{"cycle", 3}}), 400, "cycle");
+  expect_error(post(g, "/api/sessions/s1/pause", json{{"now", true}}), 400, "now");
+}
+
+TEST(HttpApi, RunUntilPausedThenResume) {
+  ServerGuard g;
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json::object()).status, 200);
+  expect_error(post(g, "/api/sessions/s1/run", json{{"cycles", 1}}), 409);
+  wait_for(g, "s1", [](const json& s) { return s["samples"].get<int>() >= 3; });
+  Reply r = post(g, "/api/sessions/s1/pause", json::object());
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(r.body["state"], "paused");
+  expect_error(post(g, "/api/sessions/s1/pause", json::object()), 409);
+  // The worker may finish the chunk it was in; then nothing moves.
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const double c1 = get(g, "/api/sessions/s1").body["cycle"];
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(get(g, "/api/sessions/s1").body["cycle"], c1);
+  // A paused run of N cycles resumes towards its target.
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 1000000}}).status, 200);
+  ASSERT_EQ(post(g, "/api/sessions/s1/pause", json::object()).status, 200);
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json::object()).status, 200);
+  r = get(g, "/api/sessions/s1");
+  EXPECT_EQ(r.body["progress"]["requested_cycles"], 1000000.0);
+  ASSERT_EQ(post(g, "/api/sessions/s1/pause", json::object()).status, 200);
+}
+
+TEST(HttpApi, LiveDriveChangeIsRecordedInTheSeries) {
+  ServerGuard g;
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json::object()).status, 200);
+  wait_for(g, "s1", [](const json& s) { return s["samples"].get<int>() >= 5; });
+  Reply r = patch(g, "/api/sessions/s1/config",
+                  json{{"drive", {{"frequency", 40.0}}}, {"restitution", {{"r", 0.9}}}});
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.body["state"], "running");
+  ASSERT_EQ(r.body["changes"].size(), 1u);
+  const json change = r.body["changes"][0];
+  EXPECT_EQ(change["set"]["drive"]["frequency"], 40.0);
+  EXPECT_EQ(r.body["config"]["drive"]["frequency"], 40.0);
+  EXPECT_EQ(r.body["config"]["restitution"]["r"], 0.9);
+  const int seq = change["seq"];
+  wait_for(g, "s1", [&](const json& s) { return s["samples"].get<int>() >= seq + 5; });
+  ASSERT_EQ(post(g, "/api/sessions/s1/pause", json::object()).status, 200);
+  const json occ = get(g, "/api/sessions/s1/occupation").body;
+  ASSERT_EQ(occ["changes"].size(), 1u);
+  const json& samples = occ["samples"];
+  ASSERT_GE(samples.size(), static_cast<std::size_t>(seq + 5));
+  for (int i = 0; i < seq; ++i) {
+    EXPECT_EQ(samples[i]["drive"]["frequency"], 47.0);
+    EXPECT_EQ(samples[i]["r"], 0.85);
+  }
+  // r applies at once; the frequency when the base next passes its mean
+  // height, within half a period: one sample later at the latest.
+  EXPECT_EQ(samples[seq]["r"], 0.9);
+  EXPECT_EQ(samples[seq + 1]["drive"]["frequency"], 40.0);
+  EXPECT_EQ(samples.back()["drive"]["frequency"], 40.0);
+}
+
+TEST(HttpApi, PatchConfigBeforeTheFirstRunRebuildsAfterwardsOnlyLiveKeys) {
+  ServerGuard g;
+  Reply r = patch(g, "/api/sessions/s1/config", json{{"compartments", 1}, {"seed", 3}});
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.body["config"]["compartments"], 1);
+  EXPECT_TRUE(r.body["changes"].empty());
+  expect_error(patch(g, "/api/sessions/s1/config", json{{"compartments", 0}}), 400,
+               "compartments");
+  expect_error(patch(g, "/api/sessions/s1/config", json{{"model", "meanfield"}}), 400, "model");
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 2}}).status, 200);
+  wait_until_stopped(g, "s1");
+  const json occ = get(g, "/api/sessions/s1/occupation").body;
+  EXPECT_EQ(occ["samples"][0]["compartments"].size(), 1u);
+  r = patch(g, "/api/sessions/s1/config", json{{"gravity", 500.0}});
+  expect_error(r, 409, "gravity");
+  expect_error(patch(g, "/api/sessions/s1/config", json{{"drive", {{"frequency", -1.0}}}}), 400,
+               "drive.frequency");
+  EXPECT_EQ(get(g, "/api/sessions/s1/config").body["config"]["drive"]["frequency"], 47.0);
+  // After a reset any key may change again.
+  ASSERT_EQ(post(g, "/api/sessions/s1/reset", json::object()).status, 200);
+  EXPECT_EQ(patch(g, "/api/sessions/s1/config", json{{"gravity", 500.0}}).status, 200);
+}
+
+TEST(HttpApi, ResetGoesBackToTimeZeroAndClearsTheSeries) {
+  ServerGuard g;
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 3}}).status, 200);
+  wait_until_stopped(g, "s1");
+  const json first = get(g, "/api/sessions/s1/occupation").body["samples"];
+  Reply r = post(g, "/api/sessions/s1/reset", json::object());
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.body["state"], "idle");
+  EXPECT_EQ(r.body["samples"], 0);
+  EXPECT_EQ(r.body["cycle"], 0.0);
+  EXPECT_EQ(r.body["events"], 0);
+  // Same config and seed: the same run again.
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 3}}).status, 200);
+  wait_until_stopped(g, "s1");
+  EXPECT_EQ(get(g, "/api/sessions/s1/occupation").body["samples"], first);
+  // Reset while running stops the run.
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json::object()).status, 200);
+  EXPECT_EQ(post(g, "/api/sessions/s1/reset", json::object()).body["state"], "idle");
+}
+
+TEST(HttpApi, OccupationPagesWithSinceAndNext) {
+  ServerGuard g;
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 6}}).status, 200);
+  wait_until_stopped(g, "s1");
+  Reply r = get(g, "/api/sessions/s1/occupation?since=2&limit=3");
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.body["next"], 5);
+  EXPECT_EQ(r.body["total"], 6);
+  ASSERT_EQ(r.body["samples"].size(), 3u);
+  const json& s = r.body["samples"][0];
+  EXPECT_EQ(s["seq"], 2);
+  EXPECT_NEAR(s["cycle"].get<double>(), 3.0, 1e-9);
+  ASSERT_EQ(s["compartments"].size(), 2u);
+  int total = 0;
+  for (const json& c : s["compartments"]) {
+    ASSERT_EQ(c["counts"].size(), 2u);
+    for (const json& n : c["counts"]) total += n.get<int>();
+  }
+  EXPECT_EQ(total, 90);  // every disk is in one compartment
+  r = get(g, "/api/sessions/s1/occupation?since=6");
+  EXPECT_TRUE(r.body["samples"].empty());
+  EXPECT_EQ(r.body["next"], 6);
+  r = get(g, "/api/sessions/s1/occupation?since=4&format=csv");
+  ASSERT_EQ(r.status, 200);
+  EXPECT_NE(r.headers.find("Content-Type")->second.find("text/csv"), std::string::npos);
+  EXPECT_EQ(r.text.rfind("seq,t,cycle,events,amplitude,frequency,r,N0_light", 0), 0u) << r.text;
+  EXPECT_EQ(std::count(r.text.begin(), r.text.end(), '\n'), 3);  // header + 2 rows
+  EXPECT_EQ(r.text.substr(r.text.find('\n') + 1, 2), "4,");
+  expect_error(get(g, "/api/sessions/s1/occupation?format=xml"), 400, "format");
+  expect_error(get(g, "/api/sessions/s1/occupation?since=-1"), 400, "since");
+  expect_error(get(g, "/api/sessions/s1/occupation?limit=0"), 400, "limit");
+  expect_error(get(g, "/api/sessions/s1/occupation?sinc=3"), 400, "sinc");
+}
+
+TEST(HttpApi, ObservablesOfARun) {
+  ServerGuard g;
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 3}}).status, 200);
+  wait_until_stopped(g, "s1");
+  const Reply r = get(g, "/api/sessions/s1/observables");
+  ASSERT_EQ(r.status, 200) << r.text;
+  for (const char* key : {"energy", "collisions", "profiles", "vx", "vz", "temperature",
+                          "center_of_mass_x", "base_collisions", "events_by_kind"}) {
+    EXPECT_TRUE(r.body.contains(key)) << key;
+  }
+  EXPECT_GT(r.body["duration"].get<double>(), 0.0);
+  EXPECT_GT(r.body["base_collisions"].get<std::uint64_t>(), 0u);
+}
+
+/// Width and height from a PNG's IHDR chunk.
+std::pair<int, int> png_size(const std::string& png) {
+  auto be32 = [&](std::size_t at) {
+    return (static_cast<unsigned char>(png[at]) << 24) |
+           (static_cast<unsigned char>(png[at + 1]) << 16) |
+           (static_cast<unsigned char>(png[at + 2]) << 8) | static_cast<unsigned char>(png[at + 3]);
+  };
+  return {static_cast<int>(be32(16)), static_cast<int>(be32(20))};
+}
+
+TEST(HttpApi, SnapshotIsAPngOfTheRequestedSize) {
+  ServerGuard g;
+  Reply r = get(g, "/api/sessions/s1/snapshot.png?width=320&height=240");
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.headers.find("Content-Type")->second, "image/png");
+  ASSERT_GT(r.text.size(), 24u);
+  EXPECT_EQ(r.text.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(png_size(r.text), std::make_pair(320, 240));
+  r = get(g, "/api/sessions/s1/snapshot.png");
+  EXPECT_EQ(png_size(r.text), std::make_pair(800, 600));
+  // Caps: 4096 is allowed, beyond is a 400 naming the parameter.
+  expect_error(get(g, "/api/sessions/s1/snapshot.png?width=4097"), 400, "width");
+  expect_error(get(g, "/api/sessions/s1/snapshot.png?height=0"), 400, "height");
+  expect_error(get(g, "/api/sessions/s1/snapshot.png?width=abc"), 400, "width");
+  // "_" is a cache-buster and always allowed.
+  EXPECT_EQ(get(g, "/api/sessions/s1/snapshot.png?width=16&height=16&_=123").status, 200);
+}
+
+TEST(HttpApi, StateRoundTripContinuesBitIdentically) {
+  ServerGuard g;
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 3}}).status, 200);
+  wait_until_stopped(g, "s1");
+  ASSERT_EQ(patch(g, "/api/sessions/s1/config", json{{"drive", {{"amplitude", 0.25}}}}).status,
+            200);
+  const Reply state = get(g, "/api/sessions/s1/state");
+  ASSERT_EQ(state.status, 200);
+  EXPECT_EQ(state.body["format"], "granserve-session");
+  EXPECT_EQ(state.body["series"]["rows"].size(), 3u * state.body["series"]["width"].get<int>());
+  const Reply restored = post(g, "/api/sessions", json{{"state", state.body}});
+  ASSERT_EQ(restored.status, 201) << restored.text;
+  const std::string id = restored.body["id"];
+  EXPECT_NE(id, "s1");
+  EXPECT_EQ(restored.body["samples"], 3);
+  EXPECT_EQ(restored.body["cycle"], state.body["cycle"]);
+  EXPECT_EQ(restored.body["config"], state.body["config"]);
+  EXPECT_EQ(restored.body["changes"].size(), 1u);
+  for (const std::string& s : {std::string("s1"), id}) {
+    ASSERT_EQ(post(g, "/api/sessions/" + s + "/run", json{{"cycles", 3}}).status, 200);
+    wait_until_stopped(g, s);
+  }
+  const json a = get(g, "/api/sessions/s1/occupation").body["samples"];
+  const json b = get(g, "/api/sessions/" + id + "/occupation").body["samples"];
+  ASSERT_EQ(a.size(), 6u);
+  EXPECT_EQ(a, b);
+  // Without samples the document is smaller and restores with none.
+  const Reply lean = get(g, "/api/sessions/s1/state?samples=false");
+  EXPECT_FALSE(lean.body.contains("series"));
+  EXPECT_EQ(post(g, "/api/sessions", json{{"state", lean.body}}).body["samples"], 0);
+}
+
+TEST(HttpApi, BadStateDocumentsAreRejected) {
+  ServerGuard g;
+  json doc = get(g, "/api/sessions/s1/state").body;
+  expect_error(post(g, "/api/sessions", json{{"state", doc}, {"preset", "snapshot"}}), 400,
+               "preset");
+  json bad = doc;
+  bad["format"] = "something-else";
+  expect_error(post(g, "/api/sessions", json{{"state", bad}}), 400, "state.format");
+  bad = doc;
+  bad["engine"] = "!!!!";
+  expect_error(post(g, "/api/sessions", json{{"state", bad}}), 400, "state.engine");
+  bad = doc;
+  bad["engine"] = "AAAA";  // valid base64, not an engine state
+  expect_error(post(g, "/api/sessions", json{{"state", bad}}), 400, "state.engine");
+  bad = doc;
+  bad["series"] = {{"width", 3}, {"rows", json::array()}};
+  expect_error(post(g, "/api/sessions", json{{"state", bad}}), 400, "state.series.width");
+  expect_error(post(g, "/api/sessions", json{{"state", 12}}), 400);
+}
+
+TEST(HttpApi, DeleteRemovesTheSession) {
+  ServerGuard g;
+  const std::string id = create(g, json{{"preset", "snapshot"}});
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json::object()).status, 200);
+  const Reply r = del(g, "/api/sessions/" + id);
+  EXPECT_EQ(r.status, 204);
+  EXPECT_TRUE(r.text.empty());
+  expect_error(get(g, "/api/sessions/" + id), 404);
+  EXPECT_EQ(get(g, "/api/sessions").body["sessions"].size(), 1u);
+}
+
+TEST(HttpApi, OpenApiDocumentNamesEveryRoute) {
+  ServerGuard g;
+  const Reply r = get(g, "/api/openapi.json");
+  ASSERT_EQ(r.status, 200);
+  ASSERT_TRUE(r.body.is_object()) << r.text.substr(0, 200);
+  EXPECT_EQ(r.body["openapi"].get<std::string>().substr(0, 2), "3.");
+  const json& paths = r.body["paths"];
+  const std::vector<std::pair<std::string, std::string>> routes = {
+      {"/api/health", "get"},
+      {"/api/presets", "get"},
+      {"/api/presets/{name}", "get"},
+      {"/api/sessions", "get"},
+      {"/api/sessions", "post"},
+      {"/api/sessions/{id}", "get"},
+      {"/api/sessions/{id}", "delete"},
+      {"/api/sessions/{id}/config", "get"},
+      {"/api/sessions/{id}/config", "patch"},
+      {"/api/sessions/{id}/run", "post"},
+      {"/api/sessions/{id}/pause", "post"},
+      {"/api/sessions/{id}/reset", "post"},
+      {"/api/sessions/{id}/occupation", "get"},
+      {"/api/sessions/{id}/stream", "get"},
+      {"/api/sessions/{id}/observables", "get"},
+      {"/api/sessions/{id}/snapshot.png", "get"},
+      {"/api/sessions/{id}/state", "get"},
+      {"/api/openapi.json", "get"},
+  };
+  for (const auto& [path, method] : routes) {
+    ASSERT_TRUE(paths.contains(path)) << path;
+    EXPECT_TRUE(paths[path].contains(method)) << method << " " << path;
+  }
+  EXPECT_EQ(paths.size(), 15u);  // no documented route that does not exist
+}
+
+TEST(HttpApi, MalformedInputNeverCrashes) {
+  ServerGuard g;
+  // Deeply nested JSON, binary garbage, a wrong content type, huge numbers.
+  expect_error(post(g, "/api/sessions", std::string(200000, '[')), 400);
+  expect_error(post(g, "/api/sessions", std::string("\xff\xfe\x00\x01garbage", 11)), 400);
+  expect_error(post(g, "/api/sessions", json{{"preset", "snapshot"}, {"seed", 1e300}}), 400,
+               "seed");
+  expect_error(
+      post(g, "/api/sessions", json{{"preset", "snapshot"}, {"config", {{"species", 5}}}}), 400,
+      "config.species");
+  expect_error(post(g, "/api/sessions", json{{"preset", "../../CMakeLists"}}), 400, "preset");
+  expect_error(get(g, "/api/sessions/s1/stream?since=abc"), 400, "since");
+  EXPECT_EQ(get(g, "/api/health").status, 200);
+}
+
+}  // namespace
