@@ -12,7 +12,9 @@ void CellGrid::build(std::uint32_t n, double x0, double cx, std::uint32_t nx, bo
   cz_ = cz;
   nz_ = nz;
   periodic_z_ = periodic_z;
-  head_.assign(static_cast<std::size_t>(nx) * nz, kNone);
+  tiles_x_ = (nx + kTileMask) >> kTileShift;
+  const std::uint32_t tiles_z = (nz + kTileMask) >> kTileShift;
+  head_.assign(static_cast<std::size_t>(tiles_x_) * tiles_z * kTile * kTile, kNone);
   next_.assign(n, kNone);
   prev_.assign(n, kNone);
   cell_.assign(n, kNone);

@@ -41,9 +41,22 @@ class CellGrid {
 
   std::uint32_t column_of(double x) const { return clamp_index((x - x0_) / cx_, nx_); }
   std::uint32_t row_of(double z) const { return clamp_index((z - z0_) / cz_, nz_); }
-  std::uint32_t cell_index(std::uint32_t col, std::uint32_t row) const { return row * nx_ + col; }
-  std::uint32_t column(std::uint32_t cell) const { return cell % nx_; }
-  std::uint32_t row(std::uint32_t cell) const { return cell / nx_; }
+  /// Cells are numbered in 8 x 8 tiles (tile-major, row-major inside a
+  /// tile), so that a 3 x 3 neighbourhood mostly lies in one or two tiles:
+  /// its cell heads and (the disks being numbered in cell order) its disks
+  /// are close in memory.
+  std::uint32_t cell_index(std::uint32_t col, std::uint32_t row) const {
+    return (((row >> kTileShift) * tiles_x_ + (col >> kTileShift)) << (2 * kTileShift)) |
+           ((row & kTileMask) << kTileShift) | (col & kTileMask);
+  }
+  std::uint32_t column(std::uint32_t cell) const {
+    return ((cell >> (2 * kTileShift)) % tiles_x_) * kTile + (cell & kTileMask);
+  }
+  std::uint32_t row(std::uint32_t cell) const {
+    return ((cell >> (2 * kTileShift)) / tiles_x_) * kTile + ((cell >> kTileShift) & kTileMask);
+  }
+  /// Number of cell slots (padded to whole tiles; slots outside nx x nz stay empty).
+  std::uint32_t cell_count() const { return static_cast<std::uint32_t>(head_.size()); }
 
   /// Left/right boundary of a column, bottom/top of a row (may be +-inf for
   /// the outer cells of a direction with walls).
@@ -79,7 +92,10 @@ class CellGrid {
     return static_cast<std::uint32_t>(u);
   }
 
-  std::uint32_t nx_ = 1, nz_ = 1;
+  static constexpr std::uint32_t kTileShift = 3;
+  static constexpr std::uint32_t kTile = 1u << kTileShift;
+  static constexpr std::uint32_t kTileMask = kTile - 1;
+  std::uint32_t nx_ = 1, nz_ = 1, tiles_x_ = 1;
   bool periodic_x_ = false, periodic_z_ = false;
   double x0_ = 0.0, z0_ = 0.0, cx_ = 1.0, cz_ = 1.0;
   std::vector<std::uint32_t> head_;

@@ -102,7 +102,7 @@ std::vector<std::string> check_invariants(const EngineView& v, double tol) {
 
   // Cell lists: every listed disk says it is in that cell; all disks listed.
   std::uint32_t listed = 0;
-  for (std::uint32_t c = 0; c < grid.nx() * grid.nz(); ++c) {
+  for (std::uint32_t c = 0; c < grid.cell_count(); ++c) {
     for (std::uint32_t i = grid.head(c); i != CellGrid::kNone; i = grid.next(i)) {
       if (i >= n || grid.cell_of(i) != c) {
         add(fmt("cell list inconsistent", i, c, 0));

@@ -984,7 +984,10 @@ void Simulation::Impl::load(std::istream& in) {
     k.t = r.f64();
     sys.counter[i] = static_cast<std::uint32_t>(r.u64());
     const std::uint64_t cell = r.u64();
-    if (cell >= static_cast<std::uint64_t>(grid.nx()) * grid.nz()) throw StateError("bad cell index");
+    if (cell >= grid.cell_count() || grid.column(static_cast<std::uint32_t>(cell)) >= grid.nx() ||
+        grid.row(static_cast<std::uint32_t>(cell)) >= grid.nz()) {
+      throw StateError("state file: bad cell index " + std::to_string(cell));
+    }
     grid.insert(i, static_cast<std::uint32_t>(cell));
     Event& e = ev[i];
     e.i = i;
