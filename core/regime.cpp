@@ -42,6 +42,32 @@ double ratio(double big, double small) {
   return big / small;
 }
 
+// rho of the header: the largest 3-bin running mean of the Welch PSD of x
+// (segments of L samples) over the bins k >= 5, over the mean of bins 1..3.
+// 0 when L < 16. `freq` receives the frequency of the maximum.
+double peak_ratio(const std::vector<double>& x, double dt, std::size_t L, double& freq) {
+  freq = 0.0;
+  if (L < 16) return 0.0;
+  WelchOptions w;
+  w.segment = L;
+  const Spectrum sp = welch_psd(x, dt, w);
+  // The low-frequency plateau is the largest value of any Lorentzian (plus a
+  // white floor) that matches the spectrum at the lowest frequencies. The
+  // peak is sought on the 3-bin running mean (a Hann-windowed line spans
+  // about 3 bins), which tames the noise of single bins.
+  const double a = (sp.psd[1] + sp.psd[2] + sp.psd[3]) / 3.0;
+  double best = 0.0;
+  for (std::size_t k = 5; k + 1 < sp.psd.size(); ++k) {
+    const double p = (sp.psd[k - 1] + sp.psd[k] + sp.psd[k + 1]) / 3.0;
+    const double q = a > 0.0 ? p / a : std::numeric_limits<double>::infinity();
+    if (q > best) {
+      best = q;
+      freq = sp.f[k];
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 SeriesRegime classify_regime(const std::vector<double>& t_all, const std::vector<double>& f_all,
@@ -50,6 +76,9 @@ SeriesRegime classify_regime(const std::vector<double>& t_all, const std::vector
     throw std::invalid_argument("discard = " + std::to_string(o.discard) + ": must be in [0, 1)");
   if (o.segments < 1)
     throw std::invalid_argument("segments = " + std::to_string(o.segments) + ": must be >= 1");
+  if (!(o.peak_ratio_whole_min > 1.0))
+    throw std::invalid_argument("peak_ratio_whole_min = " + std::to_string(o.peak_ratio_whole_min) +
+                                ": must be > 1");
   if (!(o.peak_ratio_min > 1.0))
     throw std::invalid_argument("peak_ratio_min = " + std::to_string(o.peak_ratio_min) +
                                 ": must be > 1");
@@ -89,38 +118,27 @@ SeriesRegime classify_regime(const std::vector<double>& t_all, const std::vector
   const std::vector<ResidenceInterval> iv = residence_intervals(h);
   r.switches = iv.empty() ? 0 : static_cast<int>(iv.size()) - 1;
 
-  // Rule 1: a spectral peak well above the Lorentzian of the same level.
-  const std::size_t L = n / static_cast<std::size_t>(o.segments);
-  if (s > 0.0 && L >= 16) {
-    const double dt = uniform_step(t);
-    WelchOptions w;
-    w.segment = L;
-    const Spectrum sp = welch_psd(x, dt, w);
-    // The low-frequency plateau: the largest value of any Lorentzian (plus a
-    // white floor) that matches the spectrum at the lowest frequencies. The
-    // peak is sought on the 3-bin running mean (a Hann-windowed line spans
-    // about 3 bins), which tames the noise of single bins.
-    const double a = (sp.psd[1] + sp.psd[2] + sp.psd[3]) / 3.0;
-    double best = 0.0;
-    for (std::size_t k = 5; k + 1 < sp.psd.size(); ++k) {
-      const double p = (sp.psd[k - 1] + sp.psd[k] + sp.psd[k + 1]) / 3.0;
-      const double q = a > 0.0 ? p / a : std::numeric_limits<double>::infinity();
-      if (q > best) {
-        best = q;
-        r.peak_frequency = sp.f[k];
-      }
-    }
-    r.peak_ratio = best;
-  }
-  if (s >= o.amplitude_min && r.peak_ratio >= o.peak_ratio_min) {
+  // Rule 1: a spectral peak well above the Lorentzian of the same level, in
+  // the Welch spectrum or, for series holding few periods, the periodogram of
+  // the whole analysed stretch (noisier: a far higher bar).
+  const double dt = uniform_step(t);
+  double f_seg = 0.0, f_whole = 0.0;
+  r.peak_ratio = s > 0.0 ? peak_ratio(x, dt, n / static_cast<std::size_t>(o.segments), f_seg) : 0.0;
+  r.peak_ratio_whole = s > 0.0 && o.segments > 1 ? peak_ratio(x, dt, n, f_whole) : r.peak_ratio;
+  if (o.segments == 1) f_whole = f_seg;
+  const double m_seg = r.peak_ratio / o.peak_ratio_min;
+  const double m_whole = r.peak_ratio_whole / o.peak_ratio_whole_min;
+  r.peak_frequency = m_whole > m_seg ? f_whole : f_seg;
+  if (s >= o.amplitude_min && (m_seg >= 1.0 || m_whole >= 1.0)) {
     r.regime = RegimeLabel::kOscillating;
     r.confidence = std::min(margin_confidence(ratio(s, o.amplitude_min)),
-                            margin_confidence(r.peak_ratio / o.peak_ratio_min));
-    r.reason = format("spectral peak %.3g times the Lorentzian at f = %.4g (std of x %.3g)",
-                      r.peak_ratio, r.peak_frequency, s);
+                            margin_confidence(std::max(m_seg, m_whole)));
+    r.reason =
+        format("spectral peak %.3g times the low-frequency plateau at f = %.4g (std of x %.3g)",
+               m_whole > m_seg ? r.peak_ratio_whole : r.peak_ratio, r.peak_frequency, s);
     return r;
   }
-  const double c_not_osc = margin_confidence(ratio(o.peak_ratio_min, r.peak_ratio));
+  const double c_not_osc = margin_confidence(std::min(ratio(1.0, m_seg), ratio(1.0, m_whole)));
   if (r.decided_fraction >= o.decided_min) {
     // Margin of q above decided_min, as the ratio of the distances to 1.
     const double cq = margin_confidence(ratio(1.0 - o.decided_min, 1.0 - r.decided_fraction));

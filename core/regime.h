@@ -24,14 +24,21 @@
 //             noise gives rho of 2 to 5 with 4 segments); a periodic signal
 //             puts a peak far above the plateau of any Lorentzian matching the
 //             lowest frequencies.
+//   rho_1     the same with a single segment (the whole analysed stretch):
+//             finer frequencies, so 5 periods in the series suffice, but each
+//             bin fluctuates by 100 % (white noise gives rho_1 up to ~75 and
+//             a telegraph signal up to ~130 over 100 seeds), so
+//             its bar is far higher.
 // Rules, first match wins:
-//   1. oscillating  if s >= amplitude_min and rho >= peak_ratio_min;
+//   1. oscillating  if s >= amplitude_min and (rho >= peak_ratio_min or
+//                   rho_1 >= peak_ratio_whole_min);
 //   2. if q >= decided_min: bistable when k >= 1, asymmetric when k = 0;
 //   3. asymmetric   if |m| >= mean_min and |m| >= 2 s (0 lies outside the
 //                   bulk of the distribution of x);
 //   4. symmetric    otherwise.
 // Confidence. Each rule's deciding inequalities are turned into margins
-// M >= 1 (by how much a criterion is passed, as a ratio: rho/peak_ratio_min,
+// M >= 1 (by how much a criterion is passed, as a ratio: the larger of
+// rho/peak_ratio_min and rho_1/peak_ratio_whole_min,
 // s/amplitude_min, |m|/mean_min, |m|/(2 s), and for q >= decided_min the
 // ratio of the distances to 1, (1 - decided_min)/(1 - q), and their inverses
 // for the criteria that must fail); c(M) = M^2/(1 + M^2)
@@ -57,13 +64,14 @@ enum class RegimeLabel { kSymmetric, kBistable, kAsymmetric, kOscillating };
 const char* to_string(RegimeLabel regime);
 
 struct SeriesRegimeOptions {
-  double threshold = 0.8;        ///< hardening threshold, in (0.5, 1]
-  double discard = 0.1;          ///< leading fraction of samples dropped, in [0, 1)
-  int segments = 4;              ///< Welch segment = analysed samples / segments, >= 1
-  double peak_ratio_min = 10.0;  ///< rule 1
-  double amplitude_min = 0.01;   ///< rule 1: minimum std of x
-  double decided_min = 0.5;      ///< rule 2: minimum decided fraction q
-  double mean_min = 0.05;        ///< rule 3: minimum |mean x|
+  double threshold = 0.8;                ///< hardening threshold, in (0.5, 1]
+  double discard = 0.1;                  ///< leading fraction of samples dropped, in [0, 1)
+  int segments = 4;                      ///< Welch segment = analysed samples / segments, >= 1
+  double peak_ratio_min = 10.0;          ///< rule 1, Welch spectrum
+  double peak_ratio_whole_min = 1000.0;  ///< rule 1, periodogram of the whole stretch
+  double amplitude_min = 0.01;           ///< rule 1: minimum std of x
+  double decided_min = 0.5;              ///< rule 2: minimum decided fraction q
+  double mean_min = 0.05;                ///< rule 3: minimum |mean x|
 };
 
 struct SeriesRegime {
@@ -76,6 +84,7 @@ struct SeriesRegime {
   double decided_fraction = 0.0;  ///< q
   int switches = 0;               ///< k
   double peak_ratio = 0.0;        ///< rho (0 when not computable)
+  double peak_ratio_whole = 0.0;  ///< rho_1, one segment (the whole stretch)
   double peak_frequency = 0.0;    ///< frequency of the largest ratio, per time unit of t
 };
 

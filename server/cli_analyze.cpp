@@ -314,6 +314,7 @@ nlohmann::json run_regime(const Args& a) {
                    {"decided_fraction", r.decided_fraction},
                    {"switches", r.switches},
                    {"peak_ratio", num(r.peak_ratio)},
+                   {"peak_ratio_whole", num(r.peak_ratio_whole)},
                    {"peak_frequency", r.peak_frequency}};
   return j;
 }

@@ -88,6 +88,21 @@ TEST(Regime, LimitCycleIsOscillating) {
   EXPECT_GT(r.confidence, 0.95);
 }
 
+TEST(Regime, FewPeriodsOfALimitCycleAreFoundInTheWholePeriodogram) {
+  // 8 periods of 500 samples (mean-field-like, between strongly asymmetric
+  // states): 4 Welch segments hold under 2 periods each, too few; the
+  // periodogram of the whole stretch (7.2 periods) shows the line.
+  const std::size_t n = 4000;
+  std::vector<double> f(n);
+  for (std::size_t i = 0; i < n; ++i)
+    f[i] = 0.5 + 0.45 * std::sin(2 * std::numbers::pi * i / 500.0);
+  const SeriesRegime r = classify_regime(clock(n), f);
+  EXPECT_EQ(r.regime, RegimeLabel::kOscillating) << r.reason;
+  EXPECT_LT(r.peak_ratio, 10.0);
+  EXPECT_GT(r.peak_ratio_whole, 1000.0);
+  EXPECT_NEAR(r.peak_frequency, 1.0 / 500.0, 1.0 / 3600.0);
+}
+
 TEST(Regime, NoisyRelaxationOscillationIsOscillatingNotBistable) {
   // Populations jump from side to side every 300 samples, regularly (the
   // paper's panels4-freq C picture), with binomial noise on top: the
