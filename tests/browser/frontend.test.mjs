@@ -193,7 +193,22 @@ test('the page runs a preset session: chart points from the stream and a live sn
       t.diagnostic(`screenshot: ${shot}`);
       assert.equal(await page.isVisible('#toast'), false,
         `the page shows an error: ${await page.textContent('#toast')}`);
+
       assert.deepEqual(problems, []);
+
+      // Reset empties the chart; delete removes the session from the server.
+      // (A status poll in flight may meet the deleted session's 404, which
+      // Chromium logs: from here on only page errors count.)
+      problems.length = 0;
+      await page.waitForFunction(() => document.getElementById('state').textContent !== 'running',
+        null, { timeout: 120000 });
+      await page.click('#reset');
+      await page.waitForFunction(() => window.granserve.points === 0);
+      await page.click('#delete');
+      await page.waitForFunction(() => window.granserve.sessionId === null);
+      const gone = await fetch(`${server.base}/api/sessions/${id}`);
+      assert.equal(gone.status, 404);
+      assert.deepEqual(problems.filter((p) => p.startsWith('page error')), []);
     } finally {
       await context.close();
       rmSync(userDataDir, { recursive: true, force: true });
