@@ -45,6 +45,18 @@
 //    start if G <= 0 already there), polished by safeguarded Newton/bisection
 //    to round-off. Grazing touches are minima of G, i.e. piece ends: never
 //    missed. If g >= A w^2 there are no zeros of G'': G' is monotone.
+//
+// NOTES FOR THE EVENT LOOP
+// - Precision: times are absolute doubles, so z_b(t) carries an error of about
+//   max_speed * ulp(t) (~1e-13 cm at t ~ 1e3 s); a checker of "never below the
+//   base" needs a tolerance of that order, not zero.
+// - A contact is returned with the base velocity of the segment the gap
+//   closes on (at a triangle kink: the segment after it if the gap closes
+//   there; the sawtooth's drop: the rising speed before it).
+// - A disk exactly co-moving with the base (relative velocity 0 while
+//   touching) under gravity gets a contact at once; collide_base then has
+//   nothing to reverse. This only arises with e = 0 or a resting contact;
+//   the loop must bound it (e.g. elastic below a small relative speed).
 #pragma once
 
 #include "core/config.h"

@@ -49,7 +49,11 @@
 //   decreasing piece whose start has D <= 0 (dt = its start) or whose end has
 //   D <= 0 (dt = the root inside, by safeguarded Newton/bisection). A grazing
 //   tangency is a local minimum of D with D <= 0: it is a piece end, so it is
-//   never missed; a minimum with D > 0 by any margin is a true miss.
+//   never missed; a minimum with D > 0 by any margin is a true miss. An exact
+//   tangency (minimum D = 0, so D' = 0 there) has zero approach speed and is
+//   not an event: a reflection would change nothing. A convex piece whose end
+//   tangents cross above zero cannot reach D <= 0 and is skipped without
+//   root finding (the common case after the cheap rejection).
 //   Cheap rejection first: the x-window |dx + vx t| <= c (linear) and the
 //   z-range of the parabola over that window must both meet the contact band,
 //   within [0, horizon]; only then the ladder above runs.

@@ -12,6 +12,9 @@
 //   - else none in this piece.
 // A tangency (grazing) is a minimum of f, i.e. an end w of a decreasing
 // stretch: f(w) <= 0 is tested directly, so it is never stepped over.
+// On a convex stretch (f' rising through 0) f lies above its end tangents, so
+// if their crossing is above 0 there is no contact and no root is sought; on
+// a stretch with a maximum, f(q) > 0 already rules a contact out.
 // Each root is found by safeguarded Newton: a Newton step from the latest
 // point when it stays inside the bracket and shrinks fast enough, a bisection
 // otherwise (Numerical Recipes' rtsafe), to a bracket of a few ulps.
