@@ -4,8 +4,8 @@
 
 namespace gran {
 
-void collide_barrier(const BarrierGeom& barrier, BarrierPart part, double x, double z,
-                     double& vx, double& vz) {
+void collide_barrier(const BarrierGeom& barrier, BarrierPart part, double x, double z, double& vx,
+                     double& vz) {
   switch (part) {
     case BarrierPart::kNone: return;
     case BarrierPart::kLeftFace:

@@ -62,9 +62,8 @@ inline double collide_disks_alpha(double m1, double m2, double nx, double nz, do
 /// Collides disks 1 and 2 at contact (dx, dz) = r2 - r1 with the law's alpha
 /// of their normal relative speed (cutoff v0); returns the energy lost. No
 /// change (returns 0) if they are not approaching or dx = dz = 0.
-inline double collide_disks(const RestitutionDef& law, double v0, double m1, double m2,
-                            double dx, double dz, double& v1x, double& v1z, double& v2x,
-                            double& v2z) {
+inline double collide_disks(const RestitutionDef& law, double v0, double m1, double m2, double dx,
+                            double dz, double& v1x, double& v1z, double& v2x, double& v2z) {
   const double d = std::sqrt(dx * dx + dz * dz);
   if (!(d > 0.0)) return 0.0;
   const double nx = dx / d, nz = dz / d;
@@ -96,7 +95,9 @@ inline BaseEnergy collide_base(double m, double vb, double e, double& vz) {
 
 /// Elastic reflection off a fixed flat wall or face: the component normal to
 /// it flips (pass vx for side walls/faces, vz for the top wall/flat top).
-inline void reflect_wall(double& v_normal) { v_normal = -v_normal; }
+inline void reflect_wall(double& v_normal) {
+  v_normal = -v_normal;
+}
 
 /// Elastic reflection off a fixed point (barrier end point or corner) at
 /// (px, pz) touching the disk centred at (x, z): v' = v - 2 (v.n) n with n
@@ -114,7 +115,7 @@ inline void reflect_point(double x, double z, double px, double pz, double& vx, 
 /// Elastic collision of a disk centred at (x, z) with the barrier part `part`
 /// (from disk_barrier): faces flip vx, the flat top flips vz, end point and
 /// corners reflect about the point. kNone does nothing.
-void collide_barrier(const BarrierGeom& barrier, BarrierPart part, double x, double z,
-                     double& vx, double& vz);
+void collide_barrier(const BarrierGeom& barrier, BarrierPart part, double x, double z, double& vx,
+                     double& vz);
 
 }  // namespace gran

@@ -14,7 +14,9 @@ namespace {
 
 constexpr double kTwoPi = 6.283185307179586476925286766559;
 
-inline double frac(double p) { return p - std::floor(p); }
+inline double frac(double p) {
+  return p - std::floor(p);
+}
 
 /// Waveform value w(f) in [-1, 1] at phase fraction f in [0, 1).
 inline double wave(Waveform w, double f) {
@@ -129,9 +131,12 @@ BaseMotion BaseMotion::retuned(double t, double new_amplitude, double new_freque
   double f = 0.0;
   switch (waveform) {
     case Waveform::kTriangle:
-      if (u == 1.0) f = 0.25;         // top: about to fall
-      else if (u == -1.0) f = 0.75;   // bottom: about to rise
-      else f = rising ? u / 4.0 : (2.0 - u) / 4.0;
+      if (u == 1.0)
+        f = 0.25;  // top: about to fall
+      else if (u == -1.0)
+        f = 0.75;  // bottom: about to rise
+      else
+        f = rising ? u / 4.0 : (2.0 - u) / 4.0;
       break;
     case Waveform::kSawtooth:  // w = 2 frac(f + 1/2) - 1, u in [-1, 1)
       f = 0.5 * (u + 1.0) - 0.5;
@@ -147,8 +152,8 @@ BaseMotion BaseMotion::retuned(double t, double new_amplitude, double new_freque
   return out;
 }
 
-BaseContact next_base_contact(double z, double vz, double g, double t_now,
-                              const BaseMotion& base, double radius, double t_horizon) {
+BaseContact next_base_contact(double z, double vz, double g, double t_now, const BaseMotion& base,
+                              double radius, double t_horizon) {
   BaseContact out;
   const double horizon = t_horizon - t_now;
   if (!(horizon >= 0.0)) return out;
@@ -243,7 +248,7 @@ BaseContact next_base_contact(double z, double vz, double g, double t_now,
   // Triangle (segments of half a period between kinks at phase 1/4 + k/2,
   // falling for even k) and sawtooth (one period between drops at 1/2 + k).
   const bool tri = base.waveform == Waveform::kTriangle;
-  const double seg_len = tri ? 0.5 : 1.0;   // in periods
+  const double seg_len = tri ? 0.5 : 1.0;  // in periods
   const double inv_nu = 1.0 / nu;
   const double q_first = tri ? 0.25 : 0.5;  // phase of segment 0's start
   for (int k = 0; k < nwin; ++k) {

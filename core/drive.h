@@ -51,8 +51,9 @@
 //   max_speed * ulp(t) (~1e-13 cm at t ~ 1e3 s); a checker of "never below the
 //   base" needs a tolerance of that order, not zero.
 // - A contact is returned with the base velocity of the segment the gap
-//   closes on (at a triangle kink: the segment after it if the gap closes
-//   there; the sawtooth's drop: the rising speed before it).
+//   closes on. Exactly at a triangle kink: the earlier segment's velocity if
+//   the disk approaches the base in that segment's frame, else the later
+//   one's; at the sawtooth's drop: the rising speed before it.
 // - A disk exactly co-moving with the base (relative velocity 0 while
 //   touching) under gravity gets a contact at once; collide_base then has
 //   nothing to reverse. This only arises with e = 0 or a resting contact;
@@ -93,8 +94,8 @@ struct BaseMotion {
   /// the direction of motion are unchanged when |z(t) - offset| <= new
   /// amplitude; otherwise (the amplitude shrank past the current height) the
   /// new wave starts at its extreme nearest the old height (the sawtooth: at
-  /// its bottom) and `offset` takes up the difference. Throws std::invalid_argument on amplitude < 0 or
-  /// frequency <= 0 (unless the waveform is kNone).
+  /// its bottom) and `offset` takes up the difference. Throws
+  /// std::invalid_argument on amplitude < 0 or frequency <= 0 (unless kNone).
   BaseMotion retuned(double t, double amplitude, double frequency) const;
 };
 
@@ -109,7 +110,7 @@ struct BaseContact {
 /// at t_now. Contact only while approaching in the base frame; a disk touching
 /// and separating does not re-collide; a disk overlapping and approaching
 /// gets t_now. g >= 0.
-BaseContact next_base_contact(double z, double vz, double g, double t_now,
-                              const BaseMotion& base, double radius, double t_horizon);
+BaseContact next_base_contact(double z, double vz, double g, double t_now, const BaseMotion& base,
+                              double radius, double t_horizon);
 
 }  // namespace gran

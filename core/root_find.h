@@ -64,7 +64,10 @@ inline double safe_newton(Fn&& fn, double xl, double xh, double fl, double fh) {
   FD v = fn(x);
   for (int it = 0; it < 100; ++it) {
     if (v.f == 0.0) return x;
-    if (v.f < 0.0) a = x; else b = x;
+    if (v.f < 0.0)
+      a = x;
+    else
+      b = x;
     const double lo = std::min(a, b), hi = std::max(a, b);
     const double tol = 2.0 * kEps * (std::abs(lo) + std::abs(hi)) + tol_abs;
     if (hi - lo <= tol) return x;
@@ -89,8 +92,7 @@ inline double safe_newton(Fn&& fn, double xl, double xh, double fl, double fh) {
 /// derivation above), or kNever. fn returns FD2; f' must be monotone on [p, q];
 /// vp = fn(p) and vq = fn(q) are passed in (consecutive pieces share them).
 template <class Fn>
-inline double first_approach_on_piece(Fn&& fn, double p, double q, const FD2& vp,
-                                      const FD2& vq) {
+inline double first_approach_on_piece(Fn&& fn, double p, double q, const FD2& vp, const FD2& vq) {
   auto f_fd = [&fn](double t) {
     const FD2 v = fn(t);
     return FD{v.f, v.d1};
@@ -117,7 +119,7 @@ inline double first_approach_on_piece(Fn&& fn, double p, double q, const FD2& vp
     return decreasing(p, vp.f, r, fn(r).f);
   }
   if (vp.d1 > 0.0 && vq.d1 < 0.0) {  // a maximum of f at r; f decreases after it
-    if (vq.f > 0.0) return kNever;     // f > f(q) > 0 on [r, q]
+    if (vq.f > 0.0) return kNever;   // f > f(q) > 0 on [r, q]
     const double r = safe_newton(d_fd, p, q, vp.d1, vq.d1);
     return decreasing(r, fn(r).f, q, vq.f);
   }

@@ -118,8 +118,7 @@ TEST(Drive, RetunedKeepsHeightAndDirection) {
       EXPECT_NEAR(s.z(t), b.z(t), 1e-14) << to_string(w) << " " << t;
     }
   }
-  EXPECT_THROW(make(Waveform::kSine, 0.2, 47.0).retuned(0.0, -1.0, 47.0),
-               std::invalid_argument);
+  EXPECT_THROW(make(Waveform::kSine, 0.2, 47.0).retuned(0.0, -1.0, 47.0), std::invalid_argument);
   EXPECT_THROW(make(Waveform::kSine, 0.2, 47.0).retuned(0.0, 0.1, 0.0), std::invalid_argument);
 }
 
@@ -310,8 +309,8 @@ TEST(Drive, ContactsMatchBruteForceForAllWaveforms) {
         const double t = t_now + (t_end - t_now) * k / steps;
         if (gap(t) < -1e-9) {
           overlap_before = true;
-          ADD_FAILURE() << to_string(w) << " case " << i << ": overlap " << gap(t) << " at t="
-                        << t << " before predicted " << c.t;
+          ADD_FAILURE() << to_string(w) << " case " << i << ": overlap " << gap(t) << " at t=" << t
+                        << " before predicted " << c.t;
           break;
         }
       }

@@ -41,12 +41,13 @@ double first_overlap_sample(Gap&& gap, double t_end, int steps, double depth) {
 /// just before it, or touching already at 0), and no sample before it overlaps
 /// by more than `depth`; kNever means no sample in [0, t_end] overlaps.
 template <class Gap>
-void check_against_brute_force(Gap&& gap, double predicted, double t_end, int steps,
-                               double depth, double gap_tol, const char* what, int case_id) {
+void check_against_brute_force(Gap&& gap, double predicted, double t_end, int steps, double depth,
+                               double gap_tol, const char* what, int case_id) {
   if (predicted < kNever) {
     ASSERT_GE(predicted, 0.0) << what << " case " << case_id;
     if (predicted > 0.0) {
-      EXPECT_NEAR(gap(predicted), 0.0, gap_tol) << what << " case " << case_id << " t=" << predicted;
+      EXPECT_NEAR(gap(predicted), 0.0, gap_tol)
+          << what << " case " << case_id << " t=" << predicted;
     } else {
       EXPECT_LE(gap(0.0), gap_tol) << what << " case " << case_id;
     }
@@ -55,8 +56,7 @@ void check_against_brute_force(Gap&& gap, double predicted, double t_end, int st
                               << " before the predicted t=" << predicted;
   } else {
     const double first = first_overlap_sample(gap, t_end, steps, depth);
-    EXPECT_EQ(first, kNever) << what << " case " << case_id << ": missed an overlap at t="
-                             << first;
+    EXPECT_EQ(first, kNever) << what << " case " << case_id << ": missed an overlap at t=" << first;
   }
 }
 
@@ -179,8 +179,7 @@ TEST(Predict, DiskPointFallingOntoPointHandSolved) {
   // g = 0, horizontal from x = -3 at speed 1: t = 2
   EXPECT_NEAR(disk_point(-3.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0), 2.0, 1e-14);
   // g = 0, rising beside the point at x offset 0.5: dz + t = -sqrt(0.75)
-  EXPECT_NEAR(disk_point(-0.5, -3.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0), 3.0 - std::sqrt(0.75),
-              1e-14);
+  EXPECT_NEAR(disk_point(-0.5, -3.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0), 3.0 - std::sqrt(0.75), 1e-14);
   // thrown up from below on the point's vertical, g = 2, vz = 4, start 5 below:
   // z(t) = -5 + 4 t - t^2 peaks at -1 at t = 2. With contact 1 + 1e-8 it is a
   // graze: (t - 2)^2 = 1e-8, t = 2 - 1e-4. With contact exactly 1 the touch has
@@ -205,8 +204,8 @@ TEST(Predict, DiskPointTouchingApproachingIsZeroSeparatingDoesNotRecollide) {
 
 /// A flight whose distance to P has a local minimum exactly `c` at time ts:
 /// at ts the centre is at P + c n with n normal to the velocity.
-Flight grazing_flight(double ts, double vx_s, double vz_s, double g, double c, double px,
-                      double pz, bool other_side) {
+Flight grazing_flight(double ts, double vx_s, double vz_s, double g, double c, double px, double pz,
+                      bool other_side) {
   const double s = std::hypot(vx_s, vz_s);
   double nx = -vz_s / s, nz = vx_s / s;
   if (other_side) nx = -nx, nz = -nz;
@@ -260,8 +259,8 @@ TEST(Predict, DiskPointMatchesBruteForceOnRandomCases) {
     Flight f{pos(rng), pos(rng), vel(rng), vel(rng), g};
     if (i % 4 == 0) {  // constructed near-grazing: tangent at a random time, radius -+1e-7
       const double ts = 0.05 + 0.5 * uni(rng);
-      f = grazing_flight(ts, vel(rng), vel(rng), g, c * (1.0 + (i % 8 ? 1e-7 : -1e-7)), 0.0,
-                         0.0, uni(rng) < 0.5);
+      f = grazing_flight(ts, vel(rng), vel(rng), g, c * (1.0 + (i % 8 ? 1e-7 : -1e-7)), 0.0, 0.0,
+                         uni(rng) < 0.5);
     }
     if (std::hypot(f.x, f.z) <= c) continue;
     const double horizon = 2.0;
@@ -369,9 +368,9 @@ TEST(Predict, BarrierMatchesBruteForceOnRandomCases) {
     }
   }
   // every part of both barriers is exercised
-  for (BarrierPart p : {BarrierPart::kLeftFace, BarrierPart::kRightFace, BarrierPart::kTop,
-                        BarrierPart::kLeftCorner, BarrierPart::kRightCorner,
-                        BarrierPart::kTopEnd}) {
+  for (BarrierPart p :
+       {BarrierPart::kLeftFace, BarrierPart::kRightFace, BarrierPart::kTop,
+        BarrierPart::kLeftCorner, BarrierPart::kRightCorner, BarrierPart::kTopEnd}) {
     EXPECT_GT(parts[static_cast<int>(p)], 10) << to_string(p);
   }
 }
@@ -402,7 +401,6 @@ TEST(Predict, BarrierTouchingAfterReflectionDoesNotRecollide) {
   }
   EXPECT_GT(checked, 500);
 }
-
 
 TEST(Predict, SingleDiskInABoxWithABarrierNeverPenetratesIt) {
   // One disk under gravity between walls x = 0 and 20, a floor z = 0 and a
@@ -441,8 +439,10 @@ TEST(Predict, SingleDiskInABoxWithABarrierNeverPenetratesIt) {
       same_time = dt == 0.0 ? same_time + 1 : 0;
       ASSERT_LT(same_time, 4) << "stuck at t=" << t;
       switch (kind) {
-        case 0: case 1: reflect_wall(vx); break;
-        case 2: case 3: reflect_wall(vz); break;
+        case 0:
+        case 1: reflect_wall(vx); break;
+        case 2:
+        case 3: reflect_wall(vz); break;
         default:
           collide_barrier(b, hit.part, x, z, vx, vz);
           if (!seen[static_cast<int>(hit.part)]) ++parts_seen;
