@@ -9,13 +9,19 @@ void collide_barrier(const BarrierGeom& barrier, BarrierPart part, double x, dou
   switch (part) {
     case BarrierPart::kNone: return;
     case BarrierPart::kLeftFace:
-      if (vx > 0.0) reflect_wall(vx);
+      if (vx > 0.0) {
+        reflect_wall(vx);
+      }
       return;
     case BarrierPart::kRightFace:
-      if (vx < 0.0) reflect_wall(vx);
+      if (vx < 0.0) {
+        reflect_wall(vx);
+      }
       return;
     case BarrierPart::kTop:
-      if (vz < 0.0) reflect_wall(vz);
+      if (vz < 0.0) {
+        reflect_wall(vz);
+      }
       return;
     case BarrierPart::kLeftCorner:
     case BarrierPart::kRightCorner:

@@ -36,7 +36,9 @@ namespace gran {
 /// alpha(|Vn|) of the restitution law: the paper's velocity-dependent form
 /// with cutoff v0 > 0, or the constant r. vn_abs >= 0.
 inline double restitution(const RestitutionDef& law, double vn_abs, double v0) {
-  if (law.law == RestitutionLaw::kConstant || vn_abs >= v0) return law.r;
+  if (law.law == RestitutionLaw::kConstant || vn_abs >= v0) {
+    return law.r;
+  }
   const double x = vn_abs / v0;
   return 1.0 - (1.0 - law.r) * std::sqrt(x * std::sqrt(x));
 }
@@ -47,7 +49,9 @@ inline double restitution(const RestitutionDef& law, double vn_abs, double v0) {
 inline double collide_disks_alpha(double m1, double m2, double nx, double nz, double alpha,
                                   double& v1x, double& v1z, double& v2x, double& v2z) {
   const double vn = nx * (v1x - v2x) + nz * (v1z - v2z);
-  if (vn <= 0.0) return 0.0;
+  if (vn <= 0.0) {
+    return 0.0;
+  }
   const double inv_m = 1.0 / (m1 + m2);
   const double k = (1.0 + alpha) * vn;
   const double k1 = m2 * inv_m * k;  // mu21 (1 + alpha) Vn
@@ -65,10 +69,14 @@ inline double collide_disks_alpha(double m1, double m2, double nx, double nz, do
 inline double collide_disks(const RestitutionDef& law, double v0, double m1, double m2, double dx,
                             double dz, double& v1x, double& v1z, double& v2x, double& v2z) {
   const double d = std::sqrt(dx * dx + dz * dz);
-  if (!(d > 0.0)) return 0.0;
+  if (!(d > 0.0)) {
+    return 0.0;
+  }
   const double nx = dx / d, nz = dz / d;
   const double vn = nx * (v1x - v2x) + nz * (v1z - v2z);
-  if (vn <= 0.0) return 0.0;
+  if (vn <= 0.0) {
+    return 0.0;
+  }
   return collide_disks_alpha(m1, m2, nx, nz, restitution(law, vn, v0), v1x, v1z, v2x, v2z);
 }
 
@@ -83,7 +91,9 @@ struct BaseEnergy {
 /// is not approaching the base (vz >= vb).
 inline BaseEnergy collide_base(double m, double vb, double e, double& vz) {
   const double rel = vz - vb;
-  if (rel >= 0.0) return {};
+  if (rel >= 0.0) {
+    return {};
+  }
   const double vz_new = vb - e * rel;
   BaseEnergy out;
   out.dissipated = 0.5 * m * (1.0 - e * e) * rel * rel;
@@ -106,7 +116,9 @@ inline void reflect_point(double x, double z, double px, double pz, double& vx, 
   const double dx = x - px, dz = z - pz;
   const double d2 = dx * dx + dz * dz;
   const double vn = vx * dx + vz * dz;  // |d| (v.n)
-  if (vn >= 0.0 || !(d2 > 0.0)) return;
+  if (vn >= 0.0 || !(d2 > 0.0)) {
+    return;
+  }
   const double k = 2.0 * vn / d2;
   vx -= k * dx;
   vz -= k * dz;

@@ -22,12 +22,18 @@ inline double frac(double p) {
 inline double wave(Waveform w, double f) {
   switch (w) {
     case Waveform::kTriangle:
-      if (f < 0.25) return 4.0 * f;
-      if (f < 0.75) return 2.0 - 4.0 * f;
+      if (f < 0.25) {
+        return 4.0 * f;
+      }
+      if (f < 0.75) {
+        return 2.0 - 4.0 * f;
+      }
       return 4.0 * f - 4.0;
     case Waveform::kSawtooth: {
       double s = f + 0.5;
-      if (s >= 1.0) s -= 1.0;
+      if (s >= 1.0) {
+        s -= 1.0;
+      }
       return 2.0 * s - 1.0;
     }
     case Waveform::kSine: return std::sin(kTwoPi * f);
@@ -51,13 +57,21 @@ inline double wave_slope(Waveform w, double f) {
 /// closing (see "Triangle and sawtooth" in drive.h), or kNever.
 inline double quadratic_gap_close(double c, double b, double g) {
   if (c <= 0.0) {
-    if (b < 0.0) return 0.0;
-    if (g <= 0.0) return kNever;
+    if (b < 0.0) {
+      return 0.0;
+    }
+    if (g <= 0.0) {
+      return kNever;
+    }
     const double disc = b * b + 2.0 * g * c;
-    if (disc < 0.0) return b / g;  // never opens: closes when it turns to approach
+    if (disc < 0.0) {
+      return b / g;  // never opens: closes when it turns to approach
+    }
     return (b + std::sqrt(disc)) / g;
   }
-  if (g <= 0.0) return b < 0.0 ? -c / b : kNever;
+  if (g <= 0.0) {
+    return b < 0.0 ? -c / b : kNever;
+  }
   const double sq = std::sqrt(b * b + 2.0 * g * c);
   return b < 0.0 ? -2.0 * c / (b - sq) : (b + sq) / g;
 }
@@ -73,12 +87,16 @@ BaseMotion BaseMotion::from(const DriveDef& drive) {
 }
 
 double BaseMotion::z(double t) const {
-  if (waveform == Waveform::kNone) return offset;
+  if (waveform == Waveform::kNone) {
+    return offset;
+  }
   return offset + amplitude * wave(waveform, frac(phase(t)));
 }
 
 double BaseMotion::v(double t) const {
-  if (waveform == Waveform::kNone) return 0.0;
+  if (waveform == Waveform::kNone) {
+    return 0.0;
+  }
   return amplitude * frequency * wave_slope(waveform, frac(phase(t)));
 }
 
@@ -131,12 +149,13 @@ BaseMotion BaseMotion::retuned(double t, double new_amplitude, double new_freque
   double f = 0.0;
   switch (waveform) {
     case Waveform::kTriangle:
-      if (u == 1.0)
+      if (u == 1.0) {
         f = 0.25;  // top: about to fall
-      else if (u == -1.0)
+      } else if (u == -1.0) {
         f = 0.75;  // bottom: about to rise
-      else
+      } else {
         f = rising ? u / 4.0 : (2.0 - u) / 4.0;
+      }
       break;
     case Waveform::kSawtooth:  // w = 2 frac(f + 1/2) - 1, u in [-1, 1)
       f = 0.5 * (u + 1.0) - 0.5;
@@ -156,13 +175,17 @@ BaseContact next_base_contact(double z, double vz, double g, double t_now, const
                               double radius, double t_horizon) {
   BaseContact out;
   const double horizon = t_horizon - t_now;
-  if (!(horizon >= 0.0)) return out;
+  if (!(horizon >= 0.0)) {
+    return out;
+  }
   const double b0 = z - radius;  // disk bottom at t_now
 
   // Static base (none, or no amplitude/frequency): a level, found by level_z.
   if (base.waveform == Waveform::kNone || base.amplitude == 0.0 || base.frequency == 0.0) {
     const double tau = level_z(b0, vz, g, base.z(t_now), -1);
-    if (tau <= horizon) out = {t_now + tau, 0.0};
+    if (tau <= horizon) {
+      out = {t_now + tau, 0.0};
+    }
     return out;
   }
 
@@ -239,7 +262,9 @@ BaseContact next_base_contact(double z, double vz, double g, double t_now, const
         }
         p = q;
         vp = vq;
-        if (!(p < e)) break;
+        if (!(p < e)) {
+          break;
+        }
       }
     }
     return out;
@@ -264,7 +289,9 @@ BaseContact next_base_contact(double z, double vz, double g, double t_now, const
     double tau_a = seg_start(seg);
     for (;; seg += 1.0) {
       const double tau_b = seg_start(seg + 1.0);
-      if (tau_a > e) break;
+      if (tau_a > e) {
+        break;
+      }
       const double lo = std::max(s, tau_a), hi = std::min(e, tau_b);
       if (lo <= hi) {
         double z_start, v_seg;
@@ -286,7 +313,9 @@ BaseContact next_base_contact(double z, double vz, double g, double t_now, const
           return out;
         }
       }
-      if (!(tau_b < e)) break;
+      if (!(tau_b < e)) {
+        break;
+      }
       tau_a = tau_b;
     }
   }

@@ -14,7 +14,9 @@ namespace {
 /// Times t with |d + v t| <= c (a linear window); false if empty/never.
 inline bool linear_window(double d, double v, double c, double& lo, double& hi) {
   if (v == 0.0) {
-    if (std::abs(d) > c) return false;
+    if (std::abs(d) > c) {
+      return false;
+    }
     lo = -kNever;
     hi = kNever;
     return true;
@@ -34,30 +36,44 @@ double disk_point(double x, double z, double vx, double vz, double g, double px,
   const double d0 = dx * dx + dz * dz - c * c;
   const double dd0 = dx * vx + dz * vz;
   if (d0 <= 0.0) {
-    if (dd0 < 0.0) return 0.0;  // touching/overlapping and approaching
+    if (dd0 < 0.0) {
+      return 0.0;  // touching/overlapping and approaching
+    }
   }
   // Cheap rejection: the x-window where |x - px| <= c ...
   double ta = 0.0, tb = 0.0;
-  if (!linear_window(dx, vx, c, ta, tb)) return kNever;
+  if (!linear_window(dx, vx, c, ta, tb)) {
+    return kNever;
+  }
   ta = std::max(ta, 0.0);
   tb = std::min(tb, horizon);
-  if (!(ta <= tb)) return kNever;  // the common case near a barrier: not in x within the horizon
+  if (!(ta <= tb)) {
+    return kNever;  // the common case near a barrier: not in x within the horizon
+  }
   // ... and the z-window where the parabola is within the band |z - pz| <= c.
   if (g > 0.0) {
     // enters the band from below at level_z(+1), leaves it downward for good at level_z(-1)
-    if (dz < -c) ta = std::max(ta, level_z(dz, vz, g, -c, +1));
+    if (dz < -c) {
+      ta = std::max(ta, level_z(dz, vz, g, -c, +1));
+    }
     tb = std::min(tb, level_z(dz, vz, g, -c, -1));
   } else {
     double zlo = 0.0, zhi = 0.0;
-    if (!linear_window(dz, vz, c, zlo, zhi)) return kNever;
+    if (!linear_window(dz, vz, c, zlo, zhi)) {
+      return kNever;
+    }
     ta = std::max(ta, zlo);
     tb = std::min(tb, zhi);
   }
-  if (!(ta <= tb) || !(tb < kNever)) return kNever;  // empty, or stationary relative motion
+  if (!(ta <= tb) || !(tb < kNever)) {
+    return kNever;  // empty, or stationary relative motion
+  }
   // z range of the parabola over [ta, tb] must reach down to pz + c
   auto zrel = [&](double t) { return dz + t * (vz - 0.5 * g * t); };
   double zmin = std::min(zrel(ta), zrel(tb));
-  if (zmin > c) return kNever;
+  if (zmin > c) {
+    return kNever;
+  }
 
   auto fn = [&](double t) {
     const double rx = dx + vx * t;
@@ -75,8 +91,12 @@ double disk_point(double x, double z, double vx, double vz, double g, double px,
     if (disc > 0.0) {
       const double mid = vz / g, half = std::sqrt(disc) / (3.0 * g);
       const double r1 = mid - half, r2 = mid + half;
-      if (r1 > ta && r1 < tb) cuts[n++] = r1;
-      if (r2 > ta && r2 < tb) cuts[n++] = r2;
+      if (r1 > ta && r1 < tb) {
+        cuts[n++] = r1;
+      }
+      if (r2 > ta && r2 < tb) {
+        cuts[n++] = r2;
+      }
     }
   }
   cuts[n++] = tb;
@@ -84,7 +104,9 @@ double disk_point(double x, double z, double vx, double vz, double g, double px,
   for (int i = 0; i + 1 < n; ++i) {
     const detail::FD2 vb = fn(cuts[i + 1]);
     const double t = detail::first_approach_on_piece(fn, cuts[i], cuts[i + 1], va, vb);
-    if (t < kNever) return t;
+    if (t < kNever) {
+      return t;
+    }
     va = vb;
   }
   return kNever;
@@ -129,24 +151,38 @@ BarrierHit disk_barrier(double x, double z, double vx, double vz, double g, doub
   // Faces: only while the centre is at or below the top at contact.
   if (x < xl && vx > 0.0) {
     const double t = line_x(x, vx, xl - radius);
-    if (t <= best.dt && z_at(t) <= h) consider(t, BarrierPart::kLeftFace);
+    if (t <= best.dt && z_at(t) <= h) {
+      consider(t, BarrierPart::kLeftFace);
+    }
   } else if (x > xr && vx < 0.0) {
     const double t = line_x(x, vx, xr + radius);
-    if (t <= best.dt && z_at(t) <= h) consider(t, BarrierPart::kRightFace);
+    if (t <= best.dt && z_at(t) <= h) {
+      consider(t, BarrierPart::kRightFace);
+    }
   }
   if (hw > 0.0) {
     // Flat top: falling onto z = h + R with the centre over it.
     const double t = level_z(z, vz, g, h + radius, -1);
-    if (t <= best.dt && std::abs(x + vx * t - barrier.x) <= hw) consider(t, BarrierPart::kTop);
+    if (t <= best.dt && std::abs(x + vx * t - barrier.x) <= hw) {
+      consider(t, BarrierPart::kTop);
+    }
     const double tl = disk_point(x, z, vx, vz, g, xl, h, radius, best.dt);
-    if (tl < kNever) consider(tl, BarrierPart::kLeftCorner);
+    if (tl < kNever) {
+      consider(tl, BarrierPart::kLeftCorner);
+    }
     const double tr = disk_point(x, z, vx, vz, g, xr, h, radius, best.dt);
-    if (tr < kNever) consider(tr, BarrierPart::kRightCorner);
+    if (tr < kNever) {
+      consider(tr, BarrierPart::kRightCorner);
+    }
   } else {
     const double t = disk_point(x, z, vx, vz, g, barrier.x, h, radius, best.dt);
-    if (t < kNever) consider(t, BarrierPart::kTopEnd);
+    if (t < kNever) {
+      consider(t, BarrierPart::kTopEnd);
+    }
   }
-  if (best.part == BarrierPart::kNone) best.dt = kNever;
+  if (best.part == BarrierPart::kNone) {
+    best.dt = kNever;
+  }
   return best;
 }
 

@@ -88,12 +88,18 @@ inline constexpr double kNever = std::numeric_limits<double>::infinity();
 /// and approaching.
 inline double disk_disk(double dx, double dz, double dvx, double dvz, double contact) {
   const double b = dx * dvx + dz * dvz;
-  if (b >= 0.0) return kNever;
+  if (b >= 0.0) {
+    return kNever;
+  }
   const double c = dx * dx + dz * dz - contact * contact;
-  if (c <= 0.0) return 0.0;
+  if (c <= 0.0) {
+    return 0.0;
+  }
   const double a = dvx * dvx + dvz * dvz;
   const double disc = b * b - a * c;
-  if (disc < 0.0) return kNever;
+  if (disc < 0.0) {
+    return kNever;
+  }
   return c / (std::sqrt(disc) - b);
 }
 
@@ -101,7 +107,9 @@ inline double disk_disk(double dx, double dz, double dvx, double dvz, double con
 /// in the direction of vx (walls: the contact position, i.e. wall -+ radius).
 /// 0 if the centre is already beyond it; kNever if vx == 0.
 inline double line_x(double x, double vx, double line) {
-  if (vx == 0.0) return kNever;
+  if (vx == 0.0) {
+    return kNever;
+  }
   const double dt = (line - x) / vx;
   return dt > 0.0 ? dt : 0.0;
 }
@@ -112,21 +120,35 @@ inline double line_x(double x, double vx, double line) {
 inline double level_z(double z, double vz, double g, double level, int direction) {
   const double d = level - z;  // > 0: level above the centre
   if (direction > 0) {
-    if (d <= 0.0) return vz > 0.0 ? 0.0 : kNever;  // beyond (above) it
-    if (vz <= 0.0) return kNever;
+    if (d <= 0.0) {
+      return vz > 0.0 ? 0.0 : kNever;  // beyond (above) it
+    }
+    if (vz <= 0.0) {
+      return kNever;
+    }
     const double disc = vz * vz - 2.0 * g * d;
-    if (disc < 0.0) return kNever;  // apex below the level
+    if (disc < 0.0) {
+      return kNever;  // apex below the level
+    }
     return 2.0 * d / (vz + std::sqrt(disc));
   }
   if (d >= 0.0) {  // at or below the level: beyond it for a downward crossing
-    if (vz < 0.0) return 0.0;
-    if (g <= 0.0) return kNever;  // g = 0, not falling: stays put or rises
+    if (vz < 0.0) {
+      return 0.0;
+    }
+    if (g <= 0.0) {
+      return kNever;  // g = 0, not falling: stays put or rises
+    }
     const double disc = vz * vz - 2.0 * g * d;
-    if (disc < 0.0) return vz / g;  // never back above: starts falling at the apex
+    if (disc < 0.0) {
+      return vz / g;  // never back above: starts falling at the apex
+    }
     return (vz + std::sqrt(disc)) / g;
   }
   // above the level (d < 0): the downward crossing is the larger root
-  if (g <= 0.0) return vz < 0.0 ? d / vz : kNever;
+  if (g <= 0.0) {
+    return vz < 0.0 ? d / vz : kNever;
+  }
   const double disc = vz * vz - 2.0 * g * d;  // > vz^2 since d < 0
   const double s = std::sqrt(disc);
   return vz >= 0.0 ? (vz + s) / g : -2.0 * d / (s - vz);

@@ -45,10 +45,16 @@ struct FD2 {
 /// fh = f(xh) of opposite signs (or one of them zero). Converges to a few ulps.
 template <class Fn>
 inline double safe_newton(Fn&& fn, double xl, double xh, double fl, double fh) {
-  if (fl == 0.0) return xl;
-  if (fh == 0.0) return xh;
+  if (fl == 0.0) {
+    return xl;
+  }
+  if (fh == 0.0) {
+    return xh;
+  }
   double a = xl, b = xh;  // invariant: f(a) < 0 < f(b)
-  if (fl > 0.0) std::swap(a, b);
+  if (fl > 0.0) {
+    std::swap(a, b);
+  }
   constexpr double kEps = std::numeric_limits<double>::epsilon();
   // Converged when the step is a few ulps of the root or of the bracket's
   // width: below that, f is round-off and Newton would only jitter (a
@@ -58,30 +64,43 @@ inline double safe_newton(Fn&& fn, double xl, double xh, double fl, double fh) {
   const double tol_abs = 4.0 * kEps * w0 + std::numeric_limits<double>::denorm_min();
   // start at the secant point: inside the bracket for a monotone f
   double x = xl + (xh - xl) * (fl / (fl - fh));
-  if (!(x > std::min(xl, xh) && x < std::max(xl, xh))) x = 0.5 * (xl + xh);
+  if (!(x > std::min(xl, xh) && x < std::max(xl, xh))) {
+    x = 0.5 * (xl + xh);
+  }
   double dx_old = w0;
   double dx = dx_old;
   FD v = fn(x);
   for (int it = 0; it < 100; ++it) {
-    if (v.f == 0.0) return x;
-    if (v.f < 0.0)
+    if (v.f == 0.0) {
+      return x;
+    }
+    if (v.f < 0.0) {
       a = x;
-    else
+    } else {
       b = x;
+    }
     const double lo = std::min(a, b), hi = std::max(a, b);
     const double tol = 2.0 * kEps * (std::abs(lo) + std::abs(hi)) + tol_abs;
-    if (hi - lo <= tol) return x;
+    if (hi - lo <= tol) {
+      return x;
+    }
     double xn = 0.0;
     bool bisect = !(v.df != 0.0);
     if (!bisect) {
       xn = x - v.f / v.df;
-      if (std::abs(xn - x) <= tol) return xn;  // converged (x may sit on the bracket's end)
+      if (std::abs(xn - x) <= tol) {
+        return xn;  // converged (x may sit on the bracket's end)
+      }
       bisect = !(xn > lo && xn < hi) || std::abs(2.0 * v.f) > std::abs(dx_old * v.df);
     }
     dx_old = dx;
-    if (bisect) xn = lo + 0.5 * (hi - lo);
+    if (bisect) {
+      xn = lo + 0.5 * (hi - lo);
+    }
     dx = xn - x;
-    if (xn == x) return x;
+    if (xn == x) {
+      return x;
+    }
     x = xn;
     v = fn(x);
   }
@@ -102,12 +121,18 @@ inline double first_approach_on_piece(Fn&& fn, double p, double q, const FD2& vp
     return FD{v.d1, v.d2};
   };
   auto decreasing = [&](double u, double fu, double w, double fw) {
-    if (fu <= 0.0) return u;
-    if (fw > 0.0) return kNever;
+    if (fu <= 0.0) {
+      return u;
+    }
+    if (fw > 0.0) {
+      return kNever;
+    }
     return safe_newton(f_fd, u, w, fu, fw);
   };
   if (vp.d1 < 0.0 && vq.d1 > 0.0) {  // a minimum of f at r; f is convex here
-    if (vp.f <= 0.0) return p;
+    if (vp.f <= 0.0) {
+      return p;
+    }
     // f lies above both end tangents: their crossing bounds the minimum from
     // below. Positive: no contact on this piece (the common, cheap case).
     const double ts = (vq.f - vp.f - vq.d1 * q + vp.d1 * p) / (vp.d1 - vq.d1);
@@ -119,7 +144,9 @@ inline double first_approach_on_piece(Fn&& fn, double p, double q, const FD2& vp
     return decreasing(p, vp.f, r, fn(r).f);
   }
   if (vp.d1 > 0.0 && vq.d1 < 0.0) {  // a maximum of f at r; f decreases after it
-    if (vq.f > 0.0) return kNever;   // f > f(q) > 0 on [r, q]
+    if (vq.f > 0.0) {
+      return kNever;  // f > f(q) > 0 on [r, q]
+    }
     const double r = safe_newton(d_fd, p, q, vp.d1, vq.d1);
     return decreasing(r, fn(r).f, q, vq.f);
   }
