@@ -26,6 +26,9 @@ add_library(granserve_lib STATIC
   # analysis
   cli_analyze.cpp
   timeseries_io.cpp
+  # reproduction
+  reproduce.cpp
+  cli_reproduce.cpp
 )
 # The OpenAPI document, embedded so that /api/openapi.json needs no files.
 file(READ "${PROJECT_SOURCE_DIR}/docs/openapi.json" GRAN_OPENAPI_JSON)

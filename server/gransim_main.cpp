@@ -14,6 +14,7 @@ int run_main(const std::vector<std::string>& args);
 int analyze_main(const std::vector<std::string>& args);  // server/cli_analyze.cpp
 int meanfield_main(const std::vector<std::string>& args);  // server/cli_meanfield.cpp
 int phase_main(const std::vector<std::string>& args);      // server/cli_phase.cpp
+int reproduce_main(const std::vector<std::string>& args);  // server/cli_reproduce.cpp
 }  // namespace gran
 
 namespace {
@@ -25,6 +26,7 @@ const gran::Command kCommands[] = {
     {"analyze", "residence times, spectrum, regime, velocity fit of a series", gran::analyze_main},
     {"meanfield", "mean-field run (CVODE), NDJSON states + regime summary", gran::meanfield_main},
     {"phase", "mean-field phase diagram (phase1, phase2) as JSON", gran::phase_main},
+    {"reproduce", "the paper's figures: data (CSV, JSON, PNG) + report.md", gran::reproduce_main},
 };
 
 void print_usage(FILE* out) {

@@ -47,6 +47,8 @@ gran_add_test(krouskop_talbot_test krouskop_talbot_test.cpp LIBS granular_core)
 gran_add_test(regime_test regime_test.cpp LIBS granular_core)
 gran_add_test(profiles_test profiles_test.cpp LIBS granular_core)
 gran_add_test(timeseries_io_test timeseries_io_test.cpp LIBS granserve_lib)
+# reproduction
+gran_add_test(reproduce_test reproduce_test.cpp LIBS granserve_lib)
 
 # Browser frontend: node's test runner, playwright-core from web/node_modules
 # (scripts/common.sh runs npm ci there) and Debian's chromium. The end-to-end

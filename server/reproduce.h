@@ -1,0 +1,78 @@
+// gransim reproduce: runs the paper's presets (event-driven and mean-field),
+// writes the data of every curve of each figure as CSV and JSON, a PNG
+// snapshot of each event-driven run, and DIR/report.md setting the paper's
+// statement beside our measured value, with run lengths and seeds.
+//
+// Figures (names accepted by --figure; a panel preset such as panels4-C is
+// accepted too and runs that panel alone):
+//   snapshot, panels4, panels4-freq, panels4dp     occupation series + PNG
+//   distribu       series, centre-of-mass histogram, residence times + fit,
+//                  spectra, v_x distributions (full/empty), profiles beside a
+//                  single-compartment reference, dK1/dK2 against N~
+//   mft_solut      mean-field series + regime/period (A..D)
+//   phase1, phase2 mean-field phase diagrams (grid + transition lines)
+//   drive-scan     not a paper figure: panels4 A..D with the drive amplitude
+//                  multiplied by F = 1, 0.7, 0.5, 0.4, 0.35, 0.3, 0.25, 0.2
+//                  (R / F^2), to locate
+//                  where our engine breaks the symmetry
+//   drive-variants not a paper figure: panels4-C and -D with the sawtooth and
+//                  the sine waveform and with a base restitution of 0.8
+//   regime-axis    event-driven and mean-field labels (core/regime.h) on one
+//                  R axis (runs mean-field points at the event-driven R's)
+//
+// "full" compartment (distribu): the run is cut into windows of
+// `window_cycles`; in each window the compartment holding most heavy grains
+// (by the mean of the window's samples) is "full", the other "empty"; the
+// window's increments of the velocity histograms, profiles and collision
+// counts go to that side. Windows where the heavy grains are split evenly go
+// to neither.
+//
+// Single-compartment reference (distribu): compartments = 1 with the same N
+// in a box of width Lx/2, the width of the full compartment, so that the
+// number per unit width is the same as in a full compartment holding every
+// grain.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gran {
+
+struct ReproduceOptions {
+  std::vector<std::string> figures;   ///< figure or panel names (see above)
+  std::optional<double> cycles;       ///< run length of every event-driven run
+  int jobs = 0;                       ///< worker threads; 0: hardware_concurrency()
+  double drive_scale = 1.0;           ///< multiplies drive.amplitude of every ED run
+  std::optional<std::uint64_t> seed;  ///< overrides the presets' seeds
+  std::filesystem::path out;          ///< output directory (created)
+  std::filesystem::path presets_dir;  ///< empty: default_presets_dir()
+  int phase_nx = 0, phase_ny = 0;     ///< phase grid; 0: the default (20 x 20)
+  double window_cycles = 20.0;        ///< distribu: window of the full/empty split
+  bool progress = true;               ///< one stderr line per finished run
+};
+
+/// The figure names of --all, in report order.
+std::vector<std::string> reproduce_all_figures();
+
+/// Default run length (cycles) of an event-driven figure or panel.
+double default_cycles(const std::string& figure);
+
+struct ReproduceSummary {
+  double wall_seconds = 0.0;
+  double ed_cycles = 0.0;       ///< driving cycles simulated over all ED runs
+  std::uint64_t ed_events = 0;  ///< events over all ED runs
+  double ed_cpu_seconds = 0.0;  ///< sum of the ED runs' wall times (thread time)
+  int runs = 0;
+  int failed = 0;
+  std::filesystem::path report;  ///< DIR/report.md
+};
+
+/// Runs the figures and writes everything under options.out. Throws
+/// std::invalid_argument naming an unknown figure or a bad option.
+ReproduceSummary run_reproduction(const ReproduceOptions& options);
+
+}  // namespace gran

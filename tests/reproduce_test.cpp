@@ -1,0 +1,94 @@
+// gransim reproduce on tiny runs: the files of a figure are written, the
+// report has its row, options reach the runs, bad names are refused.
+#include "server/reproduce.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("gran_reproduce_test_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+TEST(Reproduce, OnePanelWritesSeriesJsonPngAndReportRow) {
+  gran::ReproduceOptions o;
+  o.figures = {"panels4-C", "mft_solut-A"};
+  o.cycles = 40.0;
+  o.jobs = 2;
+  o.out = fresh_dir("panel");
+  o.progress = false;
+  const gran::ReproduceSummary s = gran::run_reproduction(o);
+  EXPECT_EQ(s.runs, 2);
+  EXPECT_EQ(s.failed, 0);
+  // 40 cycles sampled once a cycle: header + 40 rows (the engine samples at
+  // the end of each period).
+  const std::string csv = slurp(o.out / "panels4-C_series.csv");
+  ASSERT_FALSE(csv.empty());
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,cycle,left_1,left_2,right_1,right_2");
+  const long lines = std::count(csv.begin(), csv.end(), '\n');
+  EXPECT_GE(lines, 40);
+  EXPECT_LE(lines, 42);
+  ASSERT_TRUE(fs::exists(o.out / "panels4-C.png"));
+  EXPECT_GT(fs::file_size(o.out / "panels4-C.png"), 1000u);
+  const nlohmann::json j = nlohmann::json::parse(slurp(o.out / "panels4-C.json"));
+  EXPECT_NEAR(j["R"].get<double>(), 23.4, 0.05);  // the caption's value, printed to 3 digits
+  EXPECT_EQ(j["seed"].get<int>(), 1);
+  EXPECT_NEAR(j["cycles"].get<double>(), 40.0, 1e-9);
+  EXPECT_TRUE(j["error"].is_null());
+  ASSERT_TRUE(fs::exists(o.out / "mft_solut-A_series.csv"));
+  const std::string report = slurp(o.out / "report.md");
+  EXPECT_NE(report.find("| panels4-C | 23.4 |"), std::string::npos) << report;
+  EXPECT_NE(report.find("40 cycles, seed 1"), std::string::npos) << report;
+  EXPECT_NE(report.find("| mft_solut-A | R_MF 6 |"), std::string::npos) << report;
+  fs::remove_all(o.out);
+}
+
+TEST(Reproduce, DriveScaleMultipliesTheAmplitudeAndDividesR) {
+  gran::ReproduceOptions o;
+  o.figures = {"panels4-D"};
+  o.cycles = 10.0;
+  o.jobs = 1;
+  o.drive_scale = 0.5;
+  o.seed = 7;
+  o.out = fresh_dir("scale");
+  o.progress = false;
+  gran::run_reproduction(o);
+  const nlohmann::json j = nlohmann::json::parse(slurp(o.out / "panels4-D.json"));
+  EXPECT_NEAR(j["drive"]["amplitude_cm"].get<double>(), 0.1, 1e-12);
+  EXPECT_NEAR(j["R"].get<double>(), 4 * 39.0, 4 * 0.05);  // R ~ 1/A^2
+  EXPECT_EQ(j["seed"].get<int>(), 7);
+  EXPECT_NE(slurp(o.out / "report.md").find("not the printed parameters"), std::string::npos);
+  fs::remove_all(o.out);
+}
+
+TEST(Reproduce, UnknownFigureIsRefusedByName) {
+  gran::ReproduceOptions o;
+  o.figures = {"panels5"};
+  o.out = fresh_dir("bad");
+  try {
+    gran::run_reproduction(o);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'panels5'"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
