@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "core/collide.h"
@@ -344,31 +345,40 @@ TEST(Drive, BouncingDiskNeverEndsBelowTheBase) {
   // never be negative beyond round-off.
   const double a = 0.2, nu = 47.0, g = 981.0, r = 0.25, m = 1.0;
   for (Waveform w : {Waveform::kTriangle, Waveform::kSawtooth, Waveform::kSine, Waveform::kNone}) {
-    for (double e : {1.0, 0.7}) {
-      const BaseMotion b = make(w, a, nu);
-      double t = 0.0, z = 1.0 + r, vz = 0.0;
-      int contacts = 0;
-      double worst = 0.0;
-      for (int n = 0; n < 3000; ++n) {
-        const BaseContact c = next_base_contact(z, vz, g, t, b, r, t + 10.0);
-        ASSERT_LT(c.t, kNever) << to_string(w) << " e=" << e << " after " << n;
-        const double dt = c.t - t;
-        ASSERT_GE(dt, 0.0);
-        const GapFn gap{b, z, vz, g, t, r};
-        for (int k = 1; k <= 64; ++k) worst = std::min(worst, gap(t + dt * k / 64.0));
-        z += vz * dt - 0.5 * g * dt * dt;
-        vz -= g * dt;
-        t = c.t;
-        collide_base(m, c.vb, e, vz);
-        ++contacts;
-        if (w == Waveform::kNone && e < 1.0 && vz < 1e-3) break;  // collapse on a static base
-        if (vz > 2000.0) break;  // the sawtooth pumps energy without bound: flights get long
+    // e = 1 and 0.7 from t = 0; e = 1 from t = 2000 s (late absolute times)
+    for (const double t_start : {0.0, 2000.0})
+      for (double e : {1.0, 0.7}) {
+        if (t_start > 0.0 && e < 1.0) continue;
+        const BaseMotion b = make(w, a, nu);
+        double t = t_start, z = 1.0 + r, vz = 0.0;
+        int contacts = 0;
+        double worst = 0.0;
+        for (int n = 0; n < 3000; ++n) {
+          const BaseContact c = next_base_contact(z, vz, g, t, b, r, t + 10.0);
+          ASSERT_LT(c.t, kNever) << to_string(w) << " e=" << e << " after " << n;
+          const double dt = c.t - t;
+          ASSERT_GE(dt, 0.0);
+          const GapFn gap{b, z, vz, g, t, r};
+          // Round-off allowance: absolute times carry ulp(t), which moves the
+          // disk by |v| ulp(t) and the base by max_speed ulp(t) (at t = 2000 s
+          // and 2000 cm/s: ~1e-9 cm); plus 1e-12 cm for z ~ 1 cm itself.
+          const double vmax = std::abs(vz) + g * dt + b.max_speed();
+          const double allow = 1e-12 + 4.0 * vmax * std::numeric_limits<double>::epsilon() * c.t;
+          for (int k = 1; k <= 64; ++k) {
+            worst = std::min(worst, gap(t + dt * k / 64.0) / allow);
+          }
+          z += vz * dt - 0.5 * g * dt * dt;
+          vz -= g * dt;
+          t = c.t;
+          collide_base(m, c.vb, e, vz);
+          ++contacts;
+          if (w == Waveform::kNone && e < 1.0 && vz < 1e-3) break;  // collapse on a static base
+          if (vz > 2000.0) break;  // the sawtooth pumps energy without bound: flights get long
+        }
+        EXPECT_GT(contacts, 20) << to_string(w);  // 0.7 on a static base collapses after ~30
+        // worst overlap in units of the round-off allowance
+        EXPECT_GT(worst, -1.0) << to_string(w) << " e=" << e << " from t=" << t_start;
       }
-      EXPECT_GT(contacts, 20) << to_string(w);  // 0.7 on a static base collapses after ~30
-      // round-off: z ~ 1 cm with t up to ~100 s, so the base phase carries
-      // ~1e-14 relative error
-      EXPECT_GT(worst, -1e-10) << to_string(w) << " e=" << e;
-    }
   }
 }
 
