@@ -76,6 +76,9 @@ SeriesRegime classify_regime(const std::vector<double>& t_all, const std::vector
     throw std::invalid_argument("discard = " + std::to_string(o.discard) + ": must be in [0, 1)");
   if (o.segments < 1)
     throw std::invalid_argument("segments = " + std::to_string(o.segments) + ": must be >= 1");
+  if (o.regular_min_times < 2)
+    throw std::invalid_argument("regular_min_times = " + std::to_string(o.regular_min_times) +
+                                ": must be >= 2");
   if (!(o.peak_ratio_whole_min > 1.0))
     throw std::invalid_argument("peak_ratio_whole_min = " + std::to_string(o.peak_ratio_whole_min) +
                                 ": must be > 1");
@@ -116,6 +119,7 @@ SeriesRegime classify_regime(const std::vector<double>& t_all, const std::vector
   for (Side side : h.instant) decided += side != Side::kUndecided;
   r.decided_fraction = static_cast<double>(decided) / n;
   const std::vector<ResidenceInterval> iv = residence_intervals(h);
+  r.residence_cv = std::numeric_limits<double>::quiet_NaN();
   r.switches = iv.empty() ? 0 : static_cast<int>(iv.size()) - 1;
 
   // Rule 1: a spectral peak well above the Lorentzian of the same level, in
@@ -142,10 +146,27 @@ SeriesRegime classify_regime(const std::vector<double>& t_all, const std::vector
   if (r.decided_fraction >= o.decided_min) {
     // Margin of q above decided_min, as the ratio of the distances to 1.
     const double cq = margin_confidence(ratio(1.0 - o.decided_min, 1.0 - r.decided_fraction));
+    // Regular switching is periodic: exponential residence times have cv = 1,
+    // those of a limit cycle cv = 0 (this catches cycles too long for rule 1).
+    const std::vector<double> times = complete_times(iv);
+    const int d = static_cast<int>(times.size());
+    const double cv = d >= 2 ? fit_exponential(iv).cv : std::numeric_limits<double>::quiet_NaN();
+    r.residence_cv = cv;
+    const bool regular = d >= o.regular_min_times && cv < o.regular_cv_max;
+    if (r.switches >= 1 && regular && s >= o.amplitude_min) {
+      r.regime = RegimeLabel::kOscillating;
+      r.confidence = std::min({cq, margin_confidence(ratio(o.regular_cv_max, cv)),
+                               1.0 - std::pow(2.0, -(d - o.regular_min_times + 2))});
+      r.reason =
+          format("regular switching: %.0f residence times with cv %.3g (exponential: 1)", d, cv);
+      return r;
+    }
+    const double c_not_regular =
+        d >= o.regular_min_times ? margin_confidence(ratio(cv, o.regular_cv_max)) : 1.0;
     if (r.switches >= 1) {
       r.regime = RegimeLabel::kBistable;
       const double ck = 1.0 - std::pow(2.0, -r.switches);
-      r.confidence = std::min({cq, ck, c_not_osc});
+      r.confidence = std::min({cq, ck, c_not_osc, c_not_regular});
       r.reason = format("decided %.3g of the time, %.0f switches, no spectral peak (ratio %.3g)",
                         r.decided_fraction, r.switches, r.peak_ratio);
     } else {

@@ -32,7 +32,13 @@
 // Rules, first match wins:
 //   1. oscillating  if s >= amplitude_min and (rho >= peak_ratio_min or
 //                   rho_1 >= peak_ratio_whole_min);
-//   2. if q >= decided_min: bistable when k >= 1, asymmetric when k = 0;
+//   2. if q >= decided_min:
+//      a. oscillating when k >= 1, s >= amplitude_min and there are at least
+//         regular_min_times complete residence times with a coefficient of
+//         variation below regular_cv_max (a limit cycle switches regularly,
+//         cv ~ 0; exponential residence times have cv = 1): this catches
+//         cycles with too few periods for rule 1;
+//      b. bistable when k >= 1, asymmetric when k = 0;
 //   3. asymmetric   if |m| >= mean_min and |m| >= 2 s (0 lies outside the
 //                   bulk of the distribution of x);
 //   4. symmetric    otherwise.
@@ -44,7 +50,8 @@
 // for the criteria that must fail); c(M) = M^2/(1 + M^2)
 // is 0.5 at the boundary, 0.9 at M = 3; the confidence is the smallest c over
 // the criteria that decided the label (for bistable also c(k) = 1 - 2^-k, so
-// one switch gives 0.5).
+// one switch gives 0.5; for rule 2a the margin regular_cv_max/cv and
+// 1 - 2^-(d - regular_min_times + 2)).
 //
 // The labels print as the strings of gran::Regime (core/mean_field_analysis.h,
 // the mean-field model's own classifier of its limit sets, which has no
@@ -71,7 +78,10 @@ struct SeriesRegimeOptions {
   double peak_ratio_whole_min = 1000.0;  ///< rule 1, periodogram of the whole stretch
   double amplitude_min = 0.01;           ///< rule 1: minimum std of x
   double decided_min = 0.5;              ///< rule 2: minimum decided fraction q
-  double mean_min = 0.05;                ///< rule 3: minimum |mean x|
+  int regular_min_times =
+      5;  ///< rule 2a: least complete residence times (exponential ones: P(cv < 0.25) = 0.5 %)
+  double regular_cv_max = 0.25;  ///< rule 2a: largest cv of regular switching
+  double mean_min = 0.05;        ///< rule 3: minimum |mean x|
 };
 
 struct SeriesRegime {
@@ -83,6 +93,7 @@ struct SeriesRegime {
   double std_dev = 0.0;           ///< s
   double decided_fraction = 0.0;  ///< q
   int switches = 0;               ///< k
+  double residence_cv = 0.0;      ///< cv of the complete residence times (NaN if < 2)
   double peak_ratio = 0.0;        ///< rho (0 when not computable)
   double peak_ratio_whole = 0.0;  ///< rho_1, one segment (the whole stretch)
   double peak_frequency = 0.0;    ///< frequency of the largest ratio, per time unit of t

@@ -313,6 +313,7 @@ nlohmann::json run_regime(const Args& a) {
                    {"std_x", r.std_dev},
                    {"decided_fraction", r.decided_fraction},
                    {"switches", r.switches},
+                   {"residence_cv", num(r.residence_cv)},
                    {"peak_ratio", num(r.peak_ratio)},
                    {"peak_ratio_whole", num(r.peak_ratio_whole)},
                    {"peak_frequency", r.peak_frequency}};

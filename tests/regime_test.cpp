@@ -103,6 +103,20 @@ TEST(Regime, FewPeriodsOfALimitCycleAreFoundInTheWholePeriodogram) {
   EXPECT_NEAR(r.peak_frequency, 1.0 / 500.0, 1.0 / 3600.0);
 }
 
+TEST(Regime, LongLimitCycleIsOscillatingByItsRegularSwitching) {
+  // 4.5 periods of 888 (the mean-field mft_solut-C case): too few for either
+  // spectral bar, but the residence times are all equal (cv ~ 0), unlike
+  // exponential ones (cv = 1).
+  const std::size_t n = 4000;
+  std::vector<double> f(n);
+  for (std::size_t i = 0; i < n; ++i)
+    f[i] = 0.5 + 0.49 * std::sin(2 * std::numbers::pi * i / 888.0);
+  const SeriesRegime r = classify_regime(clock(n), f);
+  EXPECT_EQ(r.regime, RegimeLabel::kOscillating) << r.reason;
+  EXPECT_LT(r.residence_cv, 0.05);
+  EXPECT_GT(r.confidence, 0.5);
+}
+
 TEST(Regime, NoisyRelaxationOscillationIsOscillatingNotBistable) {
   // Populations jump from side to side every 300 samples, regularly (the
   // paper's panels4-freq C picture), with binomial noise on top: the
