@@ -196,7 +196,13 @@ void Session::worker_main() {
     // own clock (the cache may be one chunk behind).
     if (start_cycle_ < 0.0) target_pending = true;
     if (target_pending) {
-      start_cycle_ = engine_->cycle();
+      // A run that goes on from where the last one ended counts from that
+      // target, not from the hair past it where the engine stopped.
+      const double now = engine_->cycle();
+      const bool at_last_target = std::isfinite(target_cycle_) && target_cycle_ > 0.0 &&
+                                  std::fabs(now - target_cycle_) <=
+                                      1e-8 * std::max(1.0, std::fabs(target_cycle_));
+      start_cycle_ = at_last_target ? target_cycle_ : now;
       target_cycle_ = requested_cycles_ ? start_cycle_ + *requested_cycles_ : kInf;
       target_pending = false;
     }
@@ -340,12 +346,13 @@ void Session::pause() {
 }
 
 void Session::reset() {
+  EngineSpec base;
   {
     std::lock_guard lock(mu_);
     if (closing_) throw ApiError(404, "session " + id_ + " was deleted");
     state_ = SessionState::kIdle;  // the worker stops after its chunk
+    base = spec_;
   }
-  const EngineSpec base = spec_;
   on_worker([this, base](SessionEngine& engine) {
     EngineSpec spec = base;
     spec.config = engine.config();
@@ -378,9 +385,11 @@ json Session::patch_config(const json& patch) {
     }
   }
   bool fresh = false;
+  EngineSpec base;
   {
     std::lock_guard lock(mu_);
     if (closing_) throw ApiError(404, "session " + id_ + " was deleted");
+    base = spec_;
     fresh = fresh_locked();
     if (!fresh) {
       if (state_ == SessionState::kFailed) {
@@ -401,7 +410,6 @@ json Session::patch_config(const json& patch) {
   }
   if (leaves.empty() || (leaves.size() == 1 && leaves[0].empty())) return describe();
   if (fresh) {
-    const EngineSpec base = spec_;
     on_worker([this, base, patch](SessionEngine& engine) {
       EngineSpec spec = base;
       spec.config = engine.config();

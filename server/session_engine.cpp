@@ -104,9 +104,14 @@ class EdmdEngine final : public SessionEngine {
   bool advance(double target_cycle, std::uint64_t budget, double max_cycles) override {
     const double c = sim_.cycle();
     if (reached(c, target_cycle)) return true;
-    const double dc = std::min(target_cycle - c, max_cycles);
-    // cycle() runs at the frequency in force; a pending change only shortens
-    // or lengthens this chunk, the loop in the session keeps going.
+    // A chunk that ends the run aims a hair (1e-9 relative) past the target,
+    // so that round-off in t_end cannot leave the sample due at the target
+    // untaken. cycle() runs at the frequency in force; a pending drive change
+    // only shortens or lengthens this chunk, the session's loop goes on.
+    const double to_target = target_cycle - c;
+    const double dc = to_target <= max_cycles
+                          ? to_target + 1e-9 * std::max(1.0, std::fabs(target_cycle))
+                          : max_cycles;
     const double t_end = sim_.time() + dc / sim_.config().drive.frequency;
     sim_.advance(t_end, budget);
     return reached(sim_.cycle(), target_cycle);

@@ -169,13 +169,15 @@ TEST(HttpApi, RunsTheRequestedCyclesThenFinishes) {
   EXPECT_EQ(s["state"], "finished");
   // One sample per driving period: cycles 1..5.
   EXPECT_EQ(s["samples"], 5);
-  EXPECT_NEAR(s["cycle"].get<double>(), 5.0, 1e-9);
+  // A run stops a hair (1e-9 relative) past its target so that the sample
+  // due there is always taken.
+  EXPECT_NEAR(s["cycle"].get<double>(), 5.0, 1e-8);
   EXPECT_GT(s["events"].get<std::uint64_t>(), 0u);
   EXPECT_EQ(s["progress"]["fraction"], 1.0);
   EXPECT_EQ(s["progress"]["requested_cycles"], 5.0);
   // Runs continue from where they stopped.
   ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 2}}).status, 200);
-  EXPECT_NEAR(wait_until_stopped(g, "s1")["cycle"].get<double>(), 7.0, 1e-9);
+  EXPECT_NEAR(wait_until_stopped(g, "s1")["cycle"].get<double>(), 7.0, 1e-8);
 }
 
 TEST(HttpApi, RunBodyIsValidated) {
@@ -294,7 +296,7 @@ TEST(HttpApi, OccupationPagesWithSinceAndNext) {
   ASSERT_EQ(r.body["samples"].size(), 3u);
   const json& s = r.body["samples"][0];
   EXPECT_EQ(s["seq"], 2);
-  EXPECT_NEAR(s["cycle"].get<double>(), 3.0, 1e-9);
+  EXPECT_NEAR(s["cycle"].get<double>(), 3.0, 1e-8);
   ASSERT_EQ(s["compartments"].size(), 2u);
   int total = 0;
   for (const json& c : s["compartments"]) {
@@ -469,6 +471,85 @@ TEST(HttpApi, MalformedInputNeverCrashes) {
   expect_error(post(g, "/api/sessions", json{{"preset", "../../CMakeLists"}}), 400, "preset");
   expect_error(get(g, "/api/sessions/s1/stream?since=abc"), 400, "since");
   EXPECT_EQ(get(g, "/api/health").status, 200);
+}
+
+}  // namespace
+
+namespace {
+
+using namespace gran_test;
+
+TEST(HttpApiMeanField, RunsSamplesAndTakesLiveChanges) {
+  ServerGuard g;
+  Reply r = post(g, "/api/sessions", json{{"preset", "mft_solut-B"}, {"sample_every", 0.5}});
+  ASSERT_EQ(r.status, 201) << r.text;
+  const std::string id = r.body["id"];
+  EXPECT_EQ(r.body["model"], "meanfield");
+  EXPECT_DOUBLE_EQ(r.body["derived"]["R_MF"].get<double>(), 12.0);
+  EXPECT_EQ(r.body["live_keys"], json({"R_MF", "eta", "r"}));
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", 20}}).status, 200);
+  json s = wait_until_stopped(g, id);
+  EXPECT_EQ(s["state"], "finished");
+  EXPECT_EQ(s["samples"], 40);  // every half time unit up to t = 20
+  const json occ = get(g, "/api/sessions/" + id + "/occupation?since=39").body;
+  ASSERT_EQ(occ["samples"].size(), 1u);
+  const json& last = occ["samples"][0];
+  EXPECT_NEAR(last["t"].get<double>(), 20.0, 1e-9);
+  // The mean field conserves each species' count: N1 = 70 and N2 = 20,
+  // to the solver's tolerance (rtol 1e-8).
+  for (int mu = 0; mu < 2; ++mu) {
+    double n = 0.0;
+    for (const json& c : last["compartments"]) n += c["counts"][mu].get<double>();
+    EXPECT_NEAR(n, mu == 0 ? 70.0 : 20.0, 1e-5);
+  }
+  r = patch(g, "/api/sessions/" + id + "/config", json{{"R_MF", 24.0}});
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_DOUBLE_EQ(r.body["derived"]["R_MF"].get<double>(), 24.0);
+  expect_error(patch(g, "/api/sessions/" + id + "/config", json{{"r", 2.0}}), 400, "r");
+  expect_error(patch(g, "/api/sessions/" + id + "/config", json{{"sigma", 2.0}}), 409, "sigma");
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", 2}}).status, 200);
+  wait_until_stopped(g, id);
+  const json after = get(g, "/api/sessions/" + id + "/occupation?since=40").body;
+  ASSERT_EQ(after["samples"].size(), 4u);
+  EXPECT_EQ(after["samples"][0]["R_MF"], 24.0);
+  EXPECT_EQ(after["changes"].size(), 1u);
+  expect_error(get(g, "/api/sessions/" + id + "/snapshot.png"), 409);
+  const json obs = get(g, "/api/sessions/" + id + "/observables").body;
+  EXPECT_TRUE(obs.contains("n"));
+  EXPECT_TRUE(obs.contains("T"));
+  const Reply csv = get(g, "/api/sessions/" + id + "/occupation?format=csv&limit=1");
+  EXPECT_EQ(csv.text.rfind("seq,t,R_MF,r,n0_light,n0_heavy,n1_light,n1_heavy,T0_light", 0), 0u)
+      << csv.text;
+  expect_error(post(g, "/api/sessions", json{{"preset", "mft_solut-B"}, {"seed", 3}}), 400,
+               "seed");
+}
+
+TEST(HttpApiMeanField, StateRoundTripContinuesWithinTolerance) {
+  ServerGuard g;
+  const std::string id = create(g, json{{"preset", "mft_solut-C"}});
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", 10}}).status, 200);
+  wait_until_stopped(g, id);
+  const Reply state = get(g, "/api/sessions/" + id + "/state");
+  const std::string copy = create(g, json{{"state", state.body}});
+  for (const std::string& s : {id, copy}) {
+    ASSERT_EQ(post(g, "/api/sessions/" + s + "/run", json{{"cycles", 10}}).status, 200);
+    wait_until_stopped(g, s);
+  }
+  const json a = get(g, "/api/sessions/" + id + "/occupation?since=10").body["samples"];
+  const json b = get(g, "/api/sessions/" + copy + "/occupation?since=10").body["samples"];
+  ASSERT_EQ(a.size(), 10u);
+  ASSERT_EQ(b.size(), 10u);
+  // CVODE restarts from the saved state (its step history is not saved):
+  // the runs agree to a few times the solver tolerance, not bit for bit.
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    for (int c = 0; c < 2; ++c) {
+      for (int mu = 0; mu < 2; ++mu) {
+        const double x = a[i]["compartments"][c]["counts"][mu];
+        const double y = b[i]["compartments"][c]["counts"][mu];
+        EXPECT_NEAR(x, y, 1e-5 * 70.0);
+      }
+    }
+  }
 }
 
 }  // namespace
