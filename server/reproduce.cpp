@@ -151,6 +151,9 @@ struct EdResult {
   std::vector<double> temperature;  ///< per species, whole box
   std::vector<double> vx_rms;       ///< per species, whole box
   double light_left_mean = kNaN, heavy_left_mean = kNaN;
+  /// Net changes of the left counts summed over samples, per 1000 cycles
+  /// (a lower bound of the barrier crossings): ~0 means a frozen population.
+  double light_moves = kNaN, heavy_moves = kNaN;
   ojson extra;        ///< distribu: residence, spectra, fits, profiles, dK
   Profiles profiles;  ///< reference: whole box profiles
 };
@@ -600,6 +603,16 @@ EdResult run_ed(const EdSpec& spec, const PresetStore& store, const ReproduceOpt
       for (std::size_t i = 0; i < fl.size(); ++i) sl += fl[i], sh += fh[i];
       r.light_left_mean = sl / fl.size();
       r.heavy_left_mean = sh / fh.size();
+      double ml = 0, mh = 0;
+      for (std::size_t i = 1; i < series.size(); ++i) {
+        ml += std::fabs(series.count(i, 0, 0) - series.count(i - 1, 0, 0));
+        mh += std::fabs(series.count(i, 0, 1) - series.count(i - 1, 0, 1));
+      }
+      const double span = series.cycle.back() - series.cycle.front();
+      if (span > 0) {
+        r.light_moves = 1000.0 * ml / span;
+        r.heavy_moves = 1000.0 * mh / span;
+      }
       try {
         r.regime = classify_regime(series, -1, {}, true);
         r.regime_ok = true;
@@ -633,6 +646,7 @@ EdResult run_ed(const EdSpec& spec, const PresetStore& store, const ReproduceOpt
           {"temperature_erg", r.temperature},
           {"vx_rms_cm_s", r.vx_rms},
           {"left_fraction_mean", {num(r.light_left_mean), num(r.heavy_left_mean)}},
+          {"left_count_changes_per_1000_cycles", {num(r.light_moves), num(r.heavy_moves)}},
           {"error", r.error.empty() ? ojson(nullptr) : ojson(r.error)}};
   if (r.regime_ok) {
     j["regime"] = {
@@ -817,7 +831,9 @@ std::string regime_cell(const EdResult& r) {
   std::string s = std::string("**") + to_string(r.regime.regime) + "** (conf " +
                   fmt(r.regime.confidence, 2) + "; mean x " + fmt(r.regime.mean, 2) + ", std " +
                   fmt(r.regime.std_dev, 2) + ", decided " + fmt(r.regime.decided_fraction, 2) +
-                  ", switches " + std::to_string(r.regime.switches) + ")";
+                  ", switches " + std::to_string(r.regime.switches) + "; heavy moves/1e3 cycles " +
+                  fmt(r.heavy_moves, 3) + ")";
+  if (r.heavy_moves < 1.0) s += " **frozen: heavy grains no longer cross**";
   if (!r.error.empty()) s += "; " + r.error;
   return s;
 }
