@@ -508,10 +508,14 @@ ojson distribu_analyses(const EdResult& r, const OccupationSeries& series, const
           bin_by_light_count(acc.kt, r.config.species[0].mass, r.config.species[1].mass,
                              r.config.restitution.r, KTConvention::kPrinted);
       for (const KTBin& b : bins) {
-        const KTBalance pc = krouskop_talbot_balance(
-            r.config.species[0].mass, r.config.species[1].mass, b.T1, b.T2, b.M11, b.M12, b.M22,
-            r.config.restitution.r, KTConvention::kPerCollision);
-        const bool have = b.light > 0 && std::isfinite(b.T1);
+        const bool have = b.light > 0 && std::isfinite(b.T1) && std::isfinite(b.T2);
+        // N~ = 0 has no light temperature: only the printed bin's dE22 exists there.
+        const KTBalance pc =
+            have ? krouskop_talbot_balance(r.config.species[0].mass, r.config.species[1].mass, b.T1,
+                                           b.T2, b.M11, b.M12, b.M22, r.config.restitution.r,
+                                           KTConvention::kPerCollision)
+                 : KTBalance{};
+
         rows.push_back({double(b.light), double(b.samples), b.duration, b.T1, b.T2, b.M11, b.M12,
                         b.M22, b.balance.dK1, b.balance.dK2, have ? pc.dK1 : kNaN,
                         have ? pc.dK2 : kNaN});
