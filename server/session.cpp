@@ -5,6 +5,8 @@
 #include <limits>
 #include <set>
 
+#include <time.h>
+
 #include "server/api_errors.h"
 #include "server/base64.h"
 #include "server/json_reader.h"
@@ -22,6 +24,13 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMaxChunkCycles = 50.0;
 constexpr const char* kStateFormat = "granserve-session";
 constexpr int kStateVersion = 1;
+
+/// CPU time of the calling thread: what the worker spent simulating.
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 bool reached(double cycle, double target) {
   return cycle >= target - 1e-9 * std::max(1.0, std::fabs(target));
@@ -213,6 +222,7 @@ void Session::worker_main() {
     scratch.clear();
     std::string failure;
     const auto t0 = Clock::now();
+    const double cpu0 = thread_cpu_seconds();
     const std::uint64_t e0 = engine_->events();
     try {
       engine_->advance(target, budget, kMaxChunkCycles);
@@ -225,6 +235,7 @@ void Session::worker_main() {
       if (failure.empty()) failure = e.what();
     }
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double cpu = thread_cpu_seconds() - cpu0;
     const std::uint64_t done_events = engine_->events() - e0;
 
     lock.lock();
@@ -233,6 +244,7 @@ void Session::worker_main() {
     cycle_ = engine_->cycle();
     events_ = engine_->events();
     run_wall_seconds_ += wall;
+    cpu_seconds_ += cpu;
     if (wall > 1e-6 && done_events > 0) {
       const double rate = static_cast<double>(done_events) / wall;
       const double w = std::min(1.0, wall / 0.5);  // about half a second of memory
@@ -272,6 +284,7 @@ json Session::status_locked() const {
                              ? json(std::min(1.0, done / *requested_cycles_))
                              : json();
   progress["wall_seconds"] = run_wall_seconds_;
+  progress["cpu_seconds"] = cpu_seconds_;
   return {
       {"id", id_},
       {"model", to_string(spec_.model)},
@@ -369,6 +382,7 @@ void Session::reset() {
     start_cycle_ = 0.0;
     target_cycle_ = 0.0;
     run_wall_seconds_ = 0.0;
+    cpu_seconds_ = 0.0;
     events_per_second_ = 0.0;
     ++version_;
     return 0;

@@ -164,7 +164,8 @@ class Session {
   nlohmann::json config_cache_, derived_cache_;
   std::vector<std::string> live_keys_;
   double events_per_second_ = 0.0;
-  double run_wall_seconds_ = 0.0;
+  double run_wall_seconds_ = 0.0;  // of the current or last run
+  double cpu_seconds_ = 0.0;       // worker CPU time since t = 0 (or the restore)
   std::uint64_t budget_ = 20000;  // events per chunk, adapted to kChunkSeconds
 };
 

@@ -71,6 +71,7 @@ add_executable(gran_bench
   bench/mean_field_bench.cpp
   bench/predict_bench.cpp
   bench/render_bench.cpp
+  bench/server_bench.cpp
 )
 target_link_libraries(gran_bench PRIVATE granserve_lib benchmark::benchmark gran_warnings)
 target_compile_definitions(gran_bench PRIVATE GRAN_SOURCE_DIR="${GRAN_SOURCE_DIR}")
