@@ -12,6 +12,7 @@ export class SnapshotView {
     this.id = null;
     this.running = false;
     this.busy = false;
+    this.again = false;     // a refresh was asked for while one was under way
     this.loaded = 0;        // images shown so far (read by the browser test)
     this.objectUrl = null;
     this.timer = null;
@@ -43,8 +44,13 @@ export class SnapshotView {
   }
 
   async refresh() {
-    if (this.id === null || this.busy) return;
+    if (this.id === null) return;
+    if (this.busy) {
+      this.again = true;
+      return;
+    }
     this.busy = true;
+    this.again = false;
     const id = this.id;
     try {
       const dpr = window.devicePixelRatio || 1;
@@ -67,7 +73,8 @@ export class SnapshotView {
       // The next tick tries again; the status line reports a dead server.
     } finally {
       this.busy = false;
-      this.schedule();
+      if (this.again) this.refresh();
+      else this.schedule();
     }
   }
 }
