@@ -124,7 +124,12 @@ test('the page runs a preset session: chart points from the stream and a live sn
       const page = await context.newPage();
       page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
       page.on('console', (m) => {
-        if (m.type() === 'error') problems.push(`console error: ${m.text()}`);
+        // An API answer the page handles (e.g. a 409 an analysis explains)
+        // is logged by Chromium as "Failed to load resource"; the page's own
+        // error toast is checked below instead.
+        const handled = /^Failed to load resource/.test(m.text()) &&
+          /\/api\//.test(m.location()?.url ?? '');
+        if (m.type() === 'error' && !handled) problems.push(`console error: ${m.text()}`);
       });
       page.on('requestfailed', (r) => {
         // Streams and image fetches are cancelled on purpose when the page
