@@ -50,7 +50,10 @@ target_compile_options(gran_warnings INTERFACE -Wall -Wextra -Wpedantic
 add_library(gran_sanitize INTERFACE)
 if(GRAN_SANITIZE)
   target_compile_options(gran_sanitize INTERFACE
-    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+    # GCC 12 reports false maybe-uninitialized warnings inside libstdc++
+    # (std::regex) once ASan instruments it; keep GRAN_WERROR usable here.
+    -Wno-maybe-uninitialized)
   target_link_options(gran_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
 
