@@ -122,6 +122,12 @@ std::set<std::string> expected_labels(const std::string& preset) {
 
 // ------------------------------------------------------------- run specs
 
+struct LeadLag {
+  int switches = 0;
+  int light_first = 0;
+  double median_lag = kNaN;
+};
+
 struct EdSpec {
   std::string figure;  ///< the figure it belongs to
   std::string stem;    ///< output file stem
@@ -154,6 +160,7 @@ struct EdResult {
   /// Net changes of the left counts summed over samples, per 1000 cycles
   /// (a lower bound of the barrier crossings): ~0 means a frozen population.
   double light_moves = kNaN, heavy_moves = kNaN;
+  LeadLag lead;       ///< light first, heavy following
   ojson extra;        ///< distribu: residence, spectra, fits, profiles, dK
   Profiles profiles;  ///< reference: whole box profiles
 };
@@ -198,6 +205,54 @@ double rms_of(const Histogram& h) {
     s2 += h.counts[i] * v * v;
   }
   return n > 0 ? std::sqrt(s2 / n) : kNaN;
+}
+
+/// "Light first, heavy following": at each switch of the hardened heavy
+/// signal (80 % / 20 % of the heavy grains on the left), the heavy left
+/// fraction's last crossing of 1/2 is compared with the light fraction's
+/// crossing of 1/2 in the same direction nearest to it in time (before or
+/// after). Returns {switches, light first, median lag in cycles}.
+
+LeadLag light_heavy_lag(const OccupationSeries& s) {
+  LeadLag out;
+  if (s.compartments != 2 || s.species != 2 || s.cycle.size() != s.size() || s.size() < 2)
+    return out;
+  const std::vector<double> fl = left_fraction(s, 0), fh = left_fraction(s, 1);
+  std::vector<double> up, down;
+  for (std::size_t j = 1; j < fl.size(); ++j) {
+    if (fl[j - 1] < 0.5 && fl[j] >= 0.5) up.push_back(s.cycle[j]);
+    if (fl[j - 1] > 0.5 && fl[j] <= 0.5) down.push_back(s.cycle[j]);
+  }
+  std::vector<double> lags;
+  int state = 0, cross_i = -1;
+  bool cross_up = false;
+  for (std::size_t i = 1; i < fh.size(); ++i) {
+    if (fh[i - 1] < 0.5 && fh[i] >= 0.5) cross_i = static_cast<int>(i), cross_up = true;
+    if (fh[i - 1] > 0.5 && fh[i] <= 0.5) cross_i = static_cast<int>(i), cross_up = false;
+    const int now = fh[i] >= 0.8 ? 1 : fh[i] <= 0.2 ? -1 : 0;
+    if (now == 0 || now == state) continue;
+    if (state != 0 && cross_i >= 0) {
+      const std::vector<double>& a = cross_up ? up : down;
+      const double tc = s.cycle[cross_i];
+      const auto k = std::lower_bound(a.begin(), a.end(), tc) - a.begin();
+      double best = kNaN;
+      for (auto m : {k - 1, k}) {
+        if (m < 0 || m >= static_cast<long>(a.size())) continue;
+        if (!std::isfinite(best) || std::fabs(a[m] - tc) < std::fabs(best - tc)) best = a[m];
+      }
+      if (std::isfinite(best)) {
+        lags.push_back(tc - best);
+        if (tc - best > 0) ++out.light_first;
+      }
+    }
+    state = now;
+  }
+  out.switches = static_cast<int>(lags.size());
+  if (!lags.empty()) {
+    std::sort(lags.begin(), lags.end());
+    out.median_lag = lags[lags.size() / 2];
+  }
+  return out;
 }
 
 void add_into(Histogram& acc, const Histogram& cur, const Histogram& prev) {
@@ -617,6 +672,7 @@ EdResult run_ed(const EdSpec& spec, const PresetStore& store, const ReproduceOpt
         r.light_moves = 1000.0 * ml / span;
         r.heavy_moves = 1000.0 * mh / span;
       }
+      r.lead = light_heavy_lag(series);
       try {
         r.regime = classify_regime(series, -1, {}, true);
         r.regime_ok = true;
@@ -651,6 +707,10 @@ EdResult run_ed(const EdSpec& spec, const PresetStore& store, const ReproduceOpt
           {"vx_rms_cm_s", r.vx_rms},
           {"left_fraction_mean", {num(r.light_left_mean), num(r.heavy_left_mean)}},
           {"left_count_changes_per_1000_cycles", {num(r.light_moves), num(r.heavy_moves)}},
+          {"light_first",
+           {{"heavy_switches", r.lead.switches},
+            {"light_crossed_first", r.lead.light_first},
+            {"median_lag_cycles", num(r.lead.median_lag)}}},
           {"error", r.error.empty() ? ojson(nullptr) : ojson(r.error)}};
   if (r.regime_ok) {
     j["regime"] = {
@@ -837,7 +897,12 @@ std::string regime_cell(const EdResult& r) {
                   fmt(r.regime.std_dev, 2) + ", decided " + fmt(r.regime.decided_fraction, 2) +
                   ", switches " + std::to_string(r.regime.switches) + "; heavy moves/1e3 cycles " +
                   fmt(r.heavy_moves, 3) + ")";
-  if (r.heavy_moves < 1.0) s += " **frozen: heavy grains no longer cross**";
+  if (r.lead.switches > 0)
+    s += "; light crossed 1/2 first at " + std::to_string(r.lead.light_first) + " of " +
+         std::to_string(r.lead.switches) + " heavy switches, median lead " +
+         fmt(r.lead.median_lag, 3) + " cycles";
+  if (r.heavy_moves < 1.0 && std::fabs(r.regime.mean) < 0.8)
+    s += " **frozen: heavy grains no longer cross**";
   if (!r.error.empty()) s += "; " + r.error;
   return s;
 }
