@@ -24,6 +24,8 @@ add_library(granserve_lib STATIC
   session_engine.cpp
   session_manager.cpp
   # analysis
+  analysis_api.cpp
+  analysis_json.cpp
   cli_analyze.cpp
   timeseries_io.cpp
   # reproduction

@@ -17,6 +17,7 @@
 #include "core/residence.h"
 #include "core/spectrum.h"
 #include "core/velocity_fit.h"
+#include "server/analysis_json.h"
 #include "server/cli.h"
 #include "server/timeseries_io.h"
 
@@ -58,17 +59,6 @@ const char* kUsage =
     "  --min-count N       velocity-fit: least counts of a fitted bin (default 5)\n"
     "  --compartment C     velocity-fit of a gransim run file: compartment, 1-based\n"
     "                      (default: every compartment); --species likewise\n";
-
-// JSON number, or null for NaN and infinities (JSON has neither).
-nlohmann::json num(double x) {
-  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json();
-}
-
-nlohmann::json nums(const std::vector<double>& v) {
-  nlohmann::json a = nlohmann::json::array();
-  for (double x : v) a.push_back(num(x));
-  return a;
-}
 
 struct Args {
   std::string analysis;
@@ -155,6 +145,14 @@ SeriesChoice load_series(const Args& a) {
   return c;
 }
 
+SeriesPick pick_of(const SeriesChoice& c) {
+  SeriesPick p;
+  p.species = c.species;
+  p.cycles = c.cycles;
+  p.threshold = c.threshold;
+  return p;
+}
+
 Censoring censoring_of(const Args& a) {
   const std::string s = a.str("censoring", "last");
   if (s == "last") return Censoring::kLastRightCensored;
@@ -169,189 +167,48 @@ double confidence_of(const Args& a) {
   return c;
 }
 
-nlohmann::json fit_json(const ExponentialFit& f) {
-  return {{"model", "exponential"},
-          {"method", "maximum likelihood"},
-          {"censoring", to_string(f.censoring)},
-          {"complete", f.complete},
-          {"exposure", num(f.exposure)},
-          {"mean", num(f.mean)},
-          {"std_error", num(f.std_error)},
-          {"confidence", f.confidence},
-          {"ci", {num(f.ci_lo), num(f.ci_hi)}},
-          {"sample_mean", num(f.sample_mean)},
-          {"cv", num(f.cv)}};
-}
-
-nlohmann::json series_json(const SeriesChoice& c) {
-  return {{"samples", c.series.size()},
-          {"species", c.species + 1},
-          {"clock", c.cycles ? "cycle" : "t"},
-          {"threshold", c.threshold}};
-}
-
 nlohmann::json run_residence(const Args& a) {
   const SeriesChoice c = load_series(a);
-  const HardenedSignal h = harden(c.series, c.species, c.threshold, c.cycles);
-  const auto iv = residence_intervals(h);
-  const ExponentialFit fit = fit_exponential(iv, confidence_of(a), censoring_of(a));
-  const std::vector<double> times = complete_times(iv);
+  const double confidence = confidence_of(a);
+  const Censoring censoring = censoring_of(a);
   const int bins = static_cast<int>(a.integer("bins", 20, 1, 100000));
-  const Histogram hist = residence_histogram(times, bins);
-  nlohmann::json j = series_json(c);
-  j["analysis"] = "residence";
-  j["times"] = nums(times);
-  j["mean"] = num(fit.mean);
-  j["ci"] = {num(fit.ci_lo), num(fit.ci_hi)};
-  j["fit"] = fit_json(fit);
-  j["switches"] = iv.empty() ? 0 : static_cast<int>(iv.size()) - 1;
-  // The share of samples at or beyond the threshold: residence times mean
-  // plateaus only when it is large (see docs/analysis.md).
-  std::size_t decided = 0;
-  for (Side s : h.instant) decided += s != Side::kUndecided;
-  j["decided_fraction"] = h.instant.empty() ? 0.0 : static_cast<double>(decided) / h.instant.size();
-  nlohmann::json cens = nlohmann::json::object();
-  if (!iv.empty()) {
-    cens["first"] = {{"side", to_string(iv.front().side)}, {"duration", iv.front().duration()}};
-    if (iv.size() >= 2)
-      cens["last"] = {{"side", to_string(iv.back().side)}, {"duration", iv.back().duration()}};
-  }
-  j["censored"] = cens;
-  j["histogram"] = {
-      {"lo", hist.lo},
-      {"hi", hist.hi},
-      {"counts", nums(hist.counts)},
-      {"expected", std::isfinite(fit.mean) ? nums(exponential_expected_counts(
-                                                 hist, static_cast<double>(times.size()), fit.mean))
-                                           : nlohmann::json()}};
-  return j;
+  return residence_json(c.series, pick_of(c), confidence, censoring, bins);
 }
 
 nlohmann::json run_spectrum(const Args& a) {
   const SeriesChoice c = load_series(a);
-  const HardenedSignal h = harden(c.series, c.species, c.threshold, c.cycles);
-  if (h.first_decided >= h.t.size())
-    throw std::runtime_error("the series is never decided (no sample has at least " +
-                             std::to_string(c.threshold) + " of species " +
-                             std::to_string(c.species + 1) + " on one side): no hardened signal");
-  // The high level: the mean total count of the species.
-  double total = 0.0;
-  for (std::size_t i = 0; i < c.series.size(); ++i)
-    total += c.series.count(i, 0, c.species) + c.series.count(i, 1, c.species);
-  total /= static_cast<double>(c.series.size());
-  const std::vector<double> x = hardened_values(h, total, 0.0);
-  const std::vector<double> t(h.t.begin() + h.first_decided, h.t.end());
-  const double dt = uniform_step(t);
-  WelchOptions w;
-  w.segment = static_cast<std::size_t>(a.integer("segment", 0, 0, 1L << 40));
-  w.overlap = a.real("overlap", 0.5);
+  SpectrumRequest r;
+  r.welch.segment = static_cast<std::size_t>(a.integer("segment", 0, 0, 1L << 40));
+  r.welch.overlap = a.real("overlap", 0.5);
   const std::string win = a.str("window", "hann");
   if (win == "hann") {
-    w.window = Window::kHann;
+    r.welch.window = Window::kHann;
   } else if (win == "rectangular") {
-    w.window = Window::kRectangular;
+    r.welch.window = Window::kRectangular;
   } else {
     throw UsageError{"--window = '" + win + "': allowed hann, rectangular"};
   }
-  const Spectrum sp = welch_psd(x, dt, w);
-  const ExponentialFit fit =
-      fit_exponential(residence_intervals(h), confidence_of(a), censoring_of(a));
-  nlohmann::json j = series_json(c);
-  j["analysis"] = "spectrum";
-  j["signal"] = {{"what", "hardened occupation of the species in the left compartment"},
-                 {"high", total},
-                 {"low", 0.0},
-                 {"samples", x.size()}};
-  j["normalisation"] = "one-sided PSD, sum(psd) * df = mean square of the (mean-removed) signal";
-  j["dt"] = dt;
-  j["df"] = sp.df;
-  j["segment"] = sp.segment;
-  j["segments"] = sp.segments;
-  j["window"] = to_string(w.window);
-  j["overlap"] = w.overlap;
-  j["f"] = nums(sp.f);
-  j["psd"] = nums(sp.psd);
-  j["total_power"] = total_power(sp);
-  j["mean_residence"] = num(fit.mean);
-  if (std::isfinite(fit.mean)) {
-    const std::uint64_t seed = static_cast<std::uint64_t>(a.integer("seed", 1, 0, 1L << 62));
-    const Spectrum syn =
-        welch_psd(synthetic_dichotomic(x.size(), dt, fit.mean, 0.0, total, seed), dt, w);
-    std::vector<double> lor(sp.f.size()), lor_dt(sp.f.size());
-    for (std::size_t k = 0; k < sp.f.size(); ++k) {
-      lor[k] = telegraph_lorentzian(sp.f[k], total, fit.mean);
-      lor_dt[k] = telegraph_sampled_psd(sp.f[k], total, fit.mean, dt);
-    }
-    j["synthetic"] = {{"seed", seed}, {"mean_residence", fit.mean}, {"psd", nums(syn.psd)}};
-    j["lorentzian"] = {{"formula", "Delta^2 tau_c / (1 + (2 pi f tau_c)^2), tau_c = mean/2"},
-                       {"delta", total},
-                       {"tau_c", fit.mean / 2},
-                       {"psd", nums(lor)},
-                       {"psd_sampled", nums(lor_dt)}};
-  } else {
-    j["synthetic"] = nullptr;
-    j["lorentzian"] = nullptr;
-  }
-  return j;
+  r.confidence = confidence_of(a);
+  r.censoring = censoring_of(a);
+  r.seed = static_cast<std::uint64_t>(a.integer("seed", 1, 0, 1L << 62));
+  return spectrum_json(c.series, pick_of(c), r);
 }
 
 nlohmann::json run_regime(const Args& a) {
   const SeriesChoice c = load_series(a);
   SeriesRegimeOptions o;
-  o.threshold = c.threshold;
   o.discard = a.real("discard", o.discard);
   o.segments = static_cast<int>(a.integer("segments", o.segments, 1, 1000000));
-  const SeriesRegime r = classify_regime(c.series, c.species, o, c.cycles);
-  nlohmann::json j = series_json(c);
-  j["analysis"] = "regime";
-  j["regime"] = to_string(r.regime);
-  j["confidence"] = r.confidence;
-  j["reason"] = r.reason;
-  j["features"] = {{"samples_analysed", r.samples},
-                   {"discard", o.discard},
-                   {"mean_x", r.mean},
-                   {"std_x", r.std_dev},
-                   {"decided_fraction", r.decided_fraction},
-                   {"switches", r.switches},
-                   {"residence_cv", num(r.residence_cv)},
-                   {"peak_ratio", num(r.peak_ratio)},
-                   {"peak_ratio_whole", num(r.peak_ratio_whole)},
-                   {"peak_frequency", r.peak_frequency}};
-  return j;
+  return regime_json(c.series, pick_of(c), o);
 }
 
 nlohmann::json velocity_json(const RescaledDistribution& d, const Args& a) {
-  const VelocityFit f = fit_velocity_law(d, VelocityLaw{}, a.real("min-count", 5.0));
-  std::vector<double> model(d.u.size());
-  for (std::size_t k = 0; k < d.u.size(); ++k) model[k] = f.law(d.u[k]);
-  nlohmann::json cov = nlohmann::json::array();
-  for (const auto& row : f.covariance) cov.push_back({num(row[0]), num(row[1]), num(row[2])});
-  nlohmann::json j;
-  j["samples"] = d.samples;
-  j["v_rms"] = d.v_rms;
-  j["fit"] = {
-      {"A", f.law.A},
-      {"beta", f.law.beta},
-      {"lambda", f.law.lambda},
-      {"errors", {{"A", num(f.A_err)}, {"beta", num(f.beta_err)}, {"lambda", num(f.lambda_err)}}},
-      {"covariance", cov},
-      {"chi2", f.chi2},
-      {"dof", f.dof},
-      {"chi2_per_dof", f.dof > 0 ? num(f.chi2 / f.dof) : nlohmann::json()},
-      {"bins_used", f.bins_used},
-      {"converged", f.converged},
-      {"status", f.status}};
-  j["histogram"] = {{"du", d.du},
-                    {"u", nums(d.u)},
-                    {"density", nums(d.density)},
-                    {"error", nums(d.error)},
-                    {"model", nums(model)}};
-  return j;
+  return velocity_fit_json(d, a.real("min-count", 5.0));
 }
 
 nlohmann::json run_velocity_fit(const Args& a) {
   const VelocityInput in = read_velocity_input_file(a.str("input", ""));
-  const char* law = "f(u) = A / (exp(beta |u|^lambda) + exp(-beta |u|^lambda)), u = v_x / v_rms";
+  const char* law = kVelocityLawText;
   if (in.kind != VelocityInput::Kind::kRun && (a.has("compartment") || a.has("species")))
     throw UsageError{"--compartment and --species select histograms of a gransim run file only"};
   if (in.kind != VelocityInput::Kind::kSamples && (a.has("bins") || a.has("u-max")))

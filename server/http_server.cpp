@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/control_parameter.h"
+#include "server/analysis_api.h"
 #include "server/api_errors.h"
 #include "server/config_json.h"
 #include "server/json_reader.h"
@@ -435,6 +436,9 @@ void HttpServer::Impl::install_routes() {
     }
     send_json(res, 200, session->state_document(with_samples));
   });
+
+  install_analysis_routes([this](const std::string& m, const std::string& p,
+                                 Handler h) { route(m, p, std::move(h)); }, *sessions);
 }
 
 void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint64_t from,

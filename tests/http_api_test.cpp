@@ -455,7 +455,9 @@ TEST(HttpApi, OpenApiDocumentNamesEveryRoute) {
     ASSERT_TRUE(paths.contains(path)) << path;
     EXPECT_TRUE(paths[path].contains(method)) << method << " " << path;
   }
-  EXPECT_EQ(paths.size(), 15u);  // no documented route that does not exist
+  // No documented route that does not exist; the 6 analyses are checked in
+  // tests/analysis_api_test.cpp.
+  EXPECT_EQ(paths.size(), 15u + 6u);
 }
 
 TEST(HttpApi, MalformedInputNeverCrashes) {

@@ -1,0 +1,74 @@
+// The JSON forms of the analyses of core/ (residence, spectrum, regime,
+// velocity fit), shared by `gransim analyze` (server/cli_analyze.cpp) and the
+// REST API (server/analysis_api.cpp) so that both print the same fields.
+// docs/analysis.md documents every field.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/occupation_series.h"
+#include "core/regime.h"
+#include "core/residence.h"
+#include "core/spectrum.h"
+#include "core/velocity_fit.h"
+
+namespace gran {
+
+/// JSON number, or null for NaN and infinities (JSON has neither).
+nlohmann::json json_number(double x);
+/// An array of json_number().
+nlohmann::json json_numbers(const std::vector<double>& v);
+
+/// Which signal of a two-compartment series is analysed.
+struct SeriesPick {
+  int species = 0;  ///< 0-based
+  bool cycles = false;  ///< clock: driving periods instead of t
+  double threshold = 0.8;
+};
+
+/// The series is never decided (no sample at the threshold): no hardened
+/// signal to take a spectrum of.
+class UndecidedSeriesError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// {"samples", "species" (1-based), "clock", "threshold"}.
+nlohmann::json series_json(const OccupationSeries& series, const SeriesPick& pick);
+
+/// The "fit" object of the residence analysis.
+nlohmann::json exponential_fit_json(const ExponentialFit& fit);
+
+/// The residence analysis (series_json() plus "analysis", "times", "mean",
+/// "ci", "fit", "switches", "decided_fraction", "censored", "histogram").
+nlohmann::json residence_json(const OccupationSeries& series, const SeriesPick& pick,
+                              double confidence, Censoring censoring, int bins);
+
+struct SpectrumRequest {
+  WelchOptions welch;
+  double confidence = 0.95;
+  Censoring censoring = Censoring::kLastRightCensored;
+  std::uint64_t seed = 1;  ///< of the synthetic dichotomic signal
+};
+
+/// The spectrum analysis; throws UndecidedSeriesError when the series is
+/// never decided, std::invalid_argument from the Welch estimate.
+nlohmann::json spectrum_json(const OccupationSeries& series, const SeriesPick& pick,
+                             const SpectrumRequest& request);
+
+/// The regime analysis; `options.threshold` is taken from `pick`.
+nlohmann::json regime_json(const OccupationSeries& series, const SeriesPick& pick,
+                           SeriesRegimeOptions options);
+
+/// "samples", "v_rms", "fit" and "histogram" of one rescaled distribution;
+/// throws std::invalid_argument when fewer than 4 bins have min_count counts.
+nlohmann::json velocity_fit_json(const RescaledDistribution& dist, double min_count);
+
+/// The law fitted by velocity_fit_json(), as text.
+extern const char* const kVelocityLawText;
+
+}  // namespace gran

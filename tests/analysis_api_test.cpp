@@ -1,0 +1,198 @@
+// In-process tests of the analysis routes (server/analysis_api.h,
+// docs/api.md): every analysis on a short real session of the `snapshot`
+// preset (90 disks, clustered), and the errors: 404 unknown session, 400 bad
+// parameter naming it, 409 too few samples or data that cannot be analysed.
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/occupation_series.h"
+#include "server/analysis_json.h"
+#include "tests/api_test_support.h"
+
+namespace {
+
+using namespace gran_test;
+
+const char* const kAnalyses[] = {"residence", "spectrum", "regime", "velocity", "profiles",
+                                 "energy"};
+
+/// A snapshot-preset session run for `cycles` cycles, sampled 4 times a cycle.
+std::string run_session(const ServerGuard& g, double cycles) {
+  const std::string id = create(g, json{{"preset", "snapshot"}, {"sample_every", 0.25}});
+  if (cycles > 0) {
+    EXPECT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", cycles}}).status, 200);
+    EXPECT_EQ(wait_until_stopped(g, id)["state"], "finished");
+  }
+  return id;
+}
+
+std::string path(const std::string& id, const std::string& analysis, const std::string& q = "") {
+  return "/api/sessions/" + id + "/analysis/" + analysis + (q.empty() ? "" : "?" + q);
+}
+
+TEST(AnalysisApi, EveryAnalysisAnswersOnAShortRun) {
+  ServerGuard g;
+  const std::string id = run_session(g, 40);  // 160 samples
+
+  Reply r = get(g, path(id, "residence", "threshold=0.55"));
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.body["analysis"], "residence");
+  EXPECT_EQ(r.body["samples"], 160);
+  EXPECT_EQ(r.body["species"], 2);  // the heavy one by default
+  EXPECT_EQ(r.body["clock"], "cycle");
+  EXPECT_TRUE(r.body["times"].is_array());
+  EXPECT_EQ(r.body["histogram"]["counts"].size(), 20u);
+  EXPECT_EQ(r.body["fit"]["complete"].get<int>(), static_cast<int>(r.body["times"].size()));
+
+  r = get(g, path(id, "spectrum", "threshold=0.55"));
+  ASSERT_EQ(r.status, 200) << r.text;
+  ASSERT_EQ(r.body["f"].size(), r.body["psd"].size());
+  ASSERT_GT(r.body["f"].size(), 4u);
+  // Parseval as the core states it: sum(psd) df is total_power (same sums;
+  // 1e-9 relative allows a different summation order).
+  double sum = 0.0;
+  for (const json& p : r.body["psd"]) sum += p.get<double>();
+  EXPECT_NEAR(sum * r.body["df"].get<double>(), r.body["total_power"].get<double>(),
+              1e-9 * r.body["total_power"].get<double>() + 1e-300);
+  // Sampled every quarter cycle on the cycle clock.
+  EXPECT_NEAR(r.body["dt"].get<double>(), 0.25, 1e-9);
+  if (!r.body["lorentzian"].is_null()) {
+    EXPECT_EQ(r.body["lorentzian"]["psd"].size(), r.body["f"].size());
+    EXPECT_EQ(r.body["synthetic"]["psd"].size(), r.body["f"].size());
+  }
+
+  r = get(g, path(id, "regime"));
+  ASSERT_EQ(r.status, 200) << r.text;
+  const std::set<std::string> labels = {"symmetric", "bistable", "asymmetric", "oscillating"};
+  EXPECT_TRUE(labels.count(r.body["regime"].get<std::string>())) << r.text;
+  EXPECT_GE(r.body["confidence"].get<double>(), 0.0);
+  EXPECT_LE(r.body["confidence"].get<double>(), 1.0);
+  EXPECT_EQ(r.body["model"], "edmd");
+
+  r = get(g, path(id, "velocity"));
+  ASSERT_EQ(r.status, 200) << r.text;
+  ASSERT_EQ(r.body["fits"].size(), 4u);  // 2 compartments x 2 species
+  const int full = r.body["full_compartment"].get<int>();
+  EXPECT_TRUE(full == 1 || full == 2);
+  int fitted = 0;
+  for (const json& f : r.body["fits"]) {
+    EXPECT_EQ(f["role"], f["compartment"] == full ? "full" : "empty");
+    if (f.contains("fit")) {
+      ++fitted;
+      EXPECT_EQ(f["histogram"]["u"].size(), f["histogram"]["model"].size());
+      EXPECT_GT(f["v_rms"].get<double>(), 0.0);
+    }
+  }
+  // The full compartment holds grains of both species in the clustered state.
+  EXPECT_GE(fitted, 2) << r.text;
+
+  r = get(g, path(id, "profiles"));
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.body["full_compartment"].get<int>(), full);
+  EXPECT_EQ(r.body["above"].get<double>(), 6.0);  // the preset's barrier height
+  ASSERT_EQ(r.body["full"]["density"].size(), 2u);
+  EXPECT_EQ(r.body["full"]["density"][0].size(), r.body["full"]["z"].size());
+  EXPECT_EQ(r.body["full"]["temperature"][1].size(), r.body["full"]["z"].size());
+  EXPECT_TRUE(r.body["reference"].is_null());
+  EXPECT_TRUE(r.body["claims"].is_object()) << r.text;
+
+  // The engine has no per-sample collision tally: said plainly, not faked.
+  r = get(g, path(id, "energy"));
+  expect_error(r, 409);
+  EXPECT_NE(r.body["error"]["message"].get<std::string>().find("collision"), std::string::npos);
+}
+
+TEST(AnalysisApi, ResidenceIsTheSameAnalysisAsTheCli) {
+  ServerGuard g;
+  const std::string id = run_session(g, 30);
+  const Reply occ = get(g, "/api/sessions/" + id + "/occupation");
+  ASSERT_EQ(occ.status, 200) << occ.text;
+  gran::OccupationSeries s;
+  for (const json& row : occ.body["samples"]) {
+    std::vector<double> counts;
+    for (const json& c : row["compartments"])
+      for (const json& n : c["counts"]) counts.push_back(n.get<double>());
+    s.append(row["t"].get<double>(), counts, row["cycle"].get<double>());
+  }
+  gran::SeriesPick pick;
+  pick.species = 1;
+  pick.cycles = true;
+  pick.threshold = 0.6;
+  const json expected =
+      gran::residence_json(s, pick, 0.9, gran::Censoring::kDropCensored, 7);
+  Reply r = get(g, path(id, "residence", "threshold=0.6&confidence=0.9&censoring=drop&bins=7"));
+  ASSERT_EQ(r.status, 200) << r.text;
+  r.body.erase("id");
+  EXPECT_EQ(r.body, json::parse(expected.dump())) << r.text;
+}
+
+TEST(AnalysisApi, UnknownSessionIs404) {
+  ServerGuard g;
+  for (const char* a : kAnalyses) {
+    expect_error(get(g, path("s99", a)), 404, "id");
+  }
+}
+
+TEST(AnalysisApi, BadParameterIs400NamingIt) {
+  ServerGuard g;
+  const std::string id = run_session(g, 10);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"residence", "threshold=0.3"},   {"residence", "threshold=abc"},
+      {"residence", "clock=hours"},     {"residence", "bins=0"},
+      {"residence", "species=3"},       {"residence", "confidence=1"},
+      {"residence", "censoring=none"},  {"spectrum", "overlap=1"},
+      {"spectrum", "window=kaiser"},    {"spectrum", "segment=4"},
+      {"spectrum", "seed=-1"},          {"regime", "discard=1"},
+      {"regime", "segments=0"},         {"velocity", "min_count=-1"},
+      {"profiles", "above=-2"},         {"profiles", "reference=s99"},
+  };
+  for (const auto& [analysis, query] : cases) {
+    SCOPED_TRACE(analysis + "?" + query);
+    expect_error(get(g, path(id, analysis, query)), 400, query.substr(0, query.find('=')));
+  }
+  // Unknown parameters are named too.
+  for (const char* a : kAnalyses) {
+    expect_error(get(g, path(id, a, "colour=red")), 400, "colour");
+  }
+  // The reference must be a single-compartment run.
+  expect_error(get(g, path(id, "profiles", "reference=" + id)), 400, "reference");
+}
+
+TEST(AnalysisApi, TooFewSamplesIs409) {
+  ServerGuard g;
+  const std::string idle = run_session(g, 0);
+  for (const char* a : kAnalyses) {
+    SCOPED_TRACE(a);
+    expect_error(get(g, path(idle, a)), 409);
+  }
+  // Two cycles: 8 samples, too few for a spectrum (16) or a regime (36).
+  const std::string short_run = run_session(g, 2);
+  Reply r = get(g, path(short_run, "spectrum"));
+  expect_error(r, 409);
+  EXPECT_NE(r.body["error"]["message"].get<std::string>().find("at least 16 samples"),
+            std::string::npos)
+      << r.text;
+  expect_error(get(g, path(short_run, "regime")), 409);
+  EXPECT_EQ(get(g, path(short_run, "residence")).status, 200);
+}
+
+}  // namespace
+
+namespace {
+
+using namespace gran_test;
+
+TEST(AnalysisApi, OpenApiDocumentNamesEveryAnalysis) {
+  ServerGuard g;
+  const Reply r = get(g, "/api/openapi.json");
+  ASSERT_EQ(r.status, 200);
+  for (const char* a : kAnalyses) {
+    const std::string p = std::string("/api/sessions/{id}/analysis/") + a;
+    ASSERT_TRUE(r.body["paths"].contains(p)) << p;
+    EXPECT_TRUE(r.body["paths"][p].contains("get")) << p;
+  }
+}
+
+}  // namespace
