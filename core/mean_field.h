@@ -85,7 +85,11 @@ struct MeanFieldParams {
   double t_end = 4000.0;         ///< units tau_s
   double output_interval = 1.0;  ///< units tau_s
   double rtol = 1e-8;            ///< CVODE relative tolerance
-  double atol = 1e-10;           ///< CVODE absolute tolerance, scaled by each N_mu
+  /// CVODE absolute tolerance, scaled by N_mu (n rows) and N_mu T_mus (E rows).
+  /// Tiny so that a nearly empty compartment (n ~ 1e-9 and less) keeps a
+  /// resolved T = E/n; larger values let E/n of such states go noisy and the
+  /// steps collapse.
+  double atol = 1e-16;
 
   /// Every problem with these parameters; empty when the model can be built.
   std::vector<ConfigIssue> validate() const;

@@ -305,7 +305,13 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
     model.rhs(y.data(), d1.data());
     sign_prev = (d1[ix] > 0.0) - (d1[ix] < 0.0);
   }
+  long nsteps = 0;
+  bool step_limit = false;
   while (t < horizon) {
+    if (++nsteps > opt.max_steps) {
+      step_limit = true;  // never hang: say so in the verdict
+      break;
+    }
     I.step(horizon, y.data(), &t);
     const double g = slope(t);
     const int sign = (g > 0.0) - (g < 0.0);
@@ -386,6 +392,9 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
   }
   // Not converged within the horizon: the best available verdict.
   res.converged = false;
+  if (step_limit)
+    res.note = "step limit (" + std::to_string(opt.max_steps) + ") reached at t = " +
+               std::to_string(t) + "; ";
   FixedPoint fp = newton_fixed_point(model, y, 60);
   const int nc = static_cast<int>(crossings.size());
   if (nc >= 3) {
@@ -404,7 +413,7 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
         res.regime = Regime::kOscillating;
         res.period = P;
         res.amplitude = 0.5 * (hi - lo);
-        res.note = "oscillating through the symmetric plane; cycle not converged within the horizon";
+        res.note += "oscillating through the symmetric plane; cycle not converged within the horizon";
         return res;
       }
     }
@@ -412,7 +421,7 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
   if (fp.converged && fp.stable) {
     res.regime = fp.symmetric ? Regime::kSymmetric : Regime::kAsymmetric;
     if (!fp.symmetric) res.fixed_points.push_back(fp);
-    res.note = "approaching a stable fixed point, not reached within the horizon";
+    res.note += "approaching a stable fixed point, not reached within the horizon";
     return res;
   }
   const bool near_symmetric =
@@ -424,19 +433,19 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
     for (double v : res.maxima_x) hi = std::max(hi, v);
     for (double v : res.minima_x) lo = std::min(lo, v);
     res.amplitude = hi > lo ? 0.5 * (hi - lo) : 0.0;
-    res.note = "long swings through the symmetric plane, fewer than three within the horizon";
+    res.note += "long swings through the symmetric plane, fewer than three within the horizon";
     return res;
   }
   if (lead > 0.0 && res.symmetric.eigenvalues.front().imag() == 0.0) {
     res.regime = Regime::kAsymmetric;
-    res.note = std::string(near_symmetric ? "frozen near" : "slowly leaving") +
+    res.note += std::string(near_symmetric ? "frozen near" : "slowly leaving") +
                " the unstable symmetric state (real leading eigenvalue " + std::to_string(lead) +
                "): symmetry breaks on a time longer than the horizon";
     return res;
   }
   const bool sym_now = std::fabs(y[ix] - N0 / K) < 1e-3 * N0;
   res.regime = sym_now ? Regime::kSymmetric : Regime::kAsymmetric;
-  res.note = "undecided within the horizon; verdict from the final state";
+  res.note += "undecided within the horizon; verdict from the final state";
   return res;
 }
 

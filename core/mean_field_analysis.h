@@ -83,6 +83,7 @@ struct RegimeOptions {
   int cycles = 3;                  ///< lagged agreements required
   double min_amplitude = 1e-3;     ///< peak-to-peak, relative to N_0
   double output_interval = 0.0;    ///< > 0: observer called at multiples of it
+  long max_steps = 2000000;        ///< a run stops (not converged) after this many steps
   double output_until = 0.0;       ///< last output time; 0: t_max (the run goes at least there)
 };
 
