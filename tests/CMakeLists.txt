@@ -60,7 +60,9 @@ add_test(NAME browser_physics
   COMMAND ${GRAN_NODE} --test --test-reporter=tap ${GRAN_SOURCE_DIR}/tests/browser/physics.test.mjs)
 add_test(NAME browser_frontend
   COMMAND ${GRAN_NODE} --test --test-reporter=tap ${GRAN_SOURCE_DIR}/tests/browser/frontend.test.mjs)
-set_tests_properties(browser_physics browser_frontend PROPERTIES
+add_test(NAME browser_analysis
+  COMMAND ${GRAN_NODE} --test --test-reporter=tap ${GRAN_SOURCE_DIR}/tests/browser/analysis.test.mjs)
+set_tests_properties(browser_physics browser_frontend browser_analysis PROPERTIES
   ENVIRONMENT "GRAN_SOURCE_DIR=${GRAN_SOURCE_DIR};GRANSERVE=$<TARGET_FILE:granserve>;GRAN_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts"
   SKIP_REGULAR_EXPRESSION "# SKIP" TIMEOUT 300)
 

@@ -341,6 +341,7 @@ async function selectSession(id, created) {
     xLabel: model === 'meanfield' ? 't / τ_s' : 't / T (cycles)',
   });
   $('session-title').textContent = `Session ${id}`;
+  document.dispatchEvent(new CustomEvent('granserve:session', { detail: { id, model } }));
   $('meanfield-view').hidden = model !== 'meanfield';
   $('snapshot-box').hidden = model === 'meanfield';
   setDownloads(id, model);
@@ -489,6 +490,7 @@ function forgetCurrent() {
   closeStream();
   state.current = null;
   $('session-title').textContent = 'No session selected';
+  document.dispatchEvent(new CustomEvent('granserve:session', { detail: null }));
   $('state').textContent = '–';
   for (const id of ['run', 'pause', 'reset', 'delete']) $(id).disabled = true;
   $('downloads').hidden = true;

@@ -1,0 +1,220 @@
+// The analyses of the selected session (GET /api/sessions/{id}/analysis/...,
+// docs/api.md), plotted with uPlot: the residence-time histogram with its
+// exponential fit, the spectrum of the hardened N2(t) beside the synthetic
+// dichotomic signal and the Lorentzian, the v_x distributions with their fits,
+// the profiles n(z) and T(z) of the full compartment, and dK1, dK2 against N~
+// (which the server answers with 409 and the reason: shown as the message).
+// app.js announces the selected session with a `granserve:session` event
+// {detail: {id, model} | null}; nothing here touches the simulation.
+import uPlot from '../node_modules/uplot/dist/uPlot.esm.js';
+
+const $ = (id) => document.getElementById(id);
+const enc = encodeURIComponent;
+const COLOURS = { light: '#1f4080', heavy: '#111111', fit: '#d55e00', other: '#009e73',
+  third: '#cc79a7' };
+const SPECIES = [COLOURS.light, COLOURS.heavy, COLOURS.other, COLOURS.third];
+
+let current = null;  // {id, model}
+const plots = {};    // box id -> uPlot
+
+async function getJson(path) {
+  const res = await fetch(path);
+  const text = await res.text();
+  let body = null;
+  try {
+    body = text ? JSON.parse(text) : null;
+  } catch {
+    body = null;
+  }
+  if (!res.ok) {
+    const e = new Error(body?.error?.message ?? `HTTP ${res.status}`);
+    e.status = res.status;
+    throw e;
+  }
+  return body;
+}
+
+const positive = (v) => (v != null && v > 0 ? v : null);
+const fmt = (v, d = 3) => (v == null || !Number.isFinite(v) ? '–' : Number(v.toPrecision(d)).toString());
+
+function boxWidth(el) {
+  return Math.max(260, (el.clientWidth || 420) - 4);
+}
+
+/** Replaces the plot in box `id` by a uPlot of `opts` and `data`. */
+function draw(id, opts, data) {
+  const el = $(`an-${id}`);
+  if (plots[id]) plots[id].destroy();
+  el.querySelector('.an-plot').textContent = '';
+  plots[id] = new uPlot({ width: boxWidth(el), height: 220, legend: { live: false }, ...opts }, data,
+    el.querySelector('.an-plot'));
+  el.dataset.state = 'plotted';
+}
+
+function note(id, text, state = 'note') {
+  const el = $(`an-${id}`);
+  el.querySelector('.an-note').textContent = text;
+  el.dataset.state = state;
+  if (state !== 'plotted' && plots[id]) {
+    plots[id].destroy();
+    delete plots[id];
+  }
+}
+
+const linear = { x: { time: false } };
+// Log axes: 1e-3 rather than uPlot's rounded 0 for small ticks.
+const logTicks = (u, splits) => splits.map((v) => (v == null ? '' : (v >= 0.01 && v < 1e4
+  ? String(Number(v.toPrecision(2))) : v.toExponential(0))));
+const line = (label, stroke, extra = {}) => ({ label, stroke, width: 1.5, points: { show: false },
+  spanGaps: true, ...extra });
+
+function plotResidence(r) {
+  const h = r.histogram;
+  const n = h.counts.length;
+  const w = n ? (h.hi - h.lo) / n : 0;
+  const x = h.counts.map((_, i) => h.lo + (i + 0.5) * w);
+  draw('residence', {
+    scales: linear,
+    series: [{ label: `residence time (${r.clock === 'cycle' ? 'cycles' : 's'})` },
+      { label: 'residence times', stroke: COLOURS.heavy, fill: 'rgba(17,17,17,0.25)',
+        paths: uPlot.paths.bars({ size: [0.9] }), points: { show: false } },
+      line('exponential fit', COLOURS.fit)],
+    axes: [{ label: `residence time (${r.clock === 'cycle' ? 'cycles' : 's'})` },
+      { label: 'count' }],
+  }, [x, h.counts, h.expected ?? x.map(() => null)]);
+  note('residence', `${r.times.length} complete times, ${r.switches} switches; ML mean ` +
+    `${fmt(r.mean)} (${Math.round(100 * r.fit.confidence)} % CI ${fmt(r.ci[0])}–${fmt(r.ci[1])}); ` +
+    `decided ${fmt(100 * r.decided_fraction, 2)} % of the samples`, 'plotted');
+}
+
+function plotSpectrum(s) {
+  // Log-log: the zero frequency and non-positive values are left out.
+  const keep = s.f.map((f, k) => k).filter((k) => s.f[k] > 0);
+  const pick = (a) => (a ? keep.map((k) => positive(a[k])) : keep.map(() => null));
+  draw('spectrum', {
+    scales: { x: { time: false, distr: 3 }, y: { distr: 3 } },
+    series: [{ label: 'f' }, line('hardened N2', COLOURS.heavy),
+      line('synthetic dichotomic', COLOURS.other),
+      line('Lorentzian', COLOURS.fit, { dash: [6, 4] })],
+    axes: [{ label: `f (per ${s.clock === 'cycle' ? 'cycle' : 's'})` },
+      { label: 'PSD', values: logTicks }],
+  }, [keep.map((k) => s.f[k]), pick(s.psd), pick(s.synthetic?.psd), pick(s.lorentzian?.psd)]);
+  note('spectrum', `Welch, ${s.segments} segments of ${s.segment} samples, ${s.window}; ` +
+    `mean residence ${fmt(s.mean_residence)}`, 'plotted');
+}
+
+function plotVelocity(v) {
+  const fits = v.fits.filter((f) => f.histogram);
+  if (!fits.length) {
+    note('velocity', 'No distribution to fit yet: ' + v.fits.map((f) => f.error).join('; '));
+    return;
+  }
+  // One x axis: uPlot.join aligns the bins of every distribution.
+  const tables = [];
+  const series = [{ label: 'u = v_x / v_rms' }];
+  for (const f of fits) {
+    const colour = SPECIES[(f.species - 1) % SPECIES.length];
+    const dash = f.role === 'full' ? undefined : [4, 3];
+    tables.push([f.histogram.u, f.histogram.density.map(positive), f.histogram.model.map(positive)]);
+    series.push({ label: `${f.name} ${f.role}`, stroke: colour, dash, width: 0,
+      points: { show: true, size: 4, stroke: colour, fill: colour }, spanGaps: false });
+    series.push(line(`fit ${f.name} ${f.role}`, colour, { dash }));
+  }
+  draw('velocity', {
+    scales: { x: { time: false }, y: { distr: 3 } },
+    series,
+    axes: [{ label: 'v_x / v_x^rms' }, { label: 'v_rms P(v_x)', values: logTicks }],
+  }, uPlot.join(tables));
+  note('velocity', fits.map((f) => `${f.name} ${f.role}: λ = ${fmt(f.fit.lambda)} ± ` +
+    `${fmt(f.fit.errors.lambda, 2)}, β = ${fmt(f.fit.beta)}`).join('; ') +
+    ` (full = compartment ${v.full_compartment})`, 'plotted');
+}
+
+function plotProfiles(p) {
+  const names = p.species ?? [];
+  const z = p.full.z;
+  const sp = (label, k) => line(`${names[k] ?? `species ${k + 1}`}`, SPECIES[k % SPECIES.length]);
+  draw('density', {
+    scales: linear,
+    series: [{ label: 'z (cm)' }, ...p.full.density.map((_, k) => sp('n', k))],
+    axes: [{ label: 'z (cm)' }, { label: 'n(z) (cm⁻²)' }],
+  }, [z, ...p.full.density]);
+  draw('temperature', {
+    scales: { x: { time: false }, y: { distr: 3 } },
+    series: [{ label: 'z (cm)' }, ...p.full.temperature.map((_, k) => sp('T', k))],
+    axes: [{ label: 'z (cm)' }, { label: 'T(z) (erg)', values: logTicks }],
+  }, [z, ...p.full.temperature.map((t) => t.map(positive))]);
+  note('density', `full compartment ${p.full_compartment}, time-averaged since t = 0`, 'plotted');
+  const c = p.claims;
+  note('temperature', c ? `heavy hotter at the base: ${c.heavy_hotter_at_base ? 'yes' : 'no'}; ` +
+    `T crossover at z = ${fmt(c.temperature_crossover_z)} cm; light fraction above ` +
+    `${fmt(p.above)} cm: ${fmt(c.light_fraction_above)}` : (p.claims_error ?? ''), 'plotted');
+}
+
+/** dK against N~: the server answers 409 with what is missing (docs/api.md). */
+function plotEnergy() {
+  note('energy', 'The server returned no dK bins.', 'unavailable');
+}
+
+const ANALYSES = [
+  { id: 'residence', path: 'residence', plot: plotResidence, withThreshold: true },
+  { id: 'spectrum', path: 'spectrum', plot: plotSpectrum, withThreshold: true },
+  { id: 'velocity', path: 'velocity', plot: plotVelocity, edmd: true },
+  { id: 'density', path: 'profiles', plot: plotProfiles, edmd: true, also: ['temperature'] },
+  { id: 'energy', path: 'energy', plot: plotEnergy, edmd: true },
+];
+
+/** Fetches and plots every analysis of the current session. */
+export async function refresh() {
+  const cur = current;
+  if (!cur) return;
+  const threshold = $('an-threshold').value || '0.8';
+  $('an-status').textContent = 'analysing…';
+  const jobs = ANALYSES.map(async (a) => {
+    const boxes = [a.id, ...(a.also ?? [])];
+    if (a.edmd && cur.model === 'meanfield') {
+      for (const b of boxes) note(b, 'Not for the mean-field model (no particles).');
+      return;
+    }
+    const q = a.withThreshold ? `?threshold=${enc(threshold)}` : '';
+    try {
+      const body = await getJson(`/api/sessions/${enc(cur.id)}/analysis/${a.path}${q}`);
+      if (current !== cur) return;
+      a.plot(body);
+    } catch (e) {
+      if (current !== cur) return;
+      for (const b of boxes) note(b, e.message, e.status === 409 ? 'unavailable' : 'error');
+    }
+  });
+  const regime = getJson(`/api/sessions/${enc(cur.id)}/analysis/regime?threshold=${enc(threshold)}`)
+    .then((g) => `${g.regime} (confidence ${fmt(g.confidence, 2)}): ${g.reason}`)
+    .catch((e) => e.message);
+  await Promise.all(jobs);
+  const text = await regime;
+  if (current === cur) $('an-status').textContent = `Regime: ${text}`;
+}
+
+function select(detail) {
+  current = detail && detail.id ? { id: detail.id, model: detail.model ?? 'edmd' } : null;
+  $('analysis-view').hidden = !current;
+  for (const id of Object.keys(plots)) {
+    plots[id].destroy();
+    delete plots[id];
+  }
+  for (const el of document.querySelectorAll('#analysis-view .an-box')) {
+    el.dataset.state = 'empty';
+    el.querySelector('.an-note').textContent = 'Press “Analyse”.';
+  }
+  $('an-status').textContent = '';
+}
+
+function init() {
+  if (!$('analysis-view')) return;
+  $('an-refresh').addEventListener('click', () => refresh());
+  document.addEventListener('granserve:session', (e) => select(e.detail));
+  new ResizeObserver(() => {
+    for (const [id, u] of Object.entries(plots)) u.setSize({ width: boxWidth($(`an-${id}`)), height: 220 });
+  }).observe($('analysis-view'));
+}
+
+init();
