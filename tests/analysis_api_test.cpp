@@ -196,3 +196,28 @@ TEST(AnalysisApi, OpenApiDocumentNamesEveryAnalysis) {
 }
 
 }  // namespace
+
+namespace {
+
+using namespace gran_test;
+
+TEST(AnalysisApi, ProfilesBesideASingleCompartmentReference) {
+  ServerGuard g;
+  const std::string id = create(g, json{{"preset", "snapshot"}, {"sample_every", 0.25}});
+  const std::string ref = create(
+      g, json{{"preset", "snapshot"}, {"config", {{"compartments", 1}, {"box", {{"width", 8.5}}}}}});
+  for (const std::string& s : {id, ref}) {
+    ASSERT_EQ(post(g, "/api/sessions/" + s + "/run", json{{"cycles", 10}}).status, 200);
+    ASSERT_EQ(wait_until_stopped(g, s)["state"], "finished");
+  }
+  const Reply r = get(g, "/api/sessions/" + id + "/analysis/profiles?reference=" + ref);
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.body["reference"]["id"], ref);
+  EXPECT_EQ(r.body["reference"]["profiles"]["z"], r.body["full"]["z"]);
+  // With a reference the ratios are filled, one per species.
+  EXPECT_EQ(r.body["claims"]["density_ratio_above"].size(), 2u) << r.text;
+  // The single-compartment run has no left/right: no residence times.
+  expect_error(get(g, "/api/sessions/" + ref + "/analysis/residence"), 409);
+}
+
+}  // namespace
