@@ -102,7 +102,15 @@ struct SessionSeries {
 SessionSeries copy_series(const Session& session) {
   SessionSeries s;
   std::vector<double> rows;
-  session.copy_rows(0, UINT64_MAX, rows, &s.layout);
+  // In pieces, so that the session's lock is never held for long: the worker
+  // appends its samples between two pieces. Samples taken meanwhile join in.
+  constexpr std::uint64_t kPiece = 1 << 15;
+  std::uint64_t next = 0;
+  for (;;) {
+    const std::size_t before = rows.size();
+    next = session.copy_rows(next, kPiece, rows, &s.layout);
+    if (rows.size() - before < kPiece * static_cast<std::size_t>(s.layout.width())) break;
+  }
   const int K = s.layout.compartments;
   const int S = s.layout.species_count();
   const std::size_t width = static_cast<std::size_t>(s.layout.width());
