@@ -166,6 +166,31 @@ PhaseDiagram compute_phase_diagram(const PhaseSweep& sweep) {
     for (int iy = 0; iy + 1 < ny; ++iy) {
       const GridPoint& a = d.grid[iy * nx + ix];
       const GridPoint& b = d.grid[(iy + 1) * nx + ix];
+      // Stability of the symmetric state (no runs, eigenvalues only).
+      if ((a.lead_re < 0.0) != (b.lead_re < 0.0)) {
+        double lo = a.R, hi = b.R;
+        const bool lo_stable = a.lead_re < 0.0;
+        std::pair<double, double> ev{0.0, 0.0};
+        for (int s = 0; s < 40; ++s) {
+          const double mid = std::sqrt(lo * hi);
+          ev = lead_eigenvalue(sweep, x, mid);
+          if ((ev.first < 0.0) == lo_stable) lo = mid;
+          else hi = mid;
+        }
+        StabilityPoint sp;
+        sp.x = x;
+        sp.R = std::sqrt(lo * hi);
+        ev = lead_eigenvalue(sweep, x, sp.R);
+        sp.omega = ev.second;
+        // A complex pair crossing has |Im| well above the bracket's resolution.
+        sp.kind = ev.second > 1e-8 ? "hopf" : "pitchfork";
+        sp.loses = lo_stable;
+        col_stab[ix].push_back(sp);
+      }
+    }
+    for (int iy = 0; iy + 1 < ny; ++iy) {
+      const GridPoint& a = d.grid[iy * nx + ix];
+      const GridPoint& b = d.grid[(iy + 1) * nx + ix];
       if (a.regime != b.regime) {
         GridPoint lo = a, hi = b;
         for (int s = 0; s < sweep.bisection_steps; ++s) {
@@ -203,31 +228,15 @@ PhaseDiagram compute_phase_diagram(const PhaseSweep& sweep) {
           else
             t.onset = "finite";
         } else {
-          const bool sign_change = (lo.lead_re < 0.0) != (hi.lead_re < 0.0);
-          t.onset = sign_change && lo.lead_im == 0.0 && hi.lead_im == 0.0 ? "pitchfork" : "finite";
+          // A pitchfork of the symmetric state (real eigenvalue through 0)
+          // within 2 % of the bracket: runs there slow down critically, so
+          // the run-based edge and the eigenvalue point differ slightly.
+          t.onset = "finite";
+          for (const auto& sp : col_stab[ix])
+            if (sp.kind == "pitchfork" && std::fabs(std::log(sp.R / t.R)) < 0.02)
+              t.onset = "pitchfork";
         }
         col_trans[ix].push_back(t);
-      }
-      // Stability of the symmetric state (no runs, eigenvalues only).
-      if ((a.lead_re < 0.0) != (b.lead_re < 0.0)) {
-        double lo = a.R, hi = b.R;
-        const bool lo_stable = a.lead_re < 0.0;
-        std::pair<double, double> ev{0.0, 0.0};
-        for (int s = 0; s < 40; ++s) {
-          const double mid = std::sqrt(lo * hi);
-          ev = lead_eigenvalue(sweep, x, mid);
-          if ((ev.first < 0.0) == lo_stable) lo = mid;
-          else hi = mid;
-        }
-        StabilityPoint sp;
-        sp.x = x;
-        sp.R = std::sqrt(lo * hi);
-        ev = lead_eigenvalue(sweep, x, sp.R);
-        sp.omega = ev.second;
-        // A complex pair crossing has |Im| well above the bracket's resolution.
-        sp.kind = ev.second > 1e-8 ? "hopf" : "pitchfork";
-        sp.loses = lo_stable;
-        col_stab[ix].push_back(sp);
       }
     }
   });

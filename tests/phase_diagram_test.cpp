@@ -51,8 +51,10 @@ TEST(PhaseDiagram, Phase1DirectCrossoverAtEqualMassesAndABandAtLargeRatio) {
       EXPECT_EQ(t.onset, "infinite-period");
       EXPECT_GT(t.period_near, 1500.0);
     }
-    if (t.x == 1.0 && t.below == Regime::kSymmetric && t.above == Regime::kAsymmetric)
+    if (t.x == 1.0 && t.below == Regime::kSymmetric && t.above == Regime::kAsymmetric) {
       found_direct = true;
+      EXPECT_EQ(t.onset, "pitchfork");
+    }
   }
   EXPECT_TRUE(found_hopf_edge);
   EXPECT_TRUE(found_long_edge);
