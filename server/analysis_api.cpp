@@ -45,8 +45,10 @@ class Query {
         list += (list.empty() ? "" : ", ") + std::string(a);
       }
       if (!known) {
-        throw ApiError(400, "unknown query parameter \"" + key + "\": allowed " +
-                                (list.empty() ? "none" : list), key);
+        throw ApiError(
+            400,
+            "unknown query parameter \"" + key + "\": allowed " + (list.empty() ? "none" : list),
+            key);
       }
     }
   }
@@ -73,8 +75,10 @@ class Query {
     std::int64_t x = 0;
     const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
     if (ec != std::errc() || end != v.data() + v.size() || x < lo || x > hi) {
-      throw ApiError(400, std::string(name) + " = \"" + v + "\": allowed an integer from " +
-                              std::to_string(lo) + " to " + std::to_string(hi), name);
+      throw ApiError(400,
+                     std::string(name) + " = \"" + v + "\": allowed an integer from " +
+                         std::to_string(lo) + " to " + std::to_string(hi),
+                     name);
     }
     return x;
   }
@@ -163,7 +167,7 @@ double confidence_of(const Query& q) {
 
 Censoring censoring_of(const Query& q) {
   return q.choice("censoring", "last", {"last", "drop"}) == "last" ? Censoring::kLastRightCensored
-                                                                    : Censoring::kDropCensored;
+                                                                   : Censoring::kDropCensored;
 }
 
 /// Runs an analysis of the data; what the core refuses about the data
@@ -213,8 +217,8 @@ json edmd_observables(Session& session, const std::string& analysis) {
   }
   json obs = session.observables();  // a copy made by the worker; the fit runs here
   if (obs.value("samples", 0) == 0) {
-    throw ApiError(409, analysis + " needs time averages; session " + session.id() +
-                            " has none yet (run it)");
+    throw ApiError(
+        409, analysis + " needs time averages; session " + session.id() + " has none yet (run it)");
   }
   return obs;
 }
@@ -240,8 +244,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
   const std::string base_path = "/api/sessions/([^/]+)/analysis/";
   SessionManager* mgr = &sessions;
 
-  route("GET", base_path + "residence", [mgr](const httplib::Request& req,
-                                              httplib::Response& res) {
+  route("GET", base_path + "residence", [mgr](const httplib::Request& req, httplib::Response& res) {
     const Query q(req, {"species", "threshold", "clock", "confidence", "censoring", "bins"});
     auto session = mgr->get(req.matches[1]);
     const SessionSeries s = copy_series(*session);
@@ -250,15 +253,13 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
     const Censoring censoring = censoring_of(q);
     const int bins = static_cast<int>(q.integer("bins", 20, 1, 100000));
     require_samples(*session, s, 2, "residence");
-    json j = analyse("residence", [&] {
-      return residence_json(s.series, pick, confidence, censoring, bins);
-    });
+    json j = analyse("residence",
+                     [&] { return residence_json(s.series, pick, confidence, censoring, bins); });
     j["id"] = session->id();
     send(res, j);
   });
 
-  route("GET", base_path + "spectrum", [mgr](const httplib::Request& req,
-                                             httplib::Response& res) {
+  route("GET", base_path + "spectrum", [mgr](const httplib::Request& req, httplib::Response& res) {
     const Query q(req, {"species", "threshold", "clock", "segment", "overlap", "window", "seed",
                         "confidence", "censoring"});
     auto session = mgr->get(req.matches[1]);
@@ -267,14 +268,16 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
     SpectrumRequest r;
     r.welch.segment = static_cast<std::size_t>(q.integer("segment", 0, 0, 1LL << 40));
     if (r.welch.segment != 0 && r.welch.segment < 8) {
-      throw ApiError(400, "segment = \"" + q.text("segment", "") +
-                              "\": allowed 0 (automatic) or an integer >= 8", "segment");
+      throw ApiError(
+          400,
+          "segment = \"" + q.text("segment", "") + "\": allowed 0 (automatic) or an integer >= 8",
+          "segment");
     }
     r.welch.overlap = q.real(
         "overlap", 0.5, [](double x) { return x >= 0.0 && x < 1.0; }, "a number in [0, 1)");
-    r.welch.window =
-        q.choice("window", "hann", {"hann", "rectangular"}) == "hann" ? Window::kHann
-                                                                        : Window::kRectangular;
+    r.welch.window = q.choice("window", "hann", {"hann", "rectangular"}) == "hann"
+                         ? Window::kHann
+                         : Window::kRectangular;
     r.seed = static_cast<std::uint64_t>(q.integer("seed", 1, 0, 1LL << 62));
     r.confidence = confidence_of(q);
     r.censoring = censoring_of(q);
@@ -284,8 +287,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
     send(res, j);
   });
 
-  route("GET", base_path + "regime", [mgr](const httplib::Request& req,
-                                           httplib::Response& res) {
+  route("GET", base_path + "regime", [mgr](const httplib::Request& req, httplib::Response& res) {
     const Query q(req, {"species", "threshold", "clock", "discard", "segments"});
     auto session = mgr->get(req.matches[1]);
     const SessionSeries s = copy_series(*session);
@@ -303,8 +305,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
     send(res, j);
   });
 
-  route("GET", base_path + "velocity", [mgr](const httplib::Request& req,
-                                             httplib::Response& res) {
+  route("GET", base_path + "velocity", [mgr](const httplib::Request& req, httplib::Response& res) {
     const Query q(req, {"min_count"});
     const double min_count = q.real(
         "min_count", 5.0, [](double x) { return x >= 0.0; }, "a number >= 0");
@@ -342,13 +343,12 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
     send(res, j);
   });
 
-  route("GET", base_path + "profiles", [mgr](const httplib::Request& req,
-                                             httplib::Response& res) {
+  route("GET", base_path + "profiles", [mgr](const httplib::Request& req, httplib::Response& res) {
     const Query q(req, {"above", "reference"});
     auto session = mgr->get(req.matches[1]);
     const json config = session->describe()["config"];
-    const double barrier = config.contains("barrier") ? config["barrier"].value("height", 0.0)
-                                                      : 0.0;
+    const double barrier =
+        config.contains("barrier") ? config["barrier"].value("height", 0.0) : 0.0;
     const double above = q.real(
         "above", barrier, [](double x) { return x >= 0.0; }, "a height in cm >= 0");
     std::shared_ptr<Session> reference;
@@ -360,9 +360,11 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
         throw ApiError(400, "reference = \"" + rid + "\": no such session", "reference");
       }
       if (reference->layout().compartments != 1 || reference->model() != SessionModel::kEdmd) {
-        throw ApiError(400, "reference = \"" + rid +
-                                "\": allowed an edmd session with compartments = 1 "
-                                "(the single-compartment reference run)", "reference");
+        throw ApiError(400,
+                       "reference = \"" + rid +
+                           "\": allowed an edmd session with compartments = 1 "
+                           "(the single-compartment reference run)",
+                       "reference");
       }
     }
     const SessionSeries s = copy_series(*session);

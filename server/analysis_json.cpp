@@ -10,7 +10,9 @@ using nlohmann::json;
 const char* const kVelocityLawText =
     "f(u) = A / (exp(beta |u|^lambda) + exp(-beta |u|^lambda)), u = v_x / v_rms";
 
-json json_number(double x) { return std::isfinite(x) ? json(x) : json(); }
+json json_number(double x) {
+  return std::isfinite(x) ? json(x) : json();
+}
 
 json json_numbers(const std::vector<double>& v) {
   json a = json::array();
@@ -69,10 +71,9 @@ json residence_json(const OccupationSeries& series, const SeriesPick& pick, doub
       {"lo", hist.lo},
       {"hi", hist.hi},
       {"counts", json_numbers(hist.counts)},
-      {"expected", std::isfinite(fit.mean)
-                       ? json_numbers(exponential_expected_counts(
-                             hist, static_cast<double>(times.size()), fit.mean))
-                       : json()}};
+      {"expected", std::isfinite(fit.mean) ? json_numbers(exponential_expected_counts(
+                                                 hist, static_cast<double>(times.size()), fit.mean))
+                                           : json()}};
   return j;
 }
 
@@ -80,10 +81,9 @@ json spectrum_json(const OccupationSeries& series, const SeriesPick& pick,
                    const SpectrumRequest& request) {
   const HardenedSignal h = harden(series, pick.species, pick.threshold, pick.cycles);
   if (h.first_decided >= h.t.size())
-    throw UndecidedSeriesError("the series is never decided (no sample has at least " +
-                               std::to_string(pick.threshold) + " of species " +
-                               std::to_string(pick.species + 1) +
-                               " on one side): no hardened signal");
+    throw UndecidedSeriesError(
+        "the series is never decided (no sample has at least " + std::to_string(pick.threshold) +
+        " of species " + std::to_string(pick.species + 1) + " on one side): no hardened signal");
   // The high level: the mean total count of the species.
   double total = 0.0;
   for (std::size_t i = 0; i < series.size(); ++i)

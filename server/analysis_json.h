@@ -25,7 +25,7 @@ nlohmann::json json_numbers(const std::vector<double>& v);
 
 /// Which signal of a two-compartment series is analysed.
 struct SeriesPick {
-  int species = 0;  ///< 0-based
+  int species = 0;      ///< 0-based
   bool cycles = false;  ///< clock: driving periods instead of t
   double threshold = 0.8;
 };

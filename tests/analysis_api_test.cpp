@@ -15,8 +15,8 @@ namespace {
 
 using namespace gran_test;
 
-const char* const kAnalyses[] = {"residence", "spectrum", "regime", "velocity", "profiles",
-                                 "energy"};
+const char* const kAnalyses[] = {"residence", "spectrum", "regime",
+                                 "velocity",  "profiles", "energy"};
 
 /// A snapshot-preset session run for `cycles` cycles, sampled 4 times a cycle.
 std::string run_session(const ServerGuard& g, double cycles) {
@@ -120,8 +120,7 @@ TEST(AnalysisApi, ResidenceIsTheSameAnalysisAsTheCli) {
   pick.species = 1;
   pick.cycles = true;
   pick.threshold = 0.6;
-  const json expected =
-      gran::residence_json(s, pick, 0.9, gran::Censoring::kDropCensored, 7);
+  const json expected = gran::residence_json(s, pick, 0.9, gran::Censoring::kDropCensored, 7);
   Reply r = get(g, path(id, "residence", "threshold=0.6&confidence=0.9&censoring=drop&bins=7"));
   ASSERT_EQ(r.status, 200) << r.text;
   r.body.erase("id");
@@ -139,14 +138,14 @@ TEST(AnalysisApi, BadParameterIs400NamingIt) {
   ServerGuard g;
   const std::string id = run_session(g, 10);
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"residence", "threshold=0.3"},   {"residence", "threshold=abc"},
-      {"residence", "clock=hours"},     {"residence", "bins=0"},
-      {"residence", "species=3"},       {"residence", "confidence=1"},
-      {"residence", "censoring=none"},  {"spectrum", "overlap=1"},
-      {"spectrum", "window=kaiser"},    {"spectrum", "segment=4"},
-      {"spectrum", "seed=-1"},          {"regime", "discard=1"},
-      {"regime", "segments=0"},         {"velocity", "min_count=-1"},
-      {"profiles", "above=-2"},         {"profiles", "reference=s99"},
+      {"residence", "threshold=0.3"},  {"residence", "threshold=abc"},
+      {"residence", "clock=hours"},    {"residence", "bins=0"},
+      {"residence", "species=3"},      {"residence", "confidence=1"},
+      {"residence", "censoring=none"}, {"spectrum", "overlap=1"},
+      {"spectrum", "window=kaiser"},   {"spectrum", "segment=4"},
+      {"spectrum", "seed=-1"},         {"regime", "discard=1"},
+      {"regime", "segments=0"},        {"velocity", "min_count=-1"},
+      {"profiles", "above=-2"},        {"profiles", "reference=s99"},
   };
   for (const auto& [analysis, query] : cases) {
     SCOPED_TRACE(analysis + "?" + query);
@@ -205,7 +204,8 @@ TEST(AnalysisApi, ProfilesBesideASingleCompartmentReference) {
   ServerGuard g;
   const std::string id = create(g, json{{"preset", "snapshot"}, {"sample_every", 0.25}});
   const std::string ref = create(
-      g, json{{"preset", "snapshot"}, {"config", {{"compartments", 1}, {"box", {{"width", 8.5}}}}}});
+      g,
+      json{{"preset", "snapshot"}, {"config", {{"compartments", 1}, {"box", {{"width", 8.5}}}}}});
   for (const std::string& s : {id, ref}) {
     ASSERT_EQ(post(g, "/api/sessions/" + s + "/run", json{{"cycles", 10}}).status, 200);
     ASSERT_EQ(wait_until_stopped(g, s)["state"], "finished");
