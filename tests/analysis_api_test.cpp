@@ -221,3 +221,31 @@ TEST(AnalysisApi, ProfilesBesideASingleCompartmentReference) {
 }
 
 }  // namespace
+
+namespace {
+
+using namespace gran_test;
+
+TEST(AnalysisApi, MeanFieldSessionsGetTheSeriesAnalysesOnly) {
+  ServerGuard g;
+  Reply r = post(g, "/api/sessions", json{{"preset", "mft_solut-B"}, {"sample_every", 0.5}});
+  ASSERT_EQ(r.status, 201) << r.text;
+  const std::string id = r.body["id"];
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", 40}}).status, 200);
+  ASSERT_EQ(wait_until_stopped(g, id)["state"], "finished");
+  r = get(g, path(id, "regime"));
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.body["model"], "meanfield");
+  EXPECT_EQ(r.body["samples"], 80);
+  // The mean-field clock is t in tau_s, sampled every 0.5.
+  r = get(g, path(id, "residence", "threshold=0.51"));
+  EXPECT_EQ(r.status, 200) << r.text;
+  for (const char* a : {"velocity", "profiles", "energy"}) {
+    r = get(g, path(id, a));
+    expect_error(r, 409);
+    EXPECT_NE(r.body["error"]["message"].get<std::string>().find("mean-field"), std::string::npos)
+        << r.text;
+  }
+}
+
+}  // namespace
