@@ -4,6 +4,9 @@
 // centre, and leaving a cell is an event (kCellLeft/Right/Down/Up), so a disk
 // only ever predicts collisions against the disks of the 3 x 3 cells around
 // its own: no O(N) work per event.
+// The engine moves a disk to the next cell only once its centre is a tiny
+// hysteresis (2.5e-10 diameter) beyond the boundary (core/simulation.cpp), so
+// a centre may lie that far outside its cell; the cells' slack covers it.
 //
 // Geometry. Columns have width cx, rows height cz, both >= the largest
 // diameter (times 1 + 1e-9 so that round-off in a centre's position never

@@ -106,6 +106,13 @@ struct NormalSampler {
 };
 
 constexpr double kCellSlack = 1.0 + 1e-9;
+// Cell-crossing hysteresis, as a fraction of the largest diameter: a disk
+// changes cell only once its centre is this far beyond the boundary, so a
+// disk sitting on a boundary (resting on the base at row 0's top, say)
+// cannot cross back and forth at one instant when the crossing times round
+// to the current time. Two disks each this far outside their cells stay
+// within the cells' slack (1e-9 diameter): no contact is ever missed.
+constexpr double kCellHysteresis = 0.25e-9;
 constexpr double kCellSpacingFactor = 0.5;
 
 }  // namespace
@@ -129,6 +136,7 @@ struct Simulation::Impl {
   std::vector<std::uint16_t> col_bar_lo, col_bar_hi;  // barrier range per column
   std::uint32_t barrier_rows = 0;                     // rows r < this may touch a barrier
   double r_max = 0.0;
+  double cross_eps = 0.0;  // cell-crossing hysteresis, cm
   double v0 = 1.0;
   double v_elastic_base = 0.0;
 
@@ -264,6 +272,7 @@ void Simulation::Impl::build_geometry() {
     sys.species_props.push_back({sd.mass, 0.5 * sd.diameter});
     r_max = std::max(r_max, 0.5 * sd.diameter);
   }
+  cross_eps = kCellHysteresis * 2.0 * r_max;
   base = BaseMotion::from(cfg.drive);
   has_base = !cfg.box.periodic_z;
   nu = cfg.drive.frequency;
@@ -308,7 +317,7 @@ void Simulation::Impl::build_grid() {
     cz = lz / nz;
   } else {
     // Row 0's top is the highest centre height at which a disk touches the base.
-    const double zb = base.z_max() + r_max;
+    const double zb = base.z_max() + r_max + 2.0 * cross_eps;
     const double span = lz - zb;
     const std::uint32_t rows_above =
         span > s ? std::min<std::uint32_t>(static_cast<std::uint32_t>(span / s), 1u << 15) : 0;
@@ -325,7 +334,7 @@ void Simulation::Impl::build_grid() {
     const double a = c * cx, b = (c + 1) * cx;
     bool any = false;
     for (std::uint32_t k = 0; k < barriers.size(); ++k) {
-      const double half = 0.5 * barriers[k].thickness + r_max;
+      const double half = 0.5 * barriers[k].thickness + r_max + 2.0 * cross_eps;
       if (barriers[k].x + half >= a && barriers[k].x - half <= b) {
         if (!any) col_bar_lo[c] = static_cast<std::uint16_t>(k);
         col_bar_hi[c] = static_cast<std::uint16_t>(k + 1);
@@ -336,7 +345,7 @@ void Simulation::Impl::build_grid() {
   barrier_rows = 0;
   if (!barriers.empty()) {
     for (std::uint32_t r = 0; r < nz; ++r) {
-      if (grid.bottom(r) < cfg.barrier.height + r_max) barrier_rows = r + 1;
+      if (grid.bottom(r) < cfg.barrier.height + r_max + 2.0 * cross_eps) barrier_rows = r + 1;
     }
   }
 }
@@ -524,18 +533,23 @@ void Simulation::Impl::predict(std::uint32_t i) {
   };
 
   // Cell crossings.
+  // Cell crossings, each boundary moved out by the hysteresis cross_eps.
   if (k.vx > 0.0) {
     const double b = grid.right(col);
-    if (b != INFINITY) consider(line_x(k.x, k.vx, b), EventKind::kCellRight, 0, 0);
+    if (b != INFINITY) consider(line_x(k.x, k.vx, b + cross_eps), EventKind::kCellRight, 0, 0);
   } else if (k.vx < 0.0) {
     const double b = grid.left(col);
-    if (b != -INFINITY) consider(line_x(k.x, k.vx, b), EventKind::kCellLeft, 0, 0);
+    if (b != -INFINITY) consider(line_x(k.x, k.vx, b - cross_eps), EventKind::kCellLeft, 0, 0);
   }
   {
     const double top = grid.top(row);
-    if (top != INFINITY) consider(level_z(k.z, k.vz, g, top, +1), EventKind::kCellUp, 0, 0);
+    if (top != INFINITY) {
+      consider(level_z(k.z, k.vz, g, top + cross_eps, +1), EventKind::kCellUp, 0, 0);
+    }
     const double bot = grid.bottom(row);
-    if (bot != -INFINITY) consider(level_z(k.z, k.vz, g, bot, -1), EventKind::kCellDown, 0, 0);
+    if (bot != -INFINITY) {
+      consider(level_z(k.z, k.vz, g, bot - cross_eps, -1), EventKind::kCellDown, 0, 0);
+    }
   }
   // Walls.
   if (!cfg.box.periodic_x) {
@@ -544,7 +558,7 @@ void Simulation::Impl::predict(std::uint32_t i) {
       consider(line_x(k.x, k.vx, cfg.box.width - r), EventKind::kWallRight, 0, 0);
     }
   }
-  if (!cfg.box.periodic_z && grid.top(row) > cfg.box.height - r) {
+  if (!cfg.box.periodic_z && grid.top(row) + cross_eps > cfg.box.height - r) {
     consider(level_z(k.z, k.vz, g, cfg.box.height - r, +1), EventKind::kWallTop, 0, 0);
   }
   // Neighbours in the 3 x 3 cells (periodic images by cell offset).

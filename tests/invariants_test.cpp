@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -122,6 +123,31 @@ TEST(Invariants, HoldThroughVibratedRunsOfEveryPaperPreset) {
     ++checked;
   }
   EXPECT_GE(checked, 14);  // snapshot, panels4 x4, panels4-freq x4, panels4dp x4, distribu
+}
+
+// The other waveforms, a thick barrier (two corners and a flat top), three
+// compartments, base restitution below 1 and the constant law.
+TEST(Invariants, HoldWithEveryWaveformThickBarriersAndThreeCompartments) {
+  for (Waveform w : {Waveform::kSine, Waveform::kSawtooth, Waveform::kNone}) {
+    SCOPED_TRACE(to_string(w));
+    SimConfig c;
+    c.box.width = 40.0;
+    c.compartments = 3;
+    c.barrier.thickness = 0.6;
+    c.drive.waveform = w;
+    c.restitution.base = 0.9;
+    c.restitution.law = RestitutionLaw::kConstant;
+    c.restitution.r = 0.9;
+    Simulation sim(c);
+    for (int k = 1; k <= 30; ++k) {
+      sim.advance(10.0 * k / c.drive.frequency);
+      const std::vector<std::string> problems = sim.check_invariants();
+      ASSERT_TRUE(problems.empty()) << "cycle " << 10 * k << ": " << problems.front();
+    }
+    const Observables o = sim.observables();
+    EXPECT_NEAR(o.energy_injected - o.energy_dissipated, o.energy_now - o.energy_initial,
+                1e-9 * (o.energy_injected + std::fabs(o.energy_initial)));
+  }
 }
 
 }  // namespace
