@@ -224,8 +224,9 @@ void Session::worker_main() {
     const auto t0 = Clock::now();
     const double cpu0 = thread_cpu_seconds();
     const std::uint64_t e0 = engine_->events();
+    bool done = false;
     try {
-      engine_->advance(target, budget, kMaxChunkCycles);
+      done = engine_->advance(target, budget, kMaxChunkCycles);
     } catch (const std::exception& e) {
       failure = e.what();
     }
@@ -257,7 +258,9 @@ void Session::worker_main() {
       state_ = SessionState::kFailed;
       error_ = failure;
       ++version_;
-    } else if (state_ == SessionState::kRunning && reached(cycle_, target_cycle_)) {
+    } else if (state_ == SessionState::kRunning && done) {
+      // The engine's verdict, not reached(): a chunk cut by the event budget
+      // a hair short of the target has not yet taken the sample due there.
       state_ = SessionState::kFinished;
       ++version_;
     }

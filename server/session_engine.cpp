@@ -17,11 +17,6 @@ using nlohmann::json;
 
 namespace {
 
-/// Whether `cycle` has reached `target` up to round-off in the clock.
-bool reached(double cycle, double target) {
-  return cycle >= target - 1e-9 * std::max(1.0, std::fabs(target));
-}
-
 json histogram_json(const Histogram& h) {
   return {{"lo", h.lo}, {"hi", h.hi}, {"counts", h.counts}, {"underflow", h.underflow},
           {"overflow", h.overflow}};
@@ -103,7 +98,9 @@ class EdmdEngine final : public SessionEngine {
 
   bool advance(double target_cycle, std::uint64_t budget, double max_cycles) override {
     const double c = sim_.cycle();
-    if (reached(c, target_cycle)) return true;
+    // Done only once past the target: a chunk the event budget stopped within
+    // round-off short of it still owes the sample due at the target.
+    if (c >= target_cycle) return true;
     // A chunk that ends the run aims a hair (1e-9 relative) past the target,
     // so that round-off in t_end cannot leave the sample due at the target
     // untaken. cycle() runs at the frequency in force; a pending drive change
@@ -113,8 +110,14 @@ class EdmdEngine final : public SessionEngine {
                           ? to_target + 1e-9 * std::max(1.0, std::fabs(target_cycle))
                           : max_cycles;
     const double t_end = sim_.time() + dc / sim_.config().drive.frequency;
-    sim_.advance(t_end, budget);
-    return reached(sim_.cycle(), target_cycle);
+    const bool last_chunk = to_target <= max_cycles;
+    const StopReason why = sim_.advance(t_end, budget);
+    // A last chunk that ran its full time has taken every sample up to the
+    // target; a drive change within it can leave the cycle count off by more
+    // than round-off, and then the loop goes on.
+    const double slack = 1e-9 * std::max(1.0, std::fabs(target_cycle));
+    return sim_.cycle() >= target_cycle ||
+           (last_chunk && why == StopReason::kTimeReached && sim_.cycle() >= target_cycle - slack);
   }
 
   void take_rows(std::vector<double>& rows) override {
