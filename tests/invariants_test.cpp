@@ -128,7 +128,11 @@ TEST(Invariants, HoldThroughVibratedRunsOfEveryPaperPreset) {
 // The other waveforms, a thick barrier (two corners and a flat top), three
 // compartments, base restitution below 1 and the constant law.
 TEST(Invariants, HoldWithEveryWaveformThickBarriersAndThreeCompartments) {
-  for (Waveform w : {Waveform::kSine, Waveform::kSawtooth, Waveform::kNone}) {
+  // Not Waveform::kNone: on a static base a constant-r bed collapses and the
+  // event rate per simulated second grows without bound (time still
+  // advances, so no StalledError); the static base is covered by the
+  // elastic tests in simulation_test.cpp.
+  for (Waveform w : {Waveform::kSine, Waveform::kSawtooth}) {
     SCOPED_TRACE(to_string(w));
     SimConfig c;
     c.box.width = 40.0;
