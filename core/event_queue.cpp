@@ -90,9 +90,11 @@ std::size_t EventHeap::memory_bytes() const {
 // ------------------------------------------------------------ CalendarQueue
 
 namespace {
-// Bucket width = kWidthFactor x the mean time between pops: about two events
-// per bucket, short scans, few overflow passes (tuned in engine_bench).
+// Bucket width = kWidthFactor x the mean time between pops: about two
+// entries per bucket, short scans (tuned in engine_bench).
 constexpr double kWidthFactor = 2.0;
+// Re-tune only when the pop interval drifts this far from the tuned one.
+constexpr double kRetuneRatio = 4.0;
 
 inline bool key_less(double ta, std::uint32_t a, double tb, std::uint32_t b) {
   return ta < tb || (ta == tb && a < b);
@@ -104,55 +106,49 @@ void CalendarQueue::reset(std::uint32_t n) {
   std::uint32_t nb = 16;
   while (nb < n) nb *= 2;
   heads_.assign(nb, kNoSlot);
-  overflow_head_ = kNoSlot;
-  width_ = 1.0;
+  mask_ = nb - 1;
+  built_ = false;
+  width_ = inv_width_ = 1.0;
   origin_ = 0.0;
-  cur_ = nb;  // window used up: the first find_top redistributes
+  day_ = 0;
+  linked_ = 0;
   top_ = kNoSlot;
   top_valid_ = true;
-  in_buckets_ = 0;
-  last_top_time_ = 0.0;
-  pops_since_ = 0;
-  window_start_time_ = 0.0;
+  pops_ = 0;
+  tune_t0_ = last_top_time_ = 0.0;
 }
 
-void CalendarQueue::link(std::uint32_t slot) {
+void CalendarQueue::link(std::uint32_t slot) const {
   Node& nd = node_[slot];
-  const double nb = static_cast<double>(heads_.size());
-  const double b = (nd.time - origin_) / width_;
-  if (cur_ < heads_.size() && b < nb) {
-    const std::uint32_t bi = b > 0.0 ? static_cast<std::uint32_t>(b) : 0u;
-    nd.bucket = static_cast<std::int32_t>(bi);
-    if (bi < cur_) cur_ = bi;
-    ++in_buckets_;
-  } else {
-    nd.bucket = kOverflow;
-  }
-  std::uint32_t& head = head_of(nd.bucket);
+  const std::int64_t d = day_of(nd.time);
+  if (d < day_) day_ = d;
+  const std::uint32_t b = static_cast<std::uint32_t>(static_cast<std::uint64_t>(d) & mask_);
+  nd.bucket = b;
   nd.prev = kNoSlot;
-  nd.next = head;
-  if (head != kNoSlot) node_[head].prev = slot;
-  head = slot;
+  nd.next = heads_[b];
+  if (nd.next != kNoSlot) node_[nd.next].prev = slot;
+  heads_[b] = slot;
+  ++linked_;
 }
 
-void CalendarQueue::unlink(std::uint32_t slot) {
+void CalendarQueue::unlink(std::uint32_t slot) const {
   Node& nd = node_[slot];
   if (nd.bucket == kParked) return;
   if (nd.prev != kNoSlot) {
     node_[nd.prev].next = nd.next;
   } else {
-    head_of(nd.bucket) = nd.next;
+    heads_[nd.bucket] = nd.next;
   }
   if (nd.next != kNoSlot) node_[nd.next].prev = nd.prev;
-  if (nd.bucket >= 0) --in_buckets_;
+  --linked_;
   nd.bucket = kParked;
   nd.next = nd.prev = kNoSlot;
 }
 
 void CalendarQueue::update(std::uint32_t slot, double time) {
-  unlink(slot);
+  if (built_) unlink(slot);
   node_[slot].time = time;
-  if (time != kNoEventTime) link(slot);
+  if (built_ && time != kNoEventTime) link(slot);
   if (!top_valid_) return;
   if (slot == top_) {
     top_valid_ = false;
@@ -162,85 +158,106 @@ void CalendarQueue::update(std::uint32_t slot, double time) {
   }
 }
 
-void CalendarQueue::redistribute() const {
-  // Collect the overflow list, choose a new window starting at its minimum.
-  std::uint32_t s = overflow_head_;
+void CalendarQueue::rebuild(double width) const {
+  // Day 0 starts at the earliest scheduled time; every entry is relinked.
   double tmin = kNoEventTime;
-  double tsum = 0.0;
-  std::uint64_t m = 0;
-  while (s != kNoSlot) {
-    tmin = std::min(tmin, node_[s].time);
-    tsum += node_[s].time;
-    ++m;
-    s = node_[s].next;
+  for (const Node& nd : node_) tmin = std::min(tmin, nd.time);
+  std::fill(heads_.begin(), heads_.end(), kNoSlot);
+  for (Node& nd : node_) {
+    nd.bucket = kParked;
+    nd.next = nd.prev = kNoSlot;
   }
-  if (m == 0) return;
-  double w = 0.0;
-  const double elapsed = last_top_time_ - window_start_time_;
-  if (pops_since_ > 64 && elapsed > 0.0) {
-    w = kWidthFactor * elapsed / static_cast<double>(pops_since_);
-  } else {
-    w = kWidthFactor * (tsum / static_cast<double>(m) - tmin) / static_cast<double>(m);
-  }
-  // Keep the window representable: never below the resolution of tmin.
+  linked_ = 0;
+  built_ = true;
+  if (tmin == kNoEventTime) tmin = last_top_time_;
+  // Keep the days representable: w never below the resolution of the times.
   const double floor_w = std::max(std::fabs(tmin), 1e-300) * 1e-12;
-  if (!(w > floor_w) || !std::isfinite(w)) w = std::max(floor_w, 1e-12);
-  width_ = w;
-  origin_ = tmin;
-  cur_ = 0;
-  window_start_time_ = tmin;
-  pops_since_ = 0;
-  // Re-link every overflow node: those inside the new window go to buckets.
-  s = overflow_head_;
-  overflow_head_ = kNoSlot;
-  while (s != kNoSlot) {
-    const std::uint32_t next = node_[s].next;
-    node_[s].bucket = kParked;
-    const_cast<CalendarQueue*>(this)->link(s);
-    s = next;
+  if (!(width > floor_w) || !std::isfinite(width)) width = std::max(floor_w, 1e-12);
+  width_ = width;
+  inv_width_ = 1.0 / width;
+  origin_ = tmin == kNoEventTime ? 0.0 : tmin;
+  day_ = 0;
+  for (std::uint32_t s = 0; s < node_.size(); ++s) {
+    if (node_[s].time != kNoEventTime) link(s);
   }
+  pops_ = 0;
+  tune_t0_ = last_top_time_;
 }
 
 void CalendarQueue::find_top() const {
-  for (;;) {
-    const std::uint32_t nb = static_cast<std::uint32_t>(heads_.size());
-    if (in_buckets_ > 0) {
-      while (cur_ < nb && heads_[cur_] == kNoSlot) ++cur_;
-    } else {
-      cur_ = nb;
+  if (!built_) {
+    // First use: the width from the spread of what is scheduled (about
+    // kWidthFactor x the mean gap between consecutive scheduled times).
+    double tmin = kNoEventTime, tsum = 0.0;
+    std::uint64_t m = 0;
+    for (const Node& nd : node_) {
+      if (nd.time == kNoEventTime) continue;
+      tmin = std::min(tmin, nd.time);
+      tsum += nd.time;
+      ++m;
     }
-    if (cur_ < nb) {
-      std::uint32_t best = heads_[cur_];
-      for (std::uint32_t s = node_[best].next; s != kNoSlot; s = node_[s].next) {
-        if (key_less(node_[s].time, s, node_[best].time, best)) best = s;
-      }
+    rebuild(m > 0 ? kWidthFactor * (tsum / static_cast<double>(m) - tmin) / static_cast<double>(m)
+                  : 1.0);
+    last_top_time_ = tune_t0_ = m > 0 ? tmin : 0.0;
+  } else if (pops_ >= 4 * static_cast<std::uint64_t>(heads_.size())) {
+    // Re-tune when the pops of the last ~4 years drift from the width.
+    const double elapsed = last_top_time_ - tune_t0_;
+    const double target = kWidthFactor * elapsed / static_cast<double>(pops_);
+    pops_ = 0;
+    tune_t0_ = last_top_time_;
+    if (target > 0.0 && (target > kRetuneRatio * width_ || kRetuneRatio * target < width_)) {
+      rebuild(target);
+    }
+  }
+  if (linked_ == 0) {
+    top_ = kNoSlot;
+    top_valid_ = true;
+    return;
+  }
+  const std::uint32_t nb = mask_ + 1;
+  for (std::uint32_t scanned = 0; scanned < nb; ++scanned, ++day_) {
+    const std::uint32_t b = static_cast<std::uint32_t>(static_cast<std::uint64_t>(day_) & mask_);
+    std::uint32_t best = kNoSlot;
+    for (std::uint32_t s = heads_[b]; s != kNoSlot; s = node_[s].next) {
+      if (day_of(node_[s].time) > day_) continue;  // a later year
+      if (best == kNoSlot || key_less(node_[s].time, s, node_[best].time, best)) best = s;
+    }
+    if (best != kNoSlot) {
       top_ = best;
       top_valid_ = true;
       last_top_time_ = node_[best].time;
-      ++pops_since_;
+      ++pops_;
       return;
     }
-    if (overflow_head_ == kNoSlot) {
-      top_ = kNoSlot;
-      top_valid_ = true;
-      return;
-    }
-    redistribute();
   }
+  // A whole year without an entry: jump straight to the earliest one.
+  std::uint32_t best = kNoSlot;
+  for (std::uint32_t s = 0; s < node_.size(); ++s) {
+    if (node_[s].bucket == kParked) continue;
+    if (best == kNoSlot || key_less(node_[s].time, s, node_[best].time, best)) best = s;
+  }
+  day_ = day_of(node_[best].time);
+  top_ = best;
+  top_valid_ = true;
+  last_top_time_ = node_[best].time;
+  ++pops_;
 }
 
 bool CalendarQueue::check() const {
+  if (!built_) return true;
   std::uint32_t counted = 0;
   for (std::uint32_t b = 0; b < heads_.size(); ++b) {
     std::uint32_t prev = kNoSlot;
     for (std::uint32_t s = heads_[b]; s != kNoSlot; s = node_[s].next) {
-      if (node_[s].bucket != static_cast<std::int32_t>(b) || node_[s].prev != prev) return false;
-      if (b < cur_ && in_buckets_ > 0) return false;
+      const std::int64_t d = day_of(node_[s].time);
+      if (node_[s].bucket != b || node_[s].prev != prev) return false;
+      if ((static_cast<std::uint64_t>(d) & mask_) != b) return false;
+      if (d < day_) return false;  // nothing linked before the current day
       prev = s;
       ++counted;
     }
   }
-  if (counted != in_buckets_) return false;
+  if (counted != linked_) return false;
   for (std::uint32_t s = 0; s < node_.size(); ++s) {
     if ((node_[s].time == kNoEventTime) != (node_[s].bucket == kParked)) return false;
   }

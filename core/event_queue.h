@@ -16,6 +16,7 @@
 // tests/bench/engine_bench.cpp and docs/performance.md).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -86,10 +87,15 @@ class EventHeap {
   std::vector<std::uint32_t> pos_;
 };
 
-/// Calendar (bucket) queue of slots keyed by (time, slot): unsorted buckets
-/// of width w over a window of nb buckets, later events in an overflow list
-/// that is redistributed when the window is used up; w is re-tuned at each
-/// redistribution from the observed rate of pops.
+/// Calendar (bucket) queue of slots keyed by (time, slot), after Brown's
+/// calendar: nb unsorted buckets of width w form a circular "year" of nb w
+/// seconds; a time t belongs to day d(t) = floor((t - origin)/w) and lives in
+/// bucket d mod nb, so every insertion is O(1) and nothing is ever moved
+/// in bulk when the clock passes the end of a window. The top is the
+/// smallest key among the entries of the current day's bucket that belong
+/// to that day (later years share the bucket and are skipped). w is set from
+/// the spread of the first events and re-tuned, by relinking every entry,
+/// only when the observed time between pops drifts from it by 4x.
 class CalendarQueue {
  public:
   void reset(std::uint32_t n);
@@ -107,37 +113,43 @@ class CalendarQueue {
   std::uint32_t size() const { return static_cast<std::uint32_t>(node_.size()); }
   bool check() const;
   std::size_t memory_bytes() const;
+  /// The bucket width w in use, s (1 before the first top is asked for).
+  double bucket_width() const { return width_; }
 
  private:
   static constexpr std::uint32_t kNoSlot = 0xffffffffu;
-  static constexpr std::int32_t kParked = -1;    // time kNoEventTime: in no list
-  static constexpr std::int32_t kOverflow = -2;  // in the overflow list
+  static constexpr std::uint32_t kParked = 0xffffffffu;  // time kNoEventTime, or not yet linked
   struct Node {
     double time = kNoEventTime;
     std::uint32_t next = kNoSlot;
     std::uint32_t prev = kNoSlot;
-    std::int32_t bucket = kParked;
+    std::uint32_t bucket = kParked;
   };
-  void link(std::uint32_t slot);
-  void unlink(std::uint32_t slot);
-  void find_top() const;
-  void redistribute() const;
-  std::uint32_t& head_of(std::int32_t bucket) const {
-    return bucket == kOverflow ? overflow_head_ : heads_[static_cast<std::uint32_t>(bucket)];
+  /// The day of time t: the one formula every placement and test uses.
+  std::int64_t day_of(double t) const {
+    const double d = (t - origin_) * inv_width_;
+    return d > -9.0e15 ? static_cast<std::int64_t>(std::floor(d)) : -9000000000000000000ll;
   }
+  void link(std::uint32_t slot) const;
+  void unlink(std::uint32_t slot) const;
+  void find_top() const;
+  void rebuild(double width) const;
 
   mutable std::vector<Node> node_;
   mutable std::vector<std::uint32_t> heads_;
-  mutable std::uint32_t overflow_head_ = kNoSlot;
+  mutable std::uint32_t mask_ = 0;
+  mutable bool built_ = false;        // false until the first find_top sets w
   mutable double width_ = 1.0;        // bucket width w, s
-  mutable double origin_ = 0.0;       // start time of bucket window
-  mutable std::uint32_t cur_ = 0;     // first possibly non-empty bucket
+  mutable double inv_width_ = 1.0;
+  mutable double origin_ = 0.0;       // time of day 0
+  mutable std::int64_t day_ = 0;      // current day: no linked entry is earlier
+  mutable std::uint32_t linked_ = 0;  // entries in buckets
   mutable std::uint32_t top_ = kNoSlot;
   mutable bool top_valid_ = false;
-  mutable std::uint32_t in_buckets_ = 0;
+  // Width tuning: pops and the time they spanned since the last check.
+  mutable std::uint64_t pops_ = 0;
+  mutable double tune_t0_ = 0.0;
   mutable double last_top_time_ = 0.0;
-  mutable std::uint64_t pops_since_ = 0;  // distinct top changes since redistribution
-  mutable double window_start_time_ = 0.0;
 };
 
 /// The queue the engine uses (the faster in engine_bench).

@@ -109,6 +109,80 @@ TEST(EventQueue, HeapAndCalendarAgreeOnHoldModel) {
   EXPECT_TRUE(c.check());
 }
 
+// Drives both queues through the same schedule and checks every pop agrees.
+// gap(k) gives the k-th rescheduling delay, so a test can change the rate.
+template <class Gap>
+void agree_on_schedule(std::uint32_t n, int pops, Gap gap, double* width_mid = nullptr,
+                       double* width_end = nullptr) {
+  EventHeap h;
+  CalendarQueue c;
+  h.reset(n);
+  c.reset(n);
+  for (std::uint32_t s = 0; s < n; ++s) {
+    const double t = gap(-1);
+    h.update(s, t);
+    c.update(s, t);
+  }
+  for (int k = 0; k < pops; ++k) {
+    ASSERT_EQ(h.top(), c.top()) << "at pop " << k;
+    ASSERT_EQ(h.top_time(), c.top_time()) << "at pop " << k;
+    const std::uint32_t s = h.top();
+    const double t = h.top_time() + gap(k);
+    h.update(s, t);
+    c.update(s, t);
+    if (width_mid != nullptr && k == pops / 3) *width_mid = c.bucket_width();
+  }
+  if (width_end != nullptr) *width_end = c.bucket_width();
+  EXPECT_TRUE(c.check());
+}
+
+// Entries far beyond one calendar year (nb buckets x width) share buckets
+// with near ones; they must be skipped until their own year comes round.
+TEST(EventQueue, CalendarSkipsEntriesOfLaterYears) {
+  std::mt19937_64 rng(5);
+  std::exponential_distribution<double> e(1.0);
+  // One event in 20 is rescheduled 1e4 mean gaps ahead: about 80 years of
+  // a 64-slot queue's calendar.
+  agree_on_schedule(64, 100000, [&](int k) { return e(rng) * (k % 20 == 0 ? 1e4 : 1.0); });
+}
+
+// A lone early entry and the rest a long empty stretch later: the search
+// jumps over the empty year(s) instead of scanning day by day for ever.
+TEST(EventQueue, CalendarJumpsOverEmptyYears) {
+  CalendarQueue c;
+  c.reset(20);
+  for (std::uint32_t s = 0; s < 20; ++s) c.update(s, 1.0 + 1e-3 * s);  // width ~ 1e-4
+  for (std::uint32_t s = 0; s < 19; ++s) {
+    ASSERT_EQ(c.top(), s);
+    c.update(s, 1e6 + s);  // about 1e10 widths ahead
+  }
+  EXPECT_EQ(c.top(), 19u);
+  c.update(19, 2e6);
+  for (std::uint32_t s = 0; s < 19; ++s) {
+    ASSERT_EQ(c.top(), s);
+    ASSERT_EQ(c.top_time(), 1e6 + s);
+    c.update(s, kNoEventTime);
+  }
+  EXPECT_EQ(c.top(), 19u);
+  EXPECT_TRUE(c.check());
+}
+
+// The event rate changes by 1000x mid-run (a bed collapsing, a drive
+// switched on): the calendar re-tunes its width and keeps the heap's order.
+TEST(EventQueue, CalendarRetunesWhenTheRateChanges) {
+  std::mt19937_64 rng(9);
+  std::exponential_distribution<double> e(1.0);
+  double mid = 0.0, end = 0.0;
+  agree_on_schedule(
+      500, 300000, [&](int k) { return e(rng) * (k < 100000 ? 1.0 : 1e-3); }, &mid, &end);
+  // The width follows the pop interval (kWidthFactor x it, re-tuned beyond
+  // a 4x drift): 1000x faster pops must shrink it by well over 100x.
+  EXPECT_LT(end, mid / 100.0) << "width " << mid << " -> " << end;
+  agree_on_schedule(
+      500, 300000, [&](int k) { return e(rng) * (k < 100000 ? 1e-3 : 1.0); }, &mid, &end);
+  EXPECT_GT(end, mid * 100.0) << "width " << mid << " -> " << end;
+}
+
 TEST(EventQueue, EventIsCompactAndKindsHaveNames) {
   EXPECT_EQ(sizeof(Event), 24u);
   EXPECT_STREQ(to_string(EventKind::kDiskDisk), "disk_disk");
