@@ -109,6 +109,7 @@ json preset_entry(const std::string& name, const json& doc) {
                 {"panel", doc.contains("panel") ? doc["panel"] : json()},
                 {"description", doc.value("description", "")},
                 {"paper", doc.value("paper", "")},
+                {"caption", doc.contains("caption") ? doc["caption"] : json::object()},
                 {"parameters", params}};
   if (doc.value("model", "") == "edmd") {
     const SimConfig config = sim_config_from_json(doc);

@@ -26,12 +26,28 @@ TEST(HttpApi, PresetsListEveryPresetWithItsDerivedR) {
     EXPECT_TRUE(p["parameters"].is_object());
   }
   EXPECT_EQ(names.size(), store.names().size());
+  int captioned = 0;
   for (const json& p : r.body["presets"]) {
     if (p["name"] == "panels4-A") {
       // The caption prints R = 5.8 rounded to one decimal.
       EXPECT_NEAR(p["derived"]["R"].get<double>(), 5.8, 0.05);
     }
+    // Every entry carries its figure caption's numbers as the file has them.
+    const json doc = store.load(p["name"]);
+    ASSERT_TRUE(p.contains("caption")) << p["name"];
+    EXPECT_EQ(p["caption"], doc.contains("caption") ? doc["caption"] : json::object()) << p["name"];
+    if (!p["caption"].empty()) ++captioned;
+    if (p["model"] == "edmd" && p["caption"].contains("R")) {
+      // The caption rounds R to one decimal: the derived R is within half a unit of it.
+      EXPECT_NEAR(p["derived"]["R"].get<double>(), p["caption"]["R"].get<double>(), 0.05 + 1e-9)
+          << p["name"];
+    }
   }
+  EXPECT_EQ(captioned, 12);  // panels4 A-D, panels4dp A-D, mft_solut A-D
+  const Reply d = get(g, "/api/presets/panels4-D");
+  ASSERT_EQ(d.status, 200);
+  EXPECT_EQ(d.body["caption"], json({{"R", 39.0}}));
+  EXPECT_EQ(get(g, "/api/presets/snapshot").body["caption"], json::object());
   const Reply one = get(g, "/api/presets/panels4-C");
   ASSERT_EQ(one.status, 200);
   EXPECT_EQ(one.body["model"], "edmd");
