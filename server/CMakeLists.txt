@@ -7,6 +7,7 @@ add_library(granserve_lib STATIC
   json_reader.cpp
   presets.cpp
   server_options.cpp
+  cli_model.cpp
   # event-driven engine
   cli_run.cpp
   # mean-field model

@@ -2,8 +2,12 @@
 // server/cli_<name>.cpp and is listed in kCommands (gransim_main.cpp).
 #pragma once
 
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 namespace gran {
 
@@ -21,5 +25,36 @@ struct Command {
 struct UsageError {
   std::string message;
 };
+
+// --- The model document of run, meanfield and phase (server/cli_model.cpp) ---
+
+/// Where a subcommand's model document comes from: --preset NAME or
+/// --config FILE.json, then the --set key.path=value overrides in order.
+struct ModelArgs {
+  std::optional<std::string> preset, config;
+  std::vector<std::string> sets;
+  /// How many of --preset and --config were given.
+  int sources() const { return preset.has_value() + config.has_value(); }
+};
+
+/// The value of the flag being read: the next argument, or UsageError
+/// "FLAG needs a value" with the usage when there is none.
+using ArgValue = std::function<std::string()>;
+/// A subcommand's own flags: takes `flag` (reading its value with value())
+/// and returns true, or returns false for a flag it does not know.
+using FlagHandler = std::function<bool(const std::string& flag, const ArgValue& value)>;
+
+/// Reads a subcommand's arguments: --help / -h prints `usage` to stdout and
+/// returns false (the command exits 0); --preset, --config and --set fill
+/// `model`; every other argument goes to `flag`, and one it refuses is a
+/// UsageError "unknown argument 'X'" with the usage.
+bool parse_command_args(const std::vector<std::string>& args, const char* usage, ModelArgs& model,
+                        const FlagHandler& flag);
+
+/// Loads the document of `model`: exactly one of --preset, --config (else
+/// UsageError), its "model" checked against `kind` ("edmd": absent or
+/// "edmd"; "meanfield": must be "meanfield"; else FieldError "model"), then
+/// the --set overrides applied (FieldError naming a malformed path).
+nlohmann::json load_model_document(const ModelArgs& model, const std::string& kind);
 
 }  // namespace gran

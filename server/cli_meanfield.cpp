@@ -19,10 +19,7 @@
 #include "core/mean_field.h"
 #include "core/mean_field_analysis.h"
 #include "server/cli.h"
-#include "server/json_path.h"
-#include "server/json_reader.h"
 #include "server/mean_field_json.h"
-#include "server/presets.h"
 
 namespace gran {
 namespace {
@@ -51,49 +48,24 @@ double positive_number(const std::string& flag, const std::string& text) {
 
 }  // namespace
 
-/// Loads --preset or --config and applies --set: shared by meanfield and phase.
-json load_mean_field_document(const std::string& preset, const std::string& config,
-                              const std::vector<std::string>& sets) {
-  if (preset.empty() == config.empty())
-    throw UsageError{"give exactly one of --preset NAME or --config FILE.json"};
-  json doc = preset.empty() ? read_json_file(config) : PresetStore(default_presets_dir()).load(preset);
-  if (!doc.is_object() || doc.value("model", "") != "meanfield")
-    throw FieldError("model", (preset.empty() ? config : "preset " + preset) +
-                                  ": not a mean-field document (model must be \"meanfield\")");
-  for (const auto& s : sets) apply_assignment(doc, s);
-  return doc;
-}
-
 int meanfield_main(const std::vector<std::string>& args) {
-  std::string preset, config, out_path;
-  std::vector<std::string> sets;
+  ModelArgs source;
+  std::string out_path;
   double t_end = 0.0, dt = 0.0;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw UsageError{a + " needs a value\n" + kMeanFieldUsage};
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::fputs(kMeanFieldUsage, stdout);
-      return 0;
-    } else if (a == "--preset") {
-      preset = value();
-    } else if (a == "--config") {
-      config = value();
-    } else if (a == "--set") {
-      sets.push_back(value());
-    } else if (a == "--t-end") {
+  const auto flag = [&](const std::string& a, const ArgValue& value) {
+    if (a == "--t-end") {
       t_end = positive_number(a, value());
     } else if (a == "--dt") {
       dt = positive_number(a, value());
     } else if (a == "--out") {
       out_path = value();
     } else {
-      throw UsageError{"unknown argument '" + a + "'\n" + kMeanFieldUsage};
+      return false;
     }
-  }
-  const json doc = load_mean_field_document(preset, config, sets);
+    return true;
+  };
+  if (!parse_command_args(args, kMeanFieldUsage, source, flag)) return 0;
+  const json doc = load_model_document(source, "meanfield");
   MeanFieldParams p = mean_field_params_from_json(doc);
   if (t_end > 0.0) p.t_end = t_end;
   if (dt > 0.0) p.output_interval = dt;

@@ -16,13 +16,9 @@
 
 #include "core/phase_diagram.h"
 #include "server/cli.h"
-#include "server/json_reader.h"
 #include "server/mean_field_json.h"
 
 namespace gran {
-
-nlohmann::json load_mean_field_document(const std::string& preset, const std::string& config,
-                                        const std::vector<std::string>& sets);
 
 namespace {
 
@@ -49,25 +45,11 @@ int positive_int(const std::string& flag, const std::string& text) {
 }  // namespace
 
 int phase_main(const std::vector<std::string>& args) {
-  std::string preset, config, out_path;
-  std::vector<std::string> sets;
+  ModelArgs source;
+  std::string out_path;
   int nx = 0, ny = 0, threads = 0;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw UsageError{a + " needs a value\n" + kPhaseUsage};
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::fputs(kPhaseUsage, stdout);
-      return 0;
-    } else if (a == "--preset") {
-      preset = value();
-    } else if (a == "--config") {
-      config = value();
-    } else if (a == "--set") {
-      sets.push_back(value());
-    } else if (a == "--grid") {
+  const auto flag = [&](const std::string& a, const ArgValue& value) {
+    if (a == "--grid") {
       const std::string g = value();
       const auto comma = g.find(',');
       if (comma == std::string::npos) throw UsageError{"--grid = " + g + ": allowed NX,NY"};
@@ -79,10 +61,12 @@ int phase_main(const std::vector<std::string>& args) {
     } else if (a == "--out") {
       out_path = value();
     } else {
-      throw UsageError{"unknown argument '" + a + "'\n" + kPhaseUsage};
+      return false;
     }
-  }
-  const json doc = load_mean_field_document(preset, config, sets);
+    return true;
+  };
+  if (!parse_command_args(args, kPhaseUsage, source, flag)) return 0;
+  const json doc = load_model_document(source, "meanfield");
   PhaseSweep sweep = phase_sweep_from_json(doc);
   if (nx > 0) {
     sweep.nx = nx;
@@ -93,7 +77,7 @@ int phase_main(const std::vector<std::string>& args) {
                to_string(sweep.axis));
   const PhaseDiagram d = compute_phase_diagram(sweep);
   nlohmann::ordered_json j = phase_diagram_json(d);
-  if (!preset.empty()) j["preset"] = preset;
+  if (source.preset) j["preset"] = *source.preset;
   if (doc.contains("figure")) j["figure"] = doc["figure"];
   std::ofstream file;
   if (!out_path.empty()) {

@@ -24,9 +24,6 @@
 #include "core/simulation.h"
 #include "server/cli.h"
 #include "server/config_json.h"
-#include "server/json_path.h"
-#include "server/json_reader.h"
-#include "server/presets.h"
 
 namespace gran {
 
@@ -141,32 +138,17 @@ json summary_json(const Simulation& sim, std::uint64_t events, double cycles, do
 }  // namespace
 
 int run_main(const std::vector<std::string>& args) {
-  std::optional<std::string> preset, config_file, load_state, save_state, out_file;
-  std::vector<std::string> sets;
+  ModelArgs source;
+  std::optional<std::string> load_state, save_state, out_file;
   std::optional<std::uint64_t> seed, events_target;
   std::optional<double> cycles_target, time_target, sample_every, sample_dt;
-  for (std::size_t k = 0; k < args.size(); ++k) {
-    const std::string& a = args[k];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kRunUsage, stdout);
-      return 0;
-    }
-    auto value = [&]() -> std::string {
-      if (k + 1 >= args.size()) throw UsageError{a + " needs a value\n" + kRunUsage};
-      return args[++k];
-    };
-    if (a == "--preset") {
-      preset = value();
-    } else if (a == "--config") {
-      config_file = value();
-    } else if (a == "--load-state") {
+  const auto flag = [&](const std::string& a, const ArgValue& value) {
+    if (a == "--load-state") {
       load_state = value();
     } else if (a == "--save-state") {
       save_state = value();
     } else if (a == "--out") {
       out_file = value();
-    } else if (a == "--set") {
-      sets.push_back(value());
     } else if (a == "--seed") {
       seed = parse_count(a, value());
     } else if (a == "--cycles") {
@@ -180,10 +162,12 @@ int run_main(const std::vector<std::string>& args) {
     } else if (a == "--sample-dt") {
       sample_dt = parse_number(a, value(), true);
     } else {
-      throw UsageError{"unknown argument '" + a + "'\n" + kRunUsage};
+      return false;
     }
-  }
-  const int sources = preset.has_value() + config_file.has_value() + load_state.has_value();
+    return true;
+  };
+  if (!parse_command_args(args, kRunUsage, source, flag)) return 0;
+  const int sources = source.sources() + load_state.has_value();
   if (sources != 1) {
     throw UsageError{std::string("give exactly one of --preset, --config, --load-state\n") +
                      kRunUsage};
@@ -198,7 +182,7 @@ int run_main(const std::vector<std::string>& args) {
 
   std::unique_ptr<Simulation> sim;
   if (load_state) {
-    if (!sets.empty() || seed || sample_every || sample_dt) {
+    if (!source.sets.empty() || seed || sample_every || sample_dt) {
       throw UsageError{"--load-state takes the config and sampling from the state file: "
                        "--set, --seed, --sample-every and --sample-dt are not allowed with it"};
     }
@@ -206,18 +190,7 @@ int run_main(const std::vector<std::string>& args) {
     if (!in) throw UsageError{"--load-state " + *load_state + ": cannot open the file"};
     sim = std::make_unique<Simulation>(Simulation::load(in));
   } else {
-    nlohmann::json doc;
-    if (preset) {
-      doc = PresetStore(default_presets_dir()).load(*preset);
-    } else {
-      doc = read_json_file(*config_file);
-    }
-    if (doc.contains("model") && doc["model"] != "edmd") {
-      throw FieldError("model", "got " + show_json(doc["model"]) +
-                                    ": gransim run needs an \"edmd\" config (use gransim "
-                                    "meanfield for mean-field presets)");
-    }
-    for (const std::string& s : sets) apply_assignment(doc, s);
+    nlohmann::json doc = load_model_document(source, "edmd");
     if (seed) doc["seed"] = *seed;
     const SimConfig config = sim_config_from_json(doc);
     SamplingDef sampling;

@@ -18,6 +18,7 @@ gran_add_test(config_json_test config_json_test.cpp LIBS granserve_lib)
 gran_add_test(json_path_test json_path_test.cpp LIBS granserve_lib)
 gran_add_test(presets_test presets_test.cpp LIBS granserve_lib)
 gran_add_test(http_server_test http_server_test.cpp LIBS granserve_lib)
+gran_add_test(cli_model_test cli_model_test.cpp LIBS granserve_lib)
 # event-driven engine
 gran_add_test(event_queue_test event_queue_test.cpp LIBS granular_core)
 gran_add_test(simulation_test simulation_test.cpp LIBS granular_core)
