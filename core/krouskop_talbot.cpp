@@ -108,4 +108,50 @@ std::vector<KTBin> bin_by_light_count(const std::vector<FullCompartmentSample>& 
   return out;
 }
 
+std::optional<KTBalance> per_collision_balance(const KTBin& bin, double m1, double m2, double r) {
+  if (bin.light <= 0 || !std::isfinite(bin.T1) || !std::isfinite(bin.T2)) return std::nullopt;
+  return krouskop_talbot_balance(m1, m2, bin.T1, bin.T2, bin.M11, bin.M12, bin.M22, r,
+                                 KTConvention::kPerCollision);
+}
+
+WindowSplit split_window(const std::vector<OccupationSample>& window, const CollisionTally& before,
+                         const CollisionTally& after, double duration) {
+  const auto two_by_two = [](const CollisionTally& c) {
+    return c.size() == 2 && c[0].size() == 2 && c[1].size() == 2 && c[0][0].size() == 2 &&
+           c[0][1].size() == 2 && c[1][0].size() == 2 && c[1][1].size() == 2;
+  };
+  if (!two_by_two(before) || !two_by_two(after))
+    throw std::invalid_argument("split_window: collision tallies must be 2 compartments x 2 x 2");
+  WindowSplit w;
+  if (window.empty()) return w;
+  double heavy[2] = {0, 0}, light[2] = {0, 0}, T1[2] = {0, 0}, T2[2] = {0, 0};
+  int nT1[2] = {0, 0}, nT2[2] = {0, 0};
+  for (const OccupationSample& s : window) {
+    if (s.counts.size() != 2 || s.kinetic.size() != 2 || s.counts[0].size() != 2 ||
+        s.counts[1].size() != 2 || s.kinetic[0].size() != 2 || s.kinetic[1].size() != 2)
+      throw std::invalid_argument("split_window: samples must have 2 compartments x 2 species");
+    for (int c = 0; c < 2; ++c) {
+      light[c] += s.counts[c][0];
+      heavy[c] += s.counts[c][1];
+      if (s.counts[c][0] > 0) T1[c] += s.kinetic[c][0] / s.counts[c][0], ++nT1[c];
+      if (s.counts[c][1] > 0) T2[c] += s.kinetic[c][1] / s.counts[c][1], ++nT2[c];
+    }
+  }
+  if (heavy[0] == heavy[1]) return w;
+  const int full = heavy[0] > heavy[1] ? 0 : 1;
+  w.full = full;
+  FullCompartmentSample& k = w.sample;
+  k.light = static_cast<int>(std::lround(light[full] / static_cast<double>(window.size())));
+  k.T1 = nT1[full] ? T1[full] / nT1[full] : 0.0;
+  k.T2 = nT2[full] ? T2[full] / nT2[full] : 0.0;
+  const auto& cc = after[full];
+  const auto& cp = before[full];
+  k.M11 = static_cast<double>(cc[0][0] - cp[0][0]);
+  k.M12 = static_cast<double>(cc[0][1] - cp[0][1]);
+  k.M22 = static_cast<double>(cc[1][1] - cp[1][1]);
+  k.duration = duration;
+  if (k.light == 0) k.T1 = 0.0;
+  return w;
+}
+
 }  // namespace gran

@@ -31,7 +31,11 @@
 // T = <m v^2/2> per particle (in 2D, the Maxwellian temperature).
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <vector>
+
+#include "core/sample.h"
 
 namespace gran {
 
@@ -83,5 +87,35 @@ struct KTBin {
 std::vector<KTBin> bin_by_light_count(const std::vector<FullCompartmentSample>& samples, double m1,
                                       double m2, double r,
                                       KTConvention convention = KTConvention::kPrinted);
+
+/// The balance of a bin in the per-collision convention (erg), at the bin's
+/// mean temperatures and collision rates; nullopt where the bin has no light
+/// temperature (N~ = 0) or a temperature is not finite.
+std::optional<KTBalance> per_collision_balance(const KTBin& bin, double m1, double m2, double r);
+
+/// Cumulative disk-disk collision counts [compartment][species a][species b]
+/// (a <= b used), as Observables::collisions holds them.
+using CollisionTally = std::vector<std::vector<std::vector<std::uint64_t>>>;
+
+/// One window of a run with two compartments and two species (0 light,
+/// 1 heavy) split into its full and empty compartments.
+struct WindowSplit {
+  /// The compartment holding more heavy grains summed over the window's
+  /// samples; -1 when they are split evenly or the window has no sample.
+  int full = -1;
+  /// The full compartment over the window (valid when full >= 0): N~ the
+  /// mean light count rounded, T1, T2 the means over the samples of
+  /// kinetic / count there (samples with none of the species left out; T1 = 0
+  /// when N~ = 0), M_mn the increments of the cumulative counts there between
+  /// `before` (the window's start) and `after` (its end), duration as given.
+  FullCompartmentSample sample;
+};
+
+/// Used by `gransim reproduce --figure distribu` and the sessions' energy
+/// windows (GET /api/sessions/{id}/analysis/energy). Throws
+/// std::invalid_argument unless the samples and both tallies have two
+/// compartments of two species.
+WindowSplit split_window(const std::vector<OccupationSample>& window, const CollisionTally& before,
+                         const CollisionTally& after, double duration);
 
 }  // namespace gran

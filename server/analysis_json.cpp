@@ -189,4 +189,24 @@ json velocity_fit_json(const RescaledDistribution& d, double min_count) {
   return j;
 }
 
+json kt_bin_json(const KTBin& b, const std::optional<KTBalance>& per_collision) {
+  return {{"N_light_full", b.light},
+          {"windows", b.samples},
+          {"seconds", b.duration},
+          {"T1", json_number(b.T1)},
+          {"T2", json_number(b.T2)},
+          {"M11", b.M11},
+          {"M12", b.M12},
+          {"M22", b.M22},
+          {"dE",
+           {{"11", json_number(b.balance.dE11)},
+            {"12", json_number(b.balance.dE12)},
+            {"21", json_number(b.balance.dE21)},
+            {"22", json_number(b.balance.dE22)}}},
+          {"dK1", json_number(b.balance.dK1)},
+          {"dK2", json_number(b.balance.dK2)},
+          {"dK1_per_collision_erg", per_collision ? json_number(per_collision->dK1) : json()},
+          {"dK2_per_collision_erg", per_collision ? json_number(per_collision->dK2) : json()}};
+}
+
 }  // namespace gran

@@ -5,11 +5,13 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "core/krouskop_talbot.h"
 #include "core/occupation_series.h"
 #include "core/regime.h"
 #include "core/residence.h"
@@ -67,6 +69,13 @@ nlohmann::json regime_json(const OccupationSeries& series, const SeriesPick& pic
 /// "samples", "v_rms", "fit" and "histogram" of one rescaled distribution;
 /// throws std::invalid_argument when fewer than 4 bins have min_count counts.
 nlohmann::json velocity_fit_json(const RescaledDistribution& dist, double min_count);
+
+/// One bin of dK against N~ (figdeltaE; `gransim reproduce --figure distribu`
+/// and GET /api/sessions/{id}/analysis/energy): N_light_full, windows,
+/// seconds, T1, T2, the rates M11, M12, M22 (per second), dE (the four dE_mn)
+/// and dK1, dK2 of the printed convention, dK1/dK2_per_collision_erg (null
+/// without a light temperature).
+nlohmann::json kt_bin_json(const KTBin& bin, const std::optional<KTBalance>& per_collision);
 
 /// The law fitted by velocity_fit_json(), as text.
 extern const char* const kVelocityLawText;

@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -29,6 +30,7 @@
 #include "core/simulation.h"
 #include "core/spectrum.h"
 #include "core/velocity_fit.h"
+#include "server/analysis_json.h"
 #include "server/config_json.h"
 #include "server/json_path.h"
 #include "server/mean_field_json.h"
@@ -344,22 +346,13 @@ struct DistribuAcc {
 void distribu_window(DistribuAcc& acc, const Observables& prev, const Observables& cur,
                      const std::vector<OccupationSample>& window, double duration) {
   if (window.empty()) return;
-  double heavy[2] = {0, 0}, light[2] = {0, 0}, T1[2] = {0, 0}, T2[2] = {0, 0};
-  int nT1[2] = {0, 0}, nT2[2] = {0, 0};
-  for (const OccupationSample& s : window) {
-    for (int c = 0; c < 2; ++c) {
-      light[c] += s.counts[c][0];
-      heavy[c] += s.counts[c][1];
-      if (s.counts[c][0] > 0) T1[c] += s.kinetic[c][0] / s.counts[c][0], ++nT1[c];
-      if (s.counts[c][1] > 0) T2[c] += s.kinetic[c][1] / s.counts[c][1], ++nT2[c];
-    }
-  }
-  if (heavy[0] == heavy[1]) {
+  const WindowSplit split = split_window(window, prev.collisions, cur.collisions, duration);
+  if (split.full < 0) {
     ++acc.windows_split;
     return;
   }
   ++acc.windows_full;
-  const int full = heavy[0] > heavy[1] ? 0 : 1;
+  const int full = split.full;
   for (int side = 0; side < 2; ++side) {
     const int c = side == 0 ? full : 1 - full;
     for (int mu = 0; mu < 2; ++mu) add_into(acc.vx[side][mu], cur.vx[c][mu], prev.vx[c][mu]);
@@ -379,18 +372,7 @@ void distribu_window(DistribuAcc& acc, const Observables& prev, const Observable
     }
   }
   acc.looks_full += sc - sp;
-  FullCompartmentSample k;
-  k.light = static_cast<int>(std::lround(light[full] / window.size()));
-  k.T1 = nT1[full] ? T1[full] / nT1[full] : 0.0;
-  k.T2 = nT2[full] ? T2[full] / nT2[full] : 0.0;
-  const auto& cc = cur.collisions[full];
-  const auto& cp = prev.collisions[full];
-  k.M11 = static_cast<double>(cc[0][0] - cp[0][0]);
-  k.M12 = static_cast<double>(cc[0][1] - cp[0][1]);
-  k.M22 = static_cast<double>(cc[1][1] - cp[1][1]);
-  k.duration = duration;
-  if (k.light == 0) k.T1 = 0.0;
-  acc.kt.push_back(k);
+  acc.kt.push_back(split.sample);
 }
 
 ojson distribu_analyses(const EdResult& r, const OccupationSeries& series, const DistribuAcc& acc,
@@ -563,28 +545,13 @@ ojson distribu_analyses(const EdResult& r, const OccupationSeries& series, const
           bin_by_light_count(acc.kt, r.config.species[0].mass, r.config.species[1].mass,
                              r.config.restitution.r, KTConvention::kPrinted);
       for (const KTBin& b : bins) {
-        const bool have = b.light > 0 && std::isfinite(b.T1) && std::isfinite(b.T2);
         // N~ = 0 has no light temperature: only the printed bin's dE22 exists there.
-        const KTBalance pc =
-            have ? krouskop_talbot_balance(r.config.species[0].mass, r.config.species[1].mass, b.T1,
-                                           b.T2, b.M11, b.M12, b.M22, r.config.restitution.r,
-                                           KTConvention::kPerCollision)
-                 : KTBalance{};
-
+        const std::optional<KTBalance> pc = per_collision_balance(
+            b, r.config.species[0].mass, r.config.species[1].mass, r.config.restitution.r);
         rows.push_back({double(b.light), double(b.samples), b.duration, b.T1, b.T2, b.M11, b.M12,
-                        b.M22, b.balance.dK1, b.balance.dK2, have ? pc.dK1 : kNaN,
-                        have ? pc.dK2 : kNaN});
-        kj.push_back({{"N_light_full", b.light},
-                      {"windows", b.samples},
-                      {"T1", num(b.T1)},
-                      {"T2", num(b.T2)},
-                      {"M11", b.M11},
-                      {"M12", b.M12},
-                      {"M22", b.M22},
-                      {"dK1", num(b.balance.dK1)},
-                      {"dK2", num(b.balance.dK2)},
-                      {"dK1_per_collision_erg", have ? num(pc.dK1) : ojson(nullptr)},
-                      {"dK2_per_collision_erg", have ? num(pc.dK2) : ojson(nullptr)}});
+                        b.M22, b.balance.dK1, b.balance.dK2, pc ? pc->dK1 : kNaN,
+                        pc ? pc->dK2 : kNaN});
+        kj.push_back(ojson(kt_bin_json(b, pc)));
       }
     } catch (const std::exception& e) {
       kj = {{"error", e.what()}};

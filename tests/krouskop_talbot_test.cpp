@@ -1,6 +1,7 @@
 // The Krouskop-Talbot energy changes against hand-computed values, the
 // per-collision form against a Monte Carlo average of the collision rule, and
-// the binning against N~.
+// the binning against N~, and the split of a window into full and empty
+// compartments.
 #include "core/krouskop_talbot.h"
 
 #include <cmath>
@@ -114,6 +115,72 @@ TEST(KrouskopTalbot, BinsByLightCountWithRatesAndMeanTemperatures) {
               1e-15);
   s[1].duration = 0.0;
   EXPECT_THROW(bin_by_light_count(s, 1, 8, 0.85), std::invalid_argument);
+}
+
+OccupationSample sample(std::vector<std::vector<int>> counts,
+                        std::vector<std::vector<double>> kinetic) {
+  OccupationSample s;
+  s.counts = std::move(counts);
+  s.kinetic = std::move(kinetic);
+  return s;
+}
+
+/// A tally with n[c] = {n11, n12, n22} in compartment c (n21 mirrors n12).
+CollisionTally tally(std::uint64_t a11, std::uint64_t a12, std::uint64_t a22, std::uint64_t b11,
+                     std::uint64_t b12, std::uint64_t b22) {
+  return {{{a11, a12}, {a12, a22}}, {{b11, b12}, {b12, b22}}};
+}
+
+TEST(KrouskopTalbot, SplitWindowTakesTheHeavierCompartmentAndItsCountIncrements) {
+  // Compartment 1 (index 1) holds more heavy grains over the window (5 + 6
+  // against 3 + 2): it is full. N~ = round((7 + 8)/2) = 8 (7.5 rounds up);
+  // T1 = mean of 14/7 and 24/8 = 2.5; T2 = mean of 10/5 and 18/6 = 2.5.
+  const std::vector<OccupationSample> w = {sample({{1, 3}, {7, 5}}, {{1.0, 3.0}, {14.0, 10.0}}),
+                                           sample({{0, 2}, {8, 6}}, {{0.0, 2.0}, {24.0, 18.0}})};
+  const CollisionTally before = tally(1, 2, 3, 10, 20, 30);
+  const CollisionTally after = tally(5, 5, 5, 14, 29, 33);
+  const WindowSplit s = split_window(w, before, after, 0.5);
+  ASSERT_EQ(s.full, 1);
+  EXPECT_EQ(s.sample.light, 8);
+  EXPECT_DOUBLE_EQ(s.sample.T1, 2.5);
+  EXPECT_DOUBLE_EQ(s.sample.T2, 2.5);
+  EXPECT_EQ(s.sample.M11, 4.0);  // the full compartment's increments only
+  EXPECT_EQ(s.sample.M12, 9.0);
+  EXPECT_EQ(s.sample.M22, 3.0);
+  EXPECT_EQ(s.sample.duration, 0.5);
+
+  // Heavy grains split evenly over the window: no full compartment.
+  const std::vector<OccupationSample> even = {sample({{1, 3}, {7, 4}}, {{1, 3}, {7, 4}}),
+                                              sample({{1, 4}, {7, 3}}, {{1, 4}, {7, 3}})};
+  EXPECT_EQ(split_window(even, before, after, 0.5).full, -1);
+  EXPECT_EQ(split_window({}, before, after, 0.5).full, -1);
+  // A full compartment with no light grain: T1 = 0 (no light temperature).
+  const WindowSplit none =
+      split_window({sample({{0, 1}, {5, 8}}, {{0, 1}, {5, 8}})}, before, after, 1);
+  EXPECT_EQ(none.full, 1);
+  EXPECT_EQ(none.sample.light, 5);
+  const WindowSplit no_light =
+      split_window({sample({{5, 1}, {0, 8}}, {{5, 1}, {0, 8}})}, before, after, 1);
+  EXPECT_EQ(no_light.sample.light, 0);
+  EXPECT_EQ(no_light.sample.T1, 0.0);
+  // Three compartments are not what the analysis is about.
+  const CollisionTally three = {before[0], before[1], before[1]};
+  EXPECT_THROW(split_window(w, three, three, 1), std::invalid_argument);
+}
+
+TEST(KrouskopTalbot, PerCollisionBalanceOfABinNeedsALightTemperature) {
+  KTBin b;
+  b.light = 20;
+  b.T1 = 1.0, b.T2 = 3.0, b.M11 = 1, b.M12 = 2, b.M22 = 3;
+  const std::optional<KTBalance> k = per_collision_balance(b, 1, 8, 0.85);
+  ASSERT_TRUE(k.has_value());
+  EXPECT_DOUBLE_EQ(
+      k->dK1, krouskop_talbot_balance(1, 8, 1, 3, 1, 2, 3, 0.85, KTConvention::kPerCollision).dK1);
+  b.light = 0;
+  EXPECT_FALSE(per_collision_balance(b, 1, 8, 0.85).has_value());
+  b.light = 3;
+  b.T1 = std::nan("");
+  EXPECT_FALSE(per_collision_balance(b, 1, 8, 0.85).has_value());
 }
 
 }  // namespace
