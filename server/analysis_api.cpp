@@ -1,8 +1,10 @@
 #include "server/analysis_api.h"
 
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <initializer_list>
 #include <memory>
 #include <stdexcept>
@@ -11,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/krouskop_talbot.h"
 #include "core/observables.h"
 #include "core/occupation_series.h"
 #include "core/profiles.h"
@@ -96,6 +99,16 @@ class Query {
  private:
   const httplib::Request& req_;
 };
+
+/// A number as %g writes it (20, not 20.0).
+std::string shortest(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
+/// Windows with a full compartment the energy analysis needs.
+constexpr std::size_t kMinEnergyWindows = 8;
 
 /// The session's series, copied under its lock (never waiting for the engine).
 struct SessionSeries {
@@ -410,21 +423,54 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
     send(res, j);
   });
 
-  route("GET", base_path + "energy", [mgr](const httplib::Request& req, httplib::Response&) {
+  route("GET", base_path + "energy", [mgr](const httplib::Request& req, httplib::Response& res) {
     const Query q(req, {});
     auto session = mgr->get(req.matches[1]);
     if (session->model() != SessionModel::kEdmd) {
       throw ApiError(409, "energy: session " + session->id() +
                               " runs the mean-field model, which has no collisions");
     }
-    throw ApiError(
-        409,
-        "energy: dK1, dK2 against N~ need the collision counts M11, M12, M22 of the full "
-        "compartment per sample interval, binned by N~. A session's samples carry counts and "
-        "kinetic energies per compartment (so T1, T2 and N~ per sample) but no collision "
-        "counts, and its observables give collisions only as totals since t = 0; what is "
-        "missing is a per-sample collision tally. `gransim reproduce --figure distribu` "
-        "measures dK against N~ (docs/analysis.md)");
+    const EnergyWindows w = session->energy_windows();
+    if (!w.unavailable.empty()) {
+      throw ApiError(409, "energy: session " + session->id() + ": " + w.unavailable);
+    }
+    if (w.full.size() < kMinEnergyWindows) {
+      throw ApiError(409, "energy: dK1, dK2 against N~ need at least " +
+                              std::to_string(kMinEnergyWindows) + " windows of " +
+                              shortest(w.window_cycles) +
+                              " cycles with a full compartment; session " + session->id() +
+                              " has " + std::to_string(w.full.size()) + " (of " +
+                              std::to_string(w.closed) + " windows, " + std::to_string(w.split) +
+                              " with the heavy grains split evenly): run it longer");
+    }
+    const json bins = analyse("energy", [&] {
+      json list = json::array();
+      for (const KTBin& b : bin_by_light_count(w.full, w.m1, w.m2, w.r, KTConvention::kPrinted)) {
+        list.push_back(kt_bin_json(b, per_collision_balance(b, w.m1, w.m2, w.r)));
+      }
+      return list;
+    });
+    const auto counts = [](const std::array<double, 3>& c) {
+      return json{{"11", c[0]}, {"12", c[1]}, {"22", c[2]}};
+    };
+    json j = base(*session, "energy");
+    j["window_cycles"] = w.window_cycles;
+    j["windows"] = {{"full", w.full.size()},
+                    {"split", w.split},
+                    {"closed", w.closed},
+                    {"dropped", w.dropped},
+                    {"since_cycle", json_number(w.since_cycle)},
+                    {"until_cycle", json_number(w.until_cycle)}};
+    j["masses"] = {w.m1, w.m2};
+    j["r"] = w.r;
+    j["collisions"] = {{"full", counts(w.collisions_full)}, {"both", counts(w.collisions_all)}};
+    j["bins"] = bins;
+    j["note"] =
+        "windows of window_cycles driving periods; full = the compartment holding more heavy "
+        "grains over a window's samples; N~ = its mean light count; T in erg; M11, M12, M22 "
+        "collisions per second there; dE and dK1, dK2 in the printed convention of eq. f21 "
+        "(cm^2/s^2), dK*_per_collision_erg in erg per collision (docs/analysis.md)";
+    send(res, j);
   });
 }
 

@@ -506,6 +506,10 @@ json Session::observables() {
   return on_worker([](SessionEngine& engine) { return engine.observables(); });
 }
 
+EnergyWindows Session::energy_windows() {
+  return on_worker([](SessionEngine& engine) { return engine.energy_windows(); });
+}
+
 json Session::state_document(bool with_samples) {
   std::string saved = on_worker([](SessionEngine& engine) { return engine.save(); });
   std::lock_guard lock(mu_);

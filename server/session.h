@@ -119,6 +119,9 @@ class Session {
   /// ApiError 409 for models without particles.
   Snapshot snapshot();
   nlohmann::json observables();
+  /// The engine's energy windows (EnergyWindows; `unavailable` says why a
+  /// session has none).
+  EnergyWindows energy_windows();
   /// Everything to rebuild the session: config, engine state (base64), the
   /// series (unless with_samples is false), live changes, run progress.
   nlohmann::json state_document(bool with_samples = true);

@@ -1,6 +1,9 @@
 #include "server/session_engine.h"
 
+#include <algorithm>
 #include <cmath>
+#include <deque>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -87,6 +90,7 @@ class EdmdEngine final : public SessionEngine {
     layout_.model = SessionModel::kEdmd;
     layout_.compartments = sim_.config().compartments;
     for (const SpeciesDef& s : sim_.config().species) layout_.species.push_back(s.name);
+    start_windows();
   }
 
   SessionModel model() const override { return SessionModel::kEdmd; }
@@ -105,6 +109,12 @@ class EdmdEngine final : public SessionEngine {
     // so that round-off in t_end cannot leave the sample due at the target
     // untaken. cycle() runs at the frequency in force; a pending drive change
     // only shortens or lengthens this chunk, the session's loop goes on.
+    // A chunk also ends a hair past the end of the open energy window, so
+    // that the window's sample and collision counts stop at the same moment.
+    if (windows_on_) {
+      max_cycles =
+          std::min(max_cycles, window_end_ - c + 1e-9 * std::max(1.0, std::fabs(window_end_)));
+    }
     const double to_target = target_cycle - c;
     const double dc = to_target <= max_cycles
                           ? to_target + 1e-9 * std::max(1.0, std::fabs(target_cycle))
@@ -112,6 +122,15 @@ class EdmdEngine final : public SessionEngine {
     const double t_end = sim_.time() + dc / sim_.config().drive.frequency;
     const bool last_chunk = to_target <= max_cycles;
     const StopReason why = sim_.advance(t_end, budget);
+    std::vector<OccupationSample> taken = sim_.take_samples();
+    if (windows_on_) {
+      window_samples_.insert(window_samples_.end(), taken.begin(), taken.end());
+      if (sim_.cycle() >= window_end_ - 1e-9 * std::max(1.0, std::fabs(window_end_))) {
+        close_window();
+      }
+    }
+    pending_.insert(pending_.end(), std::make_move_iterator(taken.begin()),
+                    std::make_move_iterator(taken.end()));
     // A last chunk that ran its full time has taken every sample up to the
     // target; a drive change within it can leave the cycle count off by more
     // than round-off, and then the loop goes on.
@@ -124,7 +143,12 @@ class EdmdEngine final : public SessionEngine {
     const SimConfig& in_force = sim_.config();
     const int K = layout_.compartments;
     const int S = layout_.species_count();
-    for (const OccupationSample& s : sim_.take_samples()) {
+    // The samples advance() took (for the energy windows), then any left in
+    // the engine (an advance() that threw).
+    std::vector<OccupationSample> samples = std::move(pending_);
+    pending_.clear();
+    for (OccupationSample& s : sim_.take_samples()) samples.push_back(std::move(s));
+    for (const OccupationSample& s : samples) {
       rows.push_back(s.t);
       rows.push_back(s.cycle);
       rows.push_back(static_cast<double>(s.events));
@@ -181,12 +205,30 @@ class EdmdEngine final : public SessionEngine {
     throw_if_invalid(trial);
     if (drive) sim_.set_drive(trial.drive.amplitude, trial.drive.frequency);
     if (restitution) sim_.set_restitution(trial.restitution.r);
+    // dE_mn depend on r: the energy record starts again under the new value.
+    if (restitution && trial.restitution.r != requested_.restitution.r) start_windows();
     requested_ = trial;
     return {{"drive", {{"amplitude", trial.drive.amplitude}, {"frequency", trial.drive.frequency}}},
             {"restitution", {{"r", trial.restitution.r}}}};
   }
 
   json observables() const override { return observables_json(sim_.observables(), requested_); }
+  EnergyWindows energy_windows() const override {
+    EnergyWindows w = record_;
+    if (!windows_on_) {
+      w.unavailable =
+          "dK1, dK2 against N~ need two compartments and two species; this session has " +
+          std::to_string(sim_.config().compartments) + " compartment(s) and " +
+          std::to_string(sim_.config().species.size()) + " species";
+      return w;
+    }
+    w.full.assign(full_windows_.begin(), full_windows_.end());
+    w.window_cycles = window_cycles_;
+    w.m1 = sim_.config().species[0].mass;
+    w.m2 = sim_.config().species[1].mass;
+    w.r = requested_.restitution.r;
+    return w;
+  }
   bool has_snapshot() const override { return true; }
   Snapshot snapshot() const override { return sim_.snapshot(); }
 
@@ -197,10 +239,81 @@ class EdmdEngine final : public SessionEngine {
   }
 
  private:
+  /// Begins the energy record at the engine's current time (see EnergyWindows).
+  void start_windows() {
+    const SimConfig& c = sim_.config();
+    windows_on_ = c.compartments == 2 && c.species.size() == 2;
+    record_ = EnergyWindows{};
+    full_windows_.clear();
+    window_samples_.clear();
+    if (!windows_on_) return;
+    window_cycles_ = sample_every_ * std::max(1.0, std::round(kEnergyWindowCycles / sample_every_));
+    const double now = sim_.cycle();
+    // Begun off a window boundary (a restore, an r change): not counted. A
+    // run stops a hair (1e-9 relative, plus one event) past its target, so a
+    // boundary is met within 1e-6 cycles per cycle.
+    const double nearest = std::round(now / window_cycles_);
+    window_counted_ = std::fabs(now - nearest * window_cycles_) <= 1e-6 * std::max(1.0, now);
+    const double k = window_counted_ ? nearest : std::floor(now / window_cycles_);
+    window_end_ = (k + 1.0) * window_cycles_;
+    window_t0_ = sim_.time();
+    window_before_ = sim_.observables().collisions;
+    record_.since_cycle = window_counted_ ? now : std::numeric_limits<double>::quiet_NaN();
+    record_.until_cycle = record_.since_cycle;
+  }
+
+  /// Ends the open energy window at the engine's current time.
+  void close_window() {
+    CollisionTally now = sim_.observables().collisions;
+    if (window_counted_ && !window_samples_.empty()) {
+      const WindowSplit w =
+          split_window(window_samples_, window_before_, now, sim_.time() - window_t0_);
+      ++record_.closed;
+      if (std::isnan(record_.since_cycle)) record_.since_cycle = window_end_ - window_cycles_;
+      record_.until_cycle = sim_.cycle();
+      const int pairs[3][2] = {{0, 0}, {0, 1}, {1, 1}};
+      for (int p = 0; p < 3; ++p) {
+        const auto [a, b] = pairs[p];
+        for (std::size_t c = 0; c < now.size(); ++c) {
+          record_.collisions_all[p] += static_cast<double>(now[c][a][b] - window_before_[c][a][b]);
+        }
+        if (w.full >= 0) {
+          record_.collisions_full[p] +=
+              static_cast<double>(now[w.full][a][b] - window_before_[w.full][a][b]);
+        }
+      }
+      if (w.full < 0) {
+        ++record_.split;
+      } else {
+        full_windows_.push_back(w.sample);
+        if (full_windows_.size() > kMaxEnergyWindows) {
+          full_windows_.pop_front();
+          ++record_.dropped;
+        }
+      }
+    }
+    window_counted_ = true;
+    window_before_ = std::move(now);
+    window_t0_ = sim_.time();
+    window_samples_.clear();
+    window_end_ = (std::floor(sim_.cycle() / window_cycles_ + 1e-9) + 1.0) * window_cycles_;
+  }
+
   SimConfig requested_;  // the config as the user set it (a drive change may be pending)
   double sample_every_;
   Simulation sim_;
   SeriesLayout layout_;
+  std::vector<OccupationSample> pending_;  // taken by advance(), handed out by take_rows()
+  // The energy windows (EnergyWindows): the open one, and the record.
+  bool windows_on_ = false;
+  double window_cycles_ = 0.0;
+  double window_end_ = 0.0;  // cycle at which the open window ends
+  double window_t0_ = 0.0;   // s, its start
+  bool window_counted_ = false;
+  CollisionTally window_before_;
+  std::vector<OccupationSample> window_samples_;
+  std::deque<FullCompartmentSample> full_windows_;
+  EnergyWindows record_;
 };
 
 SimConfig edmd_config(const json& doc) {
@@ -210,6 +323,12 @@ SimConfig edmd_config(const json& doc) {
 }
 
 }  // namespace
+
+EnergyWindows SessionEngine::energy_windows() const {
+  EnergyWindows w;
+  w.unavailable = "the mean-field model has no collisions";
+  return w;
+}
 
 bool meanfield_sessions_available() { return meanfield_engine_available(); }
 

@@ -4,6 +4,7 @@
 // time (the session's worker); nothing here locks.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -11,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/krouskop_talbot.h"
 #include "core/snapshot.h"
 #include "server/sample_series.h"
 
@@ -24,6 +26,37 @@ struct EngineSpec {
   nlohmann::json config;  ///< preset keys; absent keys take the defaults
   double sample_every = 1.0;
 };
+
+/// The energy windows of an edmd session (figdeltaE, GET
+/// /api/sessions/{id}/analysis/energy). An engine with two compartments and
+/// two species (species 1 light, species 2 heavy, as in the presets) cuts its
+/// run into windows of `window_cycles` (kEnergyWindowCycles rounded to whole
+/// sample intervals), aligned to multiples of it from t = 0; at the end of
+/// each it reads the engine's cumulative collision counts and splits the
+/// window with split_window() (as `gransim reproduce --figure distribu`
+/// does). The record begins when the engine is built or restored, or when
+/// restitution.r changes (the formula depends on r); a window begun before
+/// that is not counted.
+struct EnergyWindows {
+  std::string unavailable;  ///< why there is no record ("" when there is one)
+  double window_cycles = 0.0;
+  double m1 = 0.0, m2 = 0.0, r = 0.0;       ///< masses (g) and restitution in force
+  std::vector<FullCompartmentSample> full;  ///< windows with a full compartment, oldest first
+  std::uint64_t closed = 0;                 ///< windows counted since the record began
+  std::uint64_t split = 0;                  ///< of those, with the heavy grains split evenly
+  std::uint64_t dropped = 0;  ///< oldest full windows dropped beyond kMaxEnergyWindows
+  double since_cycle = 0.0;   ///< start of the first counted window (NaN: none yet)
+  double until_cycle = 0.0;   ///< end of the last counted window
+  /// Collision counts 11, 12, 22 in the counted windows: in their full
+  /// compartments (dropped windows included), and in both compartments.
+  std::array<double, 3> collisions_full{}, collisions_all{};
+};
+
+/// Target length of an energy window, driving periods (the default window of
+/// `gransim reproduce --figure distribu`).
+inline constexpr double kEnergyWindowCycles = 20.0;
+/// The record keeps at most this many full windows (the newest).
+inline constexpr std::size_t kMaxEnergyWindows = 8192;
 
 class SessionEngine {
  public:
@@ -57,6 +90,8 @@ class SessionEngine {
   virtual nlohmann::json apply_live(const nlohmann::json& patch) = 0;
 
   virtual nlohmann::json observables() const = 0;
+  /// A copy of the energy windows; the default (the mean field) has none.
+  virtual EnergyWindows energy_windows() const;
   /// False for models without particles (the mean field).
   virtual bool has_snapshot() const = 0;
   virtual Snapshot snapshot() const = 0;

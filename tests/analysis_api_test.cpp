@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/krouskop_talbot.h"
 #include "core/occupation_series.h"
 #include "server/analysis_json.h"
 #include "tests/api_test_support.h"
@@ -98,10 +99,13 @@ TEST(AnalysisApi, EveryAnalysisAnswersOnAShortRun) {
   EXPECT_TRUE(r.body["reference"].is_null());
   EXPECT_TRUE(r.body["claims"].is_object()) << r.text;
 
-  // The engine has no per-sample collision tally: said plainly, not faked.
+  // 40 cycles make 2 energy windows of 20 cycles: too few, and the answer says
+  // how many are needed.
   r = get(g, path(id, "energy"));
   expect_error(r, 409);
-  EXPECT_NE(r.body["error"]["message"].get<std::string>().find("collision"), std::string::npos);
+  EXPECT_NE(r.body["error"]["message"].get<std::string>().find("at least 8 windows of 20 cycles"),
+            std::string::npos)
+      << r.text;
 }
 
 TEST(AnalysisApi, ResidenceIsTheSameAnalysisAsTheCli) {
@@ -218,6 +222,130 @@ TEST(AnalysisApi, ProfilesBesideASingleCompartmentReference) {
   EXPECT_EQ(r.body["claims"]["density_ratio_above"].size(), 2u) << r.text;
   // The single-compartment run has no left/right: no residence times.
   expect_error(get(g, "/api/sessions/" + ref + "/analysis/residence"), 409);
+}
+
+/// n11, n12, n22 of a [compartment][a][b] collision tally summed over compartments.
+std::vector<double> pair_totals(const json& collisions) {
+  std::vector<double> t(3, 0.0);
+  for (const json& c : collisions) {
+    t[0] += c[0][0].get<double>();
+    t[1] += c[0][1].get<double>();
+    t[2] += c[1][1].get<double>();
+  }
+  return t;
+}
+
+TEST(AnalysisApi, EnergyBinsTheWindowsOfAnEdmdSession) {
+  ServerGuard g;
+  const std::string id = run_session(g, 200);  // 10 windows of 20 cycles
+  const Reply r = get(g, path(id, "energy"));
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.body["analysis"], "energy");
+  EXPECT_EQ(r.body["window_cycles"], 20.0);  // 80 samples of a quarter cycle
+  const json& w = r.body["windows"];
+  EXPECT_EQ(w["closed"], 10);
+  EXPECT_EQ(w["full"].get<int>() + w["split"].get<int>(), 10);
+  EXPECT_EQ(w["dropped"], 0);
+  EXPECT_EQ(w["since_cycle"], 0.0);
+  // The last window ends where the run did (a hair past cycle 200).
+  EXPECT_NEAR(w["until_cycle"].get<double>(), 200.0, 1e-6);
+  const double m1 = r.body["masses"][0], m2 = r.body["masses"][1], rr = r.body["r"];
+
+  // The counts are the engine's own: over windows that tile [0, 200] both
+  // compartments' counts are the session's totals since t = 0, exactly
+  // (integers well below 2^53), and the full compartments' are a part of them.
+  const Reply obs = get(g, "/api/sessions/" + id + "/observables");
+  ASSERT_EQ(obs.status, 200);
+  const std::vector<double> total = pair_totals(obs.body["collisions"]);
+  const json& both = r.body["collisions"]["both"];
+  const json& full = r.body["collisions"]["full"];
+  const char* keys[] = {"11", "12", "22"};
+  for (int p = 0; p < 3; ++p) {
+    EXPECT_EQ(both[keys[p]].get<double>(), total[p]) << keys[p];
+    EXPECT_LE(full[keys[p]].get<double>(), both[keys[p]].get<double>()) << keys[p];
+  }
+  // A clustered bed: the full compartment holds most heavy grains, and
+  // heavy-heavy collisions (rate ~ n2^2) happen mostly there.
+  EXPECT_GT(full["22"].get<double>(), 0.5 * both["22"].get<double>());
+
+  // The bins re-add to the windows: counts = rate x seconds (1e-9 relative:
+  // the division and product round).
+  const json& bins = r.body["bins"];
+  ASSERT_FALSE(bins.empty());
+  double windows = 0.0, seconds = 0.0;
+  std::vector<double> counted(3, 0.0);
+  std::set<int> seen;
+  for (const json& b : bins) {
+    EXPECT_TRUE(seen.insert(b["N_light_full"].get<int>()).second);  // one bin per N~
+    windows += b["windows"].get<double>();
+    seconds += b["seconds"].get<double>();
+    counted[0] += b["M11"].get<double>() * b["seconds"].get<double>();
+    counted[1] += b["M12"].get<double>() * b["seconds"].get<double>();
+    counted[2] += b["M22"].get<double>() * b["seconds"].get<double>();
+  }
+  EXPECT_EQ(windows, w["full"].get<double>());
+  // Each window lasts 20 periods of the 47 Hz drive (the hair of 1e-9 cycles
+  // aside).
+  EXPECT_NEAR(seconds, w["full"].get<double>() * 20.0 / 47.0, 1e-6);
+  for (int p = 0; p < 3; ++p) {
+    EXPECT_NEAR(counted[p], full[keys[p]].get<double>(), 1e-9 * full[keys[p]].get<double>() + 1e-9);
+  }
+
+  // Physics of eq. f21 at the measured temperatures: a collision between
+  // grains of one species at one temperature loses (1 - r) of the bracket,
+  // dE_mm = -(1 - r) T/m x prefactor < 0 (r = 0.85); dK1, dK2 are the
+  // rate-weighted means of the dE_mn, recomputed here from the reported T and
+  // M (1e-9 relative: the same arithmetic, other rounding of the reported
+  // decimals).
+  for (const json& b : bins) {
+    SCOPED_TRACE(b.dump());
+    if (b["N_light_full"] == 0) {
+      EXPECT_TRUE(b["T1"].is_null());
+      EXPECT_TRUE(b["dK1_per_collision_erg"].is_null());
+      continue;
+    }
+    const double T1 = b["T1"], T2 = b["T2"];
+    ASSERT_GT(T1, 0.0);
+    ASSERT_GT(T2, 0.0);
+    EXPECT_LT(b["dE"]["11"].get<double>(), 0.0);
+    EXPECT_LT(b["dE"]["22"].get<double>(), 0.0);
+    const gran::KTBalance k =
+        gran::krouskop_talbot_balance(m1, m2, T1, T2, b["M11"], b["M12"], b["M22"], rr);
+    // dE12 > 0 exactly when the light grains gain from the heavy ones:
+    // (1 + r)(T2 m1 + T1 m2) > 2 T1 (m1 + m2).
+    const bool light_gains = (1 + rr) * (T2 * m1 + T1 * m2) > 2 * T1 * (m1 + m2);
+    EXPECT_EQ(b["dE"]["12"].get<double>() > 0.0, light_gains);
+    // null only where the species had no collision there (NaN in the core).
+    EXPECT_EQ(b["dK1"].is_null(), std::isnan(k.dK1));
+    EXPECT_EQ(b["dK2"].is_null(), std::isnan(k.dK2));
+    if (!std::isnan(k.dK1)) {
+      EXPECT_NEAR(b["dK1"].get<double>(), k.dK1, 1e-9 * std::fabs(k.dK1));
+    }
+    if (!std::isnan(k.dK2)) {
+      EXPECT_NEAR(b["dK2"].get<double>(), k.dK2, 1e-9 * std::fabs(k.dK2));
+    }
+  }
+
+  // The formula depends on r: a change of restitution.r starts the record
+  // again, and the answer says how many windows there are under it.
+  ASSERT_EQ(patch(g, "/api/sessions/" + id + "/config", json{{"restitution", {{"r", 0.9}}}}).status,
+            200);
+  const Reply after = get(g, path(id, "energy"));
+  expect_error(after, 409);
+  EXPECT_NE(after.body["error"]["message"].get<std::string>().find("has 0 (of 0 windows"),
+            std::string::npos)
+      << after.text;
+}
+
+TEST(AnalysisApi, EnergyNeedsTwoCompartmentsOfTwoSpecies) {
+  ServerGuard g;
+  const std::string one =
+      create(g, json{{"preset", "snapshot"}, {"config", {{"compartments", 1}}}});
+  const Reply r = get(g, path(one, "energy"));
+  expect_error(r, 409);
+  EXPECT_NE(r.body["error"]["message"].get<std::string>().find("two compartments and two species"),
+            std::string::npos)
+      << r.text;
 }
 
 }  // namespace

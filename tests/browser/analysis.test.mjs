@@ -2,7 +2,7 @@
 // starts granserve, runs a short snapshot-preset session through the API,
 // selects it on the page, presses "Analyse" and waits for the residence
 // histogram, the spectrum, the velocity distributions and the profiles to be
-// plotted, and for dK against N~ to show the server's 409 reason. Keeps a
+// plotted, dK1 and dK2 against N~ among them. Keeps a
 // screenshot in $GRAN_ARTIFACTS. Environment as tests/browser/frontend.test.mjs.
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
@@ -106,8 +106,8 @@ test('the page plots the analyses of a session', { timeout: 180000 }, async (t) 
     const page = await context.newPage();
     page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
     page.on('console', (m) => {
-      // Chromium logs every non-2xx fetch; the 409 of /analysis/energy is expected.
-      if (m.type() === 'error' && !/status of 409/.test(m.text())) {
+      // Chromium logs every non-2xx fetch: none is expected here.
+      if (m.type() === 'error') {
         problems.push(`console error: ${m.text()}`);
       }
     });
@@ -127,9 +127,12 @@ test('the page plots the analyses of a session', { timeout: 180000 }, async (t) 
       assert.equal(state, 'plotted', `${box}: ${text}`);
       assert.ok(await page.$(`#an-${box} canvas`), `${box}: no canvas`);
     }
+    // 200 cycles make 10 energy windows of 20 cycles: dK against N~ is plotted.
     await page.waitForFunction(() => document.getElementById('an-energy').dataset.state !== 'empty');
-    assert.equal(await page.getAttribute('#an-energy', 'data-state'), 'unavailable');
-    assert.match(await page.textContent('#an-energy .an-note'), /collision/);
+    const energyNote = await page.textContent('#an-energy .an-note');
+    assert.equal(await page.getAttribute('#an-energy', 'data-state'), 'plotted', energyNote);
+    assert.ok(await page.$('#an-energy canvas'), 'energy: no canvas');
+    assert.match(energyNote, /windows of 20 cycles/);
     await page.waitForFunction(() => /Regime: /.test(document.getElementById('an-status').textContent));
     assert.match(await page.textContent('#an-status'), /symmetric|bistable|asymmetric|oscillating/);
 

@@ -3,7 +3,8 @@
 // exponential fit, the spectrum of the hardened N2(t) beside the synthetic
 // dichotomic signal and the Lorentzian, the v_x distributions with their fits,
 // the profiles n(z) and T(z) of the full compartment, and dK1, dK2 against N~
-// (which the server answers with 409 and the reason: shown as the message).
+// from the session's energy windows (a 409 and its reason, e.g. too few
+// windows yet, is shown as the message).
 // app.js announces the selected session with a `granserve:session` event
 // {detail: {id, model} | null}; nothing here touches the simulation.
 import uPlot from '../node_modules/uplot/dist/uPlot.esm.js';
@@ -151,9 +152,22 @@ function plotProfiles(p) {
     `${fmt(p.above)} cm: ${fmt(c.light_fraction_above)}` : (p.claims_error ?? ''), 'plotted');
 }
 
-/** dK against N~: the server answers 409 with what is missing (docs/api.md). */
-function plotEnergy() {
-  note('energy', 'The server returned no dK bins.', 'unavailable');
+/** dK1, dK2 against N~, printed convention of eq. f21 (docs/api.md). */
+function plotEnergy(e) {
+  const bins = e.bins ?? [];
+  if (!bins.length) {
+    note('energy', 'The server returned no dK bins.', 'unavailable');
+    return;
+  }
+  const dots = (label, colour) => line(label, colour,
+    { points: { show: true, size: 5, stroke: colour, fill: colour } });
+  draw('energy', {
+    scales: linear,
+    series: [{ label: 'N~' }, dots('dK1 (light)', COLOURS.light), dots('dK2 (heavy)', COLOURS.heavy)],
+    axes: [{ label: 'N~ (light grains in the full compartment)' }, { label: 'dK (cm²/s²)' }],
+  }, [bins.map((b) => b.N_light_full), bins.map((b) => b.dK1), bins.map((b) => b.dK2)]);
+  note('energy', `${e.windows.full} windows of ${fmt(e.window_cycles)} cycles ` +
+    `(${e.windows.split} split evenly), printed convention of eq. f21`, 'plotted');
 }
 
 const ANALYSES = [
