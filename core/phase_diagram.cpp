@@ -149,12 +149,19 @@ PhaseDiagram compute_phase_diagram(const PhaseSweep& sweep) {
   const int nx = sweep.nx, ny = sweep.ny;
   d.grid.resize(static_cast<size_t>(nx) * ny);
   std::atomic<int> runs{0};
+  // Every run goes through here: the cancel check and the counters.
+  const auto run = [&](double x, double R) {
+    if (sweep.cancel && sweep.cancel->load()) throw PhaseSweepCancelled();
+    GridPoint g = classify_point(sweep, x, R);
+    ++runs;
+    if (sweep.runs_done) ++*sweep.runs_done;
+    return g;
+  };
 
   // 1. The grid.
   parallel_for(nx * ny, d.threads, [&](int k) {
     const int ix = k % nx, iy = k / nx;
-    d.grid[k] = classify_point(sweep, d.xs[ix], d.Rs[iy]);
-    ++runs;
+    d.grid[k] = run(d.xs[ix], d.Rs[iy]);
   });
 
   // 2. Per column: transitions by bisection in log R, and the stability
@@ -195,8 +202,7 @@ PhaseDiagram compute_phase_diagram(const PhaseSweep& sweep) {
         GridPoint lo = a, hi = b;
         for (int s = 0; s < sweep.bisection_steps; ++s) {
           const double mid = std::sqrt(lo.R * hi.R);
-          GridPoint m = classify_point(sweep, x, mid);
-          ++runs;
+          GridPoint m = run(x, mid);
           if (m.regime == lo.regime) lo = m;
           else hi = m;  // m differs from lo: a boundary lies in [lo, m]
         }

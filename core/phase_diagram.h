@@ -18,6 +18,8 @@
 // real and changes sign in the bracket, else "finite".
 #pragma once
 
+#include <atomic>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,12 @@ struct PhaseSweep {
   int ny = 16;
   int bisection_steps = 10;  ///< per transition, halving the log-R bracket
   int threads = 0;           ///< 0: std::thread::hardware_concurrency()
+  /// Optional, for a caller on another thread (granserve's phase-diagram
+  /// jobs): incremented after every run, grid point or bisection probe.
+  std::atomic<int>* runs_done = nullptr;
+  /// Optional: once true, the sweep stops before its next run and throws
+  /// PhaseSweepCancelled.
+  const std::atomic<bool>* cancel = nullptr;
   RegimeOptions run = [] {
     RegimeOptions o;
     o.t_max = 20000.0;  // long enough for 4 cycles of the longest periods seen (~2500 tau_s)
@@ -86,6 +94,12 @@ struct PhaseDiagram {
   int runs = 0;
   int threads = 1;
   double seconds = 0.0;
+};
+
+/// Thrown by compute_phase_diagram() when PhaseSweep::cancel turns true.
+class PhaseSweepCancelled : public std::runtime_error {
+ public:
+  PhaseSweepCancelled() : std::runtime_error("phase sweep cancelled") {}
 };
 
 /// Classifies one (x, R) point (a full run).

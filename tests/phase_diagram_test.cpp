@@ -117,6 +117,21 @@ TEST(PhaseDiagram, SweepParametersFollowTheAxis) {
   EXPECT_DOUBLE_EQ(s.at(3.0, 1.0).species[1].mass, 3.0 * s.base.species[0].mass);
 }
 
+TEST(PhaseDiagram, CountsEveryRunAndStopsWhenCancelled) {
+  PhaseSweep s = phase1(2, 4);
+  s.threads = 1;
+  std::atomic<int> done{0};
+  s.runs_done = &done;
+  const PhaseDiagram d = compute_phase_diagram(s);
+  EXPECT_EQ(done.load(), d.runs);  // grid points and bisection probes alike
+  EXPECT_GE(d.runs, 8);            // at least the 2 x 4 grid
+  std::atomic<bool> cancel{true};
+  s.cancel = &cancel;
+  done = 0;
+  EXPECT_THROW(compute_phase_diagram(s), PhaseSweepCancelled);
+  EXPECT_EQ(done.load(), 0);  // cancelled before its first run
+}
+
 TEST(PhaseDiagram, BadSweepIsRefusedByFieldName) {
   PhaseSweep s;
   s.nx = 0;
