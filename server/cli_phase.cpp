@@ -76,9 +76,7 @@ int phase_main(const std::vector<std::string>& args) {
   std::fprintf(stderr, "gransim phase: %d x %d grid (%s), running...\n", sweep.nx, sweep.ny,
                to_string(sweep.axis));
   const PhaseDiagram d = compute_phase_diagram(sweep);
-  nlohmann::ordered_json j = phase_diagram_json(d);
-  if (source.preset) j["preset"] = *source.preset;
-  if (doc.contains("figure")) j["figure"] = doc["figure"];
+  const nlohmann::ordered_json j = phase_document_json(d, source.preset.value_or(""), doc);
   std::ofstream file;
   if (!out_path.empty()) {
     file.open(out_path);

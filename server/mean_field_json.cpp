@@ -283,4 +283,11 @@ ojson phase_diagram_json(const PhaseDiagram& d) {
           {"seconds", d.seconds}};
 }
 
+ojson phase_document_json(const PhaseDiagram& d, const std::string& preset, const json& doc) {
+  ojson j = phase_diagram_json(d);
+  if (!preset.empty()) j["preset"] = preset;
+  if (doc.contains("figure")) j["figure"] = doc["figure"];
+  return j;
+}
+
 }  // namespace gran

@@ -3,6 +3,8 @@
 // core validate() and reported by field name.
 #pragma once
 
+#include <string>
+
 #include <nlohmann/json.hpp>
 
 #include "core/mean_field.h"
@@ -31,5 +33,10 @@ nlohmann::ordered_json regime_summary_json(const MeanFieldModel& model, const Re
 nlohmann::ordered_json fixed_point_json(const MeanFieldModel& model, const FixedPoint& fp);
 /// The whole diagram.
 nlohmann::ordered_json phase_diagram_json(const PhaseDiagram& d);
+/// What `gransim phase` writes and GET /api/phase-diagrams/{id} gives once
+/// done: phase_diagram_json() plus "preset" (when not empty) and the
+/// document's "figure" (when it has one).
+nlohmann::ordered_json phase_document_json(const PhaseDiagram& d, const std::string& preset,
+                                           const nlohmann::json& doc);
 
 }  // namespace gran
