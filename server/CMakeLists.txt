@@ -14,6 +14,7 @@ add_library(granserve_lib STATIC
   mean_field_json.cpp
   cli_meanfield.cpp
   cli_phase.cpp
+  phase_jobs.cpp
   # sessions, rendering
   api_errors.cpp
   base64.cpp

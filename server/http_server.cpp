@@ -19,6 +19,7 @@
 #include "server/api_errors.h"
 #include "server/config_json.h"
 #include "server/json_reader.h"
+#include "server/phase_jobs.h"
 #include "server/presets.h"
 #include "server/render_worker.h"
 #include "server/renderer.h"
@@ -142,6 +143,7 @@ struct HttpServer::Impl {
   ServerOptions options;
   std::unique_ptr<PresetStore> presets;
   std::unique_ptr<SessionManager> sessions;
+  std::unique_ptr<PhaseJobs> phases;
   std::unique_ptr<RenderWorker> renderer;
   httplib::Server http;
   int port = -1;
@@ -440,6 +442,8 @@ void HttpServer::Impl::install_routes() {
 
   install_analysis_routes([this](const std::string& m, const std::string& p,
                                  Handler h) { route(m, p, std::move(h)); }, *sessions);
+  install_phase_routes([this](const std::string& m, const std::string& p,
+                              Handler h) { route(m, p, std::move(h)); }, *phases);
 }
 
 void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint64_t from,
@@ -533,6 +537,7 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   s.sessions =
       std::make_unique<SessionManager>(*s.presets, s.options.max_sessions, s.options.data_dir);
   s.renderer = std::make_unique<RenderWorker>();
+  s.phases = std::make_unique<PhaseJobs>(*s.presets);
 
   const int restored = s.sessions->restore_all(std::cerr);
   if (restored > 0) {
@@ -594,8 +599,10 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
 
 HttpServer::~HttpServer() {
   stop();
-  // Sessions stop before the renderer and the presets they may use.
+  // Sessions and phase-diagram jobs stop before the renderer and the presets
+  // they may use.
   impl_->sessions.reset();
+  impl_->phases.reset();
 }
 
 const ServerOptions& HttpServer::options() const { return impl_->options; }

@@ -472,8 +472,9 @@ TEST(HttpApi, OpenApiDocumentNamesEveryRoute) {
     EXPECT_TRUE(paths[path].contains(method)) << method << " " << path;
   }
   // No documented route that does not exist; the 6 analyses are checked in
-  // tests/analysis_api_test.cpp.
-  EXPECT_EQ(paths.size(), 15u + 6u);
+  // tests/analysis_api_test.cpp, the 2 phase-diagram paths in
+  // tests/phase_api_test.cpp.
+  EXPECT_EQ(paths.size(), 15u + 6u + 2u);
 }
 
 TEST(HttpApi, MalformedInputNeverCrashes) {
