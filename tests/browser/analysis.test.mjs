@@ -2,8 +2,10 @@
 // starts granserve, runs a short snapshot-preset session through the API,
 // selects it on the page, presses "Analyse" and waits for the residence
 // histogram, the spectrum, the velocity distributions and the profiles to be
-// plotted, dK1 and dK2 against N~ among them. Keeps a
-// screenshot in $GRAN_ARTIFACTS. Environment as tests/browser/frontend.test.mjs.
+// plotted, dK1 and dK2 against N~ among them. Then the phase-diagram panel
+// (web/js/phase.js): a bad grid shows the server's 400, a 6 x 6 phase1
+// diagram is computed and drawn, a large one is cancelled. Keeps screenshots
+// in $GRAN_ARTIFACTS. Environment as tests/browser/frontend.test.mjs.
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
 import { existsSync, mkdirSync, mkdtempSync, rmSync } from 'node:fs';
@@ -140,6 +142,147 @@ test('the page plots the analyses of a session', { timeout: 180000 }, async (t) 
     const shot = join(artifacts, 'analysis.png');
     await page.screenshot({ path: shot, fullPage: true });
     t.diagnostic(`screenshot: ${shot}`);
+    assert.deepEqual(problems, []);
+  } finally {
+    await context.close();
+    rmSync(userDataDir, { recursive: true, force: true });
+  }
+});
+
+/** Polls GET /api/phase-diagrams/{id} until the job ends; resolves with it. */
+async function phaseJob(id) {
+  for (let i = 0; i < 600; i++) {
+    const r = await call('GET', `/api/phase-diagrams/${id}`);
+    assert.equal(r.status, 200, JSON.stringify(r.body));
+    if (r.body.state !== 'queued' && r.body.state !== 'running') return r.body;
+    await new Promise((res) => setTimeout(res, 100));
+  }
+  throw new Error(`phase diagram ${id} did not finish in 60 s`);
+}
+
+test('the page computes, draws and cancels phase diagrams', { timeout: 180000 }, async (t) => {
+  // The oracle: the same 6 x 6 phase1 diagram through the API (the mean
+  // field is deterministic, so the page's job gives the same grid).
+  const posted = await call('POST', '/api/phase-diagrams',
+    { preset: 'phase1', config: { sweep: { nx: 6, ny: 6 } } });
+  assert.equal(posted.status, 202, JSON.stringify(posted.body));
+  const oracle = await phaseJob(posted.body.id);
+  assert.equal(oracle.state, 'done', JSON.stringify(oracle.error));
+  assert.equal((await call('DELETE', `/api/phase-diagrams/${posted.body.id}`)).status, 204);
+  const result = oracle.result;
+  assert.equal(result.grid.length, 36);
+  const classes = [...new Set(result.grid.map((p) => (p.converged === false ? 'unconverged' : p.regime)))].sort();
+  // phase1 (fig. phase1) has a symmetric region at low R_MF and an
+  // asymmetric one at high R_MF for every mass ratio on its grid.
+  assert.ok(classes.includes('symmetric') && classes.includes('asymmetric'), classes.join());
+  const lineKeys = [...new Set(result.transitions.map((tr) => `${tr.below}|${tr.above}`))].sort();
+  assert.ok(lineKeys.length > 0, 'phase1 has transitions');
+
+  const { chromium } = createRequire(join(root, 'web/package.json'))('playwright-core');
+  const userDataDir = mkdtempSync(join(tmpdir(), 'granserve-chromium-'));
+  const context = await chromium.launchPersistentContext(userDataDir, {
+    executablePath: chromiumPath,
+    headless: true,
+    viewport: { width: 1400, height: 1400 },
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+  });
+  const problems = [];
+  const rejected = [];  // Chromium logs every non-2xx fetch: one 400 is expected
+  try {
+    const page = await context.newPage();
+    page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+    page.on('console', (m) => {
+      if (m.type() !== 'error') return;
+      if (/status of 400/.test(m.text())) rejected.push(m.text());
+      else problems.push(`console error: ${m.text()}`);
+    });
+    await page.goto(`${server.base}/`);
+    await page.waitForFunction(() => document.getElementById('preset').options.length > 0);
+    assert.equal(await page.isVisible('#phase-view'), false, 'hidden for an event-driven preset');
+    await page.selectOption('#preset', 'mft_solut-A');
+    await page.waitForSelector('#phase-view', { state: 'visible' });
+    await page.selectOption('#preset', 'phase1');
+    assert.equal(await page.inputValue('#pd-preset'), 'phase1');
+
+    // A grid beyond the server's bound: its 400 message is shown in the panel.
+    await page.fill('#pd-nx', '65');
+    await page.fill('#pd-ny', '6');
+    await page.click('#pd-compute');
+    await page.waitForSelector('#pd-error', { state: 'visible' });
+    assert.match(await page.textContent('#pd-error'), /config\.sweep\.nx = 65: allowed at most 64/);
+    assert.equal(await page.getAttribute('#phase-view', 'data-state'), 'error');
+    assert.equal(rejected.length, 1, rejected.join('\n'));
+
+    await page.fill('#pd-nx', '6');
+    await page.click('#pd-compute');
+    await page.waitForFunction(() => {
+      const s = document.getElementById('phase-view').dataset.state;
+      return s === 'drawn' || s === 'error';
+    }, null, { timeout: 60000 });
+    assert.equal(await page.getAttribute('#phase-view', 'data-state'), 'drawn',
+      await page.textContent('#pd-error'));
+    assert.equal(await page.isVisible('#pd-error'), false, 'the old error is cleared');
+    assert.equal(await page.getAttribute('#pd-canvas', 'data-drawn'), '36');
+
+    // The legend lists exactly the regimes of the result and its transition kinds.
+    const legend = await page.$$eval('#pd-legend li[data-regime]',
+      (lis) => lis.map((li) => ({ regime: li.dataset.regime, colour: li.dataset.colour })));
+    assert.deepEqual(legend.map((l) => l.regime).sort(), classes);
+    assert.deepEqual((await page.$$eval('#pd-legend li[data-line]', (lis) => lis.map((li) => li.dataset.line))).sort(),
+      lineKeys);
+
+    // Every regime's colour covers canvas pixels: a 6 x 6 grid cell is about
+    // 100 x 50 device pixels (the plot is ~600 x 300), the lines and markers
+    // cross only part of it, so 500 pixels is a fraction of one cell;
+    // distinct colours must be distinct.
+    assert.equal(new Set(legend.map((l) => l.colour)).size, legend.length);
+    const pixels = await page.evaluate((colours) => {
+      const c = document.getElementById('pd-canvas');
+      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      const want = colours.map((h) => [1, 3, 5].map((k) => parseInt(h.slice(k, k + 2), 16)));
+      const n = colours.map(() => 0);
+      let background = 0;
+      for (let i = 0; i < d.length; i += 4) {
+        if (d[i] === 255 && d[i + 1] === 255 && d[i + 2] === 255) background++;
+        want.forEach((w, k) => {
+          if (d[i] === w[0] && d[i + 1] === w[1] && d[i + 2] === w[2]) n[k]++;
+        });
+      }
+      return { counts: n, background, total: d.length / 4 };
+    }, legend.map((l) => l.colour));
+    legend.forEach((l, k) => assert.ok(pixels.counts[k] >= 500,
+      `${l.regime} (${l.colour}): ${pixels.counts[k]} pixels`));
+    // The cells fill the plot: the white margins (axes, labels) are less than half.
+    assert.ok(pixels.background < pixels.total / 2, JSON.stringify(pixels));
+
+    // The download link holds the result.
+    const downloaded = await page.evaluate(async () => {
+      const a = document.getElementById('pd-download');
+      return { href: a.href, name: a.download, doc: await (await fetch(a.href)).json() };
+    });
+    assert.match(downloaded.name, /phase1-6x6\.json$/);
+    assert.deepEqual(downloaded.doc.x, result.x);
+    assert.deepEqual(downloaded.doc.grid.map((p) => p.regime), result.grid.map((p) => p.regime));
+
+    mkdirSync(artifacts, { recursive: true });
+    const shot = join(artifacts, 'phase-diagram.png');
+    await (await page.$('#phase-view')).screenshot({ path: shot });
+    t.diagnostic(`screenshot: ${shot}`);
+
+    // Cancel: a 64 x 64 job is stopped and forgotten (the finished one was
+    // deleted once drawn), so the server keeps no job of this page.
+    await page.fill('#pd-nx', '64');
+    await page.fill('#pd-ny', '64');
+    await page.click('#pd-compute');
+    await page.waitForFunction(() => /queued|running/.test(document.getElementById('phase-view').dataset.state));
+    await page.waitForSelector('#pd-cancel:enabled');
+    await page.click('#pd-cancel');
+    await page.waitForFunction(() => document.getElementById('phase-view').dataset.state === 'cancelled');
+    assert.equal(await page.isEnabled('#pd-compute'), true);
+    const list = await call('GET', '/api/phase-diagrams');
+    assert.deepEqual(list.body.phase_diagrams, []);
+    assert.equal(await page.getAttribute('#pd-canvas', 'data-drawn'), '36', 'the drawn diagram stays');
     assert.deepEqual(problems, []);
   } finally {
     await context.close();

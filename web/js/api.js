@@ -63,6 +63,9 @@ export const api = {
   occupation: (id, since = 0) =>
     request('GET', `/api/sessions/${enc(id)}/occupation?since=${since}`),
   observables: (id) => request('GET', `/api/sessions/${enc(id)}/observables`),
+  phaseCreate: (body) => request('POST', '/api/phase-diagrams', body),
+  phaseJob: (id) => request('GET', `/api/phase-diagrams/${enc(id)}`),
+  phaseCancel: (id) => request('DELETE', `/api/phase-diagrams/${enc(id)}`),
 };
 
 /** URLs the page links to or loads directly. */

@@ -146,6 +146,9 @@ function choosePreset(name) {
   $('preset-paper').textContent = paper ? `Paper: ${paper}` : '';
   buildForm();
   updateControlParameter();
+  // js/phase.js shows its panel for mean-field presets.
+  document.dispatchEvent(new CustomEvent('granserve:preset',
+    { detail: { name, model: state.preset.model } }));
 }
 
 function fieldInput(f, value) {
@@ -353,7 +356,6 @@ async function selectSession(id, created) {
   openStream(id);
   await pollStatus();
   snapshot.show(model === 'meanfield' ? null : id, config.box);
-  if (model === 'meanfield') showPhaseDiagrams();
 }
 
 function xOf(sample) {
@@ -582,29 +584,6 @@ async function patchLive(path, value) {
   else setPath(cur.config, path, value);
   // The stream's "change" event puts the marker where the engine applied it.
   showLiveR();
-}
-
-// ------------------------------------------------------ mean-field view -----
-
-let phaseRoutes = null;
-async function showPhaseDiagrams() {
-  const box = $('phase');
-  if (phaseRoutes === null) {
-    phaseRoutes = [];
-    try {
-      const spec = await api.openapi();
-      phaseRoutes = Object.keys(spec?.paths ?? {}).filter((p) => /phase/i.test(p));
-    } catch {
-      phaseRoutes = [];
-    }
-  }
-  if (!phaseRoutes.length) {
-    box.innerHTML = '<p class="note">Phase diagrams (the paper\'s phase1 and phase2 figures) ' +
-      'are computed by <code>gransim phase</code>; this server does not offer them over the API yet.</p>';
-    return;
-  }
-  box.innerHTML = `<p class="note">Phase-diagram routes offered by the server: ${phaseRoutes
-    .map((p) => `<code>${p}</code>`).join(', ')}.</p>`;
 }
 
 // ------------------------------------------------------------------ main ----
