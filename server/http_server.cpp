@@ -38,7 +38,6 @@ namespace {
 using nlohmann::json;
 using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
 
-constexpr std::size_t kMaxBodyBytes = 1 << 20;
 constexpr std::uint64_t kMaxRowsPerResponse = 100000;
 constexpr std::uint64_t kRowsPerStreamWrite = 512;
 constexpr auto kStreamPoll = std::chrono::milliseconds(250);
@@ -553,7 +552,7 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
     }
   }
 
-  http.set_payload_max_length(kMaxBodyBytes);
+  http.set_payload_max_length(static_cast<std::size_t>(s.options.max_body_mib) << 20);
   http.set_keep_alive_timeout(2);
   http.new_task_queue = [threads = s.options.threads] {
     return new httplib::ThreadPool(static_cast<std::size_t>(threads));
@@ -586,11 +585,13 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
         }
       });
 
-  http.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+  http.set_error_handler([mib = s.options.max_body_mib](const httplib::Request& req,
+                                                          httplib::Response& res) {
     if (res.status == 404 && res.body.empty()) {
       send_json(res, 404, error_body(404, "no route for " + req.method + " " + req.path));
     } else if (res.status == 413) {
-      send_json(res, 413, error_body(413, "request body larger than 1 MiB"));
+      send_json(res, 413, error_body(413, "request body larger than " + std::to_string(mib) +
+                                            " MiB (granserve --max-body-mib)"));
     } else if (res.body.empty()) {
       send_json(res, res.status, error_body(res.status, "HTTP error " + std::to_string(res.status)));
     }

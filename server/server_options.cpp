@@ -9,7 +9,7 @@ namespace gran {
 const char* server_usage() {
   return "usage: granserve [--host 127.0.0.1] [--port 8080] [--web-root DIR] [--presets DIR]\n"
          "                 [--data-dir DIR] [--threads N] [--max-sessions N]\n"
-         "                 [--default-session PRESET|none]\n";
+         "                 [--max-body-mib N] [--default-session PRESET|none]\n";
 }
 
 namespace {
@@ -55,6 +55,8 @@ ServerOptions parse_server_options(const std::vector<std::string>& args, bool& h
       o.default_session = value;
     } else if (flag == "--max-sessions") {
       o.max_sessions = parse_int(flag, value, 1, 10000);
+    } else if (flag == "--max-body-mib") {
+      o.max_body_mib = parse_int(flag, value, 1, 4096);
     } else {
       throw UsageError{"unknown flag: " + flag};
     }

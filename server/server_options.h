@@ -14,6 +14,10 @@ struct ServerOptions {
   std::string data_dir;            ///< empty: sessions are not persisted
   int threads = 32;                ///< HTTP worker threads (a live stream holds one)
   int max_sessions = 16;
+  /// Largest request body in MiB (413 beyond it). A saved session's state
+  /// carries every sample, about 150 bytes each, so 64 MiB restores a
+  /// session of some 4e5 samples; each HTTP thread may hold one such body.
+  int max_body_mib = 64;
   /// Preset of the session created at start when none was restored; "none":
   /// start without one.
   std::string default_session = "snapshot";

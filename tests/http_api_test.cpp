@@ -128,9 +128,37 @@ TEST(HttpApi, MaxSessionsGives429) {
 }
 
 TEST(HttpApi, OversizedBodyGives413) {
-  ServerGuard g;
+  gran::ServerOptions o = test_options();
+  o.max_body_mib = 1;
+  ServerGuard g(o);
   const std::string big = "{\"preset\": \"" + std::string((1 << 20) + 16, 'x') + "\"}";
-  expect_error(post(g, "/api/sessions", big), 413);
+  const Reply r = post(g, "/api/sessions", big);
+  expect_error(r, 413);
+  EXPECT_NE(r.text.find("1 MiB (granserve --max-body-mib)"), std::string::npos) << r.text;
+  // Just under the bound the body is read and judged on its content.
+  const std::string fits = "{\"preset\": \"" + std::string((1 << 20) - 64, 'x') + "\"}";
+  expect_error(post(g, "/api/sessions", fits), 400, "preset");
+}
+
+TEST(HttpApi, AStateOfSeveralMiBRestoresUnderTheDefaultBound) {
+  // A mean-field session sampled 100 times per unit of time: 20000 samples,
+  // a state document of a few MiB, as a paper-length event-driven run gives.
+  ServerGuard g;
+  const std::string id = create(g, json{{"preset", "mft_solut-B"}, {"sample_every", 0.01}});
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", 200}}).status, 200);
+  wait_until_stopped(g, id);
+  const Reply state = get(g, "/api/sessions/" + id + "/state");
+  ASSERT_EQ(state.status, 200);
+  const std::string body = json{{"state", state.body}}.dump();
+  ASSERT_GT(body.size(), 2u << 20) << "the document must exceed the old 1 MiB bound";
+  ASSERT_LT(body.size(), static_cast<std::size_t>(test_options().max_body_mib) << 20);
+  const Reply restored = post(g, "/api/sessions", body);
+  ASSERT_EQ(restored.status, 201) << restored.text.substr(0, 300);
+  const std::string copy = restored.body["id"];
+  EXPECT_EQ(restored.body["samples"], state.body["series"]["rows"].size() /
+                                          state.body["series"]["width"].get<std::size_t>());
+  EXPECT_EQ(get(g, "/api/sessions/" + copy + "/occupation").body["samples"],
+            get(g, "/api/sessions/" + id + "/occupation").body["samples"]);
 }
 
 TEST(HttpApi, UnknownSessionsAndRoutesGive404) {

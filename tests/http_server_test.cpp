@@ -1,5 +1,8 @@
 #include "server/http_server.h"
 
+#include "server/cli.h"
+#include "server/server_options.h"
+
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -70,6 +73,21 @@ TEST(HttpServer, NoEscapeFromTheWebRoot) {
   res = guard.client().Get("/%2e%2e/CMakeLists.txt");
   ASSERT_TRUE(res);
   EXPECT_NE(res->status, 200);
+}
+
+TEST(ServerOptions, MaxBodyMibIsReadAndBounded) {
+  bool help = false;
+  EXPECT_EQ(gran::parse_server_options({}, help).max_body_mib, 64);
+  EXPECT_EQ(gran::parse_server_options({"--max-body-mib", "8"}, help).max_body_mib, 8);
+  for (const char* bad : {"0", "4097", "1.5", "lots"}) {
+    try {
+      gran::parse_server_options({"--max-body-mib", bad}, help);
+      ADD_FAILURE() << "--max-body-mib " << bad << " was accepted";
+    } catch (const gran::UsageError& e) {
+      EXPECT_NE(e.message.find("--max-body-mib"), std::string::npos) << e.message;
+      EXPECT_NE(e.message.find("from 1 to 4096"), std::string::npos) << e.message;
+    }
+  }
 }
 
 }  // namespace
