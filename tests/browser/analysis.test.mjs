@@ -5,65 +5,20 @@
 // plotted, dK1 and dK2 against N~ among them. Then the phase-diagram panel
 // (web/js/phase.js): a bad grid shows the server's 400, a 6 x 6 phase1
 // diagram is computed and drawn, a large one is cancelled. Keeps screenshots
-// in $GRAN_ARTIFACTS. Environment as tests/browser/frontend.test.mjs.
+// in $GRAN_ARTIFACTS. Environment: tests/browser/harness.mjs.
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { existsSync, mkdirSync, mkdtempSync, rmSync } from 'node:fs';
-import { createRequire } from 'node:module';
-import { tmpdir } from 'node:os';
-import { dirname, join } from 'node:path';
+import { mkdirSync } from 'node:fs';
+import { join } from 'node:path';
 import { after, before, test } from 'node:test';
-import { fileURLToPath } from 'node:url';
 
-const root = process.env.GRAN_SOURCE_DIR ?? join(dirname(fileURLToPath(import.meta.url)), '../..');
-const granserve = process.env.GRANSERVE ?? join(root, 'build/server/granserve');
-const artifacts = process.env.GRAN_ARTIFACTS ?? join(root, 'build/test-artifacts');
-const chromiumPath = process.env.CHROMIUM ?? '/usr/bin/chromium';
-
-function startServer() {
-  assert.ok(existsSync(granserve), `GRANSERVE=${granserve} does not exist; build granserve first`);
-  const proc = spawn(granserve, ['--host', '127.0.0.1', '--port', '0', '--web-root',
-    join(root, 'web'), '--presets', join(root, 'assets/presets'), '--threads', '8',
-    '--default-session', 'none'], { stdio: ['ignore', 'pipe', 'pipe'] });
-  let stderr = '';
-  proc.stderr.on('data', (d) => { stderr += d; });
-  return new Promise((resolve, reject) => {
-    let out = '';
-    const timer = setTimeout(() => reject(new Error(`granserve did not start in 30 s: ${stderr}`)), 30000);
-    proc.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/granserve listening on (http:\/\/[^\s]+)/);
-      if (m) {
-        clearTimeout(timer);
-        resolve({ proc, base: m[1], stderr: () => stderr });
-      }
-    });
-    proc.on('exit', (code) => {
-      clearTimeout(timer);
-      reject(new Error(`granserve exited with ${code} before listening: ${stderr}`));
-    });
-  });
-}
-
-function stopServer(proc) {
-  if (proc.exitCode !== null) return Promise.resolve(proc.exitCode);
-  return new Promise((resolve, reject) => {
-    const timer = setTimeout(() => {
-      proc.kill('SIGKILL');
-      reject(new Error('granserve did not stop within 20 s of SIGTERM'));
-    }, 20000);
-    proc.on('exit', (code, signal) => {
-      clearTimeout(timer);
-      resolve(code ?? signal);
-    });
-    proc.kill('SIGTERM');
-  });
-}
+import { apiCaller, artifacts, launchBrowser, startServer, stopServer } from './harness.mjs';
 
 let server;
+let call;
 
 before(async () => {
-  server = await startServer();
+  server = await startServer(['--default-session', 'none']);
+  call = apiCaller(server.base);
 });
 
 after(async () => {
@@ -71,16 +26,6 @@ after(async () => {
   const code = await stopServer(server.proc);
   assert.equal(code, 0, `granserve exit status after SIGTERM: ${code}\n${server.stderr()}`);
 });
-
-async function call(method, path, body) {
-  const res = await fetch(`${server.base}${path}`, {
-    method,
-    headers: { 'Content-Type': 'application/json' },
-    body: body === undefined ? undefined : JSON.stringify(body),
-  });
-  const text = await res.text();
-  return { status: res.status, body: text ? JSON.parse(text) : null };
-}
 
 test('the page plots the analyses of a session', { timeout: 180000 }, async (t) => {
   const created = await call('POST', '/api/sessions', { preset: 'snapshot', sample_every: 0.25 });
@@ -93,16 +38,8 @@ test('the page plots the analyses of a session', { timeout: 180000 }, async (t) 
     await new Promise((r) => setTimeout(r, 100));
   }
 
-  const { chromium } = createRequire(join(root, 'web/package.json'))('playwright-core');
-  assert.ok(existsSync(chromiumPath), `${chromiumPath} missing: apt-get install chromium`);
-  const userDataDir = mkdtempSync(join(tmpdir(), 'granserve-chromium-'));
-  const context = await chromium.launchPersistentContext(userDataDir, {
-    executablePath: chromiumPath,
-    headless: true,
-    viewport: { width: 1400, height: 1400 },
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-  });
+  const browser = await launchBrowser({ width: 1400, height: 1400 });
+  const { context } = browser;
   const problems = [];
   try {
     const page = await context.newPage();
@@ -144,8 +81,7 @@ test('the page plots the analyses of a session', { timeout: 180000 }, async (t) 
     t.diagnostic(`screenshot: ${shot}`);
     assert.deepEqual(problems, []);
   } finally {
-    await context.close();
-    rmSync(userDataDir, { recursive: true, force: true });
+    await browser.close();
   }
 });
 
@@ -178,15 +114,8 @@ test('the page computes, draws and cancels phase diagrams', { timeout: 180000 },
   const lineKeys = [...new Set(result.transitions.map((tr) => `${tr.below}|${tr.above}`))].sort();
   assert.ok(lineKeys.length > 0, 'phase1 has transitions');
 
-  const { chromium } = createRequire(join(root, 'web/package.json'))('playwright-core');
-  const userDataDir = mkdtempSync(join(tmpdir(), 'granserve-chromium-'));
-  const context = await chromium.launchPersistentContext(userDataDir, {
-    executablePath: chromiumPath,
-    headless: true,
-    viewport: { width: 1400, height: 1400 },
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-  });
+  const browser = await launchBrowser({ width: 1400, height: 1400 });
+  const { context } = browser;
   const problems = [];
   const rejected = [];  // Chromium logs every non-2xx fetch: one 400 is expected
   try {
@@ -285,7 +214,6 @@ test('the page computes, draws and cancels phase diagrams', { timeout: 180000 },
     assert.equal(await page.getAttribute('#pd-canvas', 'data-drawn'), '36', 'the drawn diagram stays');
     assert.deepEqual(problems, []);
   } finally {
-    await context.close();
-    rmSync(userDataDir, { recursive: true, force: true });
+    await browser.close();
   }
 });
