@@ -3,76 +3,19 @@
 // for the chart to receive points from the stream and the snapshot to load.
 // Keeps a screenshot in $GRAN_ARTIFACTS (build/test-artifacts/).
 //
-// Environment: GRANSERVE (the executable), GRAN_SOURCE_DIR (the source tree),
-// GRAN_ARTIFACTS (where the screenshot goes), CHROMIUM (default
-// /usr/bin/chromium). Skips only when the server has no event-driven engine
-// yet (POST /api/sessions answers 404 or 501); every other problem fails.
+// Then a saved session is restored from a file through the page.
+//
+// Environment: tests/browser/harness.mjs. Skips only when the server has no
+// event-driven engine yet (POST /api/sessions answers 404 or 501); every
+// other problem fails.
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { existsSync, mkdirSync, mkdtempSync, rmSync } from 'node:fs';
-import { createRequire } from 'node:module';
-import { tmpdir } from 'node:os';
-import { dirname, join } from 'node:path';
+import { mkdirSync } from 'node:fs';
+import { join } from 'node:path';
 import { after, before, test } from 'node:test';
-import { fileURLToPath } from 'node:url';
 
-const root = process.env.GRAN_SOURCE_DIR ?? join(dirname(fileURLToPath(import.meta.url)), '../..');
-const granserve = process.env.GRANSERVE ?? join(root, 'build/server/granserve');
-const artifacts = process.env.GRAN_ARTIFACTS ?? join(root, 'build/test-artifacts');
-const chromiumPath = process.env.CHROMIUM ?? '/usr/bin/chromium';
+import { apiCaller, artifacts, launchBrowser, startServer, stopServer } from './harness.mjs';
+
 const PRESET = 'panels4-C';
-
-function loadPlaywright() {
-  const pkg = join(root, 'web/package.json');
-  try {
-    return createRequire(pkg)('playwright-core');
-  } catch (e) {
-    throw new Error(`playwright-core is not installed in ${root}/web/node_modules: ` +
-      `run "npm install" in web/ (scripts/test does it) (${e.message})`);
-  }
-}
-
-/** Starts granserve --port 0 and resolves with {proc, base} once it listens. */
-function startServer() {
-  assert.ok(existsSync(granserve), `GRANSERVE=${granserve} does not exist; build granserve first`);
-  const proc = spawn(granserve, ['--host', '127.0.0.1', '--port', '0', '--web-root',
-    join(root, 'web'), '--presets', join(root, 'assets/presets'), '--threads', '8'],
-  { stdio: ['ignore', 'pipe', 'pipe'] });
-  let stderr = '';
-  proc.stderr.on('data', (d) => { stderr += d; });
-  return new Promise((resolve, reject) => {
-    let out = '';
-    const timer = setTimeout(() => reject(new Error(`granserve did not start in 30 s: ${stderr}`)), 30000);
-    proc.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/granserve listening on (http:\/\/[^\s]+)/);
-      if (m) {
-        clearTimeout(timer);
-        resolve({ proc, base: m[1], stderr: () => stderr });
-      }
-    });
-    proc.on('exit', (code) => {
-      clearTimeout(timer);
-      reject(new Error(`granserve exited with ${code} before listening: ${stderr}`));
-    });
-  });
-}
-
-/** Sends SIGTERM and resolves with the exit code (rejects after 20 s). */
-function stopServer(proc) {
-  if (proc.exitCode !== null) return Promise.resolve(proc.exitCode);
-  return new Promise((resolve, reject) => {
-    const timer = setTimeout(() => {
-      proc.kill('SIGKILL');
-      reject(new Error('granserve did not stop within 20 s of SIGTERM'));
-    }, 20000);
-    proc.on('exit', (code, signal) => {
-      clearTimeout(timer);
-      resolve(code ?? signal);
-    });
-    proc.kill('SIGTERM');
-  });
-}
 
 let server;
 let engineMissing = null;
@@ -109,16 +52,8 @@ test('the page runs a preset session: chart points from the stream and a live sn
       t.skip(`the event-driven engine has not landed: ${engineMissing}`);
       return;
     }
-    const { chromium } = loadPlaywright();
-    assert.ok(existsSync(chromiumPath), `${chromiumPath} missing: apt-get install chromium`);
-    const userDataDir = mkdtempSync(join(tmpdir(), 'granserve-chromium-'));
-    const context = await chromium.launchPersistentContext(userDataDir, {
-      executablePath: chromiumPath,
-      headless: true,
-      viewport: { width: 1400, height: 950 },
-      args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-        '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-    });
+    const browser = await launchBrowser({ width: 1400, height: 950 });
+    const { context } = browser;
     const problems = [];
     try {
       const page = await context.newPage();
@@ -215,7 +150,64 @@ test('the page runs a preset session: chart points from the stream and a live sn
       assert.equal(gone.status, 404);
       assert.deepEqual(problems.filter((p) => p.startsWith('page error')), []);
     } finally {
-      await context.close();
-      rmSync(userDataDir, { recursive: true, force: true });
+      await browser.close();
     }
   });
+
+test('the page restores a saved session from its state file', { timeout: 180000 }, async (t) => {
+  if (engineMissing) {
+    t.skip(`the event-driven engine has not landed: ${engineMissing}`);
+    return;
+  }
+  const call = apiCaller(server.base);
+  const created = await call('POST', '/api/sessions', { preset: 'snapshot', seed: 7 });
+  assert.equal(created.status, 201, JSON.stringify(created.body));
+  const id = created.body.id;
+  assert.equal((await call('POST', `/api/sessions/${id}/run`, { cycles: 30 })).status, 200);
+  for (let i = 0; i < 600 && (await call('GET', `/api/sessions/${id}`)).body.state === 'running'; i++) {
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  const saved = await call('GET', `/api/sessions/${id}/state`);
+  assert.equal(saved.status, 200);
+  const original = (await call('GET', `/api/sessions/${id}/occupation`)).body.samples;
+  assert.equal(original.length, 30);
+
+  const browser = await launchBrowser({ width: 1400, height: 950 });
+  const problems = [];
+  try {
+    const page = await browser.context.newPage();
+    page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+    await page.goto(`${server.base}/`);
+    await page.waitForSelector(`#sessions tr[data-id="${id}"]`);
+
+    // Not JSON: the page says so and names the file; no session is made.
+    const before = (await call('GET', '/api/sessions')).body.sessions.length;
+    await page.setInputFiles('#restore-file',
+      { name: 'notes.txt', mimeType: 'text/plain', buffer: Buffer.from('grains!') });
+    await page.waitForSelector('#toast', { state: 'visible' });
+    assert.match(await page.textContent('#toast'), /^notes\.txt: not a JSON file/);
+    // JSON, but not a state: the server's 400 names the bad key.
+    const wrong = { ...saved.body, format: 'something-else' };
+    await page.setInputFiles('#restore-file', { name: 'wrong.json', mimeType: 'application/json',
+      buffer: Buffer.from(JSON.stringify(wrong)) });
+    await page.waitForFunction(() => /^wrong\.json: /.test(document.getElementById('toast').textContent));
+    assert.match(await page.textContent('#toast'), /state\.format/);
+    assert.equal((await call('GET', '/api/sessions')).body.sessions.length, before);
+
+    // The real file: a new session with the same series, shown at once.
+    await page.setInputFiles('#restore-file', { name: `granserve-${id}-state.json`,
+      mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(saved.body)) });
+    await page.waitForFunction((old) => {
+      const sid = window.granserve?.sessionId;
+      return sid && sid !== old && window.granserve.points === 30;
+    }, id);
+    const copy = await page.evaluate(() => window.granserve.sessionId);
+    await page.waitForSelector(`#sessions tr[data-id="${copy}"].selected`);
+    const restored = (await call('GET', `/api/sessions/${copy}/occupation`)).body.samples;
+    assert.deepEqual(restored, original);
+    assert.equal((await call('GET', `/api/sessions/${copy}`)).body.cycle, saved.body.cycle);
+    assert.deepEqual(problems, []);
+  } finally {
+    await browser.close();
+  }
+});

@@ -299,6 +299,29 @@ async function createSession() {
   return created;
 }
 
+/**
+ * Restores a session from a state file the page (or GET /api/sessions/{id}/state)
+ * saved: POST /api/sessions {"state": document}, then shows the new session.
+ * The server checks the document and names what is wrong with it.
+ */
+async function restoreSession(file) {
+  let doc;
+  try {
+    doc = JSON.parse(await file.text());
+  } catch (e) {
+    throw new Error(`${file.name}: not a JSON file (${e.message})`);
+  }
+  let created;
+  try {
+    created = await api.create({ state: doc });
+  } catch (e) {
+    throw new Error(`${file.name}: ${e.message}`);
+  }
+  await refreshSessions();
+  await selectSession(created.id, created);
+  return created;
+}
+
 // ------------------------------------------------------------ sessions ------
 
 async function refreshSessions() {
@@ -605,6 +628,12 @@ async function main() {
   });
   $('restore-preset').addEventListener('click', () => choosePreset($('preset').value));
   $('create').addEventListener('click', () => guarded(createSession));
+  $('restore-file').addEventListener('change', () => guarded(async () => {
+    const input = $('restore-file');
+    const file = input.files?.[0];
+    input.value = '';  // choosing the same file again restores it again
+    if (file) await restoreSession(file);
+  }));
   $('run').addEventListener('click', () => guarded(async () => {
     // An empty field runs until paused.
     const raw = $('cycles').value.trim();
