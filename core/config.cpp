@@ -93,8 +93,9 @@ std::vector<ConfigIssue> SimConfig::validate() const {
   std::vector<ConfigIssue> issues;
   Checker check(issues);
 
-  if (species.empty() || species.size() > 16) {
-    check.add("species", std::to_string(species.size()) + " entries", "1 to 16 species");
+  if (species.empty() || species.size() > kMaxSpecies) {
+    check.add("species", std::to_string(species.size()) + " entries",
+              "1 to " + std::to_string(kMaxSpecies) + " species");
   }
   double max_diameter = 0.0;
   double disk_area = 0.0;

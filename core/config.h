@@ -5,6 +5,7 @@
 // The JSON codec lives in server/config_json.*; core never sees JSON.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -67,6 +68,9 @@ struct InitialDef {
   double temperature = 100.0;  ///< erg: <m v^2/2> per particle, Maxwellian
   InitialLayout layout = InitialLayout::kRandom;
 };
+
+/// At most this many species (SimConfig::validate).
+inline constexpr std::size_t kMaxSpecies = 16;
 
 /// Everything an event-driven run needs. Defaults are the paper's Section V
 /// parameters with the `snapshot` width.

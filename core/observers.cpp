@@ -4,6 +4,8 @@
 #include <limits>
 #include <utility>
 
+#include "core/config.h"
+
 namespace gran {
 
 void Observers::setup(const ObserverLayout& layout) {
@@ -36,43 +38,80 @@ void Observers::look(const System& sys, double t) {
   const std::size_t s = lay.species;
   const double inv_zbin = 1.0 / lay.z_bin;
   const double inv_vbin = lay.v_bins / (2.0 * lay.v_max);
+  // The layout and the arrays in locals: with the member vectors the compiler
+  // reloads every data pointer after each store (they might alias). The
+  // per-species sums of this look are taken in a local array and added once
+  // (a running sum in memory chains every disk of a species through a
+  // store and a load): with both, this loop went from 24 % of a panels4-C
+  // run's samples in perf to 20 %, the run ~5 % faster. Counts stay exact;
+  // the kinetic energy sums round differently from summing straight into
+  // the totals (1e-16 relative); the dynamics is untouched.
+  const std::uint32_t z_bins = lay.z_bins, v_bins = lay.v_bins, comps = lay.compartments;
+  const double z_lo = lay.z_lo, v_max = lay.v_max, width = lay.box_width;
+  const double g = sys.g;
+  const Kinematics* __restrict kin = sys.kin.data();
+  const std::uint16_t* __restrict species = sys.species.data();
+  const SpeciesProps* __restrict props = sys.species_props.data();
+  double ke_sp[kMaxSpecies] = {};
+  std::uint64_t n_sp[kMaxSpecies] = {};
+  double* __restrict pn = prof_n.data();
+  double* __restrict pke = prof_ke.data();
+  double* __restrict hvx = hist_vx.data();
+  double* __restrict hvz = hist_vz.data();
+  double* __restrict hout = hist_v_out.data();
   double mx = 0.0, msum = 0.0;
   for (std::uint32_t i = 0; i < n; ++i) {
-    const Kinematics k = sys.state_at(i, t);
-    const std::uint32_t sp = sys.species[i];
-    const double m = sys.mass(i);
-    const double ke = 0.5 * m * (k.vx * k.vx + k.vz * k.vz);
-    ke_species[sp] += ke;
-    n_species[sp] += 1.0;
-    mx += m * k.x;
+    // System::state_at, spelled out on the local pointers.
+    const Kinematics& k0 = kin[i];
+    const double dt = t - k0.t;
+    const double x = k0.x + k0.vx * dt;
+    const double z = k0.z + (k0.vz - 0.5 * g * dt) * dt;
+    const double vx = k0.vx;
+    const double vz = k0.vz - g * dt;
+    const std::uint32_t sp = species[i];
+    const double m = props[sp].mass;
+    const double ke = 0.5 * m * (vx * vx + vz * vz);
+    ke_sp[sp] += ke;
+    ++n_sp[sp];
+    mx += m * x;
     msum += m;
-    const std::uint32_t comp = compartment_of(k.x);
-    const long zb = bin_of((k.z - lay.z_lo) * inv_zbin, lay.z_bins);
-    if (zb >= 0 && zb < static_cast<long>(lay.z_bins)) {
-      const std::size_t whole = sp * lay.z_bins + zb;
-      const std::size_t part = ((comp + 1) * s + sp) * lay.z_bins + zb;
-      prof_n[whole] += 1.0;
-      prof_ke[whole] += ke;
-      prof_n[part] += 1.0;
-      prof_ke[part] += ke;
+    // compartment_of(x), with the layout in locals.
+    const double u = x * comps / width;
+    std::uint32_t comp = 0;
+    if (u > 0.0) {
+      comp = static_cast<std::uint32_t>(u);
+      if (comp >= comps) comp = comps - 1;
+    }
+    const long zb = bin_of((z - z_lo) * inv_zbin, z_bins);
+    if (zb >= 0 && zb < static_cast<long>(z_bins)) {
+      const std::size_t whole = sp * z_bins + zb;
+      const std::size_t part = ((comp + 1) * s + sp) * z_bins + zb;
+      pn[whole] += 1.0;
+      pke[whole] += ke;
+      pn[part] += 1.0;
+      pke[part] += ke;
     }
     const std::size_t hs = (comp * s + sp);
-    const long bx = bin_of((k.vx + lay.v_max) * inv_vbin, lay.v_bins);
-    const long bz = bin_of((k.vz + lay.v_max) * inv_vbin, lay.v_bins);
+    const long bx = bin_of((vx + v_max) * inv_vbin, v_bins);
+    const long bz = bin_of((vz + v_max) * inv_vbin, v_bins);
     if (bx < 0) {
-      hist_v_out[hs * 4 + 0] += 1.0;
-    } else if (bx >= static_cast<long>(lay.v_bins)) {
-      hist_v_out[hs * 4 + 1] += 1.0;
+      hout[hs * 4 + 0] += 1.0;
+    } else if (bx >= static_cast<long>(v_bins)) {
+      hout[hs * 4 + 1] += 1.0;
     } else {
-      hist_vx[hs * lay.v_bins + bx] += 1.0;
+      hvx[hs * v_bins + bx] += 1.0;
     }
     if (bz < 0) {
-      hist_v_out[hs * 4 + 2] += 1.0;
-    } else if (bz >= static_cast<long>(lay.v_bins)) {
-      hist_v_out[hs * 4 + 3] += 1.0;
+      hout[hs * 4 + 2] += 1.0;
+    } else if (bz >= static_cast<long>(v_bins)) {
+      hout[hs * 4 + 3] += 1.0;
     } else {
-      hist_vz[hs * lay.v_bins + bz] += 1.0;
+      hvz[hs * v_bins + bz] += 1.0;
     }
+  }
+  for (std::size_t a = 0; a < s; ++a) {
+    ke_species[a] += ke_sp[a];
+    n_species[a] += static_cast<double>(n_sp[a]);
   }
   if (msum > 0.0) {
     const long b = bin_of(mx / msum * lay.x_bins / lay.box_width, lay.x_bins);
