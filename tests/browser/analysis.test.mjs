@@ -107,7 +107,8 @@ test('the page computes, draws and cancels phase diagrams', { timeout: 180000 },
   assert.equal((await call('DELETE', `/api/phase-diagrams/${posted.body.id}`)).status, 204);
   const result = oracle.result;
   assert.equal(result.grid.length, 36);
-  const classes = [...new Set(result.grid.map((p) => (p.converged === false ? 'unconverged' : p.regime)))].sort();
+  const classes = [...new Set(result.grid.map((p) => p.regime))].sort();
+  const unconverged = result.grid.filter((p) => p.converged === false).length;
   // phase1 (fig. phase1) has a symmetric region at low R_MF and an
   // asymmetric one at high R_MF for every mass ratio on its grid.
   assert.ok(classes.includes('symmetric') && classes.includes('asymmetric'), classes.join());
@@ -153,6 +154,9 @@ test('the page computes, draws and cancels phase diagrams', { timeout: 180000 },
       await page.textContent('#pd-error'));
     assert.equal(await page.isVisible('#pd-error'), false, 'the old error is cleared');
     assert.equal(await page.getAttribute('#pd-canvas', 'data-drawn'), '36');
+    // Points without a verdict keep their best guess's colour and are hatched.
+    assert.equal(await page.getAttribute('#pd-canvas', 'data-unconverged'), String(unconverged));
+    assert.equal((await page.$$('#pd-legend li[data-hatch]')).length, unconverged > 0 ? 1 : 0);
 
     // The legend lists exactly the regimes of the result and its transition kinds.
     const legend = await page.$$eval('#pd-legend li[data-regime]',

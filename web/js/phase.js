@@ -1,8 +1,10 @@
 // The phase-diagram panel: POST /api/phase-diagrams for phase1 or phase2 on
 // an nx x ny grid, GET the job every 300 ms for its progress, DELETE to
 // cancel; once done, the `gransim phase` document (docs/mean-field.md) is
-// drawn on a canvas: one colour per regime (points with converged: false as
-// "unconverged"), x = m2/m1 or N2/N linear, R_MF logarithmic, the bisected
+// drawn on a canvas: one colour per regime (a point with converged: false in
+// the colour of its best verdict, hatched: the run ended at its horizon
+// without settling, e.g. frozen near the symmetric state at large R_MF),
+// x = m2/m1 or N2/N linear, R_MF logarithmic, the bisected
 // transitions joined into lines by kind (below -> above), the Hopf and
 // pitchfork points as markers, a legend, and a link that downloads the
 // document. Server errors (4xx with {"error": {"message"}}) are shown in the
@@ -22,9 +24,9 @@ export const REGIME_COLOURS = {
   symmetric: '#56b4e9',
   oscillating: '#e69f00',
   asymmetric: '#009e73',
-  unconverged: '#b8b8b8',
 };
-const REGIME_ORDER = ['symmetric', 'oscillating', 'asymmetric', 'unconverged'];
+const REGIME_ORDER = ['symmetric', 'oscillating', 'asymmetric'];
+const HATCH = 'rgba(0,0,0,0.45)';  // over the cells of points without a verdict
 // Transition lines by the regimes they separate; other pairs are drawn solid.
 const LINE_DASH = {
   'symmetric|asymmetric': [],
@@ -40,9 +42,26 @@ let downloadUrl = null;
 
 const fmt = (v, d = 3) => (v == null || !Number.isFinite(v) ? '–' : Number(v.toPrecision(d)).toString());
 
-/** A point's class: its regime, or "unconverged" when the run gave no verdict. */
+/** A point's colour class: its regime (the best verdict when not converged). */
 export function regimeOf(point) {
-  return point.converged === false ? 'unconverged' : point.regime;
+  return point.regime;
+}
+
+/** Diagonal lines across the rectangle (x, y, w, h), clipped to it. */
+function hatch(ctx, x, y, w, h) {
+  ctx.save();
+  ctx.beginPath();
+  ctx.rect(x, y, w, h);
+  ctx.clip();
+  ctx.strokeStyle = HATCH;
+  ctx.lineWidth = 1;
+  ctx.beginPath();
+  for (let d = -h; d < w; d += 7) {
+    ctx.moveTo(x + d, y + h);
+    ctx.lineTo(x + d + h, y);
+  }
+  ctx.stroke();
+  ctx.restore();
 }
 
 function updateVisibility() {
@@ -265,6 +284,7 @@ function draw(result) {
 
   // Cells, rounded to whole pixels so that neighbours meet without seams.
   const counts = {};
+  let unsettled = 0;
   for (const p of grid) {
     const cls = regimeOf(p);
     counts[cls] = (counts[cls] ?? 0) + 1;
@@ -276,7 +296,12 @@ function draw(result) {
     const bottom = Math.round(py(ye[j]));
     ctx.fillStyle = REGIME_COLOURS[cls] ?? '#ff00ff';
     ctx.fillRect(left, top, right - left, bottom - top);
+    if (p.converged === false) {
+      hatch(ctx, left, top, right - left, bottom - top);
+      ++unsettled;
+    }
   }
+  canvas.dataset.unconverged = String(unsettled);
 
   // Transitions: one line per (below, above) pair through its columns.
   ctx.save();
@@ -356,12 +381,12 @@ function draw(result) {
   ctx.restore();
 
   canvas.dataset.drawn = String(grid.length);
-  fillLegend(counts, lines, result);
+  fillLegend(counts, unsettled, lines, result);
   setDownload(result);
   $('pd-figure').hidden = false;
 }
 
-function fillLegend(counts, lines, result) {
+function fillLegend(counts, unsettled, lines, result) {
   const ul = $('pd-legend');
   ul.textContent = '';
   const item = (attrs, swatch, text) => {
@@ -386,6 +411,12 @@ function fillLegend(counts, lines, result) {
     s.innerHTML = inner;
     return s;
   };
+  if (unsettled) {
+    item({ hatch: 'unconverged' }, svg(`<rect x="8" y="0" width="14" height="12" fill="#fff"
+      stroke="rgb(0 0 0 / 0.25)"/><path d="M8 12 L20 0 M8 5 L13 0 M15 12 L22 5" stroke="${HATCH}"/>`),
+    `hatched: no verdict within the run's horizon, best guess shown (${unsettled} point` +
+      `${unsettled === 1 ? '' : 's'}; "converged": false in the JSON)`);
+  }
   for (const [key, pts] of lines) {
     const [below, above] = key.split('|');
     const onsets = [...new Set(pts.map((t) => t.onset).filter(Boolean))].join(', ');
