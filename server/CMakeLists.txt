@@ -3,6 +3,7 @@ add_library(granserve_lib STATIC
   # foundation
   config_json.cpp
   http_server.cpp
+  http_query.cpp
   json_path.cpp
   json_reader.cpp
   presets.cpp

@@ -19,6 +19,7 @@
 #include "core/profiles.h"
 #include "server/analysis_json.h"
 #include "server/api_errors.h"
+#include "server/http_query.h"
 #include "server/sample_series.h"
 #include "server/session.h"
 #include "server/session_manager.h"
@@ -39,21 +40,7 @@ void send(httplib::Response& res, const json& body) {
 class Query {
  public:
   Query(const httplib::Request& req, std::initializer_list<const char*> allowed) : req_(req) {
-    for (const auto& [key, value] : req.params) {
-      if (key == "_") continue;  // a cache-buster, as everywhere in the API
-      bool known = false;
-      std::string list;
-      for (const char* a : allowed) {
-        known = known || key == a;
-        list += (list.empty() ? "" : ", ") + std::string(a);
-      }
-      if (!known) {
-        throw ApiError(
-            400,
-            "unknown query parameter \"" + key + "\": allowed " + (list.empty() ? "none" : list),
-            key);
-      }
-    }
+    check_query(req, allowed);
   }
   bool has(const char* name) const { return req_.has_param(name); }
   std::string text(const char* name, const std::string& fallback) const {

@@ -1,5 +1,7 @@
 #include "server/http_server.h"
 
+#include <sys/socket.h>
+
 #include <atomic>
 #include <charconv>
 #include <chrono>
@@ -18,6 +20,7 @@
 #include "server/analysis_api.h"
 #include "server/api_errors.h"
 #include "server/config_json.h"
+#include "server/http_query.h"
 #include "server/json_reader.h"
 #include "server/phase_jobs.h"
 #include "server/presets.h"
@@ -53,23 +56,6 @@ void send_json(httplib::Response& res, int status, const json& body) {
 void send_error(httplib::Response& res) {
   const auto [status, body] = current_exception_to_error();
   send_json(res, status, body);
-}
-
-/// Rejects query parameters outside `allowed` ("_" is always allowed: a
-/// cache-buster). Only for GET and DELETE: httplib also puts the keys of a
-/// form-encoded body (curl -d without a Content-Type) into params.
-void check_query(const httplib::Request& req, std::initializer_list<const char*> allowed) {
-  for (const auto& [key, value] : req.params) {
-    if (key == "_") continue;
-    bool known = false;
-    for (const char* a : allowed) known = known || key == a;
-    if (!known) {
-      std::string list;
-      for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      throw ApiError(400, "unknown query parameter \"" + key + "\": allowed " +
-                              (list.empty() ? "none" : list), key);
-    }
-  }
 }
 
 std::uint64_t parse_uint(const std::string& name, const std::string& text, std::uint64_t lo,
@@ -241,7 +227,8 @@ void HttpServer::Impl::install_routes() {
     send_json(res, 200, {{"status", "ok"}, {"version", granserve_version()}});
   });
 
-  route("GET", "/api/openapi.json", [](const httplib::Request&, httplib::Response& res) {
+  route("GET", "/api/openapi.json", [](const httplib::Request& req, httplib::Response& res) {
+    check_query(req, {});
     res.status = 200;
     res.set_content(openapi_json_text(), "application/json");
   });
@@ -273,6 +260,7 @@ void HttpServer::Impl::install_routes() {
   });
 
   route("POST", "/api/sessions", [this](const httplib::Request& req, httplib::Response& res) {
+    check_query(req, {});
     const json body = parse_json_object(req.body);
     auto session = sessions->create(body);
     res.set_header("Location", "/api/sessions/" + session->id());
@@ -299,12 +287,14 @@ void HttpServer::Impl::install_routes() {
 
   route("PATCH", sid + "/config", [this](const httplib::Request& req, httplib::Response& res) {
     auto session = sessions->get(req.matches[1]);
+    check_query(req, {});
     const json patch = parse_json_object(req.body);
     send_json(res, 200, session->patch_config(patch));
   });
 
   route("POST", sid + "/run", [this](const httplib::Request& req, httplib::Response& res) {
     auto session = sessions->get(req.matches[1]);
+    check_query(req, {});
     const json body = parse_json_object(req.body);
     std::optional<double> cycles;
     ObjectReader in(body, "");
@@ -326,6 +316,7 @@ void HttpServer::Impl::install_routes() {
 
   route("POST", sid + "/pause", [this](const httplib::Request& req, httplib::Response& res) {
     auto session = sessions->get(req.matches[1]);
+    check_query(req, {});
     expect_empty_body(req);
     session->pause();
     send_json(res, 200, session->status());
@@ -333,6 +324,7 @@ void HttpServer::Impl::install_routes() {
 
   route("POST", sid + "/reset", [this](const httplib::Request& req, httplib::Response& res) {
     auto session = sessions->get(req.matches[1]);
+    check_query(req, {});
     expect_empty_body(req);
     session->reset();
     send_json(res, 200, session->status());
@@ -552,6 +544,14 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
     }
   }
 
+  // httplib's default socket options add SO_REUSEPORT, with which a second
+  // granserve on a port in use starts too and the kernel splits the
+  // connections between the two. SO_REUSEADDR alone only allows a restart
+  // while old connections linger in TIME_WAIT.
+  http.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<void*>(&yes), sizeof(yes));
+  });
   http.set_payload_max_length(static_cast<std::size_t>(s.options.max_body_mib) << 20);
   http.set_keep_alive_timeout(2);
   http.new_task_queue = [threads = s.options.threads] {

@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "server/api_errors.h"
+#include "server/http_query.h"
 #include "server/json_reader.h"
 
 namespace gran {
@@ -41,14 +42,6 @@ namespace {
 void send(httplib::Response& res, int status, const json& body) {
   res.status = status;
   res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
-}
-
-void no_query(const httplib::Request& req) {
-  for (const auto& [key, value] : req.params) {
-    if (key != "_") {
-      throw ApiError(400, "unknown query parameter \"" + key + "\": allowed none", key);
-    }
-  }
 }
 
 /// The body's document: the preset (a mean-field one) with `config` merged
@@ -247,23 +240,23 @@ void PhaseJobs::worker_main() {
 void install_phase_routes(const AddRoute& route, PhaseJobs& jobs) {
   PhaseJobs* p = &jobs;
   route("POST", "/api/phase-diagrams", [p](const httplib::Request& req, httplib::Response& res) {
-    no_query(req);
+    check_query(req, {});
     const json status = p->create(parse_json_object(req.body));
     res.set_header("Location", "/api/phase-diagrams/" + status["id"].get<std::string>());
     send(res, 202, status);
   });
   route("GET", "/api/phase-diagrams", [p](const httplib::Request& req, httplib::Response& res) {
-    no_query(req);
+    check_query(req, {});
     send(res, 200, {{"phase_diagrams", p->list()}, {"max_jobs", p->max_jobs()}});
   });
   route("GET", "/api/phase-diagrams/([^/]+)",
         [p](const httplib::Request& req, httplib::Response& res) {
-          no_query(req);
+          check_query(req, {});
           send(res, 200, p->get(req.matches[1]));
         });
   route("DELETE", "/api/phase-diagrams/([^/]+)",
         [p](const httplib::Request& req, httplib::Response& res) {
-          no_query(req);
+          check_query(req, {});
           p->remove(req.matches[1]);
           res.status = 204;
         });

@@ -161,6 +161,53 @@ TEST(HttpApi, AStateOfSeveralMiBRestoresUnderTheDefaultBound) {
             get(g, "/api/sessions/" + id + "/occupation").body["samples"]);
 }
 
+TEST(HttpApi, ASecondServerOnAPortInUseDoesNotStart) {
+  ServerGuard g;
+  gran::ServerOptions o = test_options();
+  o.port = g.port();
+  gran::HttpServer second(o);
+  // Two listeners on one port would split the connections between them.
+  EXPECT_THROW(second.bind(), std::runtime_error);
+  EXPECT_EQ(get(g, "/api/health").status, 200);
+}
+
+TEST(HttpApi, EveryRouteRejectsUnknownQueryParameters) {
+  ServerGuard g;
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 2}}).status, 200);
+  wait_until_stopped(g, "s1");
+  expect_error(post(g, "/api/sessions?x=1", json{{"preset", "snapshot"}}), 400, "x");
+  expect_error(post(g, "/api/sessions/s1/run?foo=1", json{{"cycles", 1}}), 400, "foo");
+  expect_error(post(g, "/api/sessions/s1/pause?foo=1", json::object()), 400, "foo");
+  expect_error(post(g, "/api/sessions/s1/reset?foo=1", json::object()), 400, "foo");
+  expect_error(patch(g, "/api/sessions/s1/config?x=1", json{{"drive", {{"frequency", 50}}}}),
+               400, "x");
+  expect_error(get(g, "/api/openapi.json?x=1"), 400, "x");
+  expect_error(post(g, "/api/phase-diagrams?x=1", json{{"preset", "phase1"}}), 400, "x");
+  // A percent-encoded key is named decoded; "_" stays a cache-buster.
+  expect_error(get(g, "/api/sessions?a%20b=1"), 400, "a b");
+  EXPECT_EQ(get(g, "/api/sessions?_=17").status, 200);
+  // None of the rejected calls changed the session: two cycles, two samples.
+  const json st = get(g, "/api/sessions/s1").body;
+  EXPECT_EQ(st["samples"], 2);
+  EXPECT_EQ(st["state"], "finished");
+}
+
+TEST(HttpApi, AJsonBodySentAsAFormIsStillJson) {
+  // curl -d without -H 'Content-Type: application/json' labels the body
+  // application/x-www-form-urlencoded; httplib then also reads its text as
+  // form keys, which must not count as query parameters.
+  ServerGuard g;
+  const std::string form = "application/x-www-form-urlencoded";
+  const Reply s = to_reply(g.client().Post("/api/sessions", R"({"preset": "snapshot"})", form));
+  EXPECT_EQ(s.status, 201) << s.text;
+  const Reply p = to_reply(g.client().Post(
+      "/api/phase-diagrams", R"({"preset": "phase1", "config": {"sweep": {"nx": 2, "ny": 2}}})",
+      form));
+  EXPECT_EQ(p.status, 202) << p.text;
+  const Reply r = to_reply(g.client().Post("/api/sessions/s1/run", R"({"cycles": 1})", form));
+  EXPECT_EQ(r.status, 200) << r.text;
+}
+
 TEST(HttpApi, UnknownSessionsAndRoutesGive404) {
   ServerGuard g;
   for (const char* path : {"/api/sessions/s99", "/api/sessions/s99/occupation",
