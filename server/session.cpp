@@ -401,8 +401,23 @@ json Session::patch_config(const json& patch) {
       throw ApiError(400, "model: a session's model cannot change; create a new session", "model");
     }
   }
+  // An empty patch changes nothing, before or after the first run.
+  if (leaves.empty() || (leaves.size() == 1 && leaves[0].empty())) return describe();
   bool fresh = false;
   EngineSpec base;
+  {
+    std::lock_guard lock(mu_);
+    if (closing_) throw ApiError(404, "session " + id_ + " was deleted");
+    base = spec_;
+  }
+  // What is wrong with the patch itself (unknown key, type, range) is a 400
+  // whatever the session's state; only a valid change of a key that cannot
+  // change now is a 409.
+  {
+    EngineSpec trial = base;
+    trial.config.merge_patch(patch);
+    check_config(trial);
+  }
   {
     std::lock_guard lock(mu_);
     if (closing_) throw ApiError(404, "session " + id_ + " was deleted");
@@ -425,7 +440,6 @@ json Session::patch_config(const json& patch) {
       }
     }
   }
-  if (leaves.empty() || (leaves.size() == 1 && leaves[0].empty())) return describe();
   if (fresh) {
     on_worker([this, base, patch](SessionEngine& engine) {
       EngineSpec spec = base;

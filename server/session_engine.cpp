@@ -13,6 +13,7 @@
 #include "server/config_json.h"
 #include "server/json_reader.h"
 #include "server/mean_field_engine.h"
+#include "server/mean_field_json.h"
 
 namespace gran {
 
@@ -341,6 +342,16 @@ std::unique_ptr<SessionEngine> make_engine(const EngineSpec& spec) {
   SimConfig config = edmd_config(spec.config);
   Simulation sim(config, sampling_for(spec.sample_every));
   return std::make_unique<EdmdEngine>(std::move(config), spec.sample_every, std::move(sim));
+}
+
+void check_config(const EngineSpec& spec) {
+  if (spec.model == SessionModel::kMeanField) {
+    json doc = spec.config;
+    doc["model"] = "meanfield";
+    mean_field_params_from_json(doc);
+    return;
+  }
+  throw_if_invalid(edmd_config(spec.config));
 }
 
 std::unique_ptr<SessionEngine> load_engine(const EngineSpec& spec, const std::string& saved) {

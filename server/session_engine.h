@@ -102,6 +102,9 @@ class SessionEngine {
 
 /// Builds an engine; throws FieldError / ConfigError naming the bad key.
 std::unique_ptr<SessionEngine> make_engine(const EngineSpec& spec);
+/// The checks of make_engine on the config document alone (unknown keys,
+/// types, ranges), without building anything: throws the same FieldError.
+void check_config(const EngineSpec& spec);
 /// Rebuilds an engine from save(); `spec` is the config the session reported
 /// (live values included). Throws std::runtime_error when `saved` is damaged.
 std::unique_ptr<SessionEngine> load_engine(const EngineSpec& spec, const std::string& saved);

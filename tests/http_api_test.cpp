@@ -351,6 +351,15 @@ TEST(HttpApi, PatchConfigBeforeTheFirstRunRebuildsAfterwardsOnlyLiveKeys) {
   expect_error(patch(g, "/api/sessions/s1/config", json{{"drive", {{"frequency", -1.0}}}}), 400,
                "drive.frequency");
   EXPECT_EQ(get(g, "/api/sessions/s1/config").body["config"]["drive"]["frequency"], 47.0);
+  // What is wrong with the patch itself stays a 400 after the first run; an
+  // empty patch changes nothing.
+  expect_error(patch(g, "/api/sessions/s1/config", json{{"nokey", 1}}), 400, "nokey");
+  expect_error(patch(g, "/api/sessions/s1/config", json{{"gravity", "x"}}), 400, "gravity");
+  expect_error(patch(g, "/api/sessions/s1/config", json{{"drive", {{"phase", 1}}}}), 400,
+               "drive.phase");
+  r = patch(g, "/api/sessions/s1/config", json::object());
+  EXPECT_EQ(r.status, 200) << r.text;
+  EXPECT_TRUE(r.body["changes"].empty());
   // After a reset any key may change again.
   ASSERT_EQ(post(g, "/api/sessions/s1/reset", json::object()).status, 200);
   EXPECT_EQ(patch(g, "/api/sessions/s1/config", json{{"gravity", 500.0}}).status, 200);
