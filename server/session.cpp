@@ -217,6 +217,7 @@ void Session::worker_main() {
     }
     const double target = target_cycle_;
     const std::uint64_t budget = budget_;
+    in_chunk_ = true;
     lock.unlock();
 
     scratch.clear();
@@ -240,6 +241,7 @@ void Session::worker_main() {
     const std::uint64_t done_events = engine_->events() - e0;
 
     lock.lock();
+    in_chunk_ = false;
     rows_.append(scratch);
     t_ = engine_->time();
     cycle_ = engine_->cycle();
@@ -351,7 +353,7 @@ void Session::run(std::optional<double> cycles) {
 }
 
 void Session::pause() {
-  std::lock_guard lock(mu_);
+  std::unique_lock lock(mu_);
   if (state_ != SessionState::kRunning) {
     throw ApiError(409, std::string("session ") + id_ + " is " + to_string(state_) +
                             ", not running: nothing to pause");
@@ -359,6 +361,10 @@ void Session::pause() {
   state_ = SessionState::kPaused;
   ++version_;
   news_cv_.notify_all();
+  // Answer once the chunk in progress (~kChunkSeconds) has been stored, so
+  // that the status the caller gets, and the series it reads next, are where
+  // the session stopped. Bounded: a chunk ends by its event budget.
+  news_cv_.wait_for(lock, std::chrono::seconds(10), [&] { return !in_chunk_ || closing_; });
 }
 
 void Session::reset() {

@@ -151,6 +151,7 @@ class Session {
   std::unique_ptr<SessionEngine> engine_;  // touched by the worker only once started
   std::thread worker_;
   bool closing_ = false;
+  bool in_chunk_ = false;  // the worker is advancing the engine (outside mu_)
 
   SessionState state_ = SessionState::kIdle;
   std::string error_;

@@ -288,11 +288,16 @@ TEST(HttpApi, RunUntilPausedThenResume) {
   ASSERT_EQ(r.status, 200);
   EXPECT_EQ(r.body["state"], "paused");
   expect_error(post(g, "/api/sessions/s1/pause", json::object()), 409);
-  // The worker may finish the chunk it was in; then nothing moves.
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  const double c1 = get(g, "/api/sessions/s1").body["cycle"];
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  EXPECT_EQ(get(g, "/api/sessions/s1").body["cycle"], c1);
+  // The answer comes once the worker's chunk is stored: it is where the
+  // session stopped, and nothing moves afterwards.
+  const json paused = r.body;
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const json later = get(g, "/api/sessions/s1").body;
+  EXPECT_EQ(later["cycle"], paused["cycle"]);
+  EXPECT_EQ(later["samples"], paused["samples"]);
+  EXPECT_EQ(later["events"], paused["events"]);
+  EXPECT_EQ(get(g, "/api/sessions/s1/occupation").body["samples"].size(),
+            paused["samples"].get<std::size_t>());
   // A paused run of N cycles resumes towards its target.
   ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 1000000}}).status, 200);
   ASSERT_EQ(post(g, "/api/sessions/s1/pause", json::object()).status, 200);
