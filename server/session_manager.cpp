@@ -14,6 +14,11 @@ namespace gran {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+namespace {
+// In the data dir beside sessions/: the number of the next session id.
+constexpr const char* kNextIdFile = "next-session-number";
+}  // namespace
+
 std::uint64_t session_number(const std::string& id) {
   if (id.size() < 2 || id.size() > 19 || id[0] != 's') return 0;
   std::uint64_t n = 0;
@@ -145,6 +150,9 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
   } catch (...) {
     std::lock_guard lock(mu_);
     --pending_;
+    // A refused request does not use up an id (unless a later one was given
+    // out meanwhile): ids stay s1, s2, ... in the order sessions were made.
+    if (session_number(id) + 1 == next_number_) --next_number_;
     throw;
   }
 }
@@ -205,6 +213,16 @@ int SessionManager::restore_all(std::ostream& log) {
     }
   }
   std::sort(files.begin(), files.end());
+  // The next id survives a restart, so that an id deleted before it is never
+  // given to a new session (a script holding it would reach a stranger).
+  {
+    std::ifstream in(fs::path(data_dir_) / kNextIdFile);
+    std::uint64_t n = 0;
+    if (in >> n) {
+      std::lock_guard lock(mu_);
+      next_number_ = std::max<std::uint64_t>(next_number_, n);
+    }
+  }
   int restored = 0;
   for (const fs::path& file : files) {
     const std::string id = file.stem().string();
@@ -260,6 +278,12 @@ int SessionManager::save_all(std::ostream& log) {
     if (!written.count(id)) fs::remove(dir / (id + ".json"), ec);
   }
   on_disk_ = written;
+  std::ofstream next(fs::path(data_dir_) / kNextIdFile, std::ios::trunc);
+  next << next_number_ << "\n";
+  if (!next) {
+    log << "granserve: cannot write " << (fs::path(data_dir_) / kNextIdFile).string()
+        << ": ids of deleted sessions may be given again after a restart\n";
+  }
   return saved;
 }
 

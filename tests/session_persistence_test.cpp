@@ -79,6 +79,19 @@ TEST(SessionPersistence, SessionsSurviveARestart) {
   ASSERT_EQ(list.size(), 2u);
   EXPECT_EQ(list[0]["id"], "s2");
   EXPECT_EQ(list[1]["id"], "s3");
+  // The newest session deleted before a restart: its id is not given again.
+  EXPECT_EQ(del(g, "/api/sessions/s3").status, 204);
+  g.stop();
+  EXPECT_EQ(g.server().save_sessions(), 1);
+  ServerGuard again(with_data_dir(dir.path()));
+  EXPECT_EQ(create(again, json{{"preset", "snapshot"}}), "s4");
+}
+
+TEST(SessionPersistence, ARefusedCreationUsesUpNoId) {
+  ServerGuard g;  // s1 is the default session
+  expect_error(post(g, "/api/sessions", json{{"preset", "snapshot"}, {"seed", -1}}), 400);
+  expect_error(post(g, "/api/sessions", json{{"preset", "no-such"}}), 400, "preset");
+  EXPECT_EQ(create(g, json{{"preset", "snapshot"}}), "s2");
 }
 
 TEST(SessionPersistence, UnreadableFilesAreKeptAsideNotLost) {
