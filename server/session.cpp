@@ -546,7 +546,9 @@ json Session::state_document(bool with_samples) {
       {"run",
        {{"requested_cycles", requested_cycles_ ? json(*requested_cycles_) : json()},
         {"start_cycle", start_cycle_},
-        {"target_cycle", nullable(target_cycle_)}}},
+        {"target_cycle", nullable(target_cycle_)},
+        {"wall_seconds", run_wall_seconds_},
+        {"cpu_seconds", cpu_seconds_}}},
       {"t", t_},
       {"cycle", cycle_},
       {"events", events_},
@@ -597,7 +599,7 @@ std::unique_ptr<Session> Session::restore(std::string id, const json& doc) {
     std::string error;
     if (const json* e = in.get("error"); e && e->is_string()) error = e->get<std::string>();
     std::optional<double> requested;
-    double start_cycle = 0.0, target_cycle = 0.0;
+    double start_cycle = 0.0, target_cycle = 0.0, wall_seconds = 0.0, cpu_seconds = 0.0;
     if (const json* run = in.get("run")) {
       ObjectReader r(*run, "state.run");
       if (const json* q = r.get("requested_cycles"); q && !q->is_null()) {
@@ -614,6 +616,11 @@ std::unique_ptr<Session> Session::restore(std::string id, const json& doc) {
           throw FieldError("state.run.target_cycle", "expected a number or null");
         }
       }
+      // Absent in documents saved before they were kept: 0.
+      r.number("wall_seconds", wall_seconds);
+      r.number("cpu_seconds", cpu_seconds);
+      if (!(wall_seconds >= 0.0)) throw FieldError("state.run.wall_seconds", "expected >= 0");
+      if (!(cpu_seconds >= 0.0)) throw FieldError("state.run.cpu_seconds", "expected >= 0");
       r.finish();
     }
     in.string("engine", engine_text);
@@ -684,6 +691,8 @@ std::unique_ptr<Session> Session::restore(std::string id, const json& doc) {
     session->requested_cycles_ = requested;
     session->start_cycle_ = start_cycle;
     session->target_cycle_ = target_cycle;
+    session->run_wall_seconds_ = wall_seconds;
+    session->cpu_seconds_ = cpu_seconds;
     session->start_worker(std::move(engine));
     return session;
   } catch (const FieldError& e) {

@@ -484,6 +484,10 @@ TEST(HttpApi, StateRoundTripContinuesBitIdentically) {
   EXPECT_EQ(restored.body["cycle"], state.body["cycle"]);
   EXPECT_EQ(restored.body["config"], state.body["config"]);
   EXPECT_EQ(restored.body["changes"].size(), 1u);
+  // The CPU and wall time spent so far come along ("since t = 0").
+  EXPECT_GT(state.body["run"]["cpu_seconds"].get<double>(), 0.0);
+  EXPECT_EQ(restored.body["progress"]["cpu_seconds"], state.body["run"]["cpu_seconds"]);
+  EXPECT_EQ(restored.body["progress"]["wall_seconds"], state.body["run"]["wall_seconds"]);
   for (const std::string& s : {std::string("s1"), id}) {
     ASSERT_EQ(post(g, "/api/sessions/" + s + "/run", json{{"cycles", 3}}).status, 200);
     wait_until_stopped(g, s);
