@@ -31,7 +31,7 @@ struct SpeciesDef {
 };
 
 struct BoxDef {
-  double width = 34.0;    ///< Lx, cm: the whole box, all compartments
+  double width = 17.0;    ///< Lx, cm (34 sigma, the snapshot box): the whole box, all compartments
   double height = 41.2;   ///< Lz, cm
   bool periodic_x = false;
   bool periodic_z = false;

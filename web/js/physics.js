@@ -4,7 +4,7 @@
 /** Defaults of core/config.h (the paper's Section V), cm g s Hz erg. */
 export const EDMD_DEFAULTS = Object.freeze({
   gravity: 981.0,
-  box: { width: 34.0, height: 41.2 },
+  box: { width: 17.0, height: 41.2 },
   barrier: { height: 6.0, thickness: 0.0 },
   restitution: { r: 0.85 },
   drive: { amplitude: 0.2, frequency: 47.0 },
