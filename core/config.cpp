@@ -1,7 +1,8 @@
 #include "core/config.h"
 
 #include <cmath>
-#include <sstream>
+
+#include "core/format.h"
 
 namespace gran {
 
@@ -37,12 +38,7 @@ const char* to_string(InitialLayout layout) {
 
 namespace {
 
-std::string show(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
+std::string show(double value) { return shortest(value); }
 
 // Collects issues with a uniform wording; each check names the field.
 class Checker {

@@ -55,6 +55,7 @@
 #include "core/collide.h"
 #include "core/drive.h"
 #include "core/event_queue.h"
+#include "core/format.h"
 #include "core/invariants.h"
 #include "core/observers.h"
 #include "core/predict.h"
@@ -71,12 +72,7 @@ std::string join_issues(const std::vector<ConfigIssue>& issues) {
   return s;
 }
 
-std::string show(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
+std::string show(double value) { return shortest(value); }
 
 // Uniform in [0, 1) from the top 53 bits.
 inline double uniform01(std::mt19937_64& rng) {

@@ -16,8 +16,10 @@ namespace gran {
 /// A problem with one field of a JSON document. field() is the dotted path.
 class FieldError : public std::runtime_error {
  public:
+  /// The message starts with the field (unless it already does).
   FieldError(std::string field, const std::string& message)
-      : std::runtime_error(field.empty() ? message : field + ": " + message),
+      : std::runtime_error(field.empty() || message.rfind(field, 0) == 0 ? message
+                                                                          : field + ": " + message),
         field_(std::move(field)) {}
   const std::string& field() const { return field_; }
 

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "core/control_parameter.h"
+#include "core/format.h"
 #include "core/simulation.h"
 #include "server/api_errors.h"
 #include "server/config_json.h"
@@ -335,7 +336,7 @@ bool meanfield_sessions_available() { return meanfield_engine_available(); }
 
 std::unique_ptr<SessionEngine> make_engine(const EngineSpec& spec) {
   if (!(spec.sample_every > 0.0) || !(spec.sample_every <= 1e6)) {
-    throw ApiError(400, "sample_every = " + std::to_string(spec.sample_every) +
+    throw ApiError(400, "sample_every = " + shortest(spec.sample_every) +
                             ": allowed a number in (0, 1e6]", "sample_every");
   }
   if (spec.model == SessionModel::kMeanField) return make_meanfield_engine(spec);
