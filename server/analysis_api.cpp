@@ -4,7 +4,6 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <initializer_list>
 #include <memory>
 #include <stdexcept>
@@ -16,6 +15,7 @@
 #include "core/krouskop_talbot.h"
 #include "core/observables.h"
 #include "core/occupation_series.h"
+#include "core/format.h"
 #include "core/profiles.h"
 #include "server/analysis_json.h"
 #include "server/api_errors.h"
@@ -48,7 +48,7 @@ class Query {
   }
   /// A finite number satisfying `ok`, else 400 "name = "v": allowed <what>".
   template <class Ok>
-  double real(const char* name, double fallback, Ok ok, const char* what) const {
+  double real(const char* name, double fallback, Ok ok, const std::string& what) const {
     if (!has(name)) return fallback;
     const std::string v = req_.get_param_value(name);
     double x = 0.0;
@@ -86,13 +86,6 @@ class Query {
  private:
   const httplib::Request& req_;
 };
-
-/// A number as %g writes it (20, not 20.0).
-std::string shortest(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", x);
-  return buf;
-}
 
 /// Windows with a full compartment the energy analysis needs.
 constexpr std::size_t kMinEnergyWindows = 8;
@@ -349,8 +342,11 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
     const json config = session->describe()["config"];
     const double barrier =
         config.contains("barrier") ? config["barrier"].value("height", 0.0) : 0.0;
+    const double height =
+        config.contains("box") ? config["box"].value("height", INFINITY) : INFINITY;
     const double above = q.real(
-        "above", barrier, [](double x) { return x >= 0.0; }, "a height in cm >= 0");
+        "above", barrier, [height](double x) { return x >= 0.0 && x < height; },
+        "a height in cm in [0, box.height = " + shortest(height) + ")");
     std::shared_ptr<Session> reference;
     if (q.has("reference")) {
       const std::string rid = q.text("reference", "");

@@ -150,6 +150,7 @@ TEST(AnalysisApi, BadParameterIs400NamingIt) {
       {"spectrum", "seed=-1"},         {"regime", "discard=1"},
       {"regime", "segments=0"},        {"velocity", "min_count=-1"},
       {"profiles", "above=-2"},        {"profiles", "reference=s99"},
+      {"profiles", "above=100"},  // above the 41.2 cm box
   };
   for (const auto& [analysis, query] : cases) {
     SCOPED_TRACE(analysis + "?" + query);
