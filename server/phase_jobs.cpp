@@ -88,7 +88,12 @@ PhaseSweep server_sweep(const json& doc) {
   try {
     sweep = phase_sweep_from_json(doc);
   } catch (const FieldError& e) {
-    throw ApiError(400, "config." + std::string(e.what()),
+    // The grid's range is gransim phase's; the server's bound is lower.
+    const bool grid = e.field() == "sweep.nx" || e.field() == "sweep.ny";
+    throw ApiError(400,
+                   "config." + std::string(e.what()) +
+                       (grid ? " (on the server at most " + std::to_string(kMaxPhaseGrid) + ")"
+                             : ""),
                    "config" + (e.field().empty() ? "" : "." + e.field()));
   }
   for (const auto& [name, n] : {std::pair{"nx", sweep.nx}, std::pair{"ny", sweep.ny}}) {

@@ -94,6 +94,12 @@ TEST(PhaseApi, BadRequestsAre400NamingTheField) {
   big["config"]["sweep"]["nx"] = 2;
   big["config"]["sweep"]["ny"] = 100;
   expect_error(post(g, "/api/phase-diagrams", big), 400, "config.sweep.ny");
+  // Below the range the message gives the server's bound too.
+  big["config"]["sweep"]["ny"] = 0;
+  r = post(g, "/api/phase-diagrams", big);
+  expect_error(r, 400, "config.sweep.ny");
+  EXPECT_NE(r.body["error"]["message"].get<std::string>().find("on the server at most 64"),
+            std::string::npos) << r.text;
 
   expect_error(post(g, "/api/phase-diagrams", json{{"preset", "panels4-A"}}), 400, "preset");
   expect_error(post(g, "/api/phase-diagrams", json{{"preset", "no-such"}}), 400, "preset");
