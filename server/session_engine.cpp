@@ -189,17 +189,27 @@ class EdmdEngine final : public SessionEngine {
   json apply_live(const json& patch) override {
     SimConfig trial = requested_;
     bool drive = false, restitution = false;
+    // A JSON merge patch: null removes the key, i.e. back to its default,
+    // as before the first run and in POST /api/sessions.
+    const SimConfig defaults;
+    auto read = [](ObjectReader& r, const char* key, double& out, double fallback) {
+      if (const json* v = r.get(key); v && v->is_null()) {
+        out = fallback;
+      } else {
+        r.number(key, out);
+      }
+    };
     ObjectReader in(patch, "");
     if (const json* d = in.get("drive")) {
       ObjectReader dr(*d, "drive");
-      dr.number("amplitude", trial.drive.amplitude);
-      dr.number("frequency", trial.drive.frequency);
+      read(dr, "amplitude", trial.drive.amplitude, defaults.drive.amplitude);
+      read(dr, "frequency", trial.drive.frequency, defaults.drive.frequency);
       dr.finish();
       drive = true;
     }
     if (const json* r = in.get("restitution")) {
       ObjectReader rr(*r, "restitution");
-      rr.number("r", trial.restitution.r);
+      read(rr, "r", trial.restitution.r, defaults.restitution.r);
       rr.finish();
       restitution = true;
     }

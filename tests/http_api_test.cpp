@@ -365,6 +365,14 @@ TEST(HttpApi, PatchConfigBeforeTheFirstRunRebuildsAfterwardsOnlyLiveKeys) {
   r = patch(g, "/api/sessions/s1/config", json::object());
   EXPECT_EQ(r.status, 200) << r.text;
   EXPECT_TRUE(r.body["changes"].empty());
+  // A live key set to null goes back to its default, as in a merge patch
+  // before the first run.
+  ASSERT_EQ(patch(g, "/api/sessions/s1/config", json{{"drive", {{"frequency", 50.0}}}}).status,
+            200);
+  r = patch(g, "/api/sessions/s1/config", json{{"drive", {{"frequency", nullptr}}}});
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.body["config"]["drive"]["frequency"], gran::SimConfig{}.drive.frequency);
+  EXPECT_EQ(r.body["changes"].size(), 2u);
   // After a reset any key may change again.
   ASSERT_EQ(post(g, "/api/sessions/s1/reset", json::object()).status, 200);
   EXPECT_EQ(patch(g, "/api/sessions/s1/config", json{{"gravity", 500.0}}).status, 200);
