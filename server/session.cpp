@@ -172,7 +172,9 @@ auto Session::on_worker(Fn fn) -> decltype(fn(std::declval<SessionEngine&>())) {
   {
     std::lock_guard lock(mu_);
     if (closing_) throw ApiError(404, "session " + id_ + " was deleted");
-    tasks_.push_back([task] { (*task)(); });
+    // The queue holds the only reference: if the worker quits without
+    // running it, destroying it breaks the promise and get() below throws.
+    tasks_.push_back([task = std::move(task)] { (*task)(); });
   }
   work_cv_.notify_all();
   try {
@@ -190,7 +192,13 @@ void Session::worker_main() {
     work_cv_.wait(lock, [&] {
       return closing_ || !tasks_.empty() || state_ == SessionState::kRunning;
     });
-    if (closing_) break;
+    if (closing_) {
+      // Calls still queued get their answer now: destroying a task that
+      // never ran breaks its promise, and on_worker turns that into a 404.
+      // (Left queued, they would wait for ever, holding the session alive.)
+      tasks_.clear();
+      break;
+    }
     if (!tasks_.empty()) {
       std::vector<std::function<void()>> tasks;
       tasks.swap(tasks_);

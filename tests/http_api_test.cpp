@@ -1,8 +1,12 @@
 // In-process tests of the REST API (docs/api.md): every route and every error
 // code, on a free loopback port. Sessions use the `snapshot` preset (90
 // disks: a cycle costs a few hundred events) with fixed seeds.
+#include <atomic>
 #include <cmath>
+#include <mutex>
 #include <set>
+#include <thread>
+#include <vector>
 
 #include "core/control_parameter.h"
 #include "server/config_json.h"
@@ -206,6 +210,47 @@ TEST(HttpApi, AJsonBodySentAsAFormIsStillJson) {
   EXPECT_EQ(p.status, 202) << p.text;
   const Reply r = to_reply(g.client().Post("/api/sessions/s1/run", R"({"cycles": 1})", form));
   EXPECT_EQ(r.status, 200) << r.text;
+}
+
+TEST(HttpApi, CallsRacingADeleteAllAnswer) {
+  // A snapshot or a PATCH queues a task on the session's worker; a DELETE at
+  // the same moment used to let the worker quit with the task still queued,
+  // and the call then waited for ever (and so did granserve's shutdown).
+  // Every call must answer, 200 or 404; the client's 10 s timeout stands
+  // for "never" (a call takes milliseconds).
+  ServerGuard g;
+  int answered = 0, no_answer = 0;
+  for (int round = 0; round < 40; ++round) {
+    const std::string id = create(g, json{{"preset", "snapshot"}});
+    std::atomic<bool> gone{false};
+    std::vector<std::thread> callers;
+    std::mutex m;
+    for (int k = 0; k < 4; ++k) {
+      callers.emplace_back([&, k] {
+        httplib::Client c("127.0.0.1", g.port());
+        c.set_read_timeout(10, 0);
+        while (true) {
+          const auto res =
+              k % 2 == 0 ? c.Get(("/api/sessions/" + id + "/snapshot.png?width=8&height=8").c_str())
+                         : c.Patch(("/api/sessions/" + id + "/config").c_str(),
+                                   R"({"seed": 3})", "application/json");
+          std::lock_guard lock(m);
+          if (!res) {
+            ++no_answer;
+            return;
+          }
+          ++answered;
+          if (res->status == 404 || gone) return;
+        }
+      });
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(round % 5));
+    EXPECT_EQ(del(g, "/api/sessions/" + id).status, 204);
+    gone = true;
+    for (auto& t : callers) t.join();
+  }
+  EXPECT_EQ(no_answer, 0);
+  EXPECT_GT(answered, 0);
 }
 
 TEST(HttpApi, UnknownSessionsAndRoutesGive404) {
