@@ -11,15 +11,15 @@
 
 namespace gran {
 
-namespace {
-
 using nlohmann::json;
 
-MeanFieldParams params_of(const json& config) {
+MeanFieldParams meanfield_session_params(const json& config) {
   json doc = config;
   doc["model"] = "meanfield";
   return mean_field_params_from_json(doc);
 }
+
+namespace {
 
 // The session's time unit for the mean field is the model's own (tau_s = 1
 // by default): a "cycle" is one unit of t, sample_every is in that unit.
@@ -94,7 +94,7 @@ class MeanFieldEngine final : public SessionEngine {
     in.number("r", trial.r);
     in.finish();
     // Validate through the codec: the same messages as at creation.
-    trial = params_of(mean_field_params_to_json(trial));
+    trial = meanfield_session_params(mean_field_params_to_json(trial));
     params_ = trial;
     steps_before_ = events();
     rebuild();
@@ -174,7 +174,7 @@ class MeanFieldEngine final : public SessionEngine {
 bool meanfield_engine_available() { return true; }
 
 std::unique_ptr<SessionEngine> make_meanfield_engine(const EngineSpec& spec) {
-  MeanFieldParams params = params_of(spec.config);
+  MeanFieldParams params = meanfield_session_params(spec.config);
   std::vector<double> y;
   try {
     y = MeanFieldModel(params).initial_state();
@@ -188,7 +188,7 @@ std::unique_ptr<SessionEngine> make_meanfield_engine(const EngineSpec& spec) {
 std::unique_ptr<SessionEngine> load_meanfield_engine(const EngineSpec& spec,
                                                      const std::string& saved) {
   const json doc = json::parse(saved);  // throws on damage: reported as state.engine
-  MeanFieldParams params = params_of(doc.at("params"));
+  MeanFieldParams params = meanfield_session_params(doc.at("params"));
   return std::make_unique<MeanFieldEngine>(
       std::move(params), spec.sample_every, doc.at("t").get<double>(),
       doc.at("y").get<std::vector<double>>(), doc.at("next_sample").get<double>(),

@@ -7,11 +7,15 @@
 #include <memory>
 #include <string>
 
+#include "core/mean_field.h"
 #include "server/session_engine.h"
 
 namespace gran {
 
 bool meanfield_engine_available();
+/// A session's config document (no "model" key needed) to the model's
+/// parameters; throws FieldError naming the key.
+MeanFieldParams meanfield_session_params(const nlohmann::json& config);
 std::unique_ptr<SessionEngine> make_meanfield_engine(const EngineSpec& spec);
 std::unique_ptr<SessionEngine> load_meanfield_engine(const EngineSpec& spec,
                                                      const std::string& saved);

@@ -423,19 +423,12 @@ json Session::patch_config(const json& patch) {
     std::lock_guard lock(mu_);
     if (closing_) throw ApiError(404, "session " + id_ + " was deleted");
     base = spec_;
-  }
-  // What is wrong with the patch itself (unknown key, type, range) is a 400
-  // whatever the session's state; only a valid change of a key that cannot
-  // change now is a 409.
-  {
+    // What is wrong with the patch itself (unknown key, type, range) is a
+    // 400 whatever the session's state; only a valid change of a key that
+    // cannot change now is a 409. (Parsing only: nothing is built.)
     EngineSpec trial = base;
     trial.config.merge_patch(patch);
     check_config(trial);
-  }
-  {
-    std::lock_guard lock(mu_);
-    if (closing_) throw ApiError(404, "session " + id_ + " was deleted");
-    base = spec_;
     fresh = fresh_locked();
     if (!fresh) {
       if (state_ == SessionState::kFailed) {

@@ -14,7 +14,6 @@
 #include "server/config_json.h"
 #include "server/json_reader.h"
 #include "server/mean_field_engine.h"
-#include "server/mean_field_json.h"
 
 namespace gran {
 
@@ -357,12 +356,10 @@ std::unique_ptr<SessionEngine> make_engine(const EngineSpec& spec) {
 
 void check_config(const EngineSpec& spec) {
   if (spec.model == SessionModel::kMeanField) {
-    json doc = spec.config;
-    doc["model"] = "meanfield";
-    mean_field_params_from_json(doc);
-    return;
+    meanfield_session_params(spec.config);
+  } else {
+    throw_if_invalid(edmd_config(spec.config));
   }
-  throw_if_invalid(edmd_config(spec.config));
 }
 
 std::unique_ptr<SessionEngine> load_engine(const EngineSpec& spec, const std::string& saved) {
