@@ -38,21 +38,21 @@ const char* to_string(InitialLayout layout) {
 
 namespace {
 
-std::string show(double value) { return shortest(value); }
-
 // Collects issues with a uniform wording; each check names the field.
 class Checker {
  public:
   explicit Checker(std::vector<ConfigIssue>& issues) : issues_(issues) {}
 
   void positive(const std::string& field, double value) {
-    if (!(std::isfinite(value) && value > 0.0)) add(field, show(value), "a finite number > 0");
+    if (!(std::isfinite(value) && value > 0.0)) add(field, shortest(value), "a finite number > 0");
   }
   void non_negative(const std::string& field, double value) {
-    if (!(std::isfinite(value) && value >= 0.0)) add(field, show(value), "a finite number >= 0");
+    if (!(std::isfinite(value) && value >= 0.0)) {
+      add(field, shortest(value), "a finite number >= 0");
+    }
   }
   void in_unit_interval(const std::string& field, double value) {
-    if (!(value > 0.0 && value <= 1.0)) add(field, show(value), "a number in (0, 1]");
+    if (!(value > 0.0 && value <= 1.0)) add(field, shortest(value), "a number in (0, 1]");
   }
   void add(const std::string& field, const std::string& value, const std::string& allowed) {
     issues_.push_back({field, value, allowed});
@@ -110,17 +110,18 @@ std::vector<ConfigIssue> SimConfig::validate() const {
   check.positive("box.height", box.height);
   if (std::isfinite(box.width) && box.width > 0 && std::isfinite(box.height) && box.height > 0) {
     if (max_diameter >= box.width) {
-      check.add("box.width", show(box.width), "> the largest diameter " + show(max_diameter));
+      check.add("box.width", shortest(box.width),
+                "> the largest diameter " + shortest(max_diameter));
     }
     if (max_diameter + 2 * drive.amplitude >= box.height) {
-      check.add("box.height", show(box.height),
+      check.add("box.height", shortest(box.height),
                 "> the largest diameter plus the stroke 2A = " +
-                    show(max_diameter + 2 * drive.amplitude));
+                    shortest(max_diameter + 2 * drive.amplitude));
     }
     // Random placement of hard disks jams near an area fraction of 0.55.
     const double area_fraction = disk_area / (box.width * box.height);
     if (area_fraction > 0.5) {
-      check.add("species", "area fraction " + show(area_fraction),
+      check.add("species", "area fraction " + shortest(area_fraction),
                 "disks covering at most 0.5 of the box (so an initial state can be placed)");
     }
   }
@@ -131,13 +132,13 @@ std::vector<ConfigIssue> SimConfig::validate() const {
   if (compartments > 1) {
     check.positive("barrier.height", barrier.height);
     if (barrier.height >= box.height) {
-      check.add("barrier.height", show(barrier.height),
-                "< box.height = " + show(box.height));
+      check.add("barrier.height", shortest(barrier.height),
+                "< box.height = " + shortest(box.height));
     }
     check.non_negative("barrier.thickness", barrier.thickness);
     if (compartments > 0 && barrier.thickness >= box.width / compartments) {
-      check.add("barrier.thickness", show(barrier.thickness),
-                "< the compartment width " + show(box.width / compartments));
+      check.add("barrier.thickness", shortest(barrier.thickness),
+                "< the compartment width " + shortest(box.width / compartments));
     }
     if (box.periodic_x) {
       check.add("box.periodic_x", "true", "false when compartments > 1 (barriers need walls)");

@@ -72,8 +72,6 @@ std::string join_issues(const std::vector<ConfigIssue>& issues) {
   return s;
 }
 
-std::string show(double value) { return shortest(value); }
-
 // Uniform in [0, 1) from the top 53 bits.
 inline double uniform01(std::mt19937_64& rng) {
   return static_cast<double>(rng() >> 11) * 0x1.0p-53;
@@ -232,10 +230,12 @@ void Simulation::Impl::init(const SimConfig& c, const SamplingDef& s) {
   sampling = s;
   std::vector<ConfigIssue> issues = cfg.validate();
   if (!(sampling.dt >= 0.0) || !std::isfinite(sampling.dt)) {
-    issues.push_back({"sampling.dt", show(sampling.dt), "a finite number >= 0 (0: use every_cycles)"});
+    issues.push_back(
+        {"sampling.dt", shortest(sampling.dt), "a finite number >= 0 (0: use every_cycles)"});
   }
   if (sampling.dt == 0.0 && !(sampling.every_cycles > 0.0 && std::isfinite(sampling.every_cycles))) {
-    issues.push_back({"sampling.every_cycles", show(sampling.every_cycles), "a finite number > 0"});
+    issues.push_back(
+        {"sampling.every_cycles", shortest(sampling.every_cycles), "a finite number > 0"});
   }
   if (sampling.dt == 0.0 && !(cfg.drive.frequency > 0.0)) {
     issues.push_back({"sampling.dt", "0",
@@ -297,8 +297,8 @@ void Simulation::Impl::build_grid() {
   std::uint32_t nx = std::max<std::uint32_t>(1, static_cast<std::uint32_t>(lx / s));
   nx = std::min<std::uint32_t>(nx, 1u << 15);
   if (cfg.box.periodic_x && nx < 3) {
-    issues.push_back({"box.width", show(lx),
-                      ">= 3 x the largest diameter (" + show(3 * s) + ") when periodic_x"});
+    issues.push_back({"box.width", shortest(lx),
+                      ">= 3 x the largest diameter (" + shortest(3 * s) + ") when periodic_x"});
   }
   const double cx = lx / nx;
   double z0 = 0.0, cz = 0.0;
@@ -306,8 +306,8 @@ void Simulation::Impl::build_grid() {
   if (cfg.box.periodic_z) {
     nz = std::max<std::uint32_t>(1, static_cast<std::uint32_t>(lz / s));
     if (nz < 3) {
-      issues.push_back({"box.height", show(lz),
-                        ">= 3 x the largest diameter (" + show(3 * s) + ") when periodic_z"});
+      issues.push_back({"box.height", shortest(lz),
+                        ">= 3 x the largest diameter (" + shortest(3 * s) + ") when periodic_z"});
     }
     nz = std::min<std::uint32_t>(nz, 1u << 15);
     cz = lz / nz;
@@ -451,7 +451,7 @@ void Simulation::Impl::place_initial() {
     if (!done) {
       throw ConfigError({{"initial.layout", "lattice",
                           "a box with room for all disks on a square lattice of spacing " +
-                              show(d) + "; fewer disks or a bigger box"}});
+                              shortest(d) + "; fewer disks or a bigger box"}});
     }
   }
   // Maxwellian velocities: each component N(0, T/m).
@@ -1070,7 +1070,7 @@ void Simulation::set_drive(double amplitude, double frequency) {
     if (i.field.rfind("drive.", 0) == 0 || i.field == "box.height") issues.push_back(i);
   }
   if (m.sampling.dt == 0.0 && !(frequency > 0.0)) {
-    issues.push_back({"drive.frequency", show(frequency), "> 0 while sampling by cycles"});
+    issues.push_back({"drive.frequency", shortest(frequency), "> 0 while sampling by cycles"});
   }
   if (!issues.empty()) throw ConfigError(issues);
   m.pending_drive = true;
@@ -1080,7 +1080,9 @@ void Simulation::set_drive(double amplitude, double frequency) {
 }
 
 void Simulation::set_restitution(double r) {
-  if (!(r > 0.0 && r <= 1.0)) throw ConfigError({{"restitution.r", show(r), "a number in (0, 1]"}});
+  if (!(r > 0.0 && r <= 1.0)) {
+    throw ConfigError({{"restitution.r", shortest(r), "a number in (0, 1]"}});
+  }
   impl_->cfg.restitution.r = r;
 }
 

@@ -12,10 +12,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/format.h"
 #include "core/krouskop_talbot.h"
 #include "core/observables.h"
 #include "core/occupation_series.h"
-#include "core/format.h"
 #include "core/profiles.h"
 #include "server/analysis_json.h"
 #include "server/api_errors.h"

@@ -1,11 +1,17 @@
 #include "server/http_query.h"
 
+#include <string>
+#include <vector>
+
 #include <httplib.h>
 
 #include "server/api_errors.h"
 
 namespace gran {
 
+namespace {
+
+/// The decoded keys of the URL's query, in order (empty keys skipped).
 std::vector<std::string> url_query_keys(const httplib::Request& req) {
   std::vector<std::string> keys;
   const std::string& target = req.target;
@@ -22,6 +28,8 @@ std::vector<std::string> url_query_keys(const httplib::Request& req) {
   }
   return keys;
 }
+
+}  // namespace
 
 void check_query(const httplib::Request& req, std::initializer_list<const char*> allowed) {
   for (const std::string& key : url_query_keys(req)) {

@@ -6,17 +6,12 @@
 #pragma once
 
 #include <initializer_list>
-#include <string>
-#include <vector>
 
 namespace httplib {
 struct Request;
 }
 
 namespace gran {
-
-/// The decoded keys of the URL's query, in order (empty keys skipped).
-std::vector<std::string> url_query_keys(const httplib::Request& req);
 
 /// ApiError 400 naming the first key of the URL's query outside `allowed`
 /// and listing the allowed ones ("_", a cache-buster, is always allowed).
