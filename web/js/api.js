@@ -43,7 +43,6 @@ const enc = encodeURIComponent;
 
 export const api = {
   health: () => request('GET', '/api/health'),
-  openapi: () => request('GET', '/api/openapi.json'),
   presets: async () => {
     const r = await request('GET', '/api/presets');
     return Array.isArray(r) ? r : (r?.presets ?? []);

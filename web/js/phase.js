@@ -42,10 +42,8 @@ let downloadUrl = null;
 
 const fmt = (v, d = 3) => (v == null || !Number.isFinite(v) ? '–' : Number(v.toPrecision(d)).toString());
 
-/** A point's colour class: its regime (the best verdict when not converged). */
-export function regimeOf(point) {
-  return point.regime;
-}
+/** A regime's colour (magenta flags a regime this page does not know). */
+const colourOf = (regime) => REGIME_COLOURS[regime] ?? '#ff00ff';
 
 /** Diagonal lines across the rectangle (x, y, w, h), clipped to it. */
 function hatch(ctx, x, y, w, h) {
@@ -286,7 +284,7 @@ function draw(result) {
   const counts = {};
   let unsettled = 0;
   for (const p of grid) {
-    const cls = regimeOf(p);
+    const cls = p.regime;  // the best verdict when not converged (hatched below)
     counts[cls] = (counts[cls] ?? 0) + 1;
     const i = nearest(xs, p.x);
     const j = nearest(ys, p.R_MF);
@@ -294,7 +292,7 @@ function draw(result) {
     const right = Math.round(px(xe[i + 1]));
     const top = Math.round(py(ye[j + 1]));
     const bottom = Math.round(py(ye[j]));
-    ctx.fillStyle = REGIME_COLOURS[cls] ?? '#ff00ff';
+    ctx.fillStyle = colourOf(cls);
     ctx.fillRect(left, top, right - left, bottom - top);
     if (p.converged === false) {
       hatch(ctx, left, top, right - left, bottom - top);
@@ -399,8 +397,8 @@ function fillLegend(counts, unsettled, lines, result) {
     Object.keys(counts).filter((k) => !REGIME_ORDER.includes(k)))) {
     const s = document.createElement('span');
     s.className = 'swatch';
-    s.style.background = REGIME_COLOURS[r] ?? '#ff00ff';
-    item({ regime: r, colour: REGIME_COLOURS[r] ?? '#ff00ff' }, s,
+    s.style.background = colourOf(r);
+    item({ regime: r, colour: colourOf(r) }, s,
       `${r} (${counts[r]} point${counts[r] === 1 ? '' : 's'})`);
   }
   const svg = (inner) => {
