@@ -240,10 +240,24 @@ BaseContact next_base_contact(double z, double vz, double g, double t_now, const
     for (int k = 0; k < nwin; ++k) {
       const double s = win_lo[k], e = win_hi[k];
       if (!has_breaks) {
-        const double tau = detail::first_approach_on_piece(fn, s, e);
-        if (tau < kNever) {
-          out = {t_now + tau, amp * w * std::cos(kTwoPi * (f_now + nu * tau))};
-          return out;
+        // G' is monotone everywhere, but the window may be unbounded (a disk
+        // at rest has no other event to bound it): search it one period at a
+        // time, so every piece is finite; the disk's bottom passes below the
+        // band after finitely many, and a contact is found by then.
+        const double period = 1.0 / nu;
+        double p = s;
+        detail::FD2 vp = fn(p);
+        for (;;) {
+          const double q = std::min(e, p + period);
+          const detail::FD2 vq = fn(q);
+          const double tau = detail::first_approach_on_piece(fn, p, q, vp, vq);
+          if (tau < kNever) {
+            out = {t_now + tau, amp * w * std::cos(kTwoPi * (f_now + nu * tau))};
+            return out;
+          }
+          if (!(q < e)) break;
+          p = q;
+          vp = vq;
         }
         continue;
       }

@@ -170,6 +170,22 @@ TEST(Drive, ContactOnSineHandSolved) {
   EXPECT_NEAR(c.vb, std::cos(kPi / 6.0), 1e-14);
 }
 
+// A weak sine (g > A w^2: G'' never changes sign) and no other event to bound
+// the search (horizon kNever): a disk falling from rest still meets the base.
+// Found by a granular bed at rest that fell through such a base.
+TEST(Drive, WeakSineWithAnUnboundedHorizonIsStillHit) {
+  const BaseMotion b = make(Waveform::kSine, 0.002, 47.0);  // A w^2 = 174 < 981
+  const double z = 1.25, radius = 0.25;                     // bottom 1 cm above the band
+  const BaseContact c = next_base_contact(z, 0.0, 981.0, 0.0, b, radius, kNever);
+  ASSERT_LT(c.t, kNever);
+  // Free fall of 1 cm +- the amplitude: t = sqrt(2 (1 -+ 0.002)/g).
+  EXPECT_GT(c.t, std::sqrt(2.0 * 0.998 / 981.0));
+  EXPECT_LT(c.t, std::sqrt(2.0 * 1.002 / 981.0));
+  // At the contact the bottom touches the base.
+  const double zc = z - 0.5 * 981.0 * c.t * c.t - radius;
+  EXPECT_NEAR(zc, b.z(c.t), 1e-12);
+}
+
 // ---------------------------------------------------------------- turning points
 
 TEST(Drive, TriangleTurningUpIntoARestingDiskIsAContactNow) {
