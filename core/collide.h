@@ -16,6 +16,8 @@
 //
 // Base (flat, normal +z, velocity vb): in the base frame vz - vb -> -e (vz - vb):
 //     vz' = vb - e (vz - vb)  (e = 1: elastic in its own frame).
+//   e is restitution.base_law's: 1, the constant restitution.base, or the
+//   paper's alpha(|vz - vb|) (the law "the same for all types of collision").
 //   Lab kinetic energy change m (vz'^2 - vz^2)/2 = injected - dissipated with
 //     dissipated = m (1 - e^2)(vz - vb)^2 / 2  (the loss in the base frame),
 //     injected   = m (vz'^2 - vz^2)/2 + dissipated  (the work of the base).
@@ -41,6 +43,22 @@ inline double restitution(const RestitutionDef& law, double vn_abs, double v0) {
   }
   const double x = vn_abs / v0;
   return 1.0 - (1.0 - law.r) * std::sqrt(x * std::sqrt(x));
+}
+
+/// Restitution e of a grain-base collision at normal speed |Vn| in the base's
+/// frame: 1 (elastic), law.base (constant), or the paper's alpha(|Vn|) with the
+/// disks' r and cutoff v0 (velocity_dependent, whatever the disks' own law).
+inline double base_restitution(const RestitutionDef& law, double vn_abs, double v0) {
+  switch (law.base_law) {
+    case BaseLaw::kElastic: return 1.0;
+    case BaseLaw::kConstant: return law.base;
+    case BaseLaw::kVelocityDependent: {
+      RestitutionDef paper = law;
+      paper.law = RestitutionLaw::kVelocityDependent;
+      return restitution(paper, vn_abs, v0);
+    }
+  }
+  return 1.0;
 }
 
 /// Applies eq. (trasforma) with the given alpha along the unit normal (nx, nz)

@@ -18,6 +18,15 @@ const char* to_string(RestitutionLaw law) {
   return "?";
 }
 
+const char* to_string(BaseLaw law) {
+  switch (law) {
+    case BaseLaw::kElastic: return "elastic";
+    case BaseLaw::kConstant: return "constant";
+    case BaseLaw::kVelocityDependent: return "velocity_dependent";
+  }
+  return "?";
+}
+
 const char* to_string(Waveform waveform) {
   switch (waveform) {
     case Waveform::kTriangle: return "triangle";
@@ -113,10 +122,11 @@ std::vector<ConfigIssue> SimConfig::validate() const {
       check.add("box.width", shortest(box.width),
                 "> the largest diameter " + shortest(max_diameter));
     }
-    if (max_diameter + 2 * drive.amplitude >= box.height) {
+    const double stroke = 2 * drive.effective_amplitude();
+    if (max_diameter + stroke >= box.height) {
       check.add("box.height", shortest(box.height),
-                "> the largest diameter plus the stroke 2A = " +
-                    shortest(max_diameter + 2 * drive.amplitude));
+                "> the largest diameter plus the stroke 2 scale A = " +
+                    shortest(max_diameter + stroke));
     }
     // Random placement of hard disks jams near an area fraction of 0.55.
     const double area_fraction = disk_area / (box.width * box.height);
@@ -161,12 +171,21 @@ std::vector<ConfigIssue> SimConfig::validate() const {
               "> 0 when gravity is 0 and the law is velocity_dependent");
   }
   check.in_unit_interval("restitution.base", restitution.base);
+  if (restitution.base_law != BaseLaw::kConstant && restitution.base != 1.0) {
+    check.add("restitution.base", shortest(restitution.base),
+              std::string("1 unless restitution.base_law is \"constant\" (it is \"") +
+                  to_string(restitution.base_law) + "\")");
+  }
 
   if (drive.waveform != Waveform::kNone) {
     check.non_negative("drive.amplitude", drive.amplitude);
     check.positive("drive.frequency", drive.frequency);
   } else {
     check.non_negative("drive.frequency", drive.frequency);
+  }
+
+  if (!(drive.scale > 0.0 && drive.scale <= 10.0)) {
+    check.add("drive.scale", shortest(drive.scale), "a number in (0, 10]");
   }
 
   check.non_negative("initial.temperature", initial.temperature);

@@ -45,11 +45,22 @@ struct BarrierDef {
 enum class RestitutionLaw { kVelocityDependent, kConstant };
 const char* to_string(RestitutionLaw law);
 
+/// The restitution of a grain-base collision, in the base's frame.
+enum class BaseLaw {
+  kElastic,            ///< e = 1
+  kConstant,           ///< e = restitution.base
+  kVelocityDependent,  ///< e = alpha(Vn) with the disks' r and v0, Vn = vz - v_base
+};
+const char* to_string(BaseLaw law);
+
 struct RestitutionDef {
   RestitutionLaw law = RestitutionLaw::kVelocityDependent;
   double r = 0.85;     ///< restitution above v0 (or the constant value)
   double v0 = 0.0;     ///< cm/s; 0 means the paper's sqrt(g sigma)
-  double base = 1.0;   ///< restitution of the base in its own frame
+  /// The base's law. The default is the drive study's winner
+  /// (docs/reproduction.md, "The drive"); kElastic is the printed reading.
+  BaseLaw base_law = BaseLaw::kElastic;
+  double base = 1.0;   ///< restitution of the base in its own frame (kConstant only)
 };
 
 enum class Waveform { kTriangle, kSawtooth, kSine, kNone };
@@ -57,8 +68,14 @@ const char* to_string(Waveform waveform);
 
 struct DriveDef {
   Waveform waveform = Waveform::kTriangle;
-  double amplitude = 0.2;   ///< A, cm: half the peak-to-peak stroke
+  double amplitude = 0.2;   ///< A, cm, as printed: R (eq. R) is computed from it
   double frequency = 47.0;  ///< nu, Hz
+  /// Calibration factor: the base moves with half stroke scale * amplitude.
+  /// 1 is the printed reading; the default is the drive study's fitted value
+  /// (docs/reproduction.md, "The drive").
+  double scale = 1.0;
+  /// The half stroke the base really moves with, cm.
+  double effective_amplitude() const { return scale * amplitude; }
 };
 
 enum class InitialLayout { kRandom, kLattice };

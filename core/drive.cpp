@@ -81,7 +81,7 @@ inline double quadratic_gap_close(double c, double b, double g) {
 BaseMotion BaseMotion::from(const DriveDef& drive) {
   BaseMotion b;
   b.waveform = drive.waveform;
-  b.amplitude = drive.amplitude;
+  b.amplitude = drive.effective_amplitude();
   b.frequency = drive.frequency;
   return b;
 }

@@ -74,7 +74,8 @@ struct BaseMotion {
   double t0 = 0.0;         ///< s
   double offset = 0.0;     ///< mean height, cm (0 unless retuned() needed it)
 
-  /// The base of a DriveDef, at phase 0 (mean height, moving up) at t = 0.
+  /// The base of a DriveDef (half stroke scale * amplitude), at phase 0 (mean
+  /// height, moving up) at t = 0.
   static BaseMotion from(const DriveDef& drive);
 
   /// Phase in periods at time t (unwrapped).

@@ -22,9 +22,10 @@
 // - Base restitution e < 1 would let a disk resting on a static base bounce
 //   infinitely often in finite time (Zeno). Below a relative speed
 //   v_elastic = sqrt(2 g 1e-6 sigma) (bounces lower than 1e-6 sigma) the base
-//   collision is elastic, which bounds the events per cycle. With the default
-//   e = 1 this rule never acts. A moving base re-launches a resting disk at
-//   every cycle in any case.
+//   collision is elastic, which bounds the events per cycle. With an elastic
+//   base this rule never acts; with alpha(Vn) on the base, alpha -> 1 as
+//   Vn -> 0 already, and the rule is the guard for the last 1e-6 sigma. A
+//   moving base re-launches a resting disk at every cycle in any case.
 // - Stall: if over `stall_window` popped queue entries (max(1e6, 200 N)) the
 //   clock advanced less than 1e-12 s, the run throws StalledError (inelastic
 //   collapse or a numerical trap) instead of hanging.
@@ -98,6 +99,9 @@ struct NormalSampler {
     return r * std::cos(a);
   }
 };
+
+// 2: the config gained restitution.base_law and drive.scale (1 still reads).
+constexpr int kStateVersion = 2;
 
 constexpr double kCellSlack = 1.0 + 1e-9;
 // Cell-crossing hysteresis, as a fraction of the largest diameter: a disk
@@ -722,7 +726,8 @@ void Simulation::Impl::process(std::uint32_t i) {
       Kinematics& k = sys.kin[i];
       const double vb = base_vb[i];
       const double rel = std::fabs(k.vz - vb);
-      const double e_base = rel < v_elastic_base ? 1.0 : cfg.restitution.base;
+      const double e_base =
+          rel < v_elastic_base ? 1.0 : base_restitution(cfg.restitution, rel, v0);
       const double vz_old = k.vz;
       const BaseEnergy be = collide_base(sys.mass(i), vb, e_base, k.vz);
       obs.on_base(be.injected, be.dissipated, sys.mass(i) * std::fabs(k.vz - vz_old));
@@ -765,7 +770,7 @@ void Simulation::Impl::apply_drive_change() {
   cfg.drive.amplitude = pending_amplitude;
   cfg.drive.frequency = pending_frequency;
   if (base.waveform != Waveform::kNone) {
-    base = base.retuned(t, pending_amplitude, pending_frequency);
+    base = base.retuned(t, cfg.drive.effective_amplitude(), pending_frequency);
   }
   cyc_ref = cyc;
   t_ref = t;
@@ -861,7 +866,7 @@ StopReason Simulation::Impl::advance(double t_end, std::uint64_t max_events) {
 
 void Simulation::Impl::save(std::ostream& out) const {
   StateWriter w(out);
-  w.begin("gransim-state", 1);
+  w.begin("gransim-state", kStateVersion);
   write_config(w, cfg);
   w.key("sampling");
   w.f64(sampling.every_cycles);
@@ -937,7 +942,7 @@ void Simulation::Impl::save(std::ostream& out) const {
 
 void Simulation::Impl::load(std::istream& in) {
   StateReader r(in);
-  r.begin("gransim-state", 1);
+  r.begin("gransim-state", 1, kStateVersion);
   SimConfig c = read_config(r);
   SamplingDef s;
   r.key("sampling");

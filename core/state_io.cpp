@@ -32,14 +32,16 @@ std::string StateReader::token() {
   return t;
 }
 
-void StateReader::begin(const char* magic, int version) {
+int StateReader::begin(const char* magic, int oldest, int newest) {
   const std::string m = token();
   if (m != magic) throw StateError("not a state file: expected \"" + std::string(magic) + "\"");
   const std::int64_t v = i64();
-  if (v != version) {
+  if (v < oldest || v > newest) {
     throw StateError("state file version " + std::to_string(v) + ", this build reads " +
-                     std::to_string(version));
+                     std::to_string(oldest) + " to " + std::to_string(newest));
   }
+  version_ = static_cast<int>(v);
+  return version_;
 }
 
 void StateReader::key(const char* name) {
@@ -126,6 +128,8 @@ void write_config(StateWriter& w, const SimConfig& c) {
   w.i64(static_cast<int>(c.drive.waveform));
   w.f64(c.drive.amplitude);
   w.f64(c.drive.frequency);
+  w.i64(static_cast<int>(c.restitution.base_law));
+  w.f64(c.drive.scale);
   w.f64(c.initial.temperature);
   w.i64(static_cast<int>(c.initial.layout));
   w.u64(c.seed);
@@ -158,6 +162,19 @@ SimConfig read_config(StateReader& r) {
   c.drive.waveform = static_cast<Waveform>(r.i64());
   c.drive.amplitude = r.f64();
   c.drive.frequency = r.f64();
+  if (r.version() >= 2) {
+    const std::int64_t law = r.i64();
+    if (law < 0 || law > static_cast<int>(BaseLaw::kVelocityDependent)) {
+      throw StateError("state file: bad base law " + std::to_string(law));
+    }
+    c.restitution.base_law = static_cast<BaseLaw>(law);
+    c.drive.scale = r.f64();
+  } else {
+    // Version 1 had no base law: its base was elastic unless restitution.base
+    // said otherwise, and the drive had no scale.
+    c.restitution.base_law = c.restitution.base == 1.0 ? BaseLaw::kElastic : BaseLaw::kConstant;
+    c.drive.scale = 1.0;
+  }
   c.initial.temperature = r.f64();
   c.initial.layout = static_cast<InitialLayout>(r.i64());
   c.seed = r.u64();

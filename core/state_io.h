@@ -44,7 +44,9 @@ class StateWriter {
 class StateReader {
  public:
   explicit StateReader(std::istream& in) : in_(in) {}
-  void begin(const char* magic, int version);
+  /// Reads the magic and a version in [oldest, newest]; returns the version.
+  int begin(const char* magic, int oldest, int newest);
+  int version() const { return version_; }  ///< what begin() read
   void key(const char* name);
   double f64();
   std::uint64_t u64();
@@ -56,6 +58,7 @@ class StateReader {
   std::string token();
   std::istream& in_;
   std::string section_ = "header";
+  int version_ = 0;
 };
 
 /// Every field of a SimConfig.

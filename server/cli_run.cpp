@@ -94,6 +94,7 @@ json summary_json(const Simulation& sim, std::uint64_t events, double cycles, do
   j["events_total"] = sim.events();
   j["wall_seconds"] = wall;
   j["events_per_second"] = wall > 0 ? events / wall : 0.0;
+  j["drive"] = drive_json(sim.config());
   json by_kind = json::object();
   for (const auto& [name, n] : o.events_by_kind) by_kind[name] = n;
   j["collisions"] = {{"disk_disk", o.collisions},

@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "core/drive.h"
 #include "server/json_reader.h"
 
 namespace gran {
@@ -71,6 +72,8 @@ SimConfig sim_config_from_json(const json& doc) {
     if (law >= 0) c.restitution.law = static_cast<RestitutionLaw>(law);
     r.number("r", c.restitution.r);
     r.number("v0", c.restitution.v0);
+    const int base_law = r.choice("base_law", {"elastic", "constant", "velocity_dependent"});
+    if (base_law >= 0) c.restitution.base_law = static_cast<BaseLaw>(base_law);
     r.number("base", c.restitution.base);
     r.finish();
   }
@@ -80,6 +83,7 @@ SimConfig sim_config_from_json(const json& doc) {
     if (wave >= 0) c.drive.waveform = static_cast<Waveform>(wave);
     d.number("amplitude", c.drive.amplitude);
     d.number("frequency", c.drive.frequency);
+    d.number("scale", c.drive.scale);
     d.finish();
   }
   if (const json* init = in.get("initial")) {
@@ -116,15 +120,28 @@ json to_json(const SimConfig& c) {
        {{"law", to_string(c.restitution.law)},
         {"r", c.restitution.r},
         {"v0", c.restitution.v0},
+        {"base_law", to_string(c.restitution.base_law)},
         {"base", c.restitution.base}}},
       {"drive",
        {{"waveform", to_string(c.drive.waveform)},
         {"amplitude", c.drive.amplitude},
-        {"frequency", c.drive.frequency}}},
+        {"frequency", c.drive.frequency},
+        {"scale", c.drive.scale}}},
       {"initial",
        {{"temperature", c.initial.temperature}, {"layout", to_string(c.initial.layout)}}},
       {"seed", c.seed},
   };
+}
+
+json drive_json(const SimConfig& c) {
+  const BaseMotion base = BaseMotion::from(c.drive);
+  return {{"waveform", to_string(c.drive.waveform)},
+          {"frequency", c.drive.frequency},
+          {"amplitude_printed", c.drive.amplitude},
+          {"scale", c.drive.scale},
+          {"amplitude_effective", c.drive.effective_amplitude()},
+          {"base_speed_max", base.max_speed()},
+          {"base_law", to_string(c.restitution.base_law)}};
 }
 
 }  // namespace gran

@@ -17,6 +17,11 @@ SimConfig sim_config_from_json(const nlohmann::json& doc);
 /// The full config, every key written (round-trips through sim_config_from_json).
 nlohmann::json to_json(const SimConfig& config);
 
+/// The drive as it acts: the printed amplitude A, the calibration scale, the
+/// effective half stroke scale * A, the base's largest speed and the base's
+/// restitution law. Every output that reports a drive carries this block.
+nlohmann::json drive_json(const SimConfig& config);
+
 /// Throws FieldError if config.validate() reports anything.
 void throw_if_invalid(const SimConfig& config);
 

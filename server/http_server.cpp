@@ -101,7 +101,7 @@ json preset_entry(const std::string& name, const json& doc) {
     const SimConfig config = sim_config_from_json(doc);
     entry["parameters"] = to_json(config);
     entry["parameters"].erase("model");
-    entry["derived"] = {{"R", control_parameter_R(config)}};
+    entry["derived"] = {{"R", control_parameter_R(config)}, {"drive", drive_json(config)}};
   } else if (doc.contains("R_MF")) {
     entry["derived"] = {{"R_MF", doc["R_MF"]}};
   } else {

@@ -179,7 +179,8 @@ class EdmdEngine final : public SessionEngine {
   json derived() const override {
     return {{"R", control_parameter_R(requested_)},
             {"period", 1.0 / requested_.drive.frequency},
-            {"sigma", requested_.mean_diameter()}};
+            {"sigma", requested_.mean_diameter()},
+            {"drive", drive_json(requested_)}};
   }
   std::vector<std::string> live_keys() const override {
     return {"drive.amplitude", "drive.frequency", "restitution.r"};

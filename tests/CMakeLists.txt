@@ -30,6 +30,7 @@ gran_add_test(panels4_test panels4_test.cpp LIBS granserve_lib)
 gran_add_test(predict_test predict_test.cpp LIBS granular_core)
 gran_add_test(drive_test drive_test.cpp LIBS granular_core)
 gran_add_test(collide_test collide_test.cpp LIBS granular_core)
+gran_add_test(base_law_test base_law_test.cpp LIBS granular_core)
 # mean-field model
 gran_add_test(mean_field_test mean_field_test.cpp LIBS granular_core)
 gran_add_test(cvode_integrator_test cvode_integrator_test.cpp LIBS granular_core)

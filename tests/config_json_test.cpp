@@ -23,6 +23,8 @@ TEST(ConfigJson, RoundTripsEveryKey) {
   config.drive.waveform = gran::Waveform::kSine;
   config.restitution.law = gran::RestitutionLaw::kConstant;
   config.initial.layout = gran::InitialLayout::kLattice;
+  config.restitution.base_law = gran::BaseLaw::kVelocityDependent;
+  config.drive.scale = 0.35;
   config.seed = 42;
   const json doc = gran::to_json(config);
   const gran::SimConfig back = gran::sim_config_from_json(doc);
@@ -44,6 +46,27 @@ TEST(ConfigJson, ErrorsNameTheKey) {
   EXPECT_EQ(field_of({{"restitution", {{"r", 0.0}}}}), "restitution.r");
   EXPECT_EQ(field_of({{"colour", "red"}}), "colour");
   EXPECT_EQ(field_of({{"model", "meanfield"}}), "model");
+  EXPECT_EQ(field_of({{"restitution", {{"base_law", "sticky"}}}}), "restitution.base_law");
+  EXPECT_EQ(field_of({{"drive", {{"scale", 0.0}}}}), "drive.scale");
+  EXPECT_EQ(field_of({{"drive", {{"scale", "half"}}}}), "drive.scale");
+  EXPECT_EQ(field_of({{"restitution", {{"base", 0.5}, {"base_law", "elastic"}}}}),
+            "restitution.base");
+}
+
+TEST(ConfigJson, ReadsTheBaseLawAndTheDriveScale) {
+  const gran::SimConfig c = gran::sim_config_from_json(
+      {{"restitution", {{"base_law", "constant"}, {"base", 0.7}}}, {"drive", {{"scale", 0.4}}}});
+  EXPECT_EQ(c.restitution.base_law, gran::BaseLaw::kConstant);
+  EXPECT_DOUBLE_EQ(c.restitution.base, 0.7);
+  EXPECT_DOUBLE_EQ(c.drive.scale, 0.4);
+  // The drive block reports both the printed and the effective amplitude.
+  const json d = gran::drive_json(c);
+  EXPECT_DOUBLE_EQ(d["amplitude_printed"].get<double>(), c.drive.amplitude);
+  EXPECT_DOUBLE_EQ(d["amplitude_effective"].get<double>(), 0.4 * c.drive.amplitude);
+  // Triangle wave: the base's speed is 4 A_eff nu.
+  EXPECT_DOUBLE_EQ(d["base_speed_max"].get<double>(),
+                   4.0 * 0.4 * c.drive.amplitude * c.drive.frequency);
+  EXPECT_EQ(d["base_law"], "constant");
 }
 
 TEST(ConfigJson, ErrorMessageSaysWhatIsAllowed) {

@@ -50,4 +50,41 @@ TEST(SimConfig, RejectsPeriodicAlongGravity) {
   EXPECT_FALSE(mentions(config.validate(), "box.periodic_z"));
 }
 
+TEST(SimConfig, DriveScaleHasARange) {
+  gran::SimConfig config;
+  for (double bad : {0.0, -0.5, 10.5, std::nan("")}) {
+    config.drive.scale = bad;
+    EXPECT_TRUE(mentions(config.validate(), "drive.scale")) << bad;
+  }
+  config.drive.scale = 0.3;
+  EXPECT_TRUE(config.validate().empty());
+  EXPECT_DOUBLE_EQ(config.drive.effective_amplitude(), 0.3 * config.drive.amplitude);
+}
+
+// The stroke that must fit in the box is the one the base really moves.
+TEST(SimConfig, BoxHeightCheckUsesTheEffectiveStroke) {
+  gran::SimConfig config;
+  config.box.height = 2.0;
+  config.drive.amplitude = 1.0;  // stroke 2 cm + diameter 0.5 cm > 2 cm
+  config.drive.scale = 1.0;
+  EXPECT_TRUE(mentions(config.validate(), "box.height"));
+  config.drive.scale = 0.5;  // effective stroke 1 cm
+  EXPECT_FALSE(mentions(config.validate(), "box.height"));
+}
+
+// restitution.base only acts with the constant base law; a value given with
+// another law would be silently ignored, so it is an error naming the field.
+TEST(SimConfig, BaseRestitutionNeedsTheConstantLaw) {
+  gran::SimConfig config;
+  config.restitution.base = 0.8;
+  for (gran::BaseLaw law : {gran::BaseLaw::kElastic, gran::BaseLaw::kVelocityDependent}) {
+    config.restitution.base_law = law;
+    const auto issues = config.validate();
+    ASSERT_TRUE(mentions(issues, "restitution.base")) << to_string(law);
+    EXPECT_NE(issues.front().allowed.find("constant"), std::string::npos);
+  }
+  config.restitution.base_law = gran::BaseLaw::kConstant;
+  EXPECT_TRUE(config.validate().empty());
+}
+
 }  // namespace

@@ -139,6 +139,7 @@ TEST(Invariants, HoldWithEveryWaveformThickBarriersAndThreeCompartments) {
     c.compartments = 3;
     c.barrier.thickness = 0.6;
     c.drive.waveform = w;
+    c.restitution.base_law = BaseLaw::kConstant;
     c.restitution.base = 0.9;
     c.restitution.law = RestitutionLaw::kConstant;
     c.restitution.r = 0.9;

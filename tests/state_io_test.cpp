@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
+#include <string>
+#include <vector>
 #include <limits>
 #include <sstream>
 
@@ -52,6 +55,57 @@ TEST(StateIo, RestoredRunContinuesBitIdentically) {
   EXPECT_EQ(oa.temperature, ob.temperature);
 }
 
+// The base law and the drive scale are part of the state: a restored run
+// continues under the same drive.
+TEST(StateIo, SavesTheBaseLawAndTheDriveScale) {
+  SimConfig c = vibrated();
+  c.restitution.base_law = BaseLaw::kVelocityDependent;
+  c.drive.scale = 0.35;
+  Simulation a(c);
+  a.advance(50 / 47.0);
+  std::stringstream saved;
+  a.save(saved);
+  const Simulation b = Simulation::load(saved);
+  EXPECT_EQ(b.config().restitution.base_law, BaseLaw::kVelocityDependent);
+  EXPECT_EQ(b.config().drive.scale, 0.35);
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+}
+
+// A version-1 state (before the base law and the scale) still loads: its base
+// was elastic unless restitution.base said otherwise, and its scale 1. The
+// v1 text is made from a v2 save by dropping the two config fields.
+TEST(StateIo, ReadsVersionOneStates) {
+  for (double base : {1.0, 0.8}) {
+    SimConfig c = vibrated();
+    c.drive.scale = 1.0;
+    c.restitution.base_law = base == 1.0 ? BaseLaw::kElastic : BaseLaw::kConstant;
+    c.restitution.base = base;
+    Simulation a(c);
+    a.advance(20 / 47.0);
+    std::stringstream saved;
+    a.save(saved);
+    std::istringstream in(saved.str());
+    std::vector<std::string> tok;
+    for (std::string t; in >> t;) tok.push_back(t);
+    ASSERT_EQ(tok[0], "gransim-state");
+    ASSERT_EQ(tok[1], "2");
+    tok[1] = "1";
+    const auto cfg = std::find(tok.begin(), tok.end(), "@config") - tok.begin();
+    const std::size_t species = std::stoul(tok[cfg + 1]);
+    // After the species: width height px pz compartments bh bt g law r v0 base
+    // wave amplitude frequency | base_law scale | temperature layout seed.
+    const std::size_t at = cfg + 2 + 4 * species + 15;
+    tok.erase(tok.begin() + at, tok.begin() + at + 2);
+    std::string v1;
+    for (const std::string& t : tok) v1 += t + (t.rfind('@', 0) == 0 ? "\n" : " ");
+    std::istringstream v1in(v1);
+    const Simulation b = Simulation::load(v1in);
+    EXPECT_EQ(b.config().restitution.base_law, c.restitution.base_law);
+    EXPECT_EQ(b.config().drive.scale, 1.0);
+    EXPECT_EQ(a.state_hash(), b.state_hash());
+  }
+}
+
 TEST(StateIo, RestoreKeepsAPendingDriveChange) {
   Simulation a(vibrated());
   a.advance(10.3 / 47.0);
@@ -88,7 +142,7 @@ TEST(StateIo, HexFloatsRoundTripEveryDouble) {
   w.str("two words");
   w.end();
   StateReader r(s);
-  r.begin("test", 3);
+  r.begin("test", 3, 3);
   r.key("values");
   for (double v : values) {
     const double got = r.f64();

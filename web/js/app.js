@@ -18,11 +18,14 @@ const EDMD_FIELDS = [
   { path: 'barrier.height', label: 'h', title: 'barrier height above the base\'s mean height', unit: 'cm', hint: 'sigma' },
   { path: 'barrier.thickness', label: 'w<sub>b</sub>', title: 'barrier thickness (0: the paper\'s thin wall)', unit: 'cm' },
   { group: 'Drive and dissipation' },
-  { path: 'drive.amplitude', label: 'A', title: 'drive amplitude: half the peak-to-peak stroke', unit: 'cm', hint: 'sigma' },
+  { path: 'drive.amplitude', label: 'A', title: 'drive amplitude as printed (R is computed from it)', unit: 'cm', hint: 'sigma' },
+  { path: 'drive.scale', label: 's', title: 'drive scale: the base moves with half stroke s × A (1: the printed reading; the presets carry the drive study\'s value)', unit: '' },
   { path: 'drive.frequency', label: '&nu;', title: 'drive frequency', unit: 'Hz' },
   { path: 'drive.waveform', label: 'wave', title: 'base motion', options: ['triangle', 'sawtooth', 'sine', 'none'] },
   { path: 'restitution.r', label: 'r', title: 'restitution coefficient above v0', unit: '' },
   { path: 'restitution.law', label: 'law', title: 'restitution law', options: ['velocity_dependent', 'constant'] },
+  { path: 'restitution.base_law', label: 'base', title: 'restitution of the base in its own frame: elastic, constant (e_b below) or the paper\'s α(Vn)', options: ['elastic', 'constant', 'velocity_dependent'] },
+  { path: 'restitution.base', label: 'e<sub>b</sub>', title: 'restitution of the base with the constant base law (1 otherwise)', unit: '' },
   { path: 'gravity', label: 'g', title: 'gravity', unit: 'cm/s²' },
   { path: 'initial.temperature', label: 'T<sub>0</sub>', title: 'initial kinetic energy per grain', unit: 'erg' },
 ];
@@ -271,6 +274,19 @@ function updateControlParameter() {
   $('cp-value').textContent = fmt(cp.value);
   const caption = state.preset?.caption?.[cp.name];
   $('cp-caption').textContent = caption !== undefined ? `(paper's caption: ${caption})` : '';
+  $('cp-drive').textContent = doc.model === 'meanfield' ? '' : driveNote(doc);
+}
+
+/** "base: half stroke 0.066 cm = 0.33 × A (A = 0.2 cm printed), up to 12.4 cm/s, elastic". */
+function driveNote(doc) {
+  const A = Number(doc.drive?.amplitude ?? 0.2);
+  const s = Number(doc.drive?.scale ?? 1);
+  const nu = Number(doc.drive?.frequency ?? 47);
+  const wave = doc.drive?.waveform ?? 'triangle';
+  const per = { triangle: 4, sawtooth: 2, sine: 2 * Math.PI, none: 0 }[wave] ?? 0;
+  const law = doc.restitution?.base_law ?? 'elastic';
+  return `base: half stroke ${fmt(s * A, 3)} cm = ${fmt(s, 3)} × A (A = ${fmt(A, 3)} cm printed), ` +
+    `speed up to ${fmt(per * s * A * nu, 3)} cm/s, ${law.replace('_', ' ')} base`;
 }
 
 async function createSession() {
