@@ -20,11 +20,15 @@ add_library(granular_core STATIC
   phase_diagram.cpp
   # analysis
   chi_square.cpp
+  distribu_analysis.cpp
+  full_empty.cpp
   krouskop_talbot.cpp
   occupation_series.cpp
   profiles.cpp
+  recorded_run.cpp
   regime.cpp
   residence.cpp
+  scorecard.cpp
   spectrum.cpp
   velocity_fit.cpp
 )

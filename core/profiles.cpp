@@ -26,17 +26,59 @@ double sum_above(const Profiles& p, const std::vector<double>& v, double h) {
   return s;
 }
 
-double mean_t_above(const Profiles& p, int mu, double h) {
+// Density-weighted mean T_mu over the bins with lo < z < hi.
+double mean_t_between(const Profiles& p, int mu, double lo, double hi) {
   double n = 0.0, nt = 0.0;
   for (std::size_t k = 0; k < p.z.size(); ++k)
-    if (p.z[k] > h) {
+    if (p.z[k] > lo && p.z[k] < hi) {
       n += p.density[mu][k];
       nt += p.density[mu][k] * p.temperature[mu][k];
     }
   return n > 0.0 ? nt / n : std::numeric_limits<double>::quiet_NaN();
 }
 
+double mean_t_above(const Profiles& p, int mu, double h) {
+  return mean_t_between(p, mu, h, std::numeric_limits<double>::infinity());
+}
+
 }  // namespace
+
+Profiles mean_profiles(const std::vector<const Profiles*>& list) {
+  Profiles out;
+  int used = 0;
+  for (const Profiles* p : list) {
+    if (p == nullptr || p->z.empty()) continue;
+    if (out.z.empty()) {
+      out.z = p->z;
+      out.density.assign(p->density.size(), std::vector<double>(p->z.size(), 0.0));
+      out.temperature = out.density;
+    }
+    if (p->z.size() != out.z.size() || p->density.size() != out.density.size()) continue;
+    ++used;
+    for (std::size_t mu = 0; mu < out.density.size(); ++mu) {
+      for (std::size_t b = 0; b < out.z.size(); ++b) {
+        out.density[mu][b] += p->density[mu][b];
+        out.temperature[mu][b] += p->density[mu][b] * p->temperature[mu][b];
+      }
+    }
+  }
+  for (std::size_t mu = 0; mu < out.density.size(); ++mu) {
+    for (std::size_t b = 0; b < out.z.size(); ++b) {
+      const double sum = out.density[mu][b];
+      out.temperature[mu][b] = sum > 0.0 ? out.temperature[mu][b] / sum : 0.0;
+      out.density[mu][b] = used > 0 ? sum / used : 0.0;
+    }
+  }
+  return out;
+}
+
+bool ProfileClaims::reference_lower_high_up() const {
+  if (density_ratio_above.size() < 2 || temperature_ratio_above.size() < 2) return false;
+  for (int mu = 0; mu < 2; ++mu) {
+    if (!(density_ratio_above[mu] > 1.0) || !(temperature_ratio_above[mu] > 1.0)) return false;
+  }
+  return true;
+}
 
 ProfileClaims profile_claims(const Profiles& full, const Profiles* ref, double h) {
   check(full, "full");
@@ -76,6 +118,9 @@ ProfileClaims profile_claims(const Profiles& full, const Profiles* ref, double h
     }
     const double slope = n >= 3 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : nan;
     c.decay_length.push_back(n >= 3 ? -1.0 / slope : nan);
+    c.temperature_base.push_back(
+        mean_t_between(full, mu, -std::numeric_limits<double>::infinity(), h / 2));
+    c.temperature_above.push_back(mean_t_above(full, mu, h));
   }
   const double n0 = sum_above(full, full.density[0], h), n1 = sum_above(full, full.density[1], h);
   c.light_fraction_above = n0 + n1 > 0.0 ? n0 / (n0 + n1) : nan;

@@ -14,7 +14,14 @@
 //                            over the bins above h where n_mu > 0 and T_mu > 0
 //                            (NaN with fewer than 3 such bins);
 //   density_ratio_above[mu]  sum_{z>h} n_mu(full) / sum_{z>h} n_mu(reference);
-//   temperature_ratio_above[mu]  the same for the density-weighted mean T_mu above h.
+//   temperature_ratio_above[mu]  the same for the density-weighted mean T_mu above h;
+//   temperature_base[mu], temperature_above[mu]  density-weighted mean T_mu
+//                            over the bins with z < h/2 (near the base) and z > h.
+// The statements of the scorecard (core/scorecard.h, item 11) are the
+// predicates below: heavy hotter near the base and light hotter high up by
+// the band means (not by one bin, which a few grains decide), the light
+// density peak above the heavy one, and the reference lower in both n and T
+// above h for both species.
 // The reference must have the same bins as the full profiles (else throws).
 #pragma once
 
@@ -32,7 +39,21 @@ struct ProfileClaims {
   std::vector<double> decay_length;             ///< per species, cm
   std::vector<double> density_ratio_above;      ///< per species; empty without reference
   std::vector<double> temperature_ratio_above;  ///< per species; empty without reference
+  std::vector<double> temperature_base;         ///< per species, erg (NaN where empty)
+  std::vector<double> temperature_above;        ///< per species, erg (NaN where empty)
+
+  bool heavy_hotter_near_base() const { return temperature_base[1] > temperature_base[0]; }
+  bool light_hotter_high_up() const { return temperature_above[0] > temperature_above[1]; }
+  bool light_peak_above_heavy() const { return density_peak_z[0] > density_peak_z[1]; }
+  bool mostly_light_above() const { return light_fraction_above > 0.5; }
+  /// false without a reference.
+  bool reference_lower_high_up() const;
 };
+
+/// The mean of profiles of several runs (seeds) on the same bins: densities
+/// averaged, temperatures weighted by density. Entries with other bins or
+/// species than the first non-empty one are skipped.
+Profiles mean_profiles(const std::vector<const Profiles*>& runs);
 
 /// The numbers above for two-species profiles; `reference` may be null.
 /// Throws std::invalid_argument on profiles without two species or with

@@ -393,7 +393,9 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
                        {"light_fraction_above", json_number(c.light_fraction_above)},
                        {"decay_length", json_numbers(c.decay_length)},
                        {"density_ratio_above", json_numbers(c.density_ratio_above)},
-                       {"temperature_ratio_above", json_numbers(c.temperature_ratio_above)}};
+                       {"temperature_ratio_above", json_numbers(c.temperature_ratio_above)},
+                       {"temperature_base", json_numbers(c.temperature_base)},
+                       {"temperature_above", json_numbers(c.temperature_above)}};
       } catch (const std::invalid_argument& e) {
         if (reference) throw ApiError(400, "reference: " + std::string(e.what()), "reference");
         j["claims"] = nullptr;

@@ -50,6 +50,7 @@ gran_add_test(spectrum_test spectrum_test.cpp LIBS granular_core)
 gran_add_test(velocity_fit_test velocity_fit_test.cpp LIBS granular_core)
 gran_add_test(krouskop_talbot_test krouskop_talbot_test.cpp LIBS granular_core)
 gran_add_test(regime_test regime_test.cpp LIBS granular_core)
+gran_add_test(scorecard_test scorecard_test.cpp LIBS granular_core)
 gran_add_test(profiles_test profiles_test.cpp LIBS granular_core)
 gran_add_test(timeseries_io_test timeseries_io_test.cpp LIBS granserve_lib)
 # reproduction
