@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "core/parallel.h"
+
 namespace gran {
 namespace {
 
@@ -18,36 +20,6 @@ std::string fmt(double x) {
   os.precision(12);
   os << x;
   return os.str();
-}
-
-// Runs body(i) for i in [0, n) on `threads` threads; rethrows the first error.
-template <class F>
-void parallel_for(int n, int threads, F&& body) {
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&]() {
-    for (int i = next++; i < n; i = next++) {
-      try {
-        body(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  const int t = std::max(1, std::min(threads, n));
-  for (int k = 1; k < t; ++k) pool.emplace_back(worker);
-  worker();
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
-}
-
-int thread_count(int requested) {
-  if (requested > 0) return requested;
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
 std::pair<double, double> lead_eigenvalue(const PhaseSweep& sweep, double x, double R) {
@@ -159,7 +131,8 @@ PhaseDiagram compute_phase_diagram(const PhaseSweep& sweep) {
   };
 
   // 1. The grid.
-  parallel_for(nx * ny, d.threads, [&](int k) {
+  parallel_for(static_cast<std::size_t>(nx * ny), d.threads, [&](std::size_t k_) {
+    const int k = static_cast<int>(k_);
     const int ix = k % nx, iy = k / nx;
     d.grid[k] = run(d.xs[ix], d.Rs[iy]);
   });
@@ -168,7 +141,8 @@ PhaseDiagram compute_phase_diagram(const PhaseSweep& sweep) {
   //    boundary of the symmetric state by bisection on Re(lambda_lead).
   std::vector<std::vector<TransitionPoint>> col_trans(nx);
   std::vector<std::vector<StabilityPoint>> col_stab(nx);
-  parallel_for(nx, d.threads, [&](int ix) {
+  parallel_for(static_cast<std::size_t>(nx), d.threads, [&](std::size_t ix_) {
+    const int ix = static_cast<int>(ix_);
     const double x = d.xs[ix];
     for (int iy = 0; iy + 1 < ny; ++iy) {
       const GridPoint& a = d.grid[iy * nx + ix];

@@ -6,10 +6,11 @@ GRAN_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 GRAN_BUILD="${GRAN_BUILD:-$GRAN_ROOT/build}"
 GRAN_JOBS="${GRAN_JOBS:-$(nproc)}"
 
-# Debian packages the build and the tests need.
+# Debian packages the build and the tests need (gnuplot-nox draws the figures
+# of gransim reproduce; without it the scripts are written, not the PNGs).
 GRAN_PACKAGES=(build-essential cmake pkg-config libeigen3-dev libsundials-dev
   libcpp-httplib-dev nlohmann-json3-dev libosmesa6-dev libpng-dev libgtest-dev
-  libbenchmark-dev)
+  libbenchmark-dev gnuplot-nox)
 
 gran_log() { printf '\033[1m[granserve]\033[0m %s\n' "$*" >&2; }
 

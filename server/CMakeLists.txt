@@ -33,6 +33,12 @@ add_library(granserve_lib STATIC
   timeseries_io.cpp
   # reproduction
   reproduce.cpp
+  reproduce_runs.cpp
+  reproduce_figures.cpp
+  reproduce_report.cpp
+  ed_phase.cpp
+  drive_study.cpp
+  plots.cpp
   cli_reproduce.cpp
 )
 # The OpenAPI document, embedded so that /api/openapi.json needs no files.

@@ -55,6 +55,7 @@ gran_add_test(profiles_test profiles_test.cpp LIBS granular_core)
 gran_add_test(timeseries_io_test timeseries_io_test.cpp LIBS granserve_lib)
 # reproduction
 gran_add_test(reproduce_test reproduce_test.cpp LIBS granserve_lib)
+gran_add_test(plots_test plots_test.cpp LIBS granserve_lib)
 
 # Browser frontend: node's test runner, playwright-core from web/node_modules
 # (scripts/common.sh runs npm ci there) and Debian's chromium. The end-to-end

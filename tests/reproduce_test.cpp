@@ -3,6 +3,7 @@
 #include "server/reproduce.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -61,21 +62,51 @@ TEST(Reproduce, OnePanelWritesSeriesJsonPngAndReportRow) {
   fs::remove_all(o.out);
 }
 
-TEST(Reproduce, DriveScaleMultipliesTheAmplitudeAndDividesR) {
+// --drive-scale and --base-law set the drive of every run; R stays the
+// caption's (it is computed from the printed amplitude).
+TEST(Reproduce, DriveOptionsSetTheScaleAndTheBaseLawButNotR) {
   gran::ReproduceOptions o;
   o.figures = {"panels4-D"};
   o.cycles = 10.0;
   o.jobs = 1;
   o.drive_scale = 0.5;
+  o.base_law = "velocity_dependent";
   o.seed = 7;
   o.out = fresh_dir("scale");
   o.progress = false;
   gran::run_reproduction(o);
   const nlohmann::json j = nlohmann::json::parse(slurp(o.out / "panels4-D.json"));
-  EXPECT_NEAR(j["drive"]["amplitude_cm"].get<double>(), 0.1, 1e-12);
-  EXPECT_NEAR(j["R"].get<double>(), 4 * 39.0, 4 * 0.05);  // R ~ 1/A^2
+  EXPECT_EQ(j["drive"]["amplitude_printed"].get<double>(), 0.2);
+  EXPECT_NEAR(j["drive"]["amplitude_effective"].get<double>(), 0.1, 1e-15);
+  EXPECT_EQ(j["drive"]["base_law"], "velocity_dependent");
+  EXPECT_NEAR(j["R"].get<double>(), 39.0, 0.05);
   EXPECT_EQ(j["seed"].get<int>(), 7);
-  EXPECT_NE(slurp(o.out / "report.md").find("not the printed parameters"), std::string::npos);
+  EXPECT_NE(slurp(o.out / "report.md").find("set by the command line"), std::string::npos);
+  fs::remove_all(o.out);
+}
+
+// Every panel of a figure is drawn as a PNG plot with its gnuplot script
+// beside it (when gnuplot is there: scripts/common.sh installs it).
+TEST(Reproduce, DrawsEachFigureWithItsScript) {
+  gran::ReproduceOptions o;
+  o.figures = {"panels4"};
+  o.cycles = 30.0;
+  o.jobs = 2;
+  o.out = fresh_dir("figures");
+  o.progress = false;
+  const gran::ReproduceSummary s = gran::run_reproduction(o);
+  ASSERT_TRUE(fs::exists(o.out / "fig_panels4.gp"));
+  const std::string gp = slurp(o.out / "fig_panels4.gp");
+  EXPECT_NE(gp.find("set multiplot layout 2,2"), std::string::npos);
+  EXPECT_NE(gp.find("N_2 (heavy)"), std::string::npos);
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
+    EXPECT_TRUE(s.figure_warnings.empty()) << s.figure_warnings.front();
+    ASSERT_TRUE(fs::exists(o.out / "fig_panels4.png"));
+    EXPECT_GT(fs::file_size(o.out / "fig_panels4.png"), 10000u);
+    EXPECT_NE(slurp(o.out / "report.md").find("![panels4](fig_panels4.png)"), std::string::npos);
+  } else {
+    GTEST_SKIP() << "gnuplot not installed: only the script is checked";
+  }
   fs::remove_all(o.out);
 }
 
