@@ -19,10 +19,9 @@ json parse_json_object(const std::string& body) {
   if (body.find_first_not_of(" \t\r\n") == std::string::npos) return json::object();
   json doc;
   try {
-    doc = json::parse(body);
-  } catch (const json::parse_error& e) {
-    // e.byte is the position in the body; the text after "parse error" says what.
-    throw ApiError(400, std::string("request body is not valid JSON: ") + e.what());
+    doc = parse_json_text(body, "request body");
+  } catch (const FieldError& e) {
+    throw ApiError(400, e.what());
   }
   if (!doc.is_object()) {
     throw ApiError(400, "request body must be a JSON object, got " + show_json(doc));

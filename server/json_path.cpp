@@ -7,9 +7,12 @@
 namespace gran {
 
 nlohmann::json parse_assigned_value(std::string_view text) {
-  nlohmann::json value = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (value.is_discarded()) return std::string(text);
-  return value;
+  // Not JSON (or not a JSON this program takes): the text itself, a string.
+  try {
+    return parse_json_text(std::string(text), "value");
+  } catch (const FieldError&) {
+    return std::string(text);
+  }
 }
 
 void set_at_path(nlohmann::json& doc, const std::string& path, nlohmann::json value) {

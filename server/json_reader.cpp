@@ -4,6 +4,29 @@
 
 namespace gran {
 
+namespace {
+struct TooDeep {};
+}  // namespace
+
+nlohmann::json parse_json_text(const std::string& text, const std::string& what) {
+  const nlohmann::json::parser_callback_t depth_guard =
+      [](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+        if (depth > kMaxJsonDepth) throw TooDeep{};
+        return true;
+      };
+  try {
+    return nlohmann::json::parse(text, depth_guard);
+  } catch (const TooDeep&) {
+    throw FieldError("", what + ": nested deeper than " + std::to_string(kMaxJsonDepth) +
+                             " levels (the allowed depth)");
+  } catch (const nlohmann::json::parse_error& e) {
+    throw FieldError("", what + ": not valid JSON: " + e.what());
+  } catch (const nlohmann::json::out_of_range& e) {
+    throw FieldError("", what + ": a number out of the range of a double (about 1.8e308): " +
+                             e.what());
+  }
+}
+
 std::string join_path(const std::string& parent, const std::string& key) {
   return parent.empty() ? key : parent + "." + key;
 }

@@ -27,6 +27,17 @@ class FieldError : public std::runtime_error {
   std::string field_;
 };
 
+/// JSON nested deeper than this is refused when parsed: the deepest document
+/// granserve reads (a saved session state) nests 6 levels, and the recursive
+/// walks over a document (merge patch, dump) must not exhaust the stack on
+/// hostile input.
+inline constexpr int kMaxJsonDepth = 64;
+
+/// Parses untrusted JSON text. Throws FieldError("", what + ": ...") saying
+/// why: not valid JSON (with the parser's position), a number a double cannot
+/// hold (1e999, a 400-digit integer), or nesting deeper than kMaxJsonDepth.
+nlohmann::json parse_json_text(const std::string& text, const std::string& what);
+
 /// Joins a parent path and a key: ("box", "width") -> "box.width".
 std::string join_path(const std::string& parent, const std::string& key);
 

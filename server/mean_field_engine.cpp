@@ -187,7 +187,7 @@ std::unique_ptr<SessionEngine> make_meanfield_engine(const EngineSpec& spec) {
 
 std::unique_ptr<SessionEngine> load_meanfield_engine(const EngineSpec& spec,
                                                      const std::string& saved) {
-  const json doc = json::parse(saved);  // throws on damage: reported as state.engine
+  const json doc = parse_json_text(saved, "engine");  // throws on damage: reported as state.engine
   MeanFieldParams params = meanfield_session_params(doc.at("params"));
   return std::make_unique<MeanFieldEngine>(
       std::move(params), spec.sample_every, doc.at("t").get<double>(),

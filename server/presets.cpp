@@ -33,11 +33,7 @@ json read_json_file(const fs::path& file) {
   if (!in) throw FieldError("", file.string() + ": cannot be read");
   std::stringstream text;
   text << in.rdbuf();
-  try {
-    return json::parse(text.str());
-  } catch (const json::parse_error& e) {
-    throw FieldError("", file.string() + ": not valid JSON: " + e.what());
-  }
+  return parse_json_text(text.str(), file.string());
 }
 
 namespace {

@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "server/json_reader.h"
+
 namespace gran {
 
 namespace {
@@ -95,9 +97,9 @@ struct Reader {
   void json_line(const std::string& text, int line, bool& summary_seen) {
     nlohmann::json j;
     try {
-      j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
-      throw SeriesReadError(name, line, std::string("invalid JSON: ") + e.what());
+      j = parse_json_text(text, "invalid JSON");
+    } catch (const FieldError& e) {
+      throw SeriesReadError(name, line, e.what());
     }
     if (!j.is_object()) throw SeriesReadError(name, line, "expected a JSON object, got " + show(j));
     if (summary_seen) throw SeriesReadError(name, line, "data after the {\"summary\": ..} line");
@@ -293,13 +295,23 @@ VelocityInput read_velocity_input(std::istream& in, const std::string& name) {
       while (std::getline(in, more)) lines.push_back(more);
       std::string all;
       for (const std::string& l : lines) all += l + "\n";
-      nlohmann::json j = nlohmann::json::parse(all, nullptr, false);
+      // Untrusted text: parse_json_text bounds the depth; a failure here
+      // means "not one JSON document", and the last line is tried as a run's
+      // summary instead.
+      auto parse_or_discard = [](const std::string& text) {
+        try {
+          return parse_json_text(text, "input");
+        } catch (const FieldError&) {
+          return nlohmann::json(nlohmann::json::value_t::discarded);
+        }
+      };
+      nlohmann::json j = parse_or_discard(all);
       int at = first_line;
       if (j.is_discarded()) {
         std::size_t last = lines.size();
         while (last > 0 && trim(lines[last - 1]).empty()) --last;
         at = first_line + static_cast<int>(last) - 1;
-        j = nlohmann::json::parse(lines[last - 1], nullptr, false);
+        j = parse_or_discard(lines[last - 1]);
         if (j.is_discarded() || !j.is_object() || !j.contains("summary"))
           throw SeriesReadError(name, at,
                                 "neither one JSON histogram object nor gransim run NDJSON ending "

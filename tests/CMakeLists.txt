@@ -44,6 +44,7 @@ gran_add_test(http_stream_test http_stream_test.cpp LIBS granserve_lib)
 gran_add_test(analysis_api_test analysis_api_test.cpp LIBS granserve_lib)
 gran_add_test(phase_api_test phase_api_test.cpp LIBS granserve_lib)
 gran_add_test(session_persistence_test session_persistence_test.cpp LIBS granserve_lib)
+gran_add_test(hostile_test hostile_test.cpp LIBS granserve_lib)
 # analysis
 gran_add_test(residence_test residence_test.cpp LIBS granular_core)
 gran_add_test(spectrum_test spectrum_test.cpp LIBS granular_core)
