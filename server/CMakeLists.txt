@@ -26,6 +26,7 @@ add_library(granserve_lib STATIC
   session.cpp
   session_engine.cpp
   session_manager.cpp
+  atomic_file.cpp
   # analysis
   analysis_api.cpp
   analysis_json.cpp

@@ -50,10 +50,17 @@ int main(int argc, char** argv) {
     pthread_kill(waiter.native_handle(), SIGTERM);
     waiter.join();
     // Save every session to --data-dir (restored at the next start).
-    const int saved = server.save_sessions();
+    const gran::SessionManager::SaveCount saved = server.save_sessions();
     if (!options.data_dir.empty()) {
-      std::fprintf(stderr, "granserve: saved %d session(s) to %s\n", saved,
+      std::fprintf(stderr, "granserve: saved %d session(s) to %s\n", saved.saved,
                    options.data_dir.c_str());
+    }
+    if (saved.failed > 0) {
+      std::fprintf(stderr,
+                   "granserve: %d session(s) could not be saved; their last saved copies are "
+                   "kept in %s\n",
+                   saved.failed, options.data_dir.c_str());
+      return 1;
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "granserve: error: %s\n", e.what());

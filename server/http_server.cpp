@@ -319,6 +319,7 @@ void HttpServer::Impl::install_routes() {
     check_query(req, {});
     expect_empty_body(req);
     session->pause();
+    sessions->save(session, std::cerr);  // with --data-dir: a pause is a save point
     send_json(res, 200, session->status());
   });
 
@@ -543,6 +544,7 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
                                e.what());
     }
   }
+  s.sessions->start_autosave(s.options.save_interval, std::cerr);
 
   // httplib's default socket options add SO_REUSEPORT, with which a second
   // granserve on a port in use starts too and the kernel splits the
@@ -638,7 +640,7 @@ void HttpServer::wait_until_ready() const {
   while (!impl_->http.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
-int HttpServer::save_sessions() {
+SessionManager::SaveCount HttpServer::save_sessions() {
   impl_->sessions->pause_all();
   return impl_->sessions->save_all(std::cerr);
 }

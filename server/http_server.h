@@ -6,6 +6,7 @@
 #include <string>
 
 #include "server/server_options.h"
+#include "server/session_manager.h"
 
 namespace gran {
 
@@ -31,8 +32,9 @@ class HttpServer {
   /// Blocks until listen() is serving requests.
   void wait_until_ready() const;
   /// Pauses every session and writes it to options.data_dir (no-op without
-  /// one); returns how many were saved. Call after listen() returned.
-  int save_sessions();
+  /// one); returns how many were saved and how many could not be (their last
+  /// saved copies are kept). Call after listen() returned.
+  SessionManager::SaveCount save_sessions();
 
   const ServerOptions& options() const;
   SessionManager& sessions();

@@ -9,7 +9,8 @@ namespace gran {
 const char* server_usage() {
   return "usage: granserve [--host 127.0.0.1] [--port 8080] [--web-root DIR] [--presets DIR]\n"
          "                 [--data-dir DIR] [--threads N] [--max-sessions N]\n"
-         "                 [--max-body-mib N] [--default-session PRESET|none]\n";
+         "                 [--max-body-mib N] [--default-session PRESET|none]\n"
+         "                 [--save-interval SECONDS]\n";
 }
 
 namespace {
@@ -57,6 +58,8 @@ ServerOptions parse_server_options(const std::vector<std::string>& args, bool& h
       o.max_sessions = parse_int(flag, value, 1, 10000);
     } else if (flag == "--max-body-mib") {
       o.max_body_mib = parse_int(flag, value, 1, 4096);
+    } else if (flag == "--save-interval") {
+      o.save_interval = parse_int(flag, value, 1, 86400);
     } else {
       throw UsageError{"unknown flag: " + flag};
     }

@@ -21,6 +21,9 @@ struct ServerOptions {
   /// Preset of the session created at start when none was restored; "none":
   /// start without one.
   std::string default_session = "snapshot";
+  /// With --data-dir: wall seconds between autosaves of the sessions that
+  /// changed (a crash loses at most this much of a run).
+  int save_interval = 30;
 };
 
 /// The usage text, listing every flag.

@@ -531,6 +531,13 @@ EnergyWindows Session::energy_windows() {
   return on_worker([](SessionEngine& engine) { return engine.energy_windows(); });
 }
 
+std::string Session::fingerprint() const {
+  std::lock_guard lock(mu_);
+  return std::to_string(version_) + "/" + std::to_string(events_) + "/" +
+         std::to_string(rows_.size()) + "/" + std::to_string(changes_.size()) + "/" +
+         std::to_string(std::hash<std::string>{}(config_cache_.dump()));
+}
+
 json Session::state_document(bool with_samples) {
   std::string saved = on_worker([](SessionEngine& engine) { return engine.save(); });
   std::lock_guard lock(mu_);

@@ -126,6 +126,11 @@ class Session {
   /// series (unless with_samples is false), live changes, run progress.
   nlohmann::json state_document(bool with_samples = true);
 
+  /// What a state_document() now would differ by from an earlier one: the
+  /// version, the events, the samples, the live changes and the config.
+  /// Equal fingerprints mean nothing to save again.
+  std::string fingerprint() const;
+
   /// Stops the worker; later calls that need it throw ApiError 404.
   void close();
 

@@ -1,12 +1,15 @@
 #include "server/session_manager.h"
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <ostream>
 #include <sstream>
 
 #include "core/simulation.h"
 #include "server/api_errors.h"
+#include "server/atomic_file.h"
 #include "server/json_reader.h"
 
 namespace gran {
@@ -42,7 +45,15 @@ SessionManager::SessionManager(const PresetStore& presets, int max_sessions,
   }
 }
 
-SessionManager::~SessionManager() { pause_all(); }
+SessionManager::~SessionManager() {
+  {
+    std::lock_guard lock(autosave_mu_);
+    autosave_stop_ = true;
+  }
+  autosave_cv_.notify_all();
+  if (autosave_.joinable()) autosave_.join();
+  pause_all();
+}
 
 std::string SessionManager::next_id_locked() {
   std::string id = "s";  // (not "s" + ...: GCC 12 warns a false -Wrestrict there)
@@ -143,9 +154,18 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
       spec.config = engine->config();
       session = std::make_shared<Session>(id, preset, spec, std::move(engine));
     }
-    std::lock_guard lock(mu_);
-    --pending_;
-    sessions_[session_number(id)] = session;
+    {
+      std::lock_guard lock(mu_);
+      --pending_;
+      sessions_[session_number(id)] = session;
+    }
+    if (!data_dir_.empty()) {
+      // Persisted at once: a crash right after a 201 keeps the session and
+      // never gives its id out again.
+      save(session, std::cerr);
+      std::lock_guard lock(persist_mu_);
+      save_next_id(std::cerr);
+    }
     return session;
   } catch (...) {
     std::lock_guard lock(mu_);
@@ -185,6 +205,13 @@ void SessionManager::remove(const std::string& id) {
     sessions_.erase(it);
   }
   session->close();  // outside the lock: joins the worker
+  if (!data_dir_.empty()) {
+    std::lock_guard lock(persist_mu_);
+    std::error_code ec;
+    fs::remove(fs::path(data_dir_) / "sessions" / (id + ".json"), ec);
+    saved_fingerprint_.erase(id);
+    save_next_id(std::cerr);
+  }
 }
 
 std::size_t SessionManager::size() const {
@@ -231,9 +258,10 @@ int SessionManager::restore_all(std::ostream& log) {
       json doc = read_json_file(file);
       std::shared_ptr<Session> session = Session::restore(id, doc);
       std::lock_guard lock(mu_);
+      const std::string print = session->fingerprint();
       sessions_[session_number(id)] = std::move(session);
       next_number_ = std::max(next_number_, session_number(id) + 1);
-      on_disk_.insert(id);
+      saved_fingerprint_[id] = print;
       ++restored;
     } catch (const std::exception& e) {
       fs::path bad = file;
@@ -246,45 +274,82 @@ int SessionManager::restore_all(std::ostream& log) {
   return restored;
 }
 
-int SessionManager::save_all(std::ostream& log) {
-  if (data_dir_.empty()) return 0;
-  const fs::path dir = fs::path(data_dir_) / "sessions";
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  int saved = 0;
-  std::set<std::string> written;
-  for (const auto& session : list()) {
-    const fs::path file = dir / (session->id() + ".json");
-    fs::path tmp = file;
-    tmp += ".tmp";
-    try {
-      const std::string text = session->state_document(true).dump();
-      {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out << text;
-        out.flush();
-        if (!out) throw std::runtime_error("write failed");
-      }
-      fs::rename(tmp, file);
-      written.insert(session->id());
-      ++saved;
-    } catch (const std::exception& e) {
-      log << "granserve: cannot save session " << session->id() << " to " << file.string()
-          << ": " << e.what() << "\n";
-    }
+bool SessionManager::save_locked(const std::shared_ptr<Session>& session, std::ostream& log) {
+  const fs::path file = fs::path(data_dir_) / "sessions" / (session->id() + ".json");
+  {
+    std::lock_guard lock(mu_);
+    const auto it = sessions_.find(session_number(session->id()));
+    if (it == sessions_.end() || it->second != session) return true;  // deleted meanwhile
   }
-  std::lock_guard lock(mu_);
-  for (const std::string& id : on_disk_) {
-    if (!written.count(id)) fs::remove(dir / (id + ".json"), ec);
+  try {
+    const std::string print = session->fingerprint();
+    const std::string text = session->state_document(true).dump();
+    write_file_atomically(file, text);
+    saved_fingerprint_[session->id()] = print;
+    return true;
+  } catch (const ApiError& e) {
+    if (e.status() == 404) return true;  // closed while being saved: it was deleted
+    log << "granserve: cannot save session " << session->id() << " to " << file.string() << ": "
+        << e.what() << " (the last saved copy is kept)\n";
+  } catch (const std::exception& e) {
+    log << "granserve: cannot save session " << session->id() << " to " << file.string() << ": "
+        << e.what() << " (the last saved copy is kept)\n";
   }
-  on_disk_ = written;
-  std::ofstream next(fs::path(data_dir_) / kNextIdFile, std::ios::trunc);
-  next << next_number_ << "\n";
-  if (!next) {
-    log << "granserve: cannot write " << (fs::path(data_dir_) / kNextIdFile).string()
+  return false;
+}
+
+bool SessionManager::save(const std::shared_ptr<Session>& session, std::ostream& log) {
+  if (data_dir_.empty()) return true;
+  std::lock_guard lock(persist_mu_);
+  return save_locked(session, log);
+}
+
+void SessionManager::save_next_id(std::ostream& log) {
+  std::uint64_t next = 0;
+  {
+    std::lock_guard lock(mu_);
+    next = next_number_;
+  }
+  try {
+    write_file_atomically(fs::path(data_dir_) / kNextIdFile, std::to_string(next) + "\n");
+  } catch (const std::exception& e) {
+    log << "granserve: " << e.what()
         << ": ids of deleted sessions may be given again after a restart\n";
   }
-  return saved;
+}
+
+SessionManager::SaveCount SessionManager::save_all(std::ostream& log) {
+  SaveCount count;
+  if (data_dir_.empty()) return count;
+  std::lock_guard lock(persist_mu_);
+  for (const auto& session : list()) {
+    if (save_locked(session, log)) {
+      ++count.saved;
+    } else {
+      ++count.failed;
+    }
+  }
+  save_next_id(log);
+  return count;
+}
+
+void SessionManager::start_autosave(double seconds, std::ostream& log) {
+  if (data_dir_.empty() || autosave_.joinable()) return;
+  if (!(seconds > 0.0)) throw std::invalid_argument("autosave interval must be > 0 s");
+  autosave_ = std::thread([this, seconds, &log] {
+    std::unique_lock wait(autosave_mu_);
+    while (!autosave_cv_.wait_for(wait, std::chrono::duration<double>(seconds),
+                                  [this] { return autosave_stop_; })) {
+      wait.unlock();
+      for (const auto& session : list()) {
+        std::lock_guard lock(persist_mu_);
+        const auto it = saved_fingerprint_.find(session->id());
+        if (it != saved_fingerprint_.end() && it->second == session->fingerprint()) continue;
+        save_locked(session, log);
+      }
+      wait.lock();
+    }
+  });
 }
 
 }  // namespace gran

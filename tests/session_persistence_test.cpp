@@ -2,6 +2,7 @@
 // with its id, series and state, at the next start.
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <unistd.h>
 
@@ -48,7 +49,7 @@ TEST(SessionPersistence, SessionsSurviveARestart) {
     series = get(g, "/api/sessions/s2/occupation").body["samples"];
     config = get(g, "/api/sessions/s2").body["config"];
     g.stop();
-    EXPECT_EQ(g.server().save_sessions(), 2);
+    EXPECT_EQ(g.server().save_sessions().saved, 2);
   }
   EXPECT_TRUE(fs::exists(dir.path() / "sessions" / "s1.json"));
   EXPECT_TRUE(fs::exists(dir.path() / "sessions" / "s2.json"));
@@ -71,7 +72,7 @@ TEST(SessionPersistence, SessionsSurviveARestart) {
     // A deleted session does not come back.
     EXPECT_EQ(del(g, "/api/sessions/s1").status, 204);
     g.stop();
-    EXPECT_EQ(g.server().save_sessions(), 2);
+    EXPECT_EQ(g.server().save_sessions().saved, 2);
   }
   EXPECT_FALSE(fs::exists(dir.path() / "sessions" / "s1.json"));
   ServerGuard g(with_data_dir(dir.path()));
@@ -82,7 +83,7 @@ TEST(SessionPersistence, SessionsSurviveARestart) {
   // The newest session deleted before a restart: its id is not given again.
   EXPECT_EQ(del(g, "/api/sessions/s3").status, 204);
   g.stop();
-  EXPECT_EQ(g.server().save_sessions(), 1);
+  EXPECT_EQ(g.server().save_sessions().saved, 1);
   ServerGuard again(with_data_dir(dir.path()));
   EXPECT_EQ(create(again, json{{"preset", "snapshot"}}), "s4");
 }
@@ -108,7 +109,79 @@ TEST(SessionPersistence, UnreadableFilesAreKeptAsideNotLost) {
 TEST(SessionPersistence, NoDataDirSavesNothing) {
   ServerGuard g;
   g.stop();
-  EXPECT_EQ(g.server().save_sessions(), 0);
+  EXPECT_EQ(g.server().save_sessions().saved, 0);
+}
+
+json read_file_json(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return json::parse(text.str(), nullptr, false);
+}
+
+// Creation and deletion reach the disk at once, not at the next clean stop:
+// a crash right after them neither loses the session nor revives it.
+TEST(SessionPersistence, CreationAndDeletionArePersistedAtOnce) {
+  TempDir dir("at-once");
+  ServerGuard g(with_data_dir(dir.path()));
+  EXPECT_TRUE(fs::exists(dir.path() / "sessions" / "s1.json"));  // the default session
+  EXPECT_EQ(create(g, json{{"preset", "snapshot"}}), "s2");
+  EXPECT_TRUE(fs::exists(dir.path() / "sessions" / "s2.json"));
+  EXPECT_EQ(read_file_json(dir.path() / "next-session-number"), 3);
+  EXPECT_EQ(del(g, "/api/sessions/s2").status, 204);
+  EXPECT_FALSE(fs::exists(dir.path() / "sessions" / "s2.json"));
+  EXPECT_EQ(read_file_json(dir.path() / "next-session-number"), 3);
+  // A pause is a save point.
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json::object()).status, 200);
+  wait_for(g, "s1", [](const json& st) { return st.value("cycle", 0.0) > 20.0; });
+  ASSERT_EQ(post(g, "/api/sessions/s1/pause", std::string()).status, 200);
+  const double cycle = get(g, "/api/sessions/s1").body["cycle"];
+  EXPECT_EQ(read_file_json(dir.path() / "sessions" / "s1.json")["cycle"], cycle);
+}
+
+// A running session is saved every --save-interval seconds: a server that
+// dies without its clean stop (the guard is destroyed without
+// save_sessions(), as SIGKILL would) loses at most that interval.
+TEST(SessionPersistence, RunningSessionsAreAutosaved) {
+  TempDir dir("autosave");
+  gran::ServerOptions o = with_data_dir(dir.path());
+  o.save_interval = 1;
+  double saved_cycle = 0.0;
+  {
+    ServerGuard g(o);
+    ASSERT_EQ(post(g, "/api/sessions/s1/run", json::object()).status, 200);
+    // Two intervals: at least one autosave happened while running.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      saved_cycle = read_file_json(dir.path() / "sessions" / "s1.json").value("cycle", 0.0);
+      if (saved_cycle > 0.0) break;
+    }
+    EXPECT_GT(saved_cycle, 0.0);
+  }  // no save_sessions(): the crash
+  ServerGuard g(with_data_dir(dir.path()));
+  const json s1 = get(g, "/api/sessions/s1").body;
+  EXPECT_GE(s1["cycle"].get<double>(), saved_cycle);
+  EXPECT_EQ(s1["state"], "paused");
+}
+
+// A save that fails keeps the last good copy and is counted (granserve then
+// exits non-zero). The failure is forced by a directory where the temporary
+// file should go (open fails even for root, unlike permissions).
+TEST(SessionPersistence, AFailedSaveKeepsTheLastGoodCopy) {
+  TempDir dir("failed-save");
+  ServerGuard g(with_data_dir(dir.path()));
+  const fs::path file = dir.path() / "sessions" / "s1.json";
+  const json before = read_file_json(file);
+  ASSERT_TRUE(before.is_object());
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 3}}).status, 200);
+  wait_until_stopped(g, "s1");
+  fs::create_directories(dir.path() / "sessions" / "s1.json.tmp");
+  g.stop();
+  const gran::SessionManager::SaveCount count = g.server().save_sessions();
+  EXPECT_EQ(count.failed, 1);
+  EXPECT_EQ(count.saved, 0);
+  EXPECT_EQ(read_file_json(file), before);  // the old copy, whole
 }
 
 }  // namespace

@@ -1,0 +1,17 @@
+// Writing a file so that a crash, a full disk or a failed write never leaves
+// a half-written file in its place: the text goes to PATH.tmp, is flushed to
+// the disk (fsync), renamed over PATH, and the directory is fsynced so the
+// rename itself survives a power cut. On any failure PATH keeps its old
+// contents, PATH.tmp is removed, and the caller is told why.
+#pragma once
+
+#include <filesystem>
+#include <string_view>
+
+namespace gran {
+
+/// Replaces `path` by `text` atomically (see above). Throws
+/// std::runtime_error naming the path and the system's reason.
+void write_file_atomically(const std::filesystem::path& path, std::string_view text);
+
+}  // namespace gran
