@@ -225,6 +225,7 @@ struct Simulation::Impl {
   }
   void save(std::ostream& out) const;
   void load(std::istream& in);
+  void validate_loaded() const;
 };
 
 // ------------------------------------------------------------------ set-up
@@ -1013,6 +1014,7 @@ void Simulation::Impl::load(std::istream& in) {
     e.part = static_cast<std::uint8_t>(r.u64());
     base_vb[i] = r.f64();
   }
+  validate_loaded();
   for (std::uint32_t i = 0; i < n; ++i) queue.update(i, ev[i].time);
   setup_observers();
   read_observers(r, obs);
@@ -1028,15 +1030,108 @@ void Simulation::Impl::load(std::istream& in) {
     sm.potential_total = r.f64();
     sm.counts.assign(cfg.compartments, std::vector<int>(cfg.species.size()));
     sm.kinetic.assign(cfg.compartments, std::vector<double>(cfg.species.size()));
+    std::int64_t total = 0;
     for (int cc = 0; cc < cfg.compartments; ++cc) {
       for (std::size_t a = 0; a < cfg.species.size(); ++a) {
-        sm.counts[cc][a] = static_cast<int>(r.i64());
+        const std::int64_t count = r.i64();
+        if (count < 0 || count > static_cast<std::int64_t>(sys.size())) {
+          throw StateError("state file: sample " + std::to_string(q) + " counts " +
+                           std::to_string(count) + " disks in one compartment");
+        }
+        total += count;
+        sm.counts[cc][a] = static_cast<int>(count);
         sm.kinetic[cc][a] = r.f64();
       }
+    }
+    if (total != static_cast<std::int64_t>(sys.size()) || !std::isfinite(sm.t) ||
+        !std::isfinite(sm.cycle)) {
+      throw StateError("state file: sample " + std::to_string(q) + " holds " +
+                       std::to_string(total) + " disks of " + std::to_string(sys.size()) +
+                       " or a time that is not finite");
     }
     samples.push_back(std::move(sm));
   }
   r.end();
+}
+
+// A state file is input, not trusted memory: every index, count and time it
+// gives is checked before the engine uses it (a species or partner index out
+// of range would read past arrays; a NaN position or a -inf event time would
+// make advance() loop for ever). The grid cells must hold the positions (the
+// saved cell may differ from cell_for() only by the crossing hysteresis, i.e.
+// be a neighbour); the queue is rebuilt from the checked events.
+void Simulation::Impl::validate_loaded() const {
+  auto bad = [](const std::string& what) { throw StateError("state file: " + what); };
+  auto finite = [](double v) { return std::isfinite(v); };
+  if (!finite(t_now) || t_now < 0.0) bad("clock t = " + shortest(t_now) + ", not a time >= 0");
+  for (double v : {cyc_ref, t_ref, nu, base.amplitude, base.frequency, base.phase0, base.t0,
+                   base.offset, pending_amplitude, pending_frequency, stall_t}) {
+    if (!finite(v)) bad("a drive or clock value is " + shortest(v));
+  }
+  if (base.amplitude < 0.0 || base.frequency < 0.0) bad("negative drive amplitude or frequency");
+  if (static_cast<int>(base.waveform) < 0 || static_cast<int>(base.waveform) > 3) {
+    bad("waveform " + std::to_string(static_cast<int>(base.waveform)));
+  }
+  for (double v : {t_change, next_sample_clock, next_look_clock}) {
+    if (!(v == kNever || (finite(v) && v >= 0.0))) bad("a scheduled time is " + shortest(v));
+  }
+  const std::uint32_t n = sys.size();
+  std::vector<int> per_species(cfg.species.size(), 0);
+  const double tol = 1e-6 * (cfg.box.width + cfg.box.height);
+  const double z_floor = has_base ? base.z_min() - base.amplitude - tol : -tol;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::string disk = "disk " + std::to_string(i) + ": ";
+    const std::uint32_t sp = sys.species[i];
+    if (sp >= cfg.species.size()) {
+      bad(disk + "species index " + std::to_string(sp) + ", allowed 0.." +
+          std::to_string(cfg.species.size() - 1));
+    }
+    ++per_species[sp];
+    const Kinematics& k = sys.kin[i];
+    if (!finite(k.x) || !finite(k.z) || !finite(k.vx) || !finite(k.vz) || !finite(k.t)) {
+      bad(disk + "position, velocity or time not finite");
+    }
+    if (k.t > t_now || k.t < 0.0) bad(disk + "local time " + shortest(k.t) + " outside [0, t]");
+    if (!cfg.box.periodic_x && (k.x < -tol || k.x > cfg.box.width + tol)) {
+      bad(disk + "x = " + shortest(k.x) + " outside the box");
+    }
+    if (!cfg.box.periodic_z && (k.z < z_floor || k.z > cfg.box.height + tol)) {
+      bad(disk + "z = " + shortest(k.z) + " outside the box");
+    }
+    // The stored state is at the disk's own time; its cell holds it now.
+    const Kinematics now = sys.state_at(i, t_now);
+    if (!finite(now.x) || !finite(now.z)) bad(disk + "position now not finite");
+    const std::uint32_t saved = grid.cell_of(i), home = cell_for(now.x, now.z);
+    const int dc = std::abs(static_cast<int>(grid.column(saved)) - static_cast<int>(grid.column(home)));
+    const int dr = std::abs(static_cast<int>(grid.row(saved)) - static_cast<int>(grid.row(home)));
+    const bool wrap_c = grid.periodic_x() && dc == static_cast<int>(grid.nx()) - 1;
+    const bool wrap_r = grid.periodic_z() && dr == static_cast<int>(grid.nz()) - 1;
+    if ((dc > 1 && !wrap_c) || (dr > 1 && !wrap_r)) {
+      bad(disk + "cell " + std::to_string(saved) + " does not hold its position");
+    }
+    const Event& e = ev[i];
+    if (static_cast<int>(e.kind) >= kEventKinds) {
+      bad(disk + "event kind " + std::to_string(static_cast<int>(e.kind)));
+    }
+    if (!(e.time == kNever || (finite(e.time) && e.time >= k.t))) {
+      bad(disk + "event time " + shortest(e.time) + " before its own time or not finite");
+    }
+    if (e.kind == EventKind::kDiskDisk && (e.j >= n || e.j == i)) {
+      bad(disk + "partner index " + std::to_string(e.j) + ", allowed 0.." +
+          std::to_string(n - 1) + " other than itself");
+    }
+    if (e.kind == EventKind::kBarrier &&
+        (e.j >= barriers.size() || e.part == 0 || e.part > static_cast<int>(BarrierPart::kTopEnd))) {
+      bad(disk + "barrier " + std::to_string(e.j) + " part " + std::to_string(e.part));
+    }
+    if (!finite(base_vb[i])) bad(disk + "base velocity not finite");
+  }
+  for (std::size_t a = 0; a < cfg.species.size(); ++a) {
+    if (per_species[a] != cfg.species[a].count) {
+      bad("species " + std::to_string(a) + " has " + std::to_string(per_species[a]) +
+          " disks, the config " + std::to_string(cfg.species[a].count));
+    }
+  }
 }
 
 // ------------------------------------------------------------ public face

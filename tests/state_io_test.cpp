@@ -10,6 +10,7 @@
 #include <limits>
 #include <sstream>
 
+#include "core/event_queue.h"
 #include "core/simulation.h"
 
 namespace gran {
@@ -104,6 +105,62 @@ TEST(StateIo, ReadsVersionOneStates) {
     EXPECT_EQ(b.config().drive.scale, 1.0);
     EXPECT_EQ(a.state_hash(), b.state_hash());
   }
+}
+
+// A state file is input: crafted values are refused with a StateError, not
+// trusted (each of these crashed the server, corrupted its heap or hung a
+// worker before the checks). Each case edits one token of a real save.
+TEST(StateIo, RefusesCraftedIndicesCountsAndTimes) {
+  Simulation a(vibrated());
+  a.advance(30 / 47.0);
+  std::stringstream saved;
+  a.save(saved);
+  const std::string text = saved.str();
+  // The disk lines follow "@disks N": species x z vx vz t counter cell
+  // event_time partner counter kind part base_vb.
+  std::istringstream in(text);
+  std::vector<std::string> tok;
+  for (std::string t; in >> t;) tok.push_back(t);
+  const auto at = std::find(tok.begin(), tok.end(), "@disks") - tok.begin();
+  ASSERT_LT(static_cast<std::size_t>(at), tok.size());
+  const std::size_t disk0 = at + 2;  // after "@disks" and N
+  auto with = [&](std::size_t offset, const std::string& value) {
+    std::vector<std::string> t = tok;
+    t[disk0 + offset] = value;
+    std::string out;
+    for (const std::string& x : t) out += x + (x.rfind('@', 0) == 0 ? "\n" : " ");
+    return out;
+  };
+  // Disk 0 gets a disk-disk event so that its partner index is read.
+  auto with_partner = [&](const std::string& partner) {
+    std::vector<std::string> t = tok;
+    t[disk0 + 11] = std::to_string(static_cast<int>(EventKind::kDiskDisk));
+    t[disk0 + 9] = partner;
+    std::string out;
+    for (const std::string& x : t) out += x + (x.rfind('@', 0) == 0 ? "\n" : " ");
+    return out;
+  };
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"species 65535", with(0, "65535")},
+      {"species 7", with(0, "7")},
+      {"x NaN", with(1, "nan")},
+      {"z far below the base", with(2, "-0x1.eabp+12")},
+      {"vx inf", with(3, "inf")},
+      {"local time in the future", with(5, "0x1p+40")},
+      {"cell far from the position", with(7, "0")},
+      {"event time -inf", with(8, "-inf")},
+      {"event kind 200", with(11, "200")},
+      {"partner 4e9", with_partner("4000000000")},
+      {"partner itself", with_partner("0")},
+  };
+  for (const auto& [what, state] : cases) {
+    SCOPED_TRACE(what);
+    std::istringstream s(state);
+    EXPECT_THROW(Simulation::load(s), StateError);
+  }
+  // The untouched text still loads.
+  std::istringstream good(text);
+  EXPECT_NO_THROW(Simulation::load(good));
 }
 
 TEST(StateIo, RestoreKeepsAPendingDriveChange) {
