@@ -60,6 +60,13 @@ class Checker {
       add(field, shortest(value), "a finite number >= 0");
     }
   }
+  /// A finite number in [lo, hi]; `unit` ends the message.
+  void within(const std::string& field, double value, double lo, double hi, const char* unit) {
+    if (!(std::isfinite(value) && value >= lo && value <= hi)) {
+      add(field, shortest(value),
+          "a number in [" + shortest(lo) + ", " + shortest(hi) + "]" + (*unit ? " " : "") + unit);
+    }
+  }
   void in_unit_interval(const std::string& field, double value) {
     if (!(value > 0.0 && value <= 1.0)) add(field, shortest(value), "a number in (0, 1]");
   }
@@ -110,6 +117,8 @@ std::vector<ConfigIssue> SimConfig::validate() const {
     if (s.count < 0) check.add(key + ".count", std::to_string(s.count), "an integer >= 0");
     check.positive(key + ".mass", s.mass);
     check.positive(key + ".diameter", s.diameter);
+    if (s.mass > 0.0) check.within(key + ".mass", s.mass, 1e-12, 1e12, "g");
+    if (s.diameter > 0.0) check.within(key + ".diameter", s.diameter, 1e-6, 1e4, "cm");
     if (s.diameter > max_diameter) max_diameter = s.diameter;
     if (s.count > 0 && s.diameter > 0.0) disk_area += s.count * M_PI * s.diameter * s.diameter / 4;
   }
@@ -117,13 +126,19 @@ std::vector<ConfigIssue> SimConfig::validate() const {
 
   check.positive("box.width", box.width);
   check.positive("box.height", box.height);
+  if (box.width > 0.0) check.within("box.width", box.width, 1e-6, 1e6, "cm");
+  if (box.height > 0.0) check.within("box.height", box.height, 1e-6, 1e6, "cm");
   if (std::isfinite(box.width) && box.width > 0 && std::isfinite(box.height) && box.height > 0) {
     if (max_diameter >= box.width) {
       check.add("box.width", shortest(box.width),
                 "> the largest diameter " + shortest(max_diameter));
     }
+    // Checked only with a drive in range, so that the field named first is
+    // the drive's when the drive is what is wrong.
+    const bool drive_in_range = drive.amplitude >= 0.0 && drive.amplitude <= box.height &&
+                                drive.scale > 0.0 && drive.scale <= 10.0;
     const double stroke = 2 * drive.effective_amplitude();
-    if (max_diameter + stroke >= box.height) {
+    if (drive_in_range && max_diameter + stroke >= box.height) {
       check.add("box.height", shortest(box.height),
                 "> the largest diameter plus the stroke 2 scale A = " +
                     shortest(max_diameter + stroke));
@@ -156,6 +171,7 @@ std::vector<ConfigIssue> SimConfig::validate() const {
   }
 
   check.non_negative("gravity", gravity);
+  if (gravity >= 0.0) check.within("gravity", gravity, 0.0, 1e7, "cm/s^2");
   if (box.periodic_z && gravity != 0.0) {
     check.add("box.periodic_z", "true", "false when gravity != 0");
   }
@@ -165,6 +181,7 @@ std::vector<ConfigIssue> SimConfig::validate() const {
 
   check.in_unit_interval("restitution.r", restitution.r);
   check.non_negative("restitution.v0", restitution.v0);
+  if (restitution.v0 >= 0.0) check.within("restitution.v0", restitution.v0, 0.0, 1e8, "cm/s");
   if (restitution.law == RestitutionLaw::kVelocityDependent && restitution.v0 == 0.0 &&
       gravity == 0.0) {
     check.add("restitution.v0", "0 (sqrt(g sigma) with g = 0)",
@@ -180,6 +197,12 @@ std::vector<ConfigIssue> SimConfig::validate() const {
   if (drive.waveform != Waveform::kNone) {
     check.non_negative("drive.amplitude", drive.amplitude);
     check.positive("drive.frequency", drive.frequency);
+    // A cycle must end in reasonable simulated time (1e-300 Hz never did),
+    // and a period must be longer than round-off of the clock.
+    if (drive.frequency > 0.0) check.within("drive.frequency", drive.frequency, 1e-2, 1e6, "Hz");
+    if (drive.amplitude >= 0.0 && std::isfinite(box.height)) {
+      check.within("drive.amplitude", drive.amplitude, 0.0, box.height, "cm (at most box.height)");
+    }
   } else {
     check.non_negative("drive.frequency", drive.frequency);
   }
@@ -189,6 +212,9 @@ std::vector<ConfigIssue> SimConfig::validate() const {
   }
 
   check.non_negative("initial.temperature", initial.temperature);
+  if (initial.temperature >= 0.0) {
+    check.within("initial.temperature", initial.temperature, 0.0, 1e15, "erg");
+  }
   return issues;
 }
 

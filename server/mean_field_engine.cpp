@@ -51,13 +51,16 @@ class MeanFieldEngine final : public SessionEngine {
   bool advance(double target_cycle, std::uint64_t budget, double max_cycles) override {
     const double goal = std::min(target_cycle, t_ + max_cycles);
     const std::uint64_t start = events();
-    while (t_ < goal - 1e-12 * std::max(1.0, std::fabs(goal)) && events() - start < budget) {
+    std::uint64_t samples = 0;
+    while (t_ < goal - 1e-12 * std::max(1.0, std::fabs(goal)) && events() - start < budget &&
+           samples < kMaxSamplesPerChunk) {
       const double t_out = std::min(next_sample_, goal);
       double t = t_;
       cvode_->advance(t_out, y_.data(), &t);
       t_ = t;
       if (t_ >= next_sample_ - 1e-12 * std::max(1.0, next_sample_)) {
         push_row();
+        ++samples;
         next_sample_ += sample_every_;
       }
     }

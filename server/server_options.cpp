@@ -10,7 +10,7 @@ const char* server_usage() {
   return "usage: granserve [--host 127.0.0.1] [--port 8080] [--web-root DIR] [--presets DIR]\n"
          "                 [--data-dir DIR] [--threads N] [--max-sessions N]\n"
          "                 [--max-body-mib N] [--default-session PRESET|none]\n"
-         "                 [--save-interval SECONDS]\n";
+         "                 [--save-interval SECONDS] [--max-samples N] [--max-disks N]\n";
 }
 
 namespace {
@@ -60,6 +60,10 @@ ServerOptions parse_server_options(const std::vector<std::string>& args, bool& h
       o.max_body_mib = parse_int(flag, value, 1, 4096);
     } else if (flag == "--save-interval") {
       o.save_interval = parse_int(flag, value, 1, 86400);
+    } else if (flag == "--max-samples") {
+      o.max_samples = parse_int(flag, value, 1000, 1'000'000'000);
+    } else if (flag == "--max-disks") {
+      o.max_disks = parse_int(flag, value, 1, 100'000'000);
     } else {
       throw UsageError{"unknown flag: " + flag};
     }

@@ -24,6 +24,11 @@ struct ServerOptions {
   /// With --data-dir: wall seconds between autosaves of the sessions that
   /// changed (a crash loses at most this much of a run).
   int save_interval = 30;
+  /// Samples one session keeps (a run that reaches it pauses): about 130
+  /// bytes each for two species, so 2e6 is some 260 MB per session.
+  long long max_samples = 2'000'000;
+  /// Disks one event-driven session may have (about 130 bytes each).
+  long long max_disks = 1'000'000;
 };
 
 /// The usage text, listing every flag.

@@ -273,6 +273,9 @@ void Session::worker_main() {
       // a hair short of the target has not yet taken the sample due there.
       state_ = SessionState::kFinished;
       ++version_;
+    } else if (state_ == SessionState::kRunning && rows_.size() >= max_samples_) {
+      state_ = SessionState::kPaused;
+      ++version_;
     }
     news_cv_.notify_all();
   }
@@ -308,6 +311,10 @@ json Session::status_locked() const {
       {"events", events_},
       {"events_per_second", state_ == SessionState::kRunning ? events_per_second_ : 0.0},
       {"samples", rows_.size()},
+      {"sample_limit", max_samples_ == UINT64_MAX ? json() : json(max_samples_)},
+      {"limit", rows_.size() >= max_samples_
+                    ? json("the sample limit (--max-samples) is reached: the run paused")
+                    : json()},
       {"progress", progress},
       {"error", error_.empty() ? json() : json(error_)},
   };
@@ -341,6 +348,13 @@ void Session::run(std::optional<double> cycles) {
   }
   if (state_ == SessionState::kFailed) {
     throw ApiError(409, "session " + id_ + " failed (" + error_ + "); reset it first");
+  }
+  if (rows_.size() >= max_samples_) {
+    throw ApiError(409, "session " + id_ + " holds " + std::to_string(rows_.size()) +
+                            " samples, its limit (--max-samples " +
+                            std::to_string(max_samples_) +
+                            "); download its series and reset it, or sample less often "
+                            "(sample_every) in a new session");
   }
   if (cycles) {
     requested_cycles_ = *cycles;
@@ -529,6 +543,11 @@ json Session::observables() {
 
 EnergyWindows Session::energy_windows() {
   return on_worker([](SessionEngine& engine) { return engine.energy_windows(); });
+}
+
+void Session::set_sample_limit(std::uint64_t max_samples) {
+  std::lock_guard lock(mu_);
+  max_samples_ = max_samples;
 }
 
 std::string Session::fingerprint() const {

@@ -134,6 +134,11 @@ class Session {
   /// Stops the worker; later calls that need it throw ApiError 404.
   void close();
 
+  /// The most samples the session keeps (--max-samples): a run that reaches
+  /// it pauses (at most one chunk, kMaxSamplesPerChunk samples, past it),
+  /// `limit` in the status says so, and run() answers 409.
+  void set_sample_limit(std::uint64_t max_samples);
+
  private:
   Session(std::string id, std::string preset, EngineSpec spec);
   void start_worker(std::unique_ptr<SessionEngine> engine);
@@ -176,6 +181,7 @@ class Session {
   double run_wall_seconds_ = 0.0;  // of the current or last run
   double cpu_seconds_ = 0.0;       // worker CPU time since t = 0 (or the restore)
   std::uint64_t budget_ = 20000;  // events per chunk, adapted to kChunkSeconds
+  std::uint64_t max_samples_ = UINT64_MAX;
 };
 
 /// Wall time one chunk of work aims at: bounds how long a caller waits.

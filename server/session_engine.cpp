@@ -106,6 +106,8 @@ class EdmdEngine final : public SessionEngine {
     // Done only once past the target: a chunk the event budget stopped within
     // round-off short of it still owes the sample due at the target.
     if (c >= target_cycle) return true;
+    // At most kMaxSamplesPerChunk samples per chunk, however dense the sampling.
+    max_cycles = std::min(max_cycles, static_cast<double>(kMaxSamplesPerChunk) * sample_every_);
     // A chunk that ends the run aims a hair (1e-9 relative) past the target,
     // so that round-off in t_end cannot leave the sample due at the target
     // untaken. cycle() runs at the frequency in force; a pending drive change
@@ -345,9 +347,13 @@ EnergyWindows SessionEngine::energy_windows() const {
 bool meanfield_sessions_available() { return meanfield_engine_available(); }
 
 std::unique_ptr<SessionEngine> make_engine(const EngineSpec& spec) {
-  if (!(spec.sample_every > 0.0) || !(spec.sample_every <= 1e6)) {
-    throw ApiError(400, "sample_every = " + shortest(spec.sample_every) +
-                            ": allowed a number in (0, 1e6]", "sample_every");
+  if (!(spec.sample_every >= kMinSampleEvery) || !(spec.sample_every <= kMaxSampleEvery)) {
+    throw ApiError(400,
+                   "sample_every = " + shortest(spec.sample_every) + ": allowed a number in [" +
+                       shortest(kMinSampleEvery) + ", " + shortest(kMaxSampleEvery) +
+                       "] (cycles, or tau_s for the mean field: at most " +
+                       shortest(1.0 / kMinSampleEvery) + " samples per unit)",
+                   "sample_every");
   }
   if (spec.model == SessionModel::kMeanField) return make_meanfield_engine(spec);
   SimConfig config = edmd_config(spec.config);

@@ -27,6 +27,15 @@ struct EngineSpec {
   double sample_every = 1.0;
 };
 
+/// The allowed sampling intervals (cycles, or tau_s for the mean field): at
+/// most 1000 samples per unit, so that a session cannot fill its memory in
+/// seconds (sample_every = 1e-7 did), and at least one sample per 1e6.
+inline constexpr double kMinSampleEvery = 1e-3;
+inline constexpr double kMaxSampleEvery = 1e6;
+/// At most this many samples per chunk of work of the worker, whatever the
+/// engine: a chunk always ends soon, so pause, DELETE and SIGTERM take effect.
+inline constexpr std::uint64_t kMaxSamplesPerChunk = 20000;
+
 /// The energy windows of an edmd session (figdeltaE, GET
 /// /api/sessions/{id}/analysis/energy). An engine with two compartments and
 /// two species (species 1 light, species 2 heavy, as in the presets) cuts its

@@ -116,6 +116,34 @@ EngineSpec resolve_spec(const PresetStore& presets, const json& body, std::strin
 
 }  // namespace
 
+void SessionManager::set_limits(std::uint64_t max_samples, long long max_disks) {
+  std::lock_guard lock(mu_);
+  max_samples_ = max_samples;
+  max_disks_ = max_disks;
+}
+
+namespace {
+
+// The disks a config asks for, from its species counts (before anything is
+// allocated for them); `field` names where the config sits.
+void check_disks(const json& config, long long max_disks, const std::string& field) {
+  if (!config.is_object() || !config.contains("species") || !config["species"].is_array()) return;
+  long long total = 0;
+  for (const json& s : config["species"]) {
+    if (s.is_object() && s.contains("count") && s["count"].is_number_integer()) {
+      total += std::max<long long>(0, s["count"].get<long long>());
+    }
+  }
+  if (total > max_disks) {
+    throw ApiError(400,
+                   field + ".species: " + std::to_string(total) + " disks in all; allowed at most " +
+                       std::to_string(max_disks) + " (--max-disks)",
+                   field + ".species");
+  }
+}
+
+}  // namespace
+
 std::shared_ptr<Session> SessionManager::create(const json& body) {
   if (!body.is_object()) throw ApiError(400, "expected a JSON object");
   std::string id;
@@ -136,10 +164,14 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
           }
         }
       }
+      if (body["state"].is_object() && body["state"].contains("config")) {
+        check_disks(body["state"]["config"], max_disks_, "state.config");
+      }
       session = Session::restore(id, body["state"]);
     } else {
       std::string preset;
       EngineSpec spec = resolve_spec(presets_, body, preset);  // errors name top-level keys
+      if (spec.model == SessionModel::kEdmd) check_disks(spec.config, max_disks_, "config");
       std::unique_ptr<SessionEngine> engine;
       try {
         engine = make_engine(spec);
@@ -157,6 +189,7 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
     {
       std::lock_guard lock(mu_);
       --pending_;
+      session->set_sample_limit(max_samples_);
       sessions_[session_number(id)] = session;
     }
     if (!data_dir_.empty()) {
@@ -256,9 +289,11 @@ int SessionManager::restore_all(std::ostream& log) {
     try {
       if (session_number(id) == 0) throw std::runtime_error("not a session id");
       json doc = read_json_file(file);
+      if (doc.is_object() && doc.contains("config")) check_disks(doc["config"], max_disks_, "config");
       std::shared_ptr<Session> session = Session::restore(id, doc);
       std::lock_guard lock(mu_);
       const std::string print = session->fingerprint();
+      session->set_sample_limit(max_samples_);
       sessions_[session_number(id)] = std::move(session);
       next_number_ = std::max(next_number_, session_number(id) + 1);
       saved_fingerprint_[id] = print;

@@ -50,6 +50,10 @@ class SessionManager {
   std::size_t size() const;
   int max_sessions() const { return max_sessions_; }
 
+  /// Bounds on what one session may hold (--max-samples, --max-disks); new
+  /// and restored sessions get them. A creation with more disks is a 400.
+  void set_limits(std::uint64_t max_samples, long long max_disks);
+
   /// Loads data_dir/sessions/*.json; an unreadable file is reported to `log`
   /// and renamed *.json.unreadable (never deleted). Returns how many came back.
   int restore_all(std::ostream& log);
@@ -82,6 +86,8 @@ class SessionManager {
   std::map<std::uint64_t, std::shared_ptr<Session>> sessions_;  // by number: creation order
   std::uint64_t next_number_ = 1;
   int pending_ = 0;  // creations in progress (slots reserved)
+  std::uint64_t max_samples_ = UINT64_MAX;
+  long long max_disks_ = 1LL << 62;
   // Persistence: file writes and removals are serialized by persist_mu_, and
   // a session is written only while it is still listed, so a save racing a
   // DELETE never brings the deleted session back.

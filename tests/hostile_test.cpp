@@ -3,7 +3,10 @@
 // fix. The server must answer a JSON 4xx naming the problem, and stay up.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "api_test_support.h"
 #include "server/json_reader.h"
@@ -64,6 +67,73 @@ TEST(Hostile, NumbersOutOfTheRangeOfADoubleAre400) {
     const Reply r = post(g, "/api/sessions", body);
     expect_error(r, 400);
     EXPECT_NE(r.text.find("range"), std::string::npos) << r.text;
+  }
+}
+
+// Class 3: tiny sampling intervals filled gigabytes in seconds, after which
+// pause, DELETE and SIGTERM no longer took effect.
+TEST(Hostile, SamplingDenserThanTheBoundIsRefused) {
+  ServerGuard g;
+  for (const json& body :
+       {json{{"preset", "mft_solut-B"}, {"sample_every", 1e-7}},
+        json{{"preset", "panels4-C"}, {"sample_every", 1e-6}},
+        json{{"preset", "panels4-C"}, {"sample_every", 0.0}},
+        json{{"preset", "panels4-C"}, {"sample_every", 1e300}}}) {
+    SCOPED_TRACE(body.dump());
+    const Reply r = post(g, "/api/sessions", body);
+    expect_error(r, 400, "sample_every");
+    EXPECT_NE(r.text.find("samples per unit"), std::string::npos) << r.text;
+  }
+  // The densest allowed sampling still pauses and deletes at once: a chunk
+  // holds at most kMaxSamplesPerChunk samples.
+  const std::string id = create(g, {{"preset", "mft_solut-B"}, {"sample_every", 1e-3}});
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json::object()).status, 200);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(post(g, "/api/sessions/" + id + "/pause", std::string()).status, 200);
+  EXPECT_EQ(del(g, "/api/sessions/" + id).status, 204);
+  // Not a timing test: minutes would mean the bound is gone (seconds are
+  // the sanitizer build on a loaded machine).
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(60));
+}
+
+// Class 8: memory without a bound. A session stops at --max-samples; a
+// config asks for at most --max-disks disks.
+TEST(Hostile, SessionsAreBoundedInSamplesAndDisks) {
+  gran::ServerOptions o = test_options();
+  o.max_samples = 1500;
+  o.max_disks = 5000;
+  ServerGuard g(o);
+  const std::string id = create(g, {{"preset", "mft_solut-B"}, {"sample_every", 0.01}});
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json::object()).status, 200);
+  const json st = wait_until_stopped(g, id);
+  EXPECT_EQ(st["state"], "paused");
+  EXPECT_GE(st["samples"].get<long long>(), 1500);
+  EXPECT_LE(st["samples"].get<long long>(), 1500 + 20000);  // at most one chunk past it
+  EXPECT_TRUE(st["limit"].is_string());
+  expect_error(post(g, "/api/sessions/" + id + "/run", json::object()), 409);
+  const Reply big = post(g, "/api/sessions",
+                         json{{"preset", "panels4-C"},
+                              {"config", {{"species", {{{"count", 10000000}}, {{"count", 30}}}}}}});
+  expect_error(big, 400, "config.species");
+  EXPECT_NE(big.text.find("--max-disks"), std::string::npos) << big.text;
+}
+
+// Class 5: physical parameters without a sane range (1e308 Hz or 1e-300 Hz,
+// where no cycle ever completes, were accepted).
+TEST(Hostile, PhysicalParametersHaveRanges) {
+  ServerGuard g;
+  for (const auto& [field, config] : std::vector<std::pair<std::string, json>>{
+           {"config.drive.frequency", {{"drive", {{"frequency", 1e308}}}}},
+           {"config.drive.frequency", {{"drive", {{"frequency", 1e-300}}}}},
+           {"config.drive.amplitude", {{"drive", {{"amplitude", 1e9}}}}},
+           {"config.gravity", {{"gravity", 1e300}}},
+           {"config.box.width", {{"box", {{"width", 1e200}}}}},
+           {"config.initial.temperature", {{"initial", {{"temperature", 1e300}}}}},
+           {"config.drive.scale", {{"drive", {{"scale", 1e5}}}}}}) {
+    SCOPED_TRACE(config.dump());
+    expect_error(post(g, "/api/sessions", json{{"preset", "panels4-C"}, {"config", config}}), 400,
+                 field);
   }
 }
 
