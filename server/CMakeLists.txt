@@ -4,6 +4,7 @@ add_library(granserve_lib STATIC
   config_json.cpp
   http_server.cpp
   http_query.cpp
+  request_screen.cpp
   json_path.cpp
   json_reader.cpp
   presets.cpp

@@ -5,9 +5,11 @@
 #include <atomic>
 #include <charconv>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <regex>
 #include <stdexcept>
 #include <thread>
@@ -24,6 +26,7 @@
 #include "server/json_reader.h"
 #include "server/phase_jobs.h"
 #include "server/presets.h"
+#include "server/request_screen.h"
 #include "server/render_worker.h"
 #include "server/renderer.h"
 #include "server/sample_series.h"
@@ -133,6 +136,7 @@ struct HttpServer::Impl {
   httplib::Server http;
   int port = -1;
   std::atomic<int> streams{0};
+  std::filesystem::path web_root_canonical;
   std::atomic<bool> stopping{false};
 
   // Routes: pattern -> method -> handler; methods not listed answer 405.
@@ -442,6 +446,9 @@ void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint
                               httplib::Response& res) {
   if (streams.fetch_add(1) >= max_streams()) {
     streams.fetch_sub(1);
+    // A refused stream frees its connection (and thread) at once, instead of
+    // keeping it alive for the next request.
+    res.set_header("Connection", "close");
     throw ApiError(503, "too many open streams (" + std::to_string(max_streams()) +
                             ", --threads - 2); close one or poll /occupation?since=K");
   }
@@ -564,14 +571,25 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   s.install_routes();
   s.register_routes();
 
-  // Static files only from the web root; httplib rejects paths with "..".
+  // Static files only from the web root; httplib rejects paths with "..",
+  // and screen_request lets through only the page's own files.
   if (!http.set_mount_point("/", s.options.web_root)) {
     throw std::runtime_error("--web-root " + s.options.web_root + ": not a directory");
   }
+  s.web_root_canonical = std::filesystem::canonical(s.options.web_root);
 
-  // httplib 0.11 answers 400 to a POST, PUT or PATCH without Content-Length
-  // before routing; such a request has an empty body, so route it here.
+  // Before httplib reads a body: refuse what RFC 9112 says must be refused,
+  // what would bypass --max-body-mib, and what is no file of the page
+  // (screen_request); then route a POST, PUT or PATCH without
+  // Content-Length, which httplib 0.11 would answer 400 before routing (such
+  // a request has an empty body).
   http.set_pre_routing_handler([&s](const httplib::Request& req, httplib::Response& res) {
+    if (const std::optional<ApiError> refused = screen_request(req, s.web_root_canonical)) {
+      send_json(res, refused->status(),
+                error_body(refused->status(), refused->what(), refused->field()));
+      res.set_header("Connection", "close");
+      return httplib::Server::HandlerResponse::Handled;
+    }
     const bool bodyless = (req.method == "POST" || req.method == "PUT" || req.method == "PATCH") &&
                           !req.has_header("Content-Length") &&
                           !req.has_header("Transfer-Encoding");
@@ -593,8 +611,21 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
     if (res.status == 404 && res.body.empty()) {
       send_json(res, 404, error_body(404, "no route for " + req.method + " " + req.path));
     } else if (res.status == 413) {
-      send_json(res, 413, error_body(413, "request body larger than " + std::to_string(mib) +
-                                            " MiB (granserve --max-body-mib)"));
+      // httplib limits a body labelled as a form (curl -d's default) to 8
+      // KiB, whatever --max-body-mib says: say which limit was hit.
+      const std::string type = req.get_header_value("Content-Type");
+      const std::size_t length =
+          std::strtoull(req.get_header_value("Content-Length").c_str(), nullptr, 10);
+      if (type.find("application/x-www-form-urlencoded") != std::string::npos &&
+          length <= (static_cast<std::size_t>(mib) << 20)) {
+        send_json(res, 413,
+                  error_body(413, "a body labelled Content-Type: application/x-www-form-urlencoded "
+                                  "(curl -d's default) is limited to 8 KiB; send JSON with "
+                                  "-H 'Content-Type: application/json'"));
+      } else {
+        send_json(res, 413, error_body(413, "request body larger than " + std::to_string(mib) +
+                                              " MiB (granserve --max-body-mib)"));
+      }
     } else if (res.body.empty()) {
       send_json(res, res.status, error_body(res.status, "HTTP error " + std::to_string(res.status)));
     }

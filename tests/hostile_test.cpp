@@ -1,9 +1,18 @@
 // Hostile and careless clients (the hardening issue): each test is one class
 // of defect, tried with several payloads of the class, and failed before its
 // fix. The server must answer a JSON 4xx naming the problem, and stay up.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -135,6 +144,107 @@ TEST(Hostile, PhysicalParametersHaveRanges) {
     expect_error(post(g, "/api/sessions", json{{"preset", "panels4-C"}, {"config", config}}), 400,
                  field);
   }
+}
+
+// One raw request on a fresh connection (no client library normalizing it);
+// returns the status code of the answer (0 if none came).
+int raw_status(int port, const std::string& request) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return 0;
+  }
+  timeval tv{10, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
+  char buf[256] = {};
+  const ssize_t n = ::recv(fd, buf, sizeof buf - 1, 0);
+  ::close(fd);
+  if (n < 12) return 0;
+  return std::atoi(buf + 9);  // "HTTP/1.1 400 ..."
+}
+
+// Class 12: HTTP framing RFC 9112 says to refuse (they were accepted: a
+// Content-Length of "abc" read as 0 answered 201). Class 9: chunked bodies,
+// which bypassed --max-body-mib (a 1 GiB chunked POST answered 201).
+TEST(Hostile, BadFramingAndChunkedBodiesAreRefused) {
+  ServerGuard g;
+  const std::string head = "POST /api/sessions HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n";
+  const std::string body = "{\"preset\": \"panels4-C\"}";
+  const std::string n = std::to_string(body.size());
+  EXPECT_EQ(raw_status(g.port(), head + "Content-Length: abc\r\n\r\n" + body), 400);
+  EXPECT_EQ(raw_status(g.port(), head + "Content-Length: -5\r\n\r\n" + body), 400);
+  EXPECT_EQ(raw_status(g.port(), head + "Content-Length: " + n + "\r\nContent-Length: 3\r\n\r\n" + body), 400);
+  EXPECT_EQ(raw_status(g.port(), head + "Content-Length: " + n +
+                                     "\r\nTransfer-Encoding: chunked\r\n\r\n" + body), 400);
+  std::string nul = head + "X-Note: a";
+  nul += '\0';
+  nul += "b\r\nContent-Length: " + n + "\r\n\r\n" + body;
+  EXPECT_EQ(raw_status(g.port(), nul), 400);
+  char hex[16];
+  std::snprintf(hex, sizeof hex, "%zx", body.size());
+  EXPECT_EQ(raw_status(g.port(), head + "Transfer-Encoding: chunked\r\n\r\n" + hex + "\r\n" +
+                                     body + "\r\n0\r\n\r\n"),
+            411);
+  // A well-framed request still works, and the server stayed up.
+  EXPECT_EQ(raw_status(g.port(), head + "Content-Length: " + n + "\r\nConnection: close\r\n\r\n" + body), 201);
+  EXPECT_EQ(get(g, "/api/health").status, 200);
+}
+
+// Class 16: %2F decoded before routing (/api/sessions/s1%2fconfig answered 200).
+TEST(Hostile, EncodedSlashesInPathsAreRefused) {
+  ServerGuard g;
+  for (const char* path : {"/api/sessions/s1%2fconfig", "/api/sessions/s1%2Fconfig",
+                           "/api%2fhealth", "/api/sessions/s1%5cconfig", "/api/health%00"}) {
+    SCOPED_TRACE(path);
+    expect_error(get(g, path), 400, "path");
+  }
+  EXPECT_EQ(get(g, "/api/sessions/s1/config").status, 200);
+}
+
+// Class 15: the web root served everything in it (package.json,
+// node_modules) and followed symbolic links.
+TEST(Hostile, OnlyThePagesOwnFilesAreServed) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::temp_directory_path() / ("gran_webroot_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "js");
+  fs::create_directories(root / "node_modules" / "uplot" / "dist");
+  std::ofstream(root / "index.html") << "<html></html>";
+  std::ofstream(root / "style.css") << "body{}";
+  std::ofstream(root / "package.json") << "{}";
+  std::ofstream(root / "js" / "app.js") << "export {};";
+  std::ofstream(root / "node_modules" / "uplot" / "dist" / "uPlot.esm.js") << "export {};";
+  std::ofstream(root / "node_modules" / "uplot" / "package.json") << "{}";
+  fs::create_symlink("/etc/hostname", root / "js" / "leak.js");
+  gran::ServerOptions o = test_options();
+  o.web_root = root.string();
+  ServerGuard g(o);
+  for (const char* ok : {"/", "/index.html", "/style.css", "/js/app.js",
+                         "/node_modules/uplot/dist/uPlot.esm.js"}) {
+    EXPECT_EQ(get(g, ok).status, 200) << ok;
+  }
+  for (const char* no : {"/package.json", "/node_modules/uplot/package.json", "/js/leak.js",
+                         "/js/../package.json", "/.git/config", "/js/app.js.map"}) {
+    EXPECT_EQ(get(g, no).status, 404) << no;
+  }
+  g.stop();
+  fs::remove_all(root);
+}
+
+// Class 13: a JSON body sent as a form (curl -d's default) over 8 KiB got a
+// 413 saying "larger than 64 MiB"; the message now names the form limit.
+TEST(Hostile, AFormLabelledBodyIsToldWhichLimitItHit) {
+  ServerGuard g;
+  const std::string body = "{\"preset\": \"panels4-C\", \"pad\": \"" + std::string(9000, 'x') + "\"}";
+  const Reply r =
+      to_reply(g.client().Post("/api/sessions", body, "application/x-www-form-urlencoded"));
+  EXPECT_EQ(r.status, 413);
+  EXPECT_NE(r.text.find("application/json"), std::string::npos) << r.text;
 }
 
 // The depth limit itself: the deepest document granserve writes (a saved
