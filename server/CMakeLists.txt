@@ -5,6 +5,7 @@ add_library(granserve_lib STATIC
   http_server.cpp
   http_query.cpp
   request_screen.cpp
+  connection_guard.cpp
   json_path.cpp
   json_reader.cpp
   presets.cpp

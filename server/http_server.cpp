@@ -22,6 +22,7 @@
 #include "server/analysis_api.h"
 #include "server/api_errors.h"
 #include "server/config_json.h"
+#include "server/connection_guard.h"
 #include "server/http_query.h"
 #include "server/json_reader.h"
 #include "server/phase_jobs.h"
@@ -38,6 +39,11 @@
 #endif
 
 namespace gran {
+
+namespace {
+/// Pending connections the kernel queues before accept (was httplib's 5).
+constexpr int kListenBacklog = 1024;
+}  // namespace
 
 namespace {
 
@@ -137,6 +143,8 @@ struct HttpServer::Impl {
   int port = -1;
   std::atomic<int> streams{0};
   std::filesystem::path web_root_canonical;
+  int listen_socket = -1;
+  std::unique_ptr<ConnectionGuard> guard;
   std::atomic<bool> stopping{false};
 
   // Routes: pattern -> method -> handler; methods not listed answer 405.
@@ -174,8 +182,9 @@ void HttpServer::Impl::register_routes() {
     for (const auto& [m, h] : methods) allow += (allow.empty() ? "" : ", ") + m;
     if (methods.count("GET")) allow += ", HEAD";
     allow += ", OPTIONS";
-    auto wrap = [](Handler h) {
-      return [h](const httplib::Request& req, httplib::Response& res) {
+    auto wrap = [this](Handler h) {
+      return [h, this](const httplib::Request& req, httplib::Response& res) {
+        guard->handling();
         try {
           h(req, res);
         } catch (...) {
@@ -452,6 +461,7 @@ void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint
     throw ApiError(503, "too many open streams (" + std::to_string(max_streams()) +
                             ", --threads - 2); close one or poll /occupation?since=K");
   }
+  guard->streaming();  // an open stream has no deadline
   struct Cursor {
     std::uint64_t next;
     std::uint64_t version = UINT64_MAX;
@@ -558,15 +568,17 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   // granserve on a port in use starts too and the kernel splits the
   // connections between the two. SO_REUSEADDR alone only allows a restart
   // while old connections linger in TIME_WAIT.
-  http.set_socket_options([](socket_t sock) {
+  http.set_socket_options([&s](socket_t sock) {
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<void*>(&yes), sizeof(yes));
+    s.listen_socket = sock;  // only the listening socket comes through here
   });
   http.set_payload_max_length(static_cast<std::size_t>(s.options.max_body_mib) << 20);
   http.set_keep_alive_timeout(2);
-  http.new_task_queue = [threads = s.options.threads] {
-    return new httplib::ThreadPool(static_cast<std::size_t>(threads));
-  };
+  // Slow clients are cut by the connection guard (server/connection_guard.h).
+  s.guard = std::make_unique<ConnectionGuard>(s.options.threads, ConnectionLimits{});
+  http.new_task_queue = [&s] { return s.guard->make_queue(); };
+  http.set_logger([&s](const httplib::Request&, const httplib::Response&) { s.guard->answered(); });
 
   s.install_routes();
   s.register_routes();
@@ -584,6 +596,7 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   // Content-Length, which httplib 0.11 would answer 400 before routing (such
   // a request has an empty body).
   http.set_pre_routing_handler([&s](const httplib::Request& req, httplib::Response& res) {
+    s.guard->head_received();
     if (const std::optional<ApiError> refused = screen_request(req, s.web_root_canonical)) {
       send_json(res, refused->status(),
                 error_body(refused->status(), refused->what(), refused->field()));
@@ -656,6 +669,12 @@ int HttpServer::bind() {
     throw std::runtime_error("cannot listen on " + s.options.host + ":" +
                              std::to_string(s.options.port) + " (address in use or invalid)");
   }
+  // httplib 0.11 listens with a backlog of 5 (CPPHTTPLIB_LISTEN_BACKLOG,
+  // compiled into Debian's library): under load the queue overflowed and
+  // clients waited a retransmission (~1 s) or were reset. listen() again on
+  // the listening socket raises the backlog (Linux keeps the socket).
+  if (s.listen_socket >= 0) ::listen(s.listen_socket, kListenBacklog);
+  s.guard->set_port(s.port);
   return s.port;
 }
 

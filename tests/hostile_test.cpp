@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -193,6 +194,45 @@ TEST(Hostile, BadFramingAndChunkedBodiesAreRefused) {
   // A well-framed request still works, and the server stayed up.
   EXPECT_EQ(raw_status(g.port(), head + "Content-Length: " + n + "\r\nConnection: close\r\n\r\n" + body), 201);
   EXPECT_EQ(get(g, "/api/health").status, 200);
+}
+
+// Class 10: slowloris. As many connections as --threads, each sending one
+// header byte every 300 ms, held every thread for ever; /api/health never
+// answered. The connection guard cuts heads that take too long, and sooner
+// when half of the threads wait for heads. (Not a timing test: the bound of
+// 30 s is far above the guard's 1-10 s; before the guard it never answered.)
+TEST(Hostile, SlowClientsCannotHoldEveryThread) {
+  gran::ServerOptions o = test_options();
+  o.threads = 4;
+  ServerGuard g(o);
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> slow;
+  for (int k = 0; k < 8; ++k) {
+    slow.emplace_back([&, k] {
+      const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+      sockaddr_in addr{};
+      addr.sin_family = AF_INET;
+      addr.sin_port = htons(static_cast<std::uint16_t>(g.port()));
+      addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+      if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) return;
+      const std::string head = "GET /api/health HTTP/1.1\r\nX-Slow-" + std::to_string(k) + ": " +
+                               std::string(400, 'a');
+      for (std::size_t i = 0; i < head.size() && !stop; ++i) {
+        if (::send(fd, &head[i], 1, MSG_NOSIGNAL) <= 0) break;  // cut: done
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      }
+      ::close(fd);
+    });
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  httplib::Client c("127.0.0.1", g.port());
+  c.set_read_timeout(30, 0);
+  c.set_connection_timeout(30, 0);
+  const auto res = c.Get("/api/health");
+  stop = true;
+  for (std::thread& t : slow) t.join();
+  ASSERT_TRUE(res) << httplib::to_string(res.error());
+  EXPECT_EQ(res->status, 200);
 }
 
 // Class 16: %2F decoded before routing (/api/sessions/s1%2fconfig answered 200).

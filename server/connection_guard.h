@@ -1,0 +1,84 @@
+// Bounds on slow clients (slowloris): httplib 0.11 times out each read, not a
+// request, so a client sending one header byte every 2 s holds an HTTP
+// thread for ever, and as many such clients as --threads block every route.
+//
+// The guard wraps httplib's thread pool. Each accepted connection is
+// registered with its socket, and its request moves through
+//   waiting for a head -> reading the body -> handled -> waiting ...
+// (the pre-routing handler marks the head, the route wrapper the start of
+// the handler, the logger the end of the answer; an event stream is exempt
+// once it streams). A watchdog shuts a connection's socket down (so that
+// httplib's read fails and the thread comes back) when
+//   - its request head has not arrived within `head_seconds` of the
+//     connection's start or of its previous answer,
+//   - its body has not arrived within `body_seconds` of its head,
+//   - or, with more than half of the threads waiting for heads, it has been
+//     waiting longer than `crowded_seconds`: a share of the threads always
+//     stays free for clients that send their request at once.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include <httplib.h>
+
+namespace gran {
+
+struct ConnectionLimits {
+  double head_seconds = 10.0;
+  double body_seconds = 60.0;
+  double crowded_seconds = 1.0;
+};
+
+class ConnectionGuard {
+ public:
+  ConnectionGuard(int threads, ConnectionLimits limits);
+  ~ConnectionGuard();
+  ConnectionGuard(const ConnectionGuard&) = delete;
+  ConnectionGuard& operator=(const ConnectionGuard&) = delete;
+
+  /// The port whose accepted sockets are guarded (set once bound).
+  void set_port(int port);
+  /// A task queue for httplib's new_task_queue (one per listen()).
+  httplib::TaskQueue* make_queue();
+
+  // Called on the connection's own thread.
+  void head_received();  ///< pre-routing: the head is in, the body follows
+  void handling();       ///< the route's handler starts (the body is in)
+  void streaming();      ///< an event stream: no deadline any more
+  void answered();       ///< the logger: the answer is out; keep-alive waits
+
+  /// Connections cut so far (for tests and the load benchmark).
+  int cut() const;
+
+ private:
+  class Queue;
+  enum class Phase { kQueued, kHead, kBody, kHandling, kStreaming };
+  struct Conn {
+    int fd = -1;
+    Phase phase = Phase::kHead;
+    std::chrono::steady_clock::time_point since;
+    bool cut = false;
+  };
+  int find_new_socket_locked() const;
+  void watch();
+  void set_phase(Phase phase);
+
+  const int threads_;
+  const ConnectionLimits limits_;
+  int port_ = -1;
+  mutable std::mutex mu_;
+  std::map<std::uint64_t, Conn> conns_;  // by registration number
+  std::uint64_t next_ = 1;
+  int cut_ = 0;
+  bool stop_ = false;
+  std::condition_variable cv_;
+  std::thread watchdog_;
+};
+
+}  // namespace gran
