@@ -9,6 +9,11 @@ endif()
 option(GRAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GRAN_WERROR "Treat compiler warnings as errors" OFF)
 option(GRAN_BUILD_TESTS "Build the tests and benchmarks" ON)
+option(GRAN_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; with GRAN_SANITIZE)" OFF)
+if(GRAN_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "GRAN_FUZZ needs clang (libFuzzer): configure with CXX=clang++; "
+                      "scripts/fuzz does (Debian packages clang, libclang-rt-14-dev)")
+endif()
 
 # --- Dependencies: system packages only -------------------------------------
 # Each missing dependency stops configure with the Debian package to install.
@@ -32,6 +37,12 @@ find_package(PkgConfig QUIET)
 gran_require(PKG_CONFIG_FOUND "pkg-config" pkg-config)
 pkg_check_modules(HTTPLIB QUIET IMPORTED_TARGET cpp-httplib)
 gran_require(HTTPLIB_FOUND "cpp-httplib" libcpp-httplib-dev)
+pkg_check_modules(FFTW3 QUIET IMPORTED_TARGET fftw3)
+gran_require(FFTW3_FOUND "FFTW3" libfftw3-dev)
+# The planner of FFTW is made thread-safe (spectra are computed on several
+# threads at once): libfftw3_threads, in the same Debian package.
+find_library(GRAN_FFTW3_THREADS fftw3_threads)
+gran_require(GRAN_FFTW3_THREADS "FFTW3 threads" libfftw3-dev)
 pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
 gran_require(OSMESA_FOUND "OSMesa" libosmesa6-dev)
 if(GRAN_BUILD_TESTS)
@@ -53,7 +64,9 @@ if(GRAN_SANITIZE)
     -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
     # GCC 12 reports false maybe-uninitialized warnings inside libstdc++
     # (std::regex) once ASan instruments it; keep GRAN_WERROR usable here.
-    -Wno-maybe-uninitialized)
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>
+    # libFuzzer's coverage instrumentation for everything a target links.
+    $<$<BOOL:${GRAN_FUZZ}>:-fsanitize=fuzzer-no-link>)
   target_link_options(gran_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
 
@@ -64,4 +77,7 @@ add_subdirectory(server)
 if(GRAN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(GRAN_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

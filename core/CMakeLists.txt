@@ -36,6 +36,6 @@ target_include_directories(granular_core PUBLIC "${PROJECT_SOURCE_DIR}")
 target_compile_features(granular_core PUBLIC cxx_std_20)
 target_link_libraries(granular_core
   PUBLIC Eigen3::Eigen Threads::Threads gran_sanitize
-  PRIVATE gran_warnings
+  PRIVATE gran_warnings PkgConfig::FFTW3 ${GRAN_FFTW3_THREADS}
   SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
   SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared)

@@ -7,6 +7,11 @@
 #include <stdexcept>
 #include <string>
 
+// FFTW, not Eigen's default kissfft: kissfft is O(n^2) on lengths with large
+// prime factors (a regime analysis of 65,524 samples took 49 s, of 695,900
+// more than 37 minutes); FFTW is O(n log n) for every length.
+#define EIGEN_FFTW_DEFAULT
+#include <fftw3.h>
 #include <unsupported/Eigen/FFT>
 
 namespace gran {
@@ -19,7 +24,22 @@ const char* to_string(Window window) {
   return "?";
 }
 
+namespace {
+
+// FFTW's planner is not reentrant; spectra are computed on several threads
+// (gransim reproduce, the server's analyses). Once, before the first plan.
+void make_fftw_thread_safe() {
+  static const bool done = [] {
+    fftw_make_planner_thread_safe();
+    return true;
+  }();
+  (void)done;
+}
+
+}  // namespace
+
 Spectrum welch_psd(const std::vector<double>& x, double dt, const WelchOptions& options) {
+  make_fftw_thread_safe();
   const std::size_t n = x.size();
   if (n < 8)
     throw std::invalid_argument("spectrum: the series has " + std::to_string(n) +

@@ -10,7 +10,7 @@ GRAN_JOBS="${GRAN_JOBS:-$(nproc)}"
 # of gransim reproduce; without it the scripts are written, not the PNGs).
 GRAN_PACKAGES=(build-essential cmake pkg-config libeigen3-dev libsundials-dev
   libcpp-httplib-dev nlohmann-json3-dev libosmesa6-dev libpng-dev libgtest-dev
-  libbenchmark-dev gnuplot-nox)
+  libbenchmark-dev gnuplot-nox libfftw3-dev)
 
 gran_log() { printf '\033[1m[granserve]\033[0m %s\n' "$*" >&2; }
 

@@ -47,7 +47,7 @@ gran_add_test(session_persistence_test session_persistence_test.cpp LIBS granser
 gran_add_test(hostile_test hostile_test.cpp LIBS granserve_lib)
 # analysis
 gran_add_test(residence_test residence_test.cpp LIBS granular_core)
-gran_add_test(spectrum_test spectrum_test.cpp LIBS granular_core)
+gran_add_test(spectrum_test spectrum_test.cpp LIBS granular_core PkgConfig::FFTW3)
 gran_add_test(velocity_fit_test velocity_fit_test.cpp LIBS granular_core)
 gran_add_test(krouskop_talbot_test krouskop_talbot_test.cpp LIBS granular_core)
 gran_add_test(regime_test regime_test.cpp LIBS granular_core)

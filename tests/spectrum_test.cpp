@@ -6,6 +6,7 @@
 #include <numbers>
 #include <random>
 
+#include <fftw3.h>
 #include <gtest/gtest.h>
 
 namespace gran {
@@ -151,6 +152,44 @@ TEST(Spectrum, RejectsBadInput) {
   EXPECT_THROW(welch_psd(std::vector<double>(100, 1.0), 1.0, o), std::invalid_argument);
   EXPECT_THROW(uniform_step({0.0, 1.0, 2.5, 3.0}), std::invalid_argument);
   EXPECT_DOUBLE_EQ(uniform_step({0.0, 0.5, 1.0, 1.5}), 0.5);
+}
+
+// The cost of a spectrum is O(n log n) whatever the length: powers of two,
+// primes, and lengths of 90 % of them. kissfft, the FFT before, was O(n^2)
+// on lengths with a large prime factor (a regime analysis of 65,524 samples
+// took 49 s, of 695,900 over 37 minutes). welch_psd now transforms with
+// FFTW, planned as Eigen's FFTW backend plans (real to complex,
+// FFTW_ESTIMATE); FFTW counts the floating-point operations of each plan
+// (fftw_flops), so the bound is on operations, not on time: at most 40 n
+// log2 n for every length (powers of two take about 2.5; an O(n^2) length
+// would take n / log2 n, some 4000 at 65,521).
+TEST(Spectrum, CostIsNLogNForEveryLength) {
+  const std::vector<int> lengths = {32768, 65536, 32749, 65521, 58982, 58963,
+                                    65524, 130003, 695900, 117965};
+  for (int n : lengths) {
+    SCOPED_TRACE(n);
+    std::vector<double> in(n, 1.0);
+    std::vector<fftw_complex> out(n / 2 + 1);
+    fftw_plan plan = fftw_plan_dft_r2c_1d(n, in.data(), out.data(), FFTW_ESTIMATE | FFTW_PRESERVE_INPUT);
+    ASSERT_NE(plan, nullptr);
+    double add = 0.0, mul = 0.0, fma = 0.0;
+    fftw_flops(plan, &add, &mul, &fma);
+    fftw_destroy_plan(plan);
+    const double ops = add + mul + 2.0 * fma;
+    EXPECT_LT(ops, 40.0 * n * std::log2(static_cast<double>(n)));
+    // And the spectrum of that length is computed (one segment, Parseval).
+    if (n <= 140000) {
+      const std::vector<double> x = white_noise(static_cast<std::size_t>(n), static_cast<std::uint64_t>(n));
+      WelchOptions o;
+      o.segment = static_cast<std::size_t>(n);
+      o.window = Window::kRectangular;
+      o.remove_mean = false;
+      const Spectrum s = welch_psd(x, 1.0, o);
+      double sum2 = 0.0;
+      for (double v : x) sum2 += v * v;
+      EXPECT_NEAR(total_power(s), sum2 / n, 1e-9 * sum2 / n);
+    }
+  }
 }
 
 }  // namespace
