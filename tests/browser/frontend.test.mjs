@@ -211,3 +211,101 @@ test('the page restores a saved session from its state file', { timeout: 180000 
     await browser.close();
   }
 });
+
+// The paper's picture at the door: the default session s1 (the snapshot
+// preset, Lx = 34 sigma) clusters when the page's Run is pressed once (its
+// default of 2000 cycles). Judged as the scorecard judges a clustered run:
+// over the last 1000 cycles at least 80 % of the samples have 80 % of the
+// heavy grains on one side (a symmetric gas of 30 grains: about 1e-3). The
+// wall time is printed, not asserted (a slow machine is no failure).
+test('the default session clusters after one press of Run', { timeout: 180000 }, async (t) => {
+  if (engineMissing) {
+    t.skip(`the event-driven engine has not landed: ${engineMissing}`);
+    return;
+  }
+  const call = apiCaller(server.base);
+  const s1 = await call('GET', '/api/sessions/s1');
+  if (s1.status === 404) {
+    t.skip('no default session s1 (deleted by an earlier test)');
+    return;
+  }
+  const browser = await launchBrowser({ width: 1400, height: 950 });
+  try {
+    const page = await browser.context.newPage();
+    await page.goto(`${server.base}/`);
+    await page.waitForSelector('#sessions tr[data-id="s1"]');
+    await page.click('#sessions tr[data-id="s1"]');
+    await page.waitForFunction(() => window.granserve?.sessionId === 's1');
+    const before = (await call('GET', '/api/sessions/s1')).body.cycle ?? 0;
+    const started = Date.now();
+    await page.click('#run');
+    let info;
+    for (let i = 0; i < 1200; i++) {
+      info = (await call('GET', '/api/sessions/s1')).body;
+      if (info.state !== 'running' && info.cycle >= before + 1999) break;
+      await new Promise((r) => setTimeout(r, 100));
+    }
+    const seconds = (Date.now() - started) / 1000;
+    t.diagnostic(`s1: ${info.cycle} cycles in ${seconds.toFixed(1)} s wall`);
+    const samples = (await call('GET', '/api/sessions/s1/occupation')).body.samples;
+    const last = samples.slice(-1000);
+    assert.ok(last.length >= 900, `${last.length} samples`);
+    const decided = last.filter((s) => {
+      const left = s.compartments[0].counts[1], right = s.compartments[1].counts[1];
+      const f = left / (left + right);
+      return f >= 0.8 || f <= 0.2;
+    }).length;
+    assert.ok(decided >= 0.8 * last.length,
+      `heavy grains 80 % on one side in ${decided} of the last ${last.length} samples`);
+    await page.waitForTimeout(1500);  // the snapshot of the clustered box
+    mkdirSync(artifacts, { recursive: true });
+    await page.screenshot({ path: join(artifacts, 'default-session-clustered.png') });
+  } finally {
+    await browser.close();
+  }
+});
+
+// The race of the page issue: the page loads while s1's history is still on
+// its way, the user creates a session within a second, and the late s1 load
+// used to switch the live stream back to s1 (the new chart froze for good).
+// s1's history is held back 3 s here, so the race happens every time.
+test('a late history of the previous session never takes the stream back', { timeout: 180000 },
+  async (t) => {
+    if (engineMissing) {
+      t.skip(`the event-driven engine has not landed: ${engineMissing}`);
+      return;
+    }
+    const call = apiCaller(server.base);
+    if ((await call('GET', '/api/sessions/s1')).status === 404) {
+      t.skip('no default session s1 (deleted by an earlier test)');
+      return;
+    }
+    const browser = await launchBrowser({ width: 1400, height: 950 });
+    try {
+      const page = await browser.context.newPage();
+      const streams = [];
+      page.on('request', (r) => {
+        if (/\/stream/.test(r.url())) streams.push(new URL(r.url()).pathname);
+      });
+      await page.route('**/api/sessions/s1/occupation**', async (route) => {
+        await new Promise((r) => setTimeout(r, 3000));
+        await route.continue();
+      });
+      await page.goto(`${server.base}/`);
+      await page.waitForSelector(`#preset option[value="${PRESET}"]`, { state: 'attached' });
+      await page.selectOption('#preset', PRESET);
+      await page.click('#create');
+      await page.waitForFunction(() => window.granserve?.sessionId && window.granserve.sessionId !== 's1');
+      const id = await page.evaluate(() => window.granserve.sessionId);
+      await page.fill('#cycles', '300');
+      await page.click('#run');
+      // Past s1's delayed history: the page must still show the new session.
+      await page.waitForTimeout(4500);
+      assert.equal(await page.evaluate(() => window.granserve.sessionId), id);
+      assert.equal(streams.at(-1), `/api/sessions/${id}/stream`, `streams opened: ${streams}`);
+      await page.waitForFunction(() => window.granserve.points >= 300, null, { timeout: 60000 });
+      assert.equal((await call('DELETE', `/api/sessions/${id}`)).status, 204);
+    } finally {
+      await browser.close();
+    }
+  });

@@ -47,6 +47,7 @@ const state = {
   changes: new Set(),   // live changes already marked
   live: {},             // live values after the last change, flat keys
   nextIndex: 0,         // index of the next sample expected
+  selection: 0,         // bumped by each selectSession(); older loads stop
   info: null,           // last GET /api/sessions/{id}
 };
 
@@ -366,7 +367,14 @@ function closeStream() {
 /** Makes `id` the session shown on the right; `created` is POST's answer. */
 async function selectSession(id, created) {
   closeStream();
+  // Every await below may return after another session was selected (a
+  // slow history, a click on Create): each step checks that this selection
+  // is still the current one, so a late load never takes the chart or the
+  // stream back to its session.
+  const token = ++state.selection;
+  const current = () => state.selection === token;
   const info = created ?? (await api.session(id));
+  if (!current()) return;
   const config = info.config ?? {};
   const model = info.model ?? config.model ?? 'edmd';
   state.current = { id, model, config, preset: info.preset, derived: info.derived ?? {} };
@@ -391,9 +399,11 @@ async function selectSession(id, created) {
   for (const tr of $('sessions').querySelectorAll('tr[data-id]')) {
     tr.classList.toggle('selected', tr.dataset.id === String(id));
   }
-  await loadHistory(id);
+  await loadHistory(id, current);
+  if (!current()) return;
   openStream(id);
   await pollStatus();
+  if (!current()) return;
   snapshot.show(model === 'meanfield' ? null : id, config.box);
 }
 
@@ -433,10 +443,11 @@ function flatten(obj, prefix = '', out = {}) {
   return out;
 }
 
-async function loadHistory(id) {
+async function loadHistory(id, current = () => true) {
   let since = 0;
   for (;;) {
     const r = await api.occupation(id, since);
+    if (!current()) return;  // another session was selected meanwhile
     const samples = r?.samples ?? [];
     samples.forEach((s, k) => addSample(s, s.seq ?? since + k));
     const next = r?.next ?? since + samples.length;
