@@ -822,6 +822,9 @@ StopReason Simulation::Impl::advance(double t_end, std::uint64_t max_events) {
       } else if (t_glob == t_sample) {
         t_now = tg;
         take_sample(tg);
+        // Sampled by cycles: the sample's cycle is the clock's multiple of
+        // every_cycles itself (3000, not 3000.0000029999997 recomputed from t).
+        if (sampling.dt == 0.0) samples.back().cycle = next_sample_clock;
         ++sample_k;
         set_sample_clocks();
       } else {

@@ -290,10 +290,25 @@ bool Session::fresh_locked() const {
   return state_ == SessionState::kIdle && rows_.size() == 0 && events_ == 0 && t_ == 0.0;
 }
 
+namespace {
+
+// `cycles` on the sampling grid when it is within round-off of it (a chunk
+// ends a hair, 1e-9 of the clock `at`, past a sample), as at every sample.
+double snap_cycle(double cycles, double every, double at) {
+  const double snapped = std::round(cycles / every) * every;
+  return std::fabs(cycles - snapped) <= 1e-8 * std::max(1.0, std::fabs(at)) ? snapped : cycles;
+}
+
+}  // namespace
+
 json Session::status_locked() const {
   json progress = {{"requested_cycles", requested_cycles_ ? json(*requested_cycles_) : json()}};
   const bool started = start_cycle_ >= 0.0 && state_ != SessionState::kIdle;
-  const double done = started ? std::max(0.0, cycle_ - start_cycle_) : 0.0;
+  // A chunk ends a hair (1e-9 relative) past its target so that the sample
+  // due there is taken; that hair is round-off, not progress (2.99e-06 at
+  // the start of a run reads 0).
+  const double done =
+      started ? std::max(0.0, snap_cycle(cycle_ - start_cycle_, spec_.sample_every, cycle_)) : 0.0;
   progress["done_cycles"] = done;
   progress["target_cycle"] = started ? nullable(target_cycle_) : json();
   progress["fraction"] = requested_cycles_ && *requested_cycles_ > 0.0
@@ -307,7 +322,7 @@ json Session::status_locked() const {
       {"preset", preset_.empty() ? json() : json(preset_)},
       {"state", to_string(state_)},
       {"t", t_},
-      {"cycle", cycle_},
+      {"cycle", snap_cycle(cycle_, spec_.sample_every, cycle_)},
       {"events", events_},
       {"events_per_second", state_ == SessionState::kRunning ? events_per_second_ : 0.0},
       {"samples", rows_.size()},
@@ -577,7 +592,7 @@ json Session::state_document(bool with_samples) {
         {"wall_seconds", run_wall_seconds_},
         {"cpu_seconds", cpu_seconds_}}},
       {"t", t_},
-      {"cycle", cycle_},
+      {"cycle", snap_cycle(cycle_, spec_.sample_every, cycle_)},
       {"events", events_},
       {"engine", base64_encode(saved)},
   };

@@ -477,6 +477,24 @@ TEST(HttpApi, OccupationPagesWithSinceAndNext) {
   expect_error(get(g, "/api/sessions/s1/occupation?sinc=3"), 400, "sinc");
 }
 
+// Cycles at sample points are integers by construction (the page issue:
+// "cycle": 3000.0000029999997, done_cycles 2.99e-06): every sample's cycle
+// is an exact multiple of sample_every, and the status reports the cycle
+// the run ended at, not a hair past it.
+TEST(HttpApi, CyclesAtSamplesAreExactMultiples) {
+  ServerGuard g;
+  const std::string id = create(g, {{"preset", "panels4-C"}, {"sample_every", 0.5}});
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", 3000}}).status, 200);
+  const json st = wait_until_stopped(g, id);
+  EXPECT_EQ(st["cycle"].get<double>(), 3000.0);
+  EXPECT_EQ(st["progress"]["done_cycles"].get<double>(), 3000.0);
+  const json page = get(g, "/api/sessions/" + id + "/occupation?since=5990").body;
+  ASSERT_EQ(page["samples"].size(), 10u);
+  for (const json& sm : page["samples"]) {
+    EXPECT_EQ(sm["cycle"].get<double>(), 0.5 * (sm["seq"].get<double>() + 1.0)) << sm.dump();
+  }
+}
+
 TEST(HttpApi, ObservablesOfARun) {
   ServerGuard g;
   ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 3}}).status, 200);
