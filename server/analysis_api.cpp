@@ -274,6 +274,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
     r.seed = static_cast<std::uint64_t>(q.integer("seed", 1, 0, 1LL << 62));
     r.confidence = confidence_of(q);
     r.censoring = censoring_of(q);
+    r.deterministic = session->model() == SessionModel::kMeanField;
     require_samples(*session, s, 16, "spectrum");
     json j = analyse("spectrum", [&] { return spectrum_json(s.series, pick, r); });
     j["id"] = session->id();

@@ -92,10 +92,31 @@ json spectrum_json(const OccupationSeries& series, const SeriesPick& pick,
   const std::vector<double> x = hardened_values(h, total, 0.0);
   const std::vector<double> t(h.t.begin() + h.first_decided, h.t.end());
   const double dt = uniform_step(t);
-  const WelchOptions& w = request.welch;
-  const Spectrum sp = welch_psd(x, dt, w);
   const ExponentialFit fit =
       fit_exponential(residence_intervals(h), request.confidence, request.censoring);
+  WelchOptions w = request.welch;
+  std::string segment_rule = "given";
+  if (w.segment == 0) {
+    if (request.deterministic) {
+      w.segment = x.size();
+      segment_rule = "the whole series (a deterministic model)";
+    } else if (std::isfinite(fit.mean) && fit.mean > 0.0) {
+      const double want = 5.0 * fit.mean / dt;  // samples in five mean residence times
+      std::size_t L = 16;
+      while (2 * L <= x.size() / 4) L *= 2;
+      if (static_cast<double>(L) >= want) {
+        while (L / 2 >= 16 && static_cast<double>(L / 2) >= want) L /= 2;
+        w.segment = std::min(L, x.size());
+        segment_rule = "the shortest power of two holding five mean residence times";
+      } else {
+        w.segment = L;
+        segment_rule = "a quarter of the series (fewer than five mean residence times fit)";
+      }
+    } else {
+      segment_rule = "the default (the largest power of two <= n/8)";
+    }
+  }
+  const Spectrum sp = welch_psd(x, dt, w);
   json j = series_json(series, pick);
   j["analysis"] = "spectrum";
   j["signal"] = {{"what", "hardened occupation of the species in the left compartment"},
@@ -106,6 +127,7 @@ json spectrum_json(const OccupationSeries& series, const SeriesPick& pick,
   j["dt"] = dt;
   j["df"] = sp.df;
   j["segment"] = sp.segment;
+  j["segment_rule"] = segment_rule;
   j["segments"] = sp.segments;
   j["window"] = to_string(w.window);
   j["overlap"] = w.overlap;

@@ -51,7 +51,13 @@ nlohmann::json residence_json(const OccupationSeries& series, const SeriesPick& 
                               double confidence, Censoring censoring, int bins);
 
 struct SpectrumRequest {
+  /// welch.segment = 0 chooses the segment from the data: the whole series
+  /// for a deterministic model (the mean field: one limit cycle's period can
+  /// exceed any fixed segment), else the longest power of two up to a
+  /// quarter of the series that holds at least five mean residence times,
+  /// else welch_psd's default.
   WelchOptions welch;
+  bool deterministic = false;  ///< the series comes from the mean field
   double confidence = 0.95;
   Censoring censoring = Censoring::kLastRightCensored;
   std::uint64_t seed = 1;  ///< of the synthetic dichotomic signal

@@ -377,4 +377,48 @@ TEST(AnalysisApi, MeanFieldSessionsGetTheSeriesAnalysesOnly) {
   }
 }
 
+// The page issue: the mean-field spectrum used 256-sample segments, shorter
+// than the limit cycle's period (~290 tau_s at R_MF 12), and showed no peak
+// where the regime analysis found one. The automatic segment of a
+// deterministic model is the whole series: the peak is at the period.
+TEST(AnalysisApi, MeanFieldSpectrumSeesItsLimitCycle) {
+  ServerGuard g;
+  Reply r = post(g, "/api/sessions", json{{"preset", "mft_solut-B"}, {"sample_every", 1}});
+  ASSERT_EQ(r.status, 201) << r.text;
+  const std::string id = r.body["id"];
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", 6000}}).status, 200);
+  ASSERT_EQ(wait_until_stopped(g, id)["state"], "finished");
+  const Reply reg = get(g, path(id, "regime", "threshold=0.51"));
+  ASSERT_EQ(reg.status, 200) << reg.text;
+  r = get(g, path(id, "spectrum", "threshold=0.51"));
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.body["segment_rule"], "the whole series (a deterministic model)");
+  const std::vector<double> f = r.body["f"].get<std::vector<double>>();
+  const std::vector<double> psd = r.body["psd"].get<std::vector<double>>();
+  std::size_t peak = 1;
+  for (std::size_t k = 1; k < psd.size(); ++k)
+    if (psd[k] > psd[peak]) peak = k;
+  // The hardened signal of a limit cycle of period P switches twice per
+  // period: its fundamental is at 1/P (P ~ 290 tau_s here; a frequency
+  // bin is 1/6000: within a factor 1.5 of 1/290 is unambiguous).
+  EXPECT_GT(f[peak], 1.0 / (1.5 * 290.0)) << f[peak];
+  EXPECT_LT(f[peak], 1.5 / 290.0) << f[peak];
+  // Resolved, not the lowest bins: a peak with bins below it, standing far
+  // above them (a 512-sample segment put 1/P in its first bins, where the
+  // plateau is: no peak to see).
+  ASSERT_GE(peak, 8u);
+  double below = 0.0;
+  for (std::size_t k = 1; k <= peak / 2; ++k) below += psd[k];
+  below /= static_cast<double>(peak / 2);
+  EXPECT_GT(psd[peak], 20.0 * below);
+  // The same request with the old fixed segment sees no resolved peak.
+  const Reply old = get(g, path(id, "spectrum", "threshold=0.51&segment=256"));
+  ASSERT_EQ(old.status, 200) << old.text;
+  const std::vector<double> po = old.body["psd"].get<std::vector<double>>();
+  std::size_t pk = 1;
+  for (std::size_t k = 1; k < po.size(); ++k)
+    if (po[k] > po[pk]) pk = k;
+  EXPECT_LT(pk, 3u);
+}
+
 }  // namespace
