@@ -162,6 +162,26 @@ std::vector<ConfigIssue> MeanFieldParams::validate() const {
   if (!finite_pos(t_end)) bad("t_end", t_end, "> 0");
   if (!finite_pos(output_interval)) bad("output_interval", output_interval, "> 0");
   if (!(rtol >= 1e-14 && rtol <= 1e-2)) bad("rtol", rtol, "in [1e-14, 1e-2]");
+  // Sane ranges (docs/mean-field.md): beyond them the integration is
+  // meaningless or never ends.
+  auto range = [&](const std::string& field, double v, double lo, double hi) {
+    if (std::isfinite(v) && v > 0.0 && (v < lo || v > hi))
+      bad(field, v, "in [" + fmt(lo) + ", " + fmt(hi) + "]");
+  };
+  for (size_t i = 0; i < species.size(); ++i) {
+    const std::string p = "species." + std::to_string(i);
+    range(p + ".count", species[i].count, 1e-6, 1e9);
+    range(p + ".mass", species[i].mass, 1e-12, 1e12);
+  }
+  range("tau_s", tau_s, 1e-12, 1e12);
+  range("u_s", u_s, 1e-12, 1e12);
+  range("sigma", sigma, 1e-12, 1e12);
+  range("area", area, 1e-12, 1e24);
+  range("Lx", Lx, 1e-12, 1e12);
+  if (eta_given) range("eta", eta, 1e-12, 1e12);
+  else range("R_MF", R_MF, 1e-9, 1e9);
+  range("t_end", t_end, 1e-9, 1e12);
+  range("output_interval", output_interval, 1e-9, 1e12);
   if (!(atol > 0.0 && atol <= 1e-2)) bad("atol", atol, "in (0, 1e-2]");
   return out;
 }
