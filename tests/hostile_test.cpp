@@ -145,6 +145,14 @@ TEST(Hostile, PhysicalParametersHaveRanges) {
     expect_error(post(g, "/api/sessions", json{{"preset", "panels4-C"}, {"config", config}}), 400,
                  field);
   }
+  for (const auto& [field, config] : std::vector<std::pair<std::string, json>>{
+           {"config.R_MF", {{"R_MF", 1e300}}},
+           {"config.t_end", {{"t_end", 1e300}}},
+           {"config.tau_s", {{"tau_s", 1e-300}}}}) {
+    SCOPED_TRACE(config.dump());
+    expect_error(post(g, "/api/sessions", json{{"preset", "mft_solut-B"}, {"config", config}}), 400,
+                 field);
+  }
 }
 
 // One raw request on a fresh connection (no client library normalizing it);
