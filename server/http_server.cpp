@@ -177,7 +177,11 @@ void HttpServer::Impl::route(const std::string& method, const std::string& patte
 }
 
 void HttpServer::Impl::register_routes() {
-  for (const auto& [pattern, methods] : routes) {
+  for (const auto& route_entry : routes) {
+    // Named, not a structured binding: lambdas below capture them (clang 14
+    // does not capture structured bindings).
+    const std::string& pattern = route_entry.first;
+    const auto& methods = route_entry.second;
     std::string allow;
     for (const auto& [m, h] : methods) allow += (allow.empty() ? "" : ", ") + m;
     if (methods.count("GET")) allow += ", HEAD";

@@ -77,7 +77,8 @@ std::vector<std::vector<double>> series_rows(const OccupationSeries& s) {
 std::string series_header(int compartments, int species) {
   std::string h = "t,cycle";
   for (int a = 0; a < compartments; ++a) {
-    std::string side = "c" + std::to_string(a + 1);
+    std::string side("c");  // (not "c" + ...: GCC 12 warns a false -Wrestrict)
+    side += std::to_string(a + 1);
     if (compartments == 2) side = a == 0 ? "left" : "right";
     for (int mu = 0; mu < species; ++mu) h += "," + side + "_" + std::to_string(mu + 1);
   }
@@ -442,7 +443,8 @@ MfResult run_mf(const MfSpec& spec, const PresetStore& store, const ReproduceOpt
       for (const char* q : {"n", "T"})
         for (int a = 0; a < K; ++a)
           for (int mu = 0; mu < S; ++mu) {
-            std::string side = "c" + std::to_string(a + 1);
+            std::string side("c");  // (not "c" + ...: GCC 12 warns a false -Wrestrict)
+            side += std::to_string(a + 1);
             if (a == 0) side = "left";
             if (a == K - 1) side = "right";
             header.append(",").append(q).append("_").append(side).append("_");
