@@ -58,6 +58,8 @@ std::string usage() {
          "--scales a,b,... drive scales of the scan, for every base law (default: fine\n"
          "                 lists per law, server/drive_study.h)\n"
          "--laws L,...     base laws: elastic, velocity_dependent (default both)\n"
+         "--waveforms W,.. waveforms: triangle, sawtooth (default both)\n"
+         "--merge FILE     an earlier drive_study.json of other families joins the choice\n"
          "--validation-seeds S0:S1  the winner's held-out seeds (default 101:104)\n";
 }
 
@@ -149,6 +151,10 @@ int reproduce_main(const std::vector<std::string>& args) {
       for (const std::string& item : split_list(value())) o.study_scales.push_back(positive(a, item));
     } else if (a == "--laws") {
       o.study_laws = split_list(value());
+    } else if (a == "--waveforms") {
+      o.study_waveforms = split_list(value());
+    } else if (a == "--merge") {
+      o.study_merge = value();
     } else if (a == "--seeds") {
       o.seeds = seed_range(a, value());
     } else if (a == "--validation-seeds") {

@@ -44,16 +44,25 @@ const std::vector<std::string> kPanelPresets = {
 
 enum class RunKind { kPanel, kDistribu, kReference };
 
+struct Family {
+  Waveform waveform = Waveform::kTriangle;
+  BaseLaw law = BaseLaw::kElastic;
+};
+
+std::string family_name(const Family& f) {
+  return std::string(to_string(f.waveform)) + "/" + to_string(f.law);
+}
+
 struct RunSpec {
   std::string preset;  ///< for kDistribu and kReference: "distribu"
   RunKind kind = RunKind::kPanel;
-  BaseLaw law = BaseLaw::kElastic;
+  Family family;
   double scale = 1.0;
   std::uint64_t seed = 1;
 
   std::string key() const {
     const char* k = kind == RunKind::kPanel ? "panel" : kind == RunKind::kDistribu ? "distribu" : "reference";
-    return preset + "/" + k + "/" + to_string(law) + "/" + shortest(scale) + "/" +
+    return preset + "/" + k + "/" + family_name(family) + "/" + shortest(scale) + "/" +
            std::to_string(seed);
   }
 };
@@ -131,7 +140,8 @@ class RunCache {
     nlohmann::json doc = store_.load(s.preset);
     doc["seed"] = s.seed;
     doc["drive"]["scale"] = s.scale;
-    doc["restitution"]["base_law"] = to_string(s.law);
+    doc["drive"]["waveform"] = to_string(s.family.waveform);
+    doc["restitution"]["base_law"] = to_string(s.family.law);
     if (s.kind == RunKind::kReference) {
       doc["compartments"] = 1;
       doc["box"]["width"] = doc["box"]["width"].get<double>() / 2.0;
@@ -191,22 +201,23 @@ class RunCache {
 
 // The runs one scorecard needs: panels at `scale`, distribu and its
 // reference at `scale` (printed) or scale/2 (the erratum reading).
-void need_scorecard(RunCache& cache, BaseLaw law, double scale, bool erratum,
+void need_scorecard(RunCache& cache, const Family& fam, double scale, bool erratum,
                     const std::vector<std::uint64_t>& seeds) {
   const double ds = erratum ? scale / 2.0 : scale;
   for (std::uint64_t seed : seeds) {
-    for (const std::string& p : kPanelPresets) cache.need({p, RunKind::kPanel, law, scale, seed});
-    cache.need({"distribu", RunKind::kDistribu, law, ds, seed});
-    cache.need({"distribu", RunKind::kReference, law, ds, seed});
+    for (const std::string& p : kPanelPresets) cache.need({p, RunKind::kPanel, fam, scale, seed});
+    cache.need({"distribu", RunKind::kDistribu, fam, ds, seed});
+    cache.need({"distribu", RunKind::kReference, fam, ds, seed});
   }
 }
 
-DriveCandidate score_candidate(const RunCache& cache, const std::string& name, BaseLaw law,
+DriveCandidate score_candidate(const RunCache& cache, const std::string& name, const Family& fam,
                                double scale, bool erratum, int fitted,
                                const std::vector<std::uint64_t>& seeds) {
   DriveCandidate c;
   c.name = name;
-  c.law = law;
+  c.waveform = fam.waveform;
+  c.law = fam.law;
   c.scale = scale;
   c.distribu_erratum = erratum;
   c.changed_numbers = fitted + (erratum ? 1 : 0);
@@ -215,7 +226,7 @@ DriveCandidate score_candidate(const RunCache& cache, const std::string& name, B
   for (const std::string& p : kPanelPresets) {
     std::vector<PanelFeatures>& list = in.panels[p];
     for (std::uint64_t seed : seeds) {
-      const StudyRun& r = cache.get({p, RunKind::kPanel, law, scale, seed});
+      const StudyRun& r = cache.get({p, RunKind::kPanel, fam, scale, seed});
       // A run that failed (stall, event budget) is kept only if it has
       // features; the claim then rests on what it showed before failing.
       if (r.features_ok) list.push_back(r.features);
@@ -227,8 +238,8 @@ DriveCandidate score_candidate(const RunCache& cache, const std::string& name, B
   std::vector<const Profiles*> refs;
   double h = 0.0, m1 = 0.0, m2 = 0.0, r = 0.0;
   for (std::uint64_t seed : seeds) {
-    const StudyRun& d = cache.get({"distribu", RunKind::kDistribu, law, ds, seed});
-    const StudyRun& ref = cache.get({"distribu", RunKind::kReference, law, ds, seed});
+    const StudyRun& d = cache.get({"distribu", RunKind::kDistribu, fam, ds, seed});
+    const StudyRun& ref = cache.get({"distribu", RunKind::kReference, fam, ds, seed});
     if (!d.error.empty() && d.full_empty.windows_full == 0) continue;
     parts.push_back({&d.full_empty, &d.intervals, &d.com});
     h = d.barrier_height, m1 = d.m1, m2 = d.m2, r = d.r;
@@ -243,14 +254,15 @@ DriveCandidate score_candidate(const RunCache& cache, const std::string& name, B
 
 // The light full-compartment v_x^rms of distribu at `scale`, pooled over seeds
 // (the only number fit (a) needs), in a candidate without panels.
-DriveCandidate score_candidate_distribu(const RunCache& cache, BaseLaw law, double scale,
+DriveCandidate score_candidate_distribu(const RunCache& cache, const Family& fam, double scale,
                                         const std::vector<std::uint64_t>& seeds) {
   FullEmptyRecord pooled;
   for (std::uint64_t seed : seeds) {
-    pooled.merge(cache.get({"distribu", RunKind::kDistribu, law, scale, seed}).full_empty);
+    pooled.merge(cache.get({"distribu", RunKind::kDistribu, fam, scale, seed}).full_empty);
   }
   DriveCandidate c;
-  c.law = law;
+  c.waveform = fam.waveform;
+  c.law = fam.law;
   c.scale = scale;
   c.light_full_vx_rms = velocity_measures(pooled).side[kFull][0].v_rms;
   return c;
@@ -304,6 +316,7 @@ ojson candidate_json(const DriveCandidate& c) {
     items.push_back({{"item", i.number}, {"claim", i.claim}, {"pass", i.pass}, {"measured", i.measured}});
   }
   return {{"name", c.name},
+          {"waveform", to_string(c.waveform)},
           {"base_law", to_string(c.law)},
           {"scale", c.scale},
           {"distribu_amplitude_sigma", c.distribu_erratum ? 0.4 : 0.8},
@@ -333,6 +346,42 @@ void write_text(const fs::path& path, const std::string& text) {
 
 }  // namespace
 
+namespace {
+
+Waveform waveform_named(const std::string& name) {
+  if (name == "triangle") return Waveform::kTriangle;
+  if (name == "sawtooth") return Waveform::kSawtooth;
+  if (name == "sine") return Waveform::kSine;
+  throw std::invalid_argument("merge: waveform \"" + name + "\"");
+}
+
+BaseLaw base_law_named(const std::string& name) {
+  if (name == "elastic") return BaseLaw::kElastic;
+  if (name == "velocity_dependent") return BaseLaw::kVelocityDependent;
+  if (name == "constant") return BaseLaw::kConstant;
+  throw std::invalid_argument("merge: base law \"" + name + "\"");
+}
+
+DriveCandidate candidate_from_json(const nlohmann::json& j) {
+  DriveCandidate c;
+  c.name = j.at("name").get<std::string>();
+  c.waveform = waveform_named(j.value("waveform", std::string("triangle")));
+  c.law = base_law_named(j.at("base_law").get<std::string>());
+  c.scale = j.at("scale").get<double>();
+  c.distribu_erratum = j.at("distribu_amplitude_sigma").get<double>() < 0.6;
+  c.changed_numbers = j.at("changed_numbers").get<int>();
+  c.seeds = j.at("seeds").get<std::vector<std::uint64_t>>();
+  c.score = j.at("score").get<int>();
+  c.light_full_vx_rms = j["light_full_vx_rms"].is_number() ? j["light_full_vx_rms"].get<double>() : kNaN;
+  for (const nlohmann::json& i : j.at("items")) {
+    c.items.push_back({i.at("item").get<int>(), i.at("claim").get<std::string>(),
+                       i.at("pass").get<bool>(), i.at("measured").get<std::string>()});
+  }
+  return c;
+}
+
+}  // namespace
+
 DriveStudyResult run_drive_study(const DriveStudyOptions& in) {
   DriveStudyOptions opt = in;
   if (opt.out.empty()) throw std::invalid_argument("--out: an output directory is required");
@@ -340,22 +389,16 @@ DriveStudyResult run_drive_study(const DriveStudyOptions& in) {
     throw std::invalid_argument("drive study: run lengths must be at least 1000 cycles");
   }
   if (opt.seeds.empty()) throw std::invalid_argument("drive study: no seeds");
-  if (opt.scales.empty()) throw std::invalid_argument("drive study: no scales");
-  if (opt.scales.size() != 1 && opt.scales.size() != opt.laws.size()) {
-    throw std::invalid_argument("drive study: one list of scales, or one per base law");
-  }
-  for (std::vector<double>& list : opt.scales) {
-    if (list.empty()) throw std::invalid_argument("drive study: an empty list of scales");
-    for (double s : list) {
+  if (opt.families.empty()) throw std::invalid_argument("drive study: no family to scan");
+  for (StudyFamily& f : opt.families) {
+    if (f.scales.empty()) throw std::invalid_argument("drive study: a family without scales");
+    for (double s : f.scales) {
       if (!(s > 0.0 && s <= 10.0)) {
         throw std::invalid_argument("drive study: scale " + shortest(s) + " outside (0, 10]");
       }
     }
-    std::sort(list.begin(), list.end());
+    std::sort(f.scales.begin(), f.scales.end());
   }
-  auto scales_of = [&](std::size_t law_index) -> const std::vector<double>& {
-    return opt.scales.size() == 1 ? opt.scales[0] : opt.scales[law_index];
-  };
   opt.jobs = thread_count(opt.jobs);
   const auto t0 = std::chrono::steady_clock::now();
   fs::create_directories(opt.out);
@@ -363,18 +406,19 @@ DriveStudyResult run_drive_study(const DriveStudyOptions& in) {
   RunCache cache(opt, store);
   DriveStudyResult res;
 
-  // 1. The scan: every law and scale, both readings of distribu.
-  for (std::size_t li = 0; li < opt.laws.size(); ++li) {
-    for (double s : scales_of(li)) {
-      need_scorecard(cache, opt.laws[li], s, false, opt.seeds);
-      need_scorecard(cache, opt.laws[li], s, true, opt.seeds);
+  // 1. The scan: every family and scale, both readings of distribu.
+  for (const StudyFamily& f : opt.families) {
+    for (double s : f.scales) {
+      need_scorecard(cache, {f.waveform, f.law}, s, false, opt.seeds);
+      need_scorecard(cache, {f.waveform, f.law}, s, true, opt.seeds);
     }
   }
   cache.run_pending();
-  for (std::size_t li = 0; li < opt.laws.size(); ++li) {
+  for (const StudyFamily& f : opt.families) {
     for (bool erratum : {false, true}) {
-      for (double s : scales_of(li)) {
-        res.scan.push_back(score_candidate(cache, "scan", opt.laws[li], s, erratum, 1, opt.seeds));
+      for (double s : f.scales) {
+        res.scan.push_back(
+            score_candidate(cache, "scan", {f.waveform, f.law}, s, erratum, 1, opt.seeds));
       }
     }
   }
@@ -382,28 +426,29 @@ DriveStudyResult run_drive_study(const DriveStudyOptions& in) {
   // 2. The fits, then the candidates.
   struct Want {
     std::string name;
-    BaseLaw law;
+    Family family;
     double scale;
     bool erratum;
     int fitted;
   };
   std::vector<Want> wants;
-  for (BaseLaw law : opt.laws) {
+  for (const StudyFamily& f : opt.families) {
+    const Family fam{f.waveform, f.law};
     std::vector<std::pair<double, double>> v;
     std::vector<const DriveCandidate*> scan_p, scan_e;
     for (const DriveCandidate& c : res.scan) {
-      if (c.law != law) continue;
+      if (c.law != f.law || c.waveform != f.waveform) continue;
       (c.distribu_erratum ? scan_e : scan_p).push_back(&c);
       if (!c.distribu_erratum) v.push_back({c.scale, c.light_full_vx_rms});
     }
     // distribu alone at scale s: its pooled light full-compartment v_x^rms.
     auto probe = [&](double s_new) {
       for (std::uint64_t seed : opt.seeds) {
-        cache.need({"distribu", RunKind::kDistribu, law, s_new, seed});
-        cache.need({"distribu", RunKind::kReference, law, s_new, seed});
+        cache.need({"distribu", RunKind::kDistribu, fam, s_new, seed});
+        cache.need({"distribu", RunKind::kReference, fam, s_new, seed});
       }
       cache.run_pending();
-      v.push_back({s_new, score_candidate_distribu(cache, law, s_new, opt.seeds).light_full_vx_rms});
+      v.push_back({s_new, score_candidate_distribu(cache, fam, s_new, opt.seeds).light_full_vx_rms});
       std::sort(v.begin(), v.end());
     };
     double sa = fit_scale(v, kPaperLightFullRms);
@@ -435,20 +480,34 @@ DriveStudyResult run_drive_study(const DriveStudyOptions& in) {
     res.fit_a.push_back(sa);
     res.fit_a_points.push_back(v);
     for (bool erratum : {false, true}) {
-      wants.push_back({"printed", law, 1.0, erratum, 0});
-      wants.push_back({"whole-stroke", law, 0.5, erratum, 0});
+      wants.push_back({"printed", fam, 1.0, erratum, 0});
+      wants.push_back({"whole-stroke", fam, 0.5, erratum, 0});
       // distribu at A = 0.4 sigma and scale 2 s_a is the printed distribu at s_a.
       const double fa = erratum ? 2.0 * sa : sa;
-      if (std::isfinite(fa) && fa > 0.0 && fa <= 10.0) wants.push_back({"fit-a", law, fa, erratum, 1});
+      if (std::isfinite(fa) && fa > 0.0 && fa <= 10.0) wants.push_back({"fit-a", fam, fa, erratum, 1});
       const double fb = best_scale(erratum ? scan_e : scan_p);
-      if (std::isfinite(fb)) wants.push_back({"fit-b", law, fb, erratum, 1});
+      if (std::isfinite(fb)) wants.push_back({"fit-b", fam, fb, erratum, 1});
     }
   }
-  for (const Want& w : wants) need_scorecard(cache, w.law, w.scale, w.erratum, opt.seeds);
+  for (const Want& w : wants) need_scorecard(cache, w.family, w.scale, w.erratum, opt.seeds);
   cache.run_pending();
   for (const Want& w : wants) {
     res.candidates.push_back(
-        score_candidate(cache, w.name, w.law, w.scale, w.erratum, w.fitted, opt.seeds));
+        score_candidate(cache, w.name, w.family, w.scale, w.erratum, w.fitted, opt.seeds));
+  }
+  // An earlier study of other families joins the choice (not re-run).
+  if (!opt.merge.empty()) {
+    const nlohmann::json old = read_json_file(opt.merge);
+    for (const char* part : {"scan", "candidates"}) {
+      for (const nlohmann::json& j : old.at(part)) {
+        DriveCandidate c = candidate_from_json(j);
+        const bool rerun = std::any_of(opt.families.begin(), opt.families.end(), [&](const StudyFamily& f) {
+          return f.waveform == c.waveform && f.law == c.law;
+        });
+        if (rerun) continue;
+        (std::string(part) == "scan" ? res.scan : res.candidates).push_back(c);
+      }
+    }
   }
   for (std::size_t i = 0; i < res.candidates.size(); ++i) {
     if (res.winner < 0 || better(res.candidates[i], res.candidates[res.winner])) {
@@ -459,9 +518,10 @@ DriveStudyResult run_drive_study(const DriveStudyOptions& in) {
   // 3. The winner on seeds it was not chosen on.
   if (res.winner >= 0 && !opt.validation_seeds.empty()) {
     const DriveCandidate& w = res.candidates[res.winner];
-    need_scorecard(cache, w.law, w.scale, w.distribu_erratum, opt.validation_seeds);
+    const Family fam{w.waveform, w.law};
+    need_scorecard(cache, fam, w.scale, w.distribu_erratum, opt.validation_seeds);
     cache.run_pending();
-    res.validation = score_candidate(cache, w.name + " (validation seeds)", w.law, w.scale,
+    res.validation = score_candidate(cache, w.name + " (validation seeds)", fam, w.scale,
                                      w.distribu_erratum, w.changed_numbers - (w.distribu_erratum ? 1 : 0),
                                      opt.validation_seeds);
   }
@@ -470,27 +530,27 @@ DriveStudyResult run_drive_study(const DriveStudyOptions& in) {
 
   // Files.
   ojson j;
+  ojson families = ojson::array();
+  for (const StudyFamily& f : opt.families) {
+    families.push_back({{"waveform", to_string(f.waveform)}, {"base_law", to_string(f.law)}, {"scales", f.scales}});
+  }
   j["options"] = {{"panel_cycles", opt.panel_cycles},
                   {"distribu_cycles", opt.distribu_cycles},
                   {"seeds", opt.seeds},
                   {"validation_seeds", opt.validation_seeds},
-                  {"scales", opt.scales}};
-  ojson laws = ojson::array();
-  for (BaseLaw law : opt.laws) laws.push_back(to_string(law));
-  j["options"]["laws"] = laws;
-  ojson fits = ojson::object();
-  for (std::size_t i = 0; i < opt.laws.size(); ++i) {
-    fits[to_string(opt.laws[i])] = std::isfinite(res.fit_a[i]) ? ojson(res.fit_a[i]) : ojson();
-  }
-  j["fit_a_scale"] = fits;
-  ojson points = ojson::object();
-  for (std::size_t i = 0; i < opt.laws.size() && i < res.fit_a_points.size(); ++i) {
+                  {"families", families},
+                  {"merged", opt.merge.empty() ? ojson() : ojson(opt.merge.string())}};
+  ojson fits = ojson::object(), points = ojson::object();
+  for (std::size_t i = 0; i < opt.families.size() && i < res.fit_a.size(); ++i) {
+    const std::string name = family_name({opt.families[i].waveform, opt.families[i].law});
+    fits[name] = std::isfinite(res.fit_a[i]) ? ojson(res.fit_a[i]) : ojson();
     ojson list = ojson::array();
     for (const auto& [sc, v] : res.fit_a_points[i]) {
       list.push_back({{"scale", sc}, {"light_full_vx_rms", std::isfinite(v) ? ojson(v) : ojson()}});
     }
-    points[to_string(opt.laws[i])] = list;
+    points[name] = list;
   }
+  j["fit_a_scale"] = fits;
   j["fit_a_points"] = points;
   j["scan"] = ojson::array();
   for (const DriveCandidate& c : res.scan) j["scan"].push_back(candidate_json(c));
@@ -502,12 +562,12 @@ DriveStudyResult run_drive_study(const DriveStudyOptions& in) {
   j["wall_seconds"] = res.wall_seconds;
   write_text(opt.out / "drive_study.json", j.dump(1) + "\n");
   std::ostringstream csv;
-  csv << "base_law,scale,distribu_amplitude_sigma,score,light_full_vx_rms";
+  csv << "waveform,base_law,scale,distribu_amplitude_sigma,score,light_full_vx_rms";
   for (int k = 1; k <= 12; ++k) csv << ",item" << k;
   csv << '\n';
   for (const DriveCandidate& c : res.scan) {
-    csv << to_string(c.law) << ',' << c.scale << ',' << (c.distribu_erratum ? 0.4 : 0.8) << ','
-        << c.score << ',';
+    csv << to_string(c.waveform) << ',' << to_string(c.law) << ',' << c.scale << ','
+        << (c.distribu_erratum ? 0.4 : 0.8) << ',' << c.score << ',';
     if (std::isfinite(c.light_full_vx_rms)) csv << c.light_full_vx_rms;
     for (const ScoreItem& i : c.items) csv << ',' << (i.pass ? 1 : 0);
     csv << '\n';
@@ -530,26 +590,30 @@ std::string drive_study_markdown(const DriveStudyResult& res, const DriveStudyOp
         "4 panels4-freq broken, C switching; 5 panels4dp no clean oscillation; 6 snapshot "
         "clustered; 7 distribu plateaus and double-peaked centre of mass; 8 residence ~6e3 T, "
         "exponential; 9 v_x^rms; 10 fit triples; 11 profiles; 12 dK1.\n\n";
-  md << "## Candidates\n\n| candidate | base law | scale | distribu A / sigma | changed numbers | "
-        "score | items 1-12 | light v_x^rms full (cm/s) |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  md << "## Candidates\n\n| candidate | waveform | base law | scale | distribu A / sigma | changed "
+        "numbers | score | items 1-12 | light v_x^rms full (cm/s) |\n| --- | --- | --- | --- | --- | --- "
+        "| --- | --- | --- |\n";
   for (std::size_t i = 0; i < res.candidates.size(); ++i) {
     const DriveCandidate& c = res.candidates[i];
     md << "| " << (static_cast<int>(i) == res.winner ? "**" + c.name + "** (chosen)" : c.name)
-       << " | " << to_string(c.law) << " | " << fmt(c.scale, 4) << " | " << reading(c) << " | "
+       << " | " << to_string(c.waveform) << " | " << to_string(c.law) << " | " << fmt(c.scale, 4)
+       << " | " << reading(c) << " | "
        << c.changed_numbers << " | " << c.score << " | `" << pass_string(c) << "` | "
        << fmt(c.light_full_vx_rms) << " |\n";
   }
   md << "\nFit (a), the scale at which distribu's light v_x^rms in the full compartment is "
         "38.29 cm/s: ";
-  for (std::size_t i = 0; i < opt.laws.size() && i < res.fit_a.size(); ++i) {
-    md << (i ? "; " : "") << to_string(opt.laws[i]) << " " << fmt(res.fit_a[i], 4) << " (from";
+  for (std::size_t i = 0; i < opt.families.size() && i < res.fit_a.size(); ++i) {
+    md << (i ? "; " : "") << family_name({opt.families[i].waveform, opt.families[i].law}) << " "
+       << fmt(res.fit_a[i], 4) << " (from";
     for (const auto& [sc, v] : res.fit_a_points[i]) md << " " << fmt(sc, 4) << ": " << fmt(v, 3);
     md << " cm/s)";
   }
   md << ".\n\n";
   if (res.winner >= 0) {
     const DriveCandidate& w = res.candidates[res.winner];
-    md << "## The chosen drive, item by item\n\n" << w.name << ": base law " << to_string(w.law)
+    md << "## The chosen drive, item by item\n\n" << w.name << ": waveform "
+       << to_string(w.waveform) << ", base law " << to_string(w.law)
        << ", scale " << fmt(w.scale, 4) << ", distribu A = " << reading(w) << ", score " << w.score
        << "/12 on seeds " << seeds;
     if (!opt.validation_seeds.empty())
@@ -570,10 +634,11 @@ std::string drive_study_markdown(const DriveStudyResult& res, const DriveStudyOp
     }
     md << "\n";
   }
-  md << "## The scan\n\n| base law | distribu A / sigma | scale | score | items 1-12 | light v_x^rms "
-        "full (cm/s) |\n| --- | --- | --- | --- | --- | --- |\n";
+  md << "## The scan\n\n| waveform | base law | distribu A / sigma | scale | score | items 1-12 | "
+        "light v_x^rms full (cm/s) |\n| --- | --- | --- | --- | --- | --- | --- |\n";
   for (const DriveCandidate& c : res.scan) {
-    md << "| " << to_string(c.law) << " | " << reading(c) << " | " << fmt(c.scale, 4) << " | "
+    md << "| " << to_string(c.waveform) << " | " << to_string(c.law) << " | " << reading(c) << " | "
+       << fmt(c.scale, 4) << " | "
        << c.score << " | `" << pass_string(c) << "` | " << fmt(c.light_full_vx_rms) << " |\n";
   }
   return md.str();

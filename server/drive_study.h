@@ -2,8 +2,10 @@
 // the paper's drive reproduces Section V best, by the scorecard of
 // core/scorecard.h.
 //
-// CANDIDATES. The base's law (restitution.base_law: elastic, or the paper's
-// alpha(Vn) "for all types of collision") times the drive's scale
+// CANDIDATES. The waveform of the "symmetric sawtooth" (drive.waveform: the
+// triangle, or the sawtooth that rises through the stroke and drops back),
+// times the base's law (restitution.base_law: elastic, or the paper's
+// alpha(Vn) "for all types of collision"), times the drive's scale
 // (drive.scale: the base moves with half stroke scale * A):
 //   printed      scale 1   A is half the stroke (base speed 4 A nu)
 //   whole-stroke scale 1/2 A is the whole stroke (base speed 2 A nu)
@@ -23,7 +25,8 @@
 // closer to 1. The winner is then scored again on seeds it was not chosen on.
 //
 // Runs are independent and go to a pool of `jobs` threads; every run is
-// cached by (preset, law, scale, seed), so the candidates reuse the scan.
+// cached by (preset, waveform, law, scale, seed), so the candidates reuse the
+// scan.
 #pragma once
 
 #include <cstdint>
@@ -37,6 +40,13 @@
 
 namespace gran {
 
+/// One family of the scan: a waveform and a base law, over a list of scales.
+struct StudyFamily {
+  Waveform waveform = Waveform::kTriangle;
+  BaseLaw law = BaseLaw::kElastic;
+  std::vector<double> scales;
+};
+
 struct DriveStudyOptions {
   std::filesystem::path out;          ///< output directory (created)
   std::filesystem::path presets_dir;  ///< empty: default_presets_dir()
@@ -45,21 +55,29 @@ struct DriveStudyOptions {
   double distribu_cycles = 300000.0;  ///< each distribu run
   std::vector<std::uint64_t> seeds = {1, 2, 3, 4};
   std::vector<std::uint64_t> validation_seeds = {101, 102, 103, 104};
-  std::vector<BaseLaw> laws = {BaseLaw::kElastic, BaseLaw::kVelocityDependent};
-  /// The scan's scales per law (laws[i] uses scales[i], or scales[0] when
-  /// there is one list). Fine where a pilot scan found the bed between hot
-  /// (symmetric) and frozen (no heavy grain crosses): 0.3-0.4 for the
-  /// elastic base, 0.4-0.5 for alpha(Vn); coarse up to the printed 1.
-  std::vector<std::vector<double>> scales = {
-      {0.2, 0.25, 0.275, 0.3, 0.3125, 0.325, 0.3375, 0.35, 0.3625, 0.375, 0.4, 0.45, 0.5, 0.75,
-       1.0},
-      {0.3, 0.35, 0.4, 0.425, 0.45, 0.475, 0.5, 0.55, 0.6, 0.75, 1.0}};
+  /// The scan: each family (waveform x base law) over its scales. Fine where
+  /// a pilot scan found the bed between hot (symmetric) and frozen (no heavy
+  /// grain crosses); coarse up to the printed 1.
+  std::vector<StudyFamily> families = {
+      {Waveform::kTriangle, BaseLaw::kElastic,
+       {0.2, 0.25, 0.275, 0.3, 0.3125, 0.325, 0.3375, 0.35, 0.3625, 0.375, 0.4, 0.45, 0.5, 0.75,
+        1.0}},
+      {Waveform::kTriangle, BaseLaw::kVelocityDependent,
+       {0.3, 0.35, 0.4, 0.425, 0.45, 0.475, 0.5, 0.55, 0.6, 0.75, 1.0}},
+      {Waveform::kSawtooth, BaseLaw::kElastic,
+       {0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7, 0.8, 1.0}},
+      {Waveform::kSawtooth, BaseLaw::kVelocityDependent, {0.5, 0.6, 0.7, 0.8, 0.9, 1.0}},
+  };
+  /// Scored candidates of an earlier study (its drive_study.json) of families
+  /// not run now, taken into the choice (e.g. one waveform per invocation).
+  std::filesystem::path merge;
   bool progress = true;  ///< one stderr line per finished run
 };
 
 /// One scored reading of the drive.
 struct DriveCandidate {
   std::string name;  ///< printed, whole-stroke, fit-a, fit-b (scan: "scan")
+  Waveform waveform = Waveform::kTriangle;
   BaseLaw law = BaseLaw::kElastic;
   double scale = 1.0;
   bool distribu_erratum = false;  ///< distribu read with A = 0.4 sigma
@@ -71,13 +89,13 @@ struct DriveCandidate {
 };
 
 struct DriveStudyResult {
-  std::vector<DriveCandidate> scan;        ///< every law x scale, printed distribu
+  std::vector<DriveCandidate> scan;        ///< every family x scale x reading of distribu
   std::vector<DriveCandidate> candidates;  ///< the table of the choice
   int winner = -1;                         ///< index into candidates
   DriveCandidate validation;               ///< the winner on the validation seeds
-  /// fit (a) per law (NaN when 38.29 cm/s is not bracketed by the scan).
+  /// fit (a) per family (NaN when 38.29 cm/s is not bracketed by the scan).
   std::vector<double> fit_a;
-  /// The (scale, light full v_x^rms) points fit (a) used, per law.
+  /// The (scale, light full v_x^rms) points fit (a) used, per family.
   std::vector<std::vector<std::pair<double, double>>> fit_a_points;
   int runs = 0;
   double wall_seconds = 0.0;

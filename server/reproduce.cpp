@@ -160,21 +160,31 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
       so.panel_cycles = *opt.cycles;
       so.distribu_cycles = 15.0 * *opt.cycles;
     }
-    if (!opt.study_scales.empty()) so.scales = {opt.study_scales};
-    if (!opt.seeds.empty()) so.seeds = opt.seeds;
-    if (!opt.study_validation_seeds.empty()) so.validation_seeds = opt.study_validation_seeds;
-    if (!opt.study_laws.empty()) {
-      so.laws.clear();
-      for (const std::string& name : opt.study_laws) {
-        if (name == "elastic")
-          so.laws.push_back(BaseLaw::kElastic);
-        else if (name == "velocity_dependent")
-          so.laws.push_back(BaseLaw::kVelocityDependent);
-        else
+    if (!opt.study_laws.empty() || !opt.study_waveforms.empty()) {
+      for (const std::string& name : opt.study_laws)
+        if (name != "elastic" && name != "velocity_dependent")
           throw std::invalid_argument("--laws = " + name +
                                       ": allowed elastic, velocity_dependent");
+      for (const std::string& name : opt.study_waveforms)
+        if (name != "triangle" && name != "sawtooth")
+          throw std::invalid_argument("--waveforms = " + name + ": allowed triangle, sawtooth");
+      std::vector<StudyFamily> kept;
+      for (const StudyFamily& f : so.families) {
+        const bool law = opt.study_laws.empty() ||
+                         std::find(opt.study_laws.begin(), opt.study_laws.end(),
+                                   to_string(f.law)) != opt.study_laws.end();
+        const bool wave = opt.study_waveforms.empty() ||
+                          std::find(opt.study_waveforms.begin(), opt.study_waveforms.end(),
+                                    to_string(f.waveform)) != opt.study_waveforms.end();
+        if (law && wave) kept.push_back(f);
       }
+      so.families = kept;
     }
+    if (!opt.study_scales.empty())
+      for (StudyFamily& f : so.families) f.scales = opt.study_scales;
+    if (!opt.seeds.empty()) so.seeds = opt.seeds;
+    if (!opt.study_validation_seeds.empty()) so.validation_seeds = opt.study_validation_seeds;
+    so.merge = opt.study_merge;
     res.study = run_drive_study(so);
     res.drawn["drive-study"] = figure_drive_study(*res.study, opt.out);
   }

@@ -65,7 +65,9 @@ struct ReproduceOptions {
   std::vector<std::uint64_t> seeds;
   // drive-study only (empty: the study's defaults, server/drive_study.h)
   std::vector<double> study_scales;
-  std::vector<std::string> study_laws;  ///< restitution.base_law names
+  std::vector<std::string> study_laws;       ///< restitution.base_law names
+  std::vector<std::string> study_waveforms;  ///< drive.waveform names
+  std::filesystem::path study_merge;         ///< an earlier drive_study.json to join the choice
   std::vector<std::uint64_t> study_validation_seeds;
 };
 

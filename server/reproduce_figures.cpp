@@ -405,23 +405,25 @@ FigureOut figure_drive_study(const DriveStudyResult& study, const fs::path& dir)
   p.ylabel = "items passed";
   p.logx = true;
   p.yrange = std::make_pair(0.0, 12.5);
-  const char* colours[4] = {"#1f77b4", "#1f77b4", "#d62728", "#d62728"};
+  const char* colours[4] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
   int k = 0;
-  for (BaseLaw law : {BaseLaw::kElastic, BaseLaw::kVelocityDependent}) {
-    for (bool erratum : {false, true}) {
-      std::vector<double> x, y;
-      for (const DriveCandidate& c : study.scan) {
-        if (c.law != law || c.distribu_erratum != erratum) continue;
-        x.push_back(c.scale);
-        y.push_back(c.score);
-      }
-      if (!x.empty()) {
-        PlotSeries s = line(std::string(to_string(law)) + " base, distribu A = " +
-                                (erratum ? "0.4 sigma (erratum)" : "0.8 sigma (printed)"),
-                            x, y, colours[k], erratum ? 2 : 0);
-        s.style = PlotStyle::kLinesPoints;
-        s.point = erratum ? 6 : 7;
-        p.series.push_back(s);
+  for (Waveform wave : {Waveform::kTriangle, Waveform::kSawtooth}) {
+    for (BaseLaw law : {BaseLaw::kElastic, BaseLaw::kVelocityDependent}) {
+      for (bool erratum : {false, true}) {
+        std::vector<double> x, y;
+        for (const DriveCandidate& c : study.scan) {
+          if (c.law != law || c.waveform != wave || c.distribu_erratum != erratum) continue;
+          x.push_back(c.scale);
+          y.push_back(c.score);
+        }
+        if (!x.empty()) {
+          PlotSeries s = line(std::string(to_string(wave)) + ", " + to_string(law) +
+                                  " base, distribu A = " + (erratum ? "0.4 sigma" : "0.8 sigma"),
+                              x, y, colours[k % 4], erratum ? 2 : 0);
+          s.style = PlotStyle::kLinesPoints;
+          s.point = erratum ? 6 : 7;
+          p.series.push_back(s);
+        }
       }
       ++k;
     }
