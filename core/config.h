@@ -67,13 +67,15 @@ enum class Waveform { kTriangle, kSawtooth, kSine, kNone };
 const char* to_string(Waveform waveform);
 
 struct DriveDef {
-  Waveform waveform = Waveform::kTriangle;
+  /// The drive study's choice (docs/reproduction.md, "The drive"): the
+  /// sawtooth, rising through the stroke and dropping back, at scale 0.6.
+  Waveform waveform = Waveform::kSawtooth;
   double amplitude = 0.2;   ///< A, cm, as printed: R (eq. R) is computed from it
   double frequency = 47.0;  ///< nu, Hz
   /// Calibration factor: the base moves with half stroke scale * amplitude.
   /// 1 is the printed reading; the default is the drive study's fitted value
   /// (docs/reproduction.md, "The drive").
-  double scale = 1.0;
+  double scale = 0.6;
   /// The half stroke the base really moves with, cm.
   double effective_amplitude() const { return scale * amplitude; }
 };

@@ -44,7 +44,7 @@ std::string usage() {
          "  on 2 cores); ed-phase1: the event-driven regime map beside the mean-field\n"
          "  phase1 (about ten minutes)\n"
          "--cycles N       run length of every event-driven run (default: distribu 3e5,\n"
-         "                 drive-variants 1e4, the other panels 2e4); for drive-study the\n"
+         "                 panels4, -freq, dp 1e5, snapshot 2e4, drive-variants 1e4); for drive-study the\n"
          "                 panels' length, distribu's being 15 N\n"
          "--seeds S0:S1    run every paper panel on the seeds S0..S1 (the scorecard pools\n"
          "                 them; drive-study default 1:4, ed-phase1 1:3)\n"

@@ -93,7 +93,12 @@ std::vector<std::string> reproduce_extra_figures() { return {"drive-study", "ed-
 double default_cycles(const std::string& figure) {
   if (figure == "distribu") return 300000.0;
   if (figure == "drive-variants") return 10000.0;
-  return 20000.0;  // snapshot, panels4, panels4-freq, panels4dp
+  if (figure == "snapshot") return 20000.0;
+  // panels4, panels4-freq, panels4dp: at the default drive a switching
+  // population stays ~1e4 cycles on a side (distribu's mean residence time),
+  // so a panel shows several switches, or a lock "longer than the run", only
+  // over ~1e5 cycles.
+  return 100000.0;
 }
 
 ReproduceSummary run_reproduction(const ReproduceOptions& opt) {

@@ -55,7 +55,7 @@ TEST(ConfigJson, ErrorsNameTheKey) {
 
 TEST(ConfigJson, ReadsTheBaseLawAndTheDriveScale) {
   const gran::SimConfig c = gran::sim_config_from_json(
-      {{"restitution", {{"base_law", "constant"}, {"base", 0.7}}}, {"drive", {{"scale", 0.4}}}});
+      {{"restitution", {{"base_law", "constant"}, {"base", 0.7}}}, {"drive", {{"scale", 0.4}, {"waveform", "triangle"}}}});
   EXPECT_EQ(c.restitution.base_law, gran::BaseLaw::kConstant);
   EXPECT_DOUBLE_EQ(c.restitution.base, 0.7);
   EXPECT_DOUBLE_EQ(c.drive.scale, 0.4);
@@ -67,6 +67,10 @@ TEST(ConfigJson, ReadsTheBaseLawAndTheDriveScale) {
   EXPECT_DOUBLE_EQ(d["base_speed_max"].get<double>(),
                    4.0 * 0.4 * c.drive.amplitude * c.drive.frequency);
   EXPECT_EQ(d["base_law"], "constant");
+  // The default sawtooth rises through its whole stroke 2 A_eff in a period.
+  const gran::SimConfig s = gran::sim_config_from_json({{"drive", {{"scale", 0.4}}}});
+  EXPECT_DOUBLE_EQ(gran::drive_json(s)["base_speed_max"].get<double>(),
+                   2.0 * 0.4 * s.drive.amplitude * s.drive.frequency);
 }
 
 TEST(ConfigJson, ErrorMessageSaysWhatIsAllowed) {

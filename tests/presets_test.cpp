@@ -36,7 +36,7 @@ TEST(Presets, EveryPresetLoadsAndMatchesItsCaption) {
     if (doc["model"] == "edmd") {
       const gran::SimConfig config = gran::sim_config_from_json(doc);
       const double R = gran::control_parameter_R(config);
-      if (doc.contains("caption")) {
+      if (doc.contains("caption") && doc["caption"].contains("R")) {
         // Captions print R with one decimal: ours must round to it.
         EXPECT_DOUBLE_EQ(std::round(R * 10) / 10, doc["caption"]["R"].get<double>());
         ++checked;
@@ -59,7 +59,10 @@ TEST(Presets, SimulationPresetsUseTheCaptionParameters) {
   EXPECT_DOUBLE_EQ(c.drive.frequency, 50.0);
   EXPECT_NEAR(c.species[1].mass / c.species[0].mass, 8.0, 1e-3);  // 5.236e-1 / 6.545e-2
   const gran::SimConfig d = gran::sim_config_from_json(store().load("distribu"));
-  EXPECT_DOUBLE_EQ(d.drive.amplitude, 0.8 * sigma);
+  // distribu's caption prints A = 0.8 sigma; the preset carries the drive
+  // study's erratum reading 0.4 sigma and says so beside the caption.
+  EXPECT_DOUBLE_EQ(d.drive.amplitude, 0.4 * sigma);
+  EXPECT_TRUE(store().load("distribu")["caption"].contains("erratum"));
   const gran::SimConfig dp = gran::sim_config_from_json(store().load("panels4dp-A"));
   EXPECT_DOUBLE_EQ(dp.species[1].mass, 2 * dp.species[0].mass);
 }

@@ -167,6 +167,8 @@ TEST(Simulation, SamplesOncePerCycleWithCountsOfEveryDisk) {
 TEST(Simulation, DriveChangeWaitsForTheMeanHeightAndKeepsTheBaseContinuous) {
   SimConfig c;
   c.box.width = 40.0;
+  c.drive.waveform = Waveform::kTriangle;  // the printed reading's wave
+  c.drive.scale = 1.0;
   Simulation sim(c);
   const double t1 = 10.3 / 47.0;  // phase 0.3: the base is above z = 0
   sim.advance(t1);
