@@ -64,9 +64,9 @@ struct DriveStudyOptions {
         1.0}},
       {Waveform::kTriangle, BaseLaw::kVelocityDependent,
        {0.3, 0.35, 0.4, 0.425, 0.45, 0.475, 0.5, 0.55, 0.6, 0.75, 1.0}},
-      {Waveform::kSawtooth, BaseLaw::kElastic,
-       {0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7, 0.8, 1.0}},
-      {Waveform::kSawtooth, BaseLaw::kVelocityDependent, {0.5, 0.6, 0.7, 0.8, 0.9, 1.0}},
+      // The sawtooth with alpha(Vn) on the base is left out: a pilot (panels4
+      // B and D, 4 seeds) found no scale with B symmetric and D locked.
+      {Waveform::kSawtooth, BaseLaw::kElastic, {0.3, 0.4, 0.45, 0.5, 0.55, 0.6, 0.7, 1.0}},
   };
   /// Scored candidates of an earlier study (its drive_study.json) of families
   /// not run now, taken into the choice (e.g. one waveform per invocation).
