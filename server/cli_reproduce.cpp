@@ -1,7 +1,7 @@
 // gransim reproduce: the paper's figures from the presets, data + report.md.
 //
 //   gransim reproduce (--figure NAME ... | --all) [--cycles N] [--jobs J]
-//       [--seeds S0:S1 | --seed S] [--drive-scale F] [--base-law LAW]
+//       [--seeds S0:S1 | --seed S] [--drive-scale F] [--base-law LAW] [--printed]
 //       [--phase-grid NX,NY] [--window W] [--quiet] --out DIR
 #include <cstdio>
 #include <cstdint>
@@ -23,8 +23,8 @@ std::string usage() {
   for (const std::string& f : reproduce_extra_figures()) extra += " " + f;
   return "usage: gransim reproduce (--figure NAME ... | --all) [--cycles N] [--jobs J]\n"
          "                         [--seeds S0:S1 | --seed S] [--drive-scale F]\n"
-         "                         [--base-law LAW] [--phase-grid NX,NY] [--window W]\n"
-         "                         [--quiet] --out DIR\n"
+         "                         [--base-law LAW] [--printed] [--phase-grid NX,NY]\n"
+         "                         [--window W] [--quiet] --out DIR\n"
          "\n"
          "Runs the paper's presets in parallel (J threads, default: the core count) and\n"
          "writes every curve of each figure as CSV and JSON, a PNG snapshot of each\n"
@@ -52,6 +52,9 @@ std::string usage() {
          "--drive-scale F  set drive.scale of every event-driven run (1: the printed\n"
          "                 half stroke; the presets carry the drive study's value)\n"
          "--base-law LAW   set restitution.base_law: elastic, constant, velocity_dependent\n"
+         "--printed        the printed reading of the drive: triangle, drive.scale 1, elastic\n"
+         "                 base, distribu at its caption's A = 0.8 sigma (before --drive-scale\n"
+         "                 and --base-law, which still apply)\n"
          "--phase-grid     phase1/phase2 grid (default 20,20)\n"
          "--window W       distribu: cycles per full/empty window (default 20)\n"
          "drive-study only:\n"
@@ -137,6 +140,8 @@ int reproduce_main(const std::vector<std::string>& args) {
     } else if (a == "--drive-scale") {
       o.drive_scale = positive(a, value());
       if (*o.drive_scale > 10.0) throw UsageError{"--drive-scale = " + args[k] + ": allowed (0, 10]"};
+    } else if (a == "--printed") {
+      o.printed = true;
     } else if (a == "--seed") {
       o.seed = seed_value(a, value());
     } else if (a == "--phase-grid") {

@@ -53,6 +53,9 @@ struct ReproduceOptions {
   /// drive.scale and restitution.base_law of every ED run (unset: the presets')
   std::optional<double> drive_scale;
   std::string base_law;
+  /// The printed reading of the drive on every ED run: triangle, scale 1,
+  /// elastic base, and a caption's amplitude_printed (distribu's erratum).
+  bool printed = false;
   std::optional<std::uint64_t> seed;  ///< overrides the presets' seeds
   std::filesystem::path out;          ///< output directory (created)
   std::filesystem::path presets_dir;  ///< empty: default_presets_dir()

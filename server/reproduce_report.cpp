@@ -195,6 +195,7 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
   if (opt.cycles) md << " --cycles " << fmt(*opt.cycles, 8);
   if (opt.drive_scale) md << " --drive-scale " << fmt(*opt.drive_scale, 6);
   if (!opt.base_law.empty()) md << " --base-law " << opt.base_law;
+  if (opt.printed) md << " --printed";
   md << " (" << res.jobs
      << " jobs). Regime labels are those of `core/regime.h` (symmetric, bistable, "
         "asymmetric, oscillating) on the heavy species' left fraction, first 10 % of samples "
@@ -206,7 +207,7 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
       break;
     }
   if (first) md << " Drive of the paper runs: " << drive_cell(*first) << ".";
-  if (opt.drive_scale || !opt.base_law.empty())
+  if (opt.drive_scale || !opt.base_law.empty() || opt.printed)
     md << " **The drive is set by the command line, not by the presets.**";
   md << "\n\n";
   if (res.scorecard) {

@@ -52,6 +52,13 @@ SimConfig build_config(const EdSpec& spec, const PresetStore& store, const Repro
   nlohmann::json doc = store.load(spec.preset);
   paper = doc.value("paper", std::string());
   if (opt.seed) doc["seed"] = *opt.seed;
+  if (opt.printed) {
+    doc["drive"]["waveform"] = "triangle";
+    doc["drive"]["scale"] = 1.0;
+    doc["restitution"]["base_law"] = "elastic";
+    if (doc.contains("caption") && doc["caption"].contains("amplitude_printed"))
+      doc["drive"]["amplitude"] = doc["caption"]["amplitude_printed"];
+  }
   if (opt.drive_scale) doc["drive"]["scale"] = *opt.drive_scale;
   if (!opt.base_law.empty()) doc["restitution"]["base_law"] = opt.base_law;
   for (const std::string& s : spec.sets) apply_assignment(doc, s);

@@ -85,6 +85,26 @@ TEST(Reproduce, DriveOptionsSetTheScaleAndTheBaseLawButNotR) {
   fs::remove_all(o.out);
 }
 
+// --printed runs the printed reading: triangle, scale 1, elastic base, and
+// distribu at its caption's amplitude (the preset carries the erratum's).
+TEST(Reproduce, PrintedRestoresThePrintedDriveAndDistribusCaptionAmplitude) {
+  gran::ReproduceOptions o;
+  o.figures = {"distribu"};
+  o.cycles = 20.0;
+  o.jobs = 1;
+  o.printed = true;
+  o.out = fresh_dir("printed");
+  o.progress = false;
+  gran::run_reproduction(o);
+  const nlohmann::json j = nlohmann::json::parse(slurp(o.out / "distribu.json"));
+  EXPECT_EQ(j["drive"]["waveform"], "triangle");
+  EXPECT_EQ(j["drive"]["amplitude_printed"].get<double>(), 0.4);     // 0.8 sigma
+  EXPECT_EQ(j["drive"]["amplitude_effective"].get<double>(), 0.4);   // scale 1
+  EXPECT_EQ(j["drive"]["base_law"], "elastic");
+  EXPECT_NE(slurp(o.out / "report.md").find("--printed"), std::string::npos);
+  fs::remove_all(o.out);
+}
+
 // Every panel of a figure is drawn as a PNG plot with its gnuplot script
 // beside it (when gnuplot is there: scripts/common.sh installs it).
 TEST(Reproduce, DrawsEachFigureWithItsScript) {
