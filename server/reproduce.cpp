@@ -254,7 +254,7 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
     } else if (f == "drive-variants") {
       for (const std::string p : {"C", "D"}) {
         for (const auto& [tag, sets] : std::vector<std::pair<std::string, std::vector<std::string>>>{
-                 {"sawtooth", {"drive.waveform=sawtooth"}},
+                 {"triangle", {"drive.waveform=triangle"}},  // the printed reading's wave
                  {"sine", {"drive.waveform=sine"}},
                  {"base-r0.8", {"restitution.base_law=constant", "restitution.base=0.8"}},
                  {"base-alpha", {"restitution.base_law=velocity_dependent"}}}) {

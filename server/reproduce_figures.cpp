@@ -98,7 +98,15 @@ FigureOut figure_occupation(const std::string& stem, const std::string& title,
 
 FigureOut figure_distribu(const EdResult& r, const fs::path& dir) {
   Figure f;
-  f.title = "distribu (Lx = 68 sigma, A = 0.8 sigma printed, drive.scale " +
+  double sigma = 0.0, count = 0.0;  // number-weighted mean diameter, as for R
+  for (const SpeciesDef& s : r.config.species) {
+    sigma += s.count * s.diameter;
+    count += s.count;
+  }
+  sigma = count > 0 ? sigma / count : 1.0;
+  f.title = "distribu (Lx = " + repro_fmt(r.config.box.width / sigma, 3) +
+            " sigma, A = " + repro_fmt(r.config.drive.amplitude / sigma, 3) + " sigma, " +
+            to_string(r.config.drive.waveform) + ", drive.scale " +
             repro_fmt(r.config.drive.scale, 3) + ")";
   f.cols = 2;
   f.width = 1400;
