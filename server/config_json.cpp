@@ -4,6 +4,7 @@
 
 #include "core/drive.h"
 #include "server/json_reader.h"
+#include "server/presets.h"
 
 namespace gran {
 
@@ -37,7 +38,7 @@ void throw_if_invalid(const SimConfig& config) {
 SimConfig sim_config_from_json(const json& doc) {
   SimConfig c;
   ObjectReader in(doc, "");
-  in.ignore({"model", "figure", "panel", "description", "paper", "caption"});
+  in.ignore(preset_metadata_keys());
   if (const json* model = in.get("model"); model && *model != "edmd") {
     throw FieldError("model", "got " + show_json(*model) + ": this reader takes \"edmd\"");
   }

@@ -128,6 +128,10 @@ void ObjectReader::ignore(std::initializer_list<const char*> keys) {
   for (const char* k : keys) known_.insert(k);
 }
 
+void ObjectReader::ignore(const std::vector<std::string>& keys) {
+  for (const std::string& k : keys) known_.insert(k);
+}
+
 void ObjectReader::finish() const {
   for (auto it = object_.begin(); it != object_.end(); ++it) {
     if (!known_.count(it.key())) {

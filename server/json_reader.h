@@ -8,6 +8,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -64,6 +65,7 @@ class ObjectReader {
   int choice(const char* key, std::initializer_list<const char*> choices);
   /// Marks keys as known without reading them (metadata).
   void ignore(std::initializer_list<const char*> keys);
+  void ignore(const std::vector<std::string>& keys);
 
   /// Throws FieldError naming the first unknown key.
   void finish() const;

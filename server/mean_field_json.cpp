@@ -4,6 +4,7 @@
 #include <string>
 
 #include "server/json_reader.h"
+#include "server/presets.h"
 
 namespace gran {
 namespace {
@@ -68,7 +69,8 @@ ojson number_or_null(double x, bool valid) { return valid ? ojson(x) : ojson(nul
 MeanFieldParams mean_field_params_from_json(const json& doc) {
   ObjectReader in(doc, "");
   MeanFieldParams p;
-  in.ignore({"model", "figure", "panel", "description", "paper", "caption", "sweep"});
+  in.ignore(preset_metadata_keys());
+  in.ignore({"sweep"});
   if (const json* model = in.get("model"); model && *model != "meanfield")
     throw FieldError("model", "got " + show_json(*model) + ": allowed \"meanfield\" here");
   if (const json* list = in.get("species")) {

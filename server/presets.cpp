@@ -44,6 +44,12 @@ void validate_meanfield_keys(const json& doc) { validate_mean_field_document(doc
 
 }  // namespace
 
+const std::vector<std::string>& preset_metadata_keys() {
+  static const std::vector<std::string> keys = {"model",   "figure",  "panel",     "description",
+                                                "paper",   "caption", "reproduces"};
+  return keys;
+}
+
 void validate_model_document(const json& doc) {
   if (!doc.is_object()) throw FieldError("", "expected a JSON object");
   const auto model = doc.find("model");

@@ -20,6 +20,11 @@ std::filesystem::path default_web_root();
 /// parser's position when it does not parse or cannot be read.
 nlohmann::json read_json_file(const std::filesystem::path& file);
 
+/// A preset's metadata keys, which describe it and are not parameters:
+/// model, figure, panel, description, paper, caption and reproduces (what
+/// the paper reports and whether the default drive shows it, per claim).
+const std::vector<std::string>& preset_metadata_keys();
+
 /// Checks a preset or config document for its model ("edmd" or
 /// "meanfield"); throws FieldError naming the bad key.
 void validate_model_document(const nlohmann::json& doc);

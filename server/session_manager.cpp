@@ -1,3 +1,4 @@
+#include "server/presets.h"
 #include "server/session_manager.h"
 
 #include <chrono>
@@ -88,7 +89,8 @@ EngineSpec resolve_spec(const PresetStore& presets, const json& body, std::strin
   }
   EngineSpec spec;
   spec.model = doc["model"] == "meanfield" ? SessionModel::kMeanField : SessionModel::kEdmd;
-  for (const char* meta : {"figure", "panel", "description", "paper", "caption"}) doc.erase(meta);
+  for (const std::string& meta : preset_metadata_keys())
+    if (meta != "model") doc.erase(meta);
   if (const json* config = in.get("config")) {
     if (!config->is_object()) throw FieldError("config", "expected an object of preset keys");
     if (config->contains("model") && (*config)["model"] != doc["model"]) {
