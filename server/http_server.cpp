@@ -95,9 +95,7 @@ void expect_empty_body(const httplib::Request& req) {
 
 json preset_entry(const std::string& name, const json& doc) {
   json params = doc;
-  for (const char* meta : {"model", "figure", "panel", "description", "paper", "caption"}) {
-    params.erase(meta);
-  }
+  for (const std::string& meta : preset_metadata_keys()) params.erase(meta);
   json entry = {{"name", name},
                 {"model", doc.value("model", "")},
                 {"figure", doc.value("figure", "")},
@@ -105,6 +103,7 @@ json preset_entry(const std::string& name, const json& doc) {
                 {"description", doc.value("description", "")},
                 {"paper", doc.value("paper", "")},
                 {"caption", doc.contains("caption") ? doc["caption"] : json::object()},
+                {"reproduces", doc.contains("reproduces") ? doc["reproduces"] : json::array()},
                 {"parameters", params}};
   if (doc.value("model", "") == "edmd") {
     const SimConfig config = sim_config_from_json(doc);

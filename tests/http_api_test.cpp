@@ -54,6 +54,10 @@ TEST(HttpApi, PresetsListEveryPresetWithItsDerivedR) {
   EXPECT_EQ(get(g, "/api/presets/snapshot").body["caption"], json::object());
   const Reply one = get(g, "/api/presets/panels4-C");
   ASSERT_EQ(one.status, 200);
+  // What the preset reproduces, claim by claim, as the file has it; not a
+  // parameter.
+  EXPECT_EQ(one.body["reproduces"], store.load("panels4-C")["reproduces"]);
+  EXPECT_FALSE(one.body["parameters"].contains("reproduces"));
   EXPECT_EQ(one.body["model"], "edmd");
   expect_error(get(g, "/api/presets/no-such"), 404, "name");
 }

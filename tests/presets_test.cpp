@@ -49,6 +49,30 @@ TEST(Presets, EveryPresetLoadsAndMatchesItsCaption) {
   EXPECT_EQ(checked, 12);  // 4 panels4 + 4 panels4dp + 4 mft_solut captions
 }
 
+// Every preset says what the paper reports and whether the default shows it
+// (docs/reproduction.md), one line per claim, so the page never claims what
+// the run will not show.
+TEST(Presets, EveryPresetSaysWhatItReproducesClaimByClaim) {
+  for (const std::string& name : store().names()) {
+    SCOPED_TRACE(name);
+    const json doc = store().load(name);
+    ASSERT_TRUE(doc.contains("reproduces"));
+    ASSERT_TRUE(doc["reproduces"].is_array());
+    EXPECT_FALSE(doc["reproduces"].empty());
+    for (const json& c : doc["reproduces"]) {
+      EXPECT_FALSE(c.at("claim").get<std::string>().empty());
+      EXPECT_FALSE(c.at("measured").get<std::string>().empty());
+      const std::string ours = c.at("ours").get<std::string>();
+      EXPECT_TRUE(ours == "yes" || ours == "no") << ours;
+    }
+  }
+  // The claims the default does not reproduce say so.
+  const json c = store().load("panels4-C")["reproduces"];
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0]["ours"], "yes");  // switching: tests/panels4_test.cpp
+  EXPECT_EQ(c[1]["ours"], "no");   // light first
+}
+
 TEST(Presets, SimulationPresetsUseTheCaptionParameters) {
   const gran::SimConfig c = gran::sim_config_from_json(store().load("panels4-freq-C"));
   const double sigma = 0.5;

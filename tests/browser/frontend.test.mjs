@@ -309,3 +309,29 @@ test('a late history of the previous session never takes the stream back', { tim
       await browser.close();
     }
   });
+
+test('each preset says on the page what it reproduces, claim by claim', { timeout: 120000 },
+  async () => {
+    const browser = await launchBrowser({ width: 1400, height: 950 });
+    try {
+      const page = await browser.context.newPage();
+      await page.goto(`${server.base}/`);
+      await page.waitForSelector('#preset option[value="panels4-C"]', { state: 'attached' });
+      await page.selectOption('#preset', 'panels4-C');
+      const items = page.locator('#preset-reproduces li');
+      await items.first().waitFor();
+      const texts = await items.allTextContents();
+      // One line per claim of the preset file, plus the pointer to the docs.
+      assert.equal(texts.length, 3, texts.join('\n'));
+      assert.match(texts[0], /^reproduced populations switch back and forth/);
+      assert.match(texts[1], /^not reproduced light grains first/);
+      assert.match(texts[2], /docs\/reproduction\.md/);
+      await page.selectOption('#preset', 'panels4-D');
+      await page.waitForFunction(() =>
+        document.querySelector('#preset-reproduces li')?.textContent.includes('localized'));
+      mkdirSync(artifacts, { recursive: true });
+      await page.locator('.setup').screenshot({ path: join(artifacts, 'frontend-reproduces.png') });
+    } finally {
+      await browser.close();
+    }
+  });

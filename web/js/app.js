@@ -7,7 +7,8 @@ import { controlParameter, controlParameterR, fmt, meanDiameter, sampleCounts } 
 import { SnapshotView } from './snapshot.js';
 
 const $ = (id) => document.getElementById(id);
-const METADATA_KEYS = ['model', 'figure', 'panel', 'description', 'paper', 'caption', 'seed'];
+const METADATA_KEYS = ['model', 'figure', 'panel', 'description', 'paper', 'caption', 'reproduces',
+  'seed'];
 
 // Form fields per model: path in the preset document, label, unit, input type.
 const EDMD_FIELDS = [
@@ -148,11 +149,33 @@ function choosePreset(name) {
   $('preset-description').textContent = summary.description ?? doc.description ?? '';
   const paper = doc.paper ?? summary.paper;
   $('preset-paper').textContent = paper ? `Paper: ${paper}` : '';
+  showReproduces(summary.reproduces ?? []);
   buildForm();
   updateControlParameter();
   // js/phase.js shows its panel for mean-field presets.
   document.dispatchEvent(new CustomEvent('granserve:preset',
     { detail: { name, model: state.preset.model } }));
+}
+
+// What the paper reports and whether this preset, at the default drive,
+// shows it: one line per claim (docs/reproduction.md has the runs).
+function showReproduces(claims) {
+  const list = $('preset-reproduces');
+  list.replaceChildren();
+  for (const c of claims) {
+    const item = el('li', { class: c.ours === 'yes' ? 'yes' : 'no' });
+    const mark = el('span', { class: 'mark' });
+    mark.textContent = c.ours === 'yes' ? 'reproduced' : 'not reproduced';
+    const text = el('span');
+    text.textContent = ` ${c.claim}: ${c.measured}`;
+    item.append(mark, text);
+    list.append(item);
+  }
+  if (claims.length) {
+    const src = el('li', { class: 'source' });
+    src.textContent = 'At the default drive; the runs and figures are in docs/reproduction.md.';
+    list.append(src);
+  }
 }
 
 function fieldInput(f, value) {
