@@ -125,16 +125,16 @@ int ObjectReader::choice(const char* key, std::initializer_list<const char*> cho
 }
 
 void ObjectReader::ignore(std::initializer_list<const char*> keys) {
-  for (const char* k : keys) known_.insert(k);
+  for (const char* k : keys) ignored_.insert(k);
 }
 
 void ObjectReader::ignore(const std::vector<std::string>& keys) {
-  for (const std::string& k : keys) known_.insert(k);
+  for (const std::string& k : keys) ignored_.insert(k);
 }
 
 void ObjectReader::finish() const {
   for (auto it = object_.begin(); it != object_.end(); ++it) {
-    if (!known_.count(it.key())) {
+    if (!known_.count(it.key()) && !ignored_.count(it.key())) {
       std::string allowed;
       for (const std::string& k : known_) allowed += (allowed.empty() ? "" : ", ") + k;
       throw FieldError(join_path(path_, it.key()), "unknown key (allowed here: " + allowed + ")");

@@ -63,7 +63,8 @@ class ObjectReader {
   void string(const char* key, std::string& out);
   /// A string that must be one of `choices`; returns its index, or -1 if absent.
   int choice(const char* key, std::initializer_list<const char*> choices);
-  /// Marks keys as known without reading them (metadata).
+  /// Marks keys as known without reading them (metadata); finish() does not
+  /// list them among the keys "allowed here".
   void ignore(std::initializer_list<const char*> keys);
   void ignore(const std::vector<std::string>& keys);
 
@@ -74,6 +75,7 @@ class ObjectReader {
   const nlohmann::json& object_;
   std::string path_;
   std::set<std::string> known_;
+  std::set<std::string> ignored_;  ///< known but not named in "allowed here" (metadata)
 };
 
 }  // namespace gran

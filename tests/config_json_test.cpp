@@ -84,3 +84,20 @@ TEST(ConfigJson, ErrorMessageSaysWhatIsAllowed) {
 }
 
 }  // namespace
+
+// An unknown key's message lists the parameters one may write there, not the
+// presets' metadata (caption, paper, figure, ...), which are not config.
+TEST(ConfigJson, UnknownKeyListsTheParametersNotTheMetadata) {
+  try {
+    (void)gran::sim_config_from_json({{"bogus", 1}});
+    FAIL() << "no error for an unknown key";
+  } catch (const gran::FieldError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("allowed here"), std::string::npos) << m;
+    EXPECT_NE(m.find("drive"), std::string::npos) << m;
+    for (const char* meta : {"caption", "paper", "figure", "description", "reproduces"})
+      EXPECT_EQ(m.find(meta), std::string::npos) << meta << " in: " << m;
+  }
+  // The metadata is still accepted (a preset file is a valid config).
+  EXPECT_NO_THROW((void)gran::sim_config_from_json({{"caption", {{"R", 1.0}}}, {"paper", "x"}}));
+}
