@@ -30,9 +30,10 @@ double margin_confidence(double margin) {
 
 namespace {
 
-std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
+std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0, double d = 0.0,
+                   double e = 0.0) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, fmt, a, b, c);
+  std::snprintf(buf, sizeof buf, fmt, a, b, c, d, e);
   return buf;
 }
 
@@ -167,12 +168,14 @@ SeriesRegime classify_regime(const std::vector<double>& t_all, const std::vector
       r.regime = RegimeLabel::kBistable;
       const double ck = 1.0 - std::pow(2.0, -r.switches);
       r.confidence = std::min({cq, ck, c_not_osc, c_not_regular});
-      r.reason = format("decided %.3g of the time, %.0f switches, no spectral peak (ratio %.3g)",
-                        r.decided_fraction, r.switches, r.peak_ratio);
+      r.reason = format(
+          "80 %% of the grains on one side %.3g of the time, %.0f switches, no spectral peak "
+          "(peak / plateau %.3g)",
+          r.decided_fraction, r.switches, r.peak_ratio);
     } else {
       r.regime = RegimeLabel::kAsymmetric;
       r.confidence = std::min(cq, c_not_osc);
-      r.reason = format("decided %.3g of the time on one side, no switch (mean x %.3g)",
+      r.reason = format("80 %% of the grains on one side %.3g of the time, no switch (mean x %.3g)",
                         r.decided_fraction, m);
     }
     return r;
@@ -190,8 +193,10 @@ SeriesRegime classify_regime(const std::vector<double>& t_all, const std::vector
   const double bound = std::max(o.mean_min, 2.0 * s);
   r.confidence = std::min({margin_confidence(ratio(bound, am)),
                            margin_confidence(ratio(o.decided_min, r.decided_fraction)), c_not_osc});
-  r.reason = format("mean x %.3g within max(mean_min, 2 std = %.3g); decided %.3g of the time", m,
-                    2.0 * s, r.decided_fraction);
+  r.reason = format(
+      "mean x %.3g: within %.3g of 0 (the larger of the floor %.3g and twice the std %.3g); "
+      "80 %% of the grains on one side %.3g of the time",
+      m, bound, o.mean_min, s, r.decided_fraction);
   return r;
 }
 

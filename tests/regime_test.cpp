@@ -39,6 +39,9 @@ TEST(Regime, BinomialFluctuationsAboutHalfAreSymmetric) {
   EXPECT_GT(r.confidence, 0.8);
   EXPECT_LE(r.confidence, 1.0);
   EXPECT_LT(r.peak_ratio, 6.0);  // white noise: flat spectrum, rho from noise only
+  // The reason is for a reader: numbers in words, no option names.
+  EXPECT_EQ(r.reason.find("_min"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("twice the std"), std::string::npos) << r.reason;
 }
 
 TEST(Regime, TelegraphSwitchingIsBistable) {
