@@ -62,7 +62,8 @@ std::string usage() {
          "                 lists per law, server/drive_study.h)\n"
          "--laws L,...     base laws: elastic, velocity_dependent (default both)\n"
          "--waveforms W,.. waveforms: triangle, sawtooth (default both)\n"
-         "--merge FILE     an earlier drive_study.json of other families joins the choice\n"
+         "--merge FILE     an earlier drive_study.json of other families joins the choice;\n"
+         "                 for ed-phase1 an earlier ed_phase1.json is redrawn, not re-run\n"
          "--validation-seeds S0:S1  the winner's held-out seeds (default 101:104)\n";
 }
 

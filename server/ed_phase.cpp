@@ -63,6 +63,26 @@ EdPhaseResult run_ed_phase(const EdPhaseOptions& opt) {
       for (std::size_t k = 0; k < opt.seeds.size(); ++k) tasks.push_back({res.points.size() - 1, k});
     }
   }
+  if (!opt.reuse.empty()) {
+    // The points of an earlier run, as its ed_phase1.json has them.
+    res.points.clear();
+    const nlohmann::json earlier = read_json_file(opt.reuse);
+    try {
+      for (const nlohmann::json& e : earlier) {
+        EdPhasePoint p;
+        p.mass_ratio = e.at("m2_m1").get<double>();
+        p.width_sigma = e.at("Lx_sigma").get<double>();
+        p.R = e.at("R").get<double>();
+        p.seed_labels = e.at("seeds").get<std::vector<std::string>>();
+        if (e.at("error").is_string()) p.error = e["error"].get<std::string>();
+        res.points.push_back(p);
+      }
+    } catch (const nlohmann::json::exception& e) {
+      throw std::invalid_argument(opt.reuse.string() + ": not an ed_phase1.json (" + e.what() + ")");
+    }
+    tasks.clear();
+    res.runs = 0;
+  }
   std::atomic<std::size_t> done{0};
   std::mutex mu;
   parallel_for(tasks.size(), opt.jobs, [&](std::size_t k) {
@@ -98,7 +118,7 @@ EdPhaseResult run_ed_phase(const EdPhaseOptions& opt) {
                    static_cast<unsigned long long>(opt.seeds[tasks[k].seed]), label.c_str());
     }
   });
-  res.runs = static_cast<int>(tasks.size());
+  if (opt.reuse.empty()) res.runs = static_cast<int>(tasks.size());
   for (EdPhasePoint& p : res.points) {
     std::map<std::string, int> votes;
     for (const std::string& l : p.seed_labels) ++votes[l];
@@ -169,9 +189,14 @@ FigureOut figure_ed_phase(const EdPhaseResult& res, const std::filesystem::path&
 std::string ed_phase_markdown(const EdPhaseResult& res) {
   std::ostringstream md;
   md << "## ed-phase1: the event-driven regime map (beyond the paper)\n\n";
-  md << res.points.size() << " points (" << res.runs << " runs of "
-     << repro_fmt(res.options.cycles, 3) << " cycles, preset " << res.options.preset
-     << " with m2 and Lx varied), " << repro_fmt(res.wall_seconds, 4) << " s wall.\n\n";
+  if (res.options.reuse.empty()) {
+    md << res.points.size() << " points (" << res.runs << " runs of "
+       << repro_fmt(res.options.cycles, 3) << " cycles, preset " << res.options.preset
+       << " with m2 and Lx varied), " << repro_fmt(res.wall_seconds, 4) << " s wall.\n\n";
+  } else {
+    md << res.points.size() << " points of " << res.options.reuse.string()
+       << " (an earlier run, redrawn; the mean field recomputed).\n\n";
+  }
   md << "| m2/m1 \\ Lx/sigma (R) |";
   for (double w : res.options.widths_sigma) md << " " << repro_fmt(w, 3) << " |";
   md << "\n| --- |";

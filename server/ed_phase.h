@@ -34,6 +34,9 @@ struct EdPhaseOptions {
   /// Box widths in sigma: R from about 2.6 (240 sigma) to 130 (34 sigma).
   std::vector<double> widths_sigma = {240, 200, 160, 120, 100, 80, 68, 62, 50, 40, 34};
   std::string preset = "panels4-C";  ///< everything but m2 and Lx comes from it
+  /// An earlier run's ed_phase1.json (gransim reproduce --merge): its points
+  /// are taken instead of run, and the mean field and the figure are redone.
+  std::filesystem::path reuse;
 };
 
 struct EdPhasePoint {

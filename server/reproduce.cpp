@@ -363,6 +363,7 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
     eo.progress = opt.progress;
     if (opt.cycles) eo.cycles = *opt.cycles;
     if (!opt.seeds.empty()) eo.seeds = opt.seeds;
+    eo.reuse = opt.study_merge;  // --merge: redraw an earlier run's points
     const EdPhaseResult ep = run_ed_phase(eo);
     res.drawn["ed-phase1"] = figure_ed_phase(ep, opt.out);
     res.ed_phase = ep;

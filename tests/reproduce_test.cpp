@@ -143,3 +143,33 @@ TEST(Reproduce, UnknownFigureIsRefusedByName) {
 }
 
 }  // namespace
+
+// ed-phase1 --merge: an earlier run's points are redrawn, not re-run, with
+// their majority labels recomputed from the seeds' labels; a file that is not
+// an ed_phase1.json is refused by name.
+TEST(Reproduce, EdPhaseRedrawsAnEarlierRunsPoints) {
+  const fs::path dir = fresh_dir("edphase");
+  fs::create_directories(dir);
+  const fs::path earlier = dir / "earlier.json";
+  std::ofstream(earlier) << R"([
+    {"m2_m1": 8, "Lx_sigma": 80, "R": 23.4, "label": "x",
+     "seeds": ["switching", "switching", "locked"], "error": null},
+    {"m2_m1": 2, "Lx_sigma": 240, "R": 2.6, "label": "x",
+     "seeds": ["symmetric", "locked", "partial"], "error": null}])";
+  gran::ReproduceOptions o;
+  o.figures = {"ed-phase1"};
+  o.jobs = 1;
+  o.study_merge = earlier;
+  o.out = dir / "out";
+  o.progress = false;
+  gran::run_reproduction(o);
+  const nlohmann::json j = nlohmann::json::parse(slurp(o.out / "ed_phase1.json"));
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_EQ(j[0]["label"], "switching");  // 2 of 3 seeds
+  EXPECT_EQ(j[1]["label"], "mixed");      // no majority
+  EXPECT_NE(slurp(o.out / "report.md").find("redrawn"), std::string::npos);
+  std::ofstream(earlier) << R"({"not": "a list of points"})";
+  o.out = dir / "bad";
+  EXPECT_THROW(gran::run_reproduction(o), std::invalid_argument);
+  fs::remove_all(dir);
+}
