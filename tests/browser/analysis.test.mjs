@@ -1,5 +1,5 @@
 // The analysis view of the page (web/js/analysis.js) in headless Chromium:
-// starts granserve, runs a short snapshot-preset session through the API,
+// starts granserve, runs a short panels4-B session through the API,
 // selects it on the page, presses "Analyse" and waits for the residence
 // histogram, the spectrum, the velocity distributions and the profiles to be
 // plotted, dK1 and dK2 against N~ among them. Then the phase-diagram panel
@@ -28,7 +28,9 @@ after(async () => {
 });
 
 test('the page plots the analyses of a session', { timeout: 180000 }, async (t) => {
-  const created = await call('POST', '/api/sessions', { preset: 'snapshot', sample_every: 0.25 });
+  // panels4-B: a symmetric gas at the default drive, whose heavy fraction
+  // crosses the 60 % threshold often: complete residence times in 200 cycles.
+  const created = await call('POST', '/api/sessions', { preset: 'panels4-B', sample_every: 0.25 });
   assert.equal(created.status, 201, JSON.stringify(created.body));
   const id = created.body.id;
   assert.equal((await call('POST', `/api/sessions/${id}/run`, { cycles: 200 })).status, 200);
@@ -217,6 +219,37 @@ test('the page computes, draws and cancels phase diagrams', { timeout: 180000 },
     assert.deepEqual(list.body.phase_diagrams, []);
     assert.equal(await page.getAttribute('#pd-canvas', 'data-drawn'), '36', 'the drawn diagram stays');
     assert.deepEqual(problems, []);
+  } finally {
+    await browser.close();
+  }
+});
+
+test('a locked session gets words, not an empty histogram', { timeout: 120000 }, async () => {
+  // snapshot clusters in its first few hundred cycles at the default drive and
+  // stays: no heavy switch, so no complete residence time in 200 cycles.
+  const created = await call('POST', '/api/sessions', { preset: 'snapshot' });
+  assert.equal(created.status, 201, JSON.stringify(created.body));
+  const id = created.body.id;
+  assert.equal((await call('POST', `/api/sessions/${id}/run`, { cycles: 200 })).status, 200);
+  for (let i = 0; i < 600; i++) {
+    if ((await call('GET', `/api/sessions/${id}`)).body.state !== 'running') break;
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  const browser = await launchBrowser({ width: 1400, height: 1400 });
+  try {
+    const page = await browser.context.newPage();
+    await page.goto(`${server.base}/`);
+    await page.click(`#sessions tr[data-id="${id}"]`);
+    await page.waitForFunction((sid) => window.granserve?.sessionId === sid, id);
+    await page.click('#an-refresh');
+    await page.waitForFunction(() => document.getElementById('an-residence').dataset.state !== 'empty',
+      null, { timeout: 60000 });
+    const text = await page.textContent('#an-residence .an-note');
+    assert.match(text, /No complete residence time yet: 0 switches/);
+    // What would give one: a longer run (or, locked, a larger box).
+    assert.match(text, /run several times longer|locked on one side/);
+    assert.notEqual(await page.getAttribute('#an-residence', 'data-state'), 'plotted');
+    assert.equal(await page.$('#an-residence canvas'), null, 'an empty histogram was drawn');
   } finally {
     await browser.close();
   }

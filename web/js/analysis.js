@@ -70,6 +70,19 @@ const line = (label, stroke, extra = {}) => ({ label, stroke, width: 1.5, points
   spanGaps: true, ...extra });
 
 function plotResidence(r) {
+  if (r.times.length === 0) {
+    // No histogram of nothing: say what is missing and what would give it.
+    note('residence', `No complete residence time yet: ${r.switches} switch` +
+      `${r.switches === 1 ? '' : 'es'} of the heavy grains (80 % on one side), and a complete ` +
+      `time needs a stay that starts and ends inside the series. Decided ` +
+      `${fmt(100 * r.decided_fraction, 2)} % of the samples` +
+      (r.switches === 0 && r.decided_fraction > 0.9
+        ? '; the grains are locked on one side: a run much longer than this one, or a larger box, ' +
+          'is needed to see them switch.'
+        : `; run several times longer${r.clock === 'cycle'
+          ? ' (at the default drive a stay lasts ~1e4 cycles)' : ''}.`));
+    return;
+  }
   const h = r.histogram;
   const n = h.counts.length;
   const w = n ? (h.hi - h.lo) / n : 0;
