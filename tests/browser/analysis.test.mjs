@@ -250,6 +250,12 @@ test('a locked session gets words, not an empty histogram', { timeout: 120000 },
     assert.match(text, /run several times longer|locked on one side/);
     assert.notEqual(await page.getAttribute('#an-residence', 'data-state'), 'plotted');
     assert.equal(await page.$('#an-residence canvas'), null, 'an empty histogram was drawn');
+    // Without residence times there is no synthetic dichotomic spectrum: the
+    // legend lists only the curves that are drawn.
+    await page.waitForFunction(() => document.getElementById('an-spectrum').dataset.state !== 'empty',
+      null, { timeout: 60000 });
+    const legend = await page.locator('#an-spectrum .u-legend .u-label').allTextContents();
+    assert.ok(!legend.includes('synthetic dichotomic'), `legend: ${legend.join(', ')}`);
   } finally {
     await browser.close();
   }

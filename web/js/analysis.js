@@ -105,14 +105,17 @@ function plotSpectrum(s) {
   // Log-log: the zero frequency and non-positive values are left out.
   const keep = s.f.map((f, k) => k).filter((k) => s.f[k] > 0);
   const pick = (a) => (a ? keep.map((k) => positive(a[k])) : keep.map(() => null));
+  // Only the curves the answer holds get a line and a legend entry.
+  const curves = [[line('hardened N2', COLOURS.heavy), s.psd],
+    [line('synthetic dichotomic', COLOURS.other), s.synthetic?.psd],
+    [line('Lorentzian', COLOURS.fit, { dash: [6, 4] }), s.lorentzian?.psd]]
+    .filter(([, a]) => Array.isArray(a) && a.some((v) => v > 0));
   draw('spectrum', {
     scales: { x: { time: false, distr: 3 }, y: { distr: 3 } },
-    series: [{ label: 'f' }, line('hardened N2', COLOURS.heavy),
-      line('synthetic dichotomic', COLOURS.other),
-      line('Lorentzian', COLOURS.fit, { dash: [6, 4] })],
+    series: [{ label: 'f' }, ...curves.map(([series]) => series)],
     axes: [{ label: `f (per ${s.clock === 'cycle' ? 'cycle' : 's'})` },
       { label: 'PSD', values: logTicks }],
-  }, [keep.map((k) => s.f[k]), pick(s.psd), pick(s.synthetic?.psd), pick(s.lorentzian?.psd)]);
+  }, [keep.map((k) => s.f[k]), ...curves.map(([, a]) => pick(a))]);
   note('spectrum', `Welch, ${s.segments} segments of ${s.segment} samples, ${s.window}; ` +
     `mean residence ${fmt(s.mean_residence)}`, 'plotted');
 }
