@@ -19,9 +19,11 @@ using namespace gran_test;
 const char* const kAnalyses[] = {"residence", "spectrum", "regime",
                                  "velocity",  "profiles", "energy"};
 
-/// A snapshot-preset session run for `cycles` cycles, sampled 4 times a cycle.
-std::string run_session(const ServerGuard& g, double cycles) {
-  const std::string id = create(g, json{{"preset", "snapshot"}, {"sample_every", 0.25}});
+/// A session of `body` (by default the snapshot preset, sampled 4 times a
+/// cycle) run for `cycles` cycles to the end.
+std::string run_session(const ServerGuard& g, double cycles,
+                        const json& body = {{"preset", "snapshot"}, {"sample_every", 0.25}}) {
+  const std::string id = create(g, body);
   if (cycles > 0) {
     EXPECT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", cycles}}).status, 200);
     EXPECT_EQ(wait_until_stopped(g, id)["state"], "finished");
@@ -357,12 +359,9 @@ using namespace gran_test;
 
 TEST(AnalysisApi, MeanFieldSessionsGetTheSeriesAnalysesOnly) {
   ServerGuard g;
-  Reply r = post(g, "/api/sessions", json{{"preset", "mft_solut-B"}, {"sample_every", 0.5}});
-  ASSERT_EQ(r.status, 201) << r.text;
-  const std::string id = r.body["id"];
-  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", 40}}).status, 200);
-  ASSERT_EQ(wait_until_stopped(g, id)["state"], "finished");
-  r = get(g, path(id, "regime"));
+  const std::string id = run_session(g, 40, {{"preset", "mft_solut-B"}, {"sample_every", 0.5}});
+  ASSERT_FALSE(HasFailure());
+  Reply r = get(g, path(id, "regime"));
   ASSERT_EQ(r.status, 200) << r.text;
   EXPECT_EQ(r.body["model"], "meanfield");
   EXPECT_EQ(r.body["samples"], 80);
@@ -383,14 +382,11 @@ TEST(AnalysisApi, MeanFieldSessionsGetTheSeriesAnalysesOnly) {
 // deterministic model is the whole series: the peak is at the period.
 TEST(AnalysisApi, MeanFieldSpectrumSeesItsLimitCycle) {
   ServerGuard g;
-  Reply r = post(g, "/api/sessions", json{{"preset", "mft_solut-B"}, {"sample_every", 1}});
-  ASSERT_EQ(r.status, 201) << r.text;
-  const std::string id = r.body["id"];
-  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", 6000}}).status, 200);
-  ASSERT_EQ(wait_until_stopped(g, id)["state"], "finished");
+  const std::string id = run_session(g, 6000, {{"preset", "mft_solut-B"}, {"sample_every", 1}});
+  ASSERT_FALSE(HasFailure());
   const Reply reg = get(g, path(id, "regime", "threshold=0.51"));
   ASSERT_EQ(reg.status, 200) << reg.text;
-  r = get(g, path(id, "spectrum", "threshold=0.51"));
+  Reply r = get(g, path(id, "spectrum", "threshold=0.51"));
   ASSERT_EQ(r.status, 200) << r.text;
   EXPECT_EQ(r.body["segment_rule"], "the whole series (a deterministic model)");
   const std::vector<double> f = r.body["f"].get<std::vector<double>>();
