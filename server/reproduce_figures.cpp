@@ -98,12 +98,7 @@ FigureOut figure_occupation(const std::string& stem, const std::string& title,
 
 FigureOut figure_distribu(const EdResult& r, const fs::path& dir) {
   Figure f;
-  double sigma = 0.0, count = 0.0;  // number-weighted mean diameter, as for R
-  for (const SpeciesDef& s : r.config.species) {
-    sigma += s.count * s.diameter;
-    count += s.count;
-  }
-  sigma = count > 0 ? sigma / count : 1.0;
+  const double sigma = r.config.mean_diameter();  // as for R
   f.title = "distribu (Lx = " + repro_fmt(r.config.box.width / sigma, 3) +
             " sigma, A = " + repro_fmt(r.config.drive.amplitude / sigma, 3) + " sigma, " +
             to_string(r.config.drive.waveform) + ", drive.scale " +
