@@ -70,6 +70,7 @@ if(GRAN_SANITIZE)
   target_link_options(gran_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
 
+include(cmake/layers.cmake)
 set(GRAN_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_subdirectory(core)

@@ -1,41 +1,15 @@
-# granular_core: the physics. Links none of httplib, JSON, OpenGL.
-add_library(granular_core STATIC
-  # foundation
-  config.cpp
-  control_parameter.cpp
-  # event-driven engine
-  drive.cpp
-  predict.cpp
-  collide.cpp
-  event_queue.cpp
-  cell_grid.cpp
-  observers.cpp
-  invariants.cpp
-  state_io.cpp
-  simulation.cpp
-  # mean-field model
-  mean_field.cpp
-  cvode_integrator.cpp
-  mean_field_analysis.cpp
-  phase_diagram.cpp
-  # analysis
-  chi_square.cpp
-  distribu_analysis.cpp
-  full_empty.cpp
-  krouskop_talbot.cpp
-  occupation_series.cpp
-  profiles.cpp
-  recorded_run.cpp
-  regime.cpp
-  residence.cpp
-  scorecard.cpp
-  spectrum.cpp
-  velocity_fit.cpp
-)
-target_include_directories(granular_core PUBLIC "${PROJECT_SOURCE_DIR}")
-target_compile_features(granular_core PUBLIC cxx_std_20)
-target_link_libraries(granular_core
-  PUBLIC Eigen3::Eigen Threads::Threads gran_sanitize
-  PRIVATE gran_warnings PkgConfig::FFTW3 ${GRAN_FFTW3_THREADS}
-  SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
-  SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared)
+# The physics, one library per folder (docs/architecture.md). None links
+# httplib, JSON or OpenGL; cmake/layers.cmake fails the build of a folder
+# that includes a header from a floor above it:
+#   util  <-  edmd  <-  meanfield, analysis
+# (meanfield reads edmd's SimConfig mixture; analysis reads its sample and
+# observable types and drives a Simulation in recorded_run).
+set(GRAN_CORE_FORBID "nlohmann/" "httplib\\.h" "^GL/" "png\\.h")
+add_subdirectory(util)
+add_subdirectory(edmd)
+add_subdirectory(meanfield)
+add_subdirectory(analysis)
+
+# Everything of core/, for the server side.
+add_library(granular_core INTERFACE)
+target_link_libraries(granular_core INTERFACE gran_edmd gran_meanfield gran_analysis)

@@ -11,52 +11,42 @@ function(gran_add_test name source)
     PROPERTIES ENVIRONMENT "GRAN_SOURCE_DIR=${GRAN_SOURCE_DIR}")
 endfunction()
 
-# foundation
-gran_add_test(control_parameter_test control_parameter_test.cpp LIBS granular_core)
-gran_add_test(config_test config_test.cpp LIBS granular_core)
-gran_add_test(config_json_test config_json_test.cpp LIBS granserve_lib)
-gran_add_test(json_path_test json_path_test.cpp LIBS granserve_lib)
-gran_add_test(presets_test presets_test.cpp LIBS granserve_lib)
-gran_add_test(http_server_test http_server_test.cpp LIBS granserve_lib)
-gran_add_test(cli_model_test cli_model_test.cpp LIBS granserve_lib)
-# event-driven engine
-gran_add_test(event_queue_test event_queue_test.cpp LIBS granular_core)
-gran_add_test(simulation_test simulation_test.cpp LIBS granular_core)
-gran_add_test(state_io_test state_io_test.cpp LIBS granular_core)
-gran_add_test(observers_test observers_test.cpp LIBS granular_core)
-gran_add_test(kinetic_theory_test kinetic_theory_test.cpp LIBS granular_core)
-gran_add_test(invariants_test invariants_test.cpp LIBS granserve_lib)
-gran_add_test(panels4_test panels4_test.cpp LIBS granserve_lib)
-gran_add_test(predict_test predict_test.cpp LIBS granular_core)
-gran_add_test(drive_test drive_test.cpp LIBS granular_core)
-gran_add_test(collide_test collide_test.cpp LIBS granular_core)
-gran_add_test(base_law_test base_law_test.cpp LIBS granular_core)
-# mean-field model
-gran_add_test(mean_field_test mean_field_test.cpp LIBS granular_core)
-gran_add_test(cvode_integrator_test cvode_integrator_test.cpp LIBS granular_core)
-gran_add_test(mean_field_analysis_test mean_field_analysis_test.cpp LIBS granular_core)
-gran_add_test(phase_diagram_test phase_diagram_test.cpp LIBS granular_core)
-gran_add_test(mean_field_json_test mean_field_json_test.cpp LIBS granserve_lib)
-# sessions, rendering
-gran_add_test(renderer_test renderer_test.cpp LIBS granserve_lib)
-gran_add_test(http_api_test http_api_test.cpp LIBS granserve_lib)
-gran_add_test(http_stream_test http_stream_test.cpp LIBS granserve_lib)
-gran_add_test(analysis_api_test analysis_api_test.cpp LIBS granserve_lib)
-gran_add_test(phase_api_test phase_api_test.cpp LIBS granserve_lib)
-gran_add_test(session_persistence_test session_persistence_test.cpp LIBS granserve_lib)
-gran_add_test(hostile_test hostile_test.cpp LIBS granserve_lib)
-# analysis
-gran_add_test(residence_test residence_test.cpp LIBS granular_core)
-gran_add_test(spectrum_test spectrum_test.cpp LIBS granular_core PkgConfig::FFTW3)
-gran_add_test(velocity_fit_test velocity_fit_test.cpp LIBS granular_core)
-gran_add_test(krouskop_talbot_test krouskop_talbot_test.cpp LIBS granular_core)
-gran_add_test(regime_test regime_test.cpp LIBS granular_core)
-gran_add_test(scorecard_test scorecard_test.cpp LIBS granular_core)
-gran_add_test(profiles_test profiles_test.cpp LIBS granular_core)
-gran_add_test(timeseries_io_test timeseries_io_test.cpp LIBS granserve_lib)
-# reproduction
-gran_add_test(reproduce_test reproduce_test.cpp LIBS granserve_lib)
-gran_add_test(plots_test plots_test.cpp LIBS granserve_lib)
+# Shared fixtures: the paper's presets for the core tests, read through
+# server/io (no HTTP server); api_test_support.h for the HTTP tests.
+add_library(gran_test_support STATIC support/paper_presets.cpp)
+target_link_libraries(gran_test_support PUBLIC gran_io gran_edmd PRIVATE gran_warnings)
+
+# tests/<folder> mirrors core/<folder> and server/<folder>.
+# core/edmd
+foreach(t event_queue simulation state_io observers kinetic_theory predict drive collide
+          base_law config)
+  gran_add_test(${t}_test edmd/${t}_test.cpp LIBS gran_edmd)
+endforeach()
+gran_add_test(invariants_test edmd/invariants_test.cpp LIBS gran_edmd gran_test_support)
+# core/meanfield
+foreach(t mean_field cvode_integrator mean_field_analysis phase_diagram)
+  gran_add_test(${t}_test meanfield/${t}_test.cpp LIBS gran_meanfield)
+endforeach()
+# core/analysis
+foreach(t control_parameter residence velocity_fit krouskop_talbot regime scorecard profiles)
+  gran_add_test(${t}_test analysis/${t}_test.cpp LIBS gran_analysis)
+endforeach()
+gran_add_test(spectrum_test analysis/spectrum_test.cpp LIBS gran_analysis PkgConfig::FFTW3)
+gran_add_test(panels4_test analysis/panels4_test.cpp LIBS gran_analysis gran_test_support)
+# server/io
+foreach(t config_json json_path presets mean_field_json timeseries_io)
+  gran_add_test(${t}_test io/${t}_test.cpp LIBS gran_io)
+endforeach()
+# server/render
+gran_add_test(renderer_test render/renderer_test.cpp LIBS gran_render)
+# server/http (the sessions are tested through it, as clients use them)
+foreach(t http_server http_api http_stream analysis_api phase_api hostile session_persistence)
+  gran_add_test(${t}_test http/${t}_test.cpp LIBS gran_http)
+endforeach()
+# server/cli
+foreach(t cli_model reproduce plots)
+  gran_add_test(${t}_test cli/${t}_test.cpp LIBS gran_cli)
+endforeach()
 
 # Browser frontend: node's test runner, playwright-core from web/node_modules
 # (scripts/common.sh runs npm ci there) and Debian's chromium. The end-to-end
@@ -87,5 +77,5 @@ add_executable(gran_bench
   bench/render_bench.cpp
   bench/server_bench.cpp
 )
-target_link_libraries(gran_bench PRIVATE granserve_lib benchmark::benchmark gran_warnings)
+target_link_libraries(gran_bench PRIVATE gran_http benchmark::benchmark gran_warnings)
 target_compile_definitions(gran_bench PRIVATE GRAN_SOURCE_DIR="${GRAN_SOURCE_DIR}")

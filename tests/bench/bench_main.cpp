@@ -2,7 +2,7 @@
 // its own bench/<area>_bench.cpp to the list in tests/CMakeLists.txt.
 #include <benchmark/benchmark.h>
 
-#include "core/control_parameter.h"
+#include "core/analysis/control_parameter.h"
 
 namespace {
 

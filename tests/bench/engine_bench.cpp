@@ -16,11 +16,11 @@
 #include <random>
 #include <string>
 
-#include "core/event_queue.h"
-#include "core/predict.h"
-#include "core/simulation.h"
-#include "server/config_json.h"
-#include "server/presets.h"
+#include "core/edmd/event_queue.h"
+#include "core/edmd/predict.h"
+#include "core/edmd/simulation.h"
+#include "server/io/config_json.h"
+#include "server/io/presets.h"
 
 namespace {
 

@@ -5,9 +5,9 @@
 //   build-mf/tests/gran_bench --benchmark_filter='MeanField|Phase1'
 #include <benchmark/benchmark.h>
 
-#include "core/mean_field.h"
-#include "core/mean_field_analysis.h"
-#include "core/phase_diagram.h"
+#include "core/meanfield/mean_field.h"
+#include "core/meanfield/mean_field_analysis.h"
+#include "core/meanfield/phase_diagram.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Cost of one call of each predictor (core/predict.h, core/drive.h) on
+// Cost of one call of each predictor (core/edmd/predict.h, core/edmd/drive.h) on
 // states typical of the paper's setup (sigma = 0.5 cm, g = 981, A = 0.2 cm,
 // nu = 47 Hz, speeds ~1e2 cm/s). Reports only.
 #include <benchmark/benchmark.h>
@@ -6,8 +6,8 @@
 #include <random>
 #include <vector>
 
-#include "core/drive.h"
-#include "core/predict.h"
+#include "core/edmd/drive.h"
+#include "core/edmd/predict.h"
 
 namespace {
 

@@ -11,8 +11,8 @@
 #include <random>
 #include <string>
 
-#include "core/snapshot.h"
-#include "server/renderer.h"
+#include "core/edmd/snapshot.h"
+#include "server/render/renderer.h"
 
 namespace {
 

@@ -26,12 +26,12 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
-#include "core/simulation.h"
-#include "server/config_json.h"
-#include "server/http_server.h"
-#include "server/presets.h"
-#include "server/session.h"
-#include "server/session_manager.h"
+#include "core/edmd/simulation.h"
+#include "server/io/config_json.h"
+#include "server/http/http_server.h"
+#include "server/io/presets.h"
+#include "server/sessions/session.h"
+#include "server/sessions/session_manager.h"
 
 namespace {
 

@@ -9,11 +9,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/simulation.h"
-#include "server/api_errors.h"
-#include "server/config_json.h"
-#include "server/json_reader.h"
-#include "server/mean_field_json.h"
+#include "core/edmd/simulation.h"
+#include "server/io/api_errors.h"
+#include "server/io/config_json.h"
+#include "server/io/json_reader.h"
+#include "server/io/mean_field_json.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -1,6 +1,6 @@
 // libFuzzer target: a request's line and headers as granserve screens them
-// (server/request_screen.h) and its URL query as the routes read it
-// (server/http_query.h). The input is split into a target line and header
+// (server/http/request_screen.h) and its URL query as the routes read it
+// (server/http/http_query.h). The input is split into a target line and header
 // lines; any input must end in an answer or an ApiError.
 #include <cstdint>
 #include <sstream>
@@ -8,9 +8,9 @@
 
 #include <httplib.h>
 
-#include "server/api_errors.h"
-#include "server/http_query.h"
-#include "server/request_screen.h"
+#include "server/io/api_errors.h"
+#include "server/http/http_query.h"
+#include "server/http/request_screen.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));

@@ -7,8 +7,8 @@
 #include <sstream>
 #include <string>
 
-#include "core/simulation.h"
-#include "core/state_io.h"
+#include "core/edmd/simulation.h"
+#include "core/edmd/state_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));

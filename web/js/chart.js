@@ -3,7 +3,7 @@
 // stream; the chart redraws at most once per animation frame.
 import uPlot from '../node_modules/uplot/dist/uPlot.esm.js';
 
-// Species colours follow the snapshot (server/renderer.cpp): light dark
+// Species colours follow the snapshot (server/render/renderer.cpp): light dark
 // blue, heavy black, then the Okabe-Ito hues.
 const SPECIES_COLOURS = ['#1f4080', '#111111', '#e69f00', '#56b4e9', '#009e73', '#f0e442',
   '#0072b2', '#d55e00', '#cc79a7'];

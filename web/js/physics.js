@@ -1,7 +1,7 @@
 // The paper's control parameter and what the form needs from a preset.
 // Pure functions: imported by the page and by tests/browser/physics.test.mjs.
 
-/** Defaults of core/config.h (the paper's Section V), cm g s Hz erg. */
+/** Defaults of core/edmd/config.h (the paper's Section V), cm g s Hz erg. */
 export const EDMD_DEFAULTS = Object.freeze({
   gravity: 981.0,
   box: { width: 17.0, height: 41.2 },

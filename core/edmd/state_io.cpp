@@ -1,0 +1,280 @@
+#include "core/edmd/state_io.h"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <istream>
+#include <ostream>
+#include <vector>
+
+#include "core/edmd/observers.h"
+
+namespace gran {
+
+void StateWriter::begin(const char* magic, int version) { out_ << magic << ' ' << version; }
+void StateWriter::key(const char* name) { out_ << "\n@" << name; }
+void StateWriter::line() { out_ << '\n'; }
+void StateWriter::f64(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, " %a", v);
+  out_ << buf;
+}
+void StateWriter::u64(std::uint64_t v) { out_ << ' ' << v; }
+void StateWriter::i64(std::int64_t v) { out_ << ' ' << v; }
+void StateWriter::str(const std::string& s) {
+  out_ << ' ' << s.size() << ':' << s;
+}
+void StateWriter::end() { out_ << "\n@end\n"; }
+
+std::string StateReader::token() {
+  std::string t;
+  if (!(in_ >> t)) throw StateError("state file ends early, in section @" + section_);
+  return t;
+}
+
+int StateReader::begin(const char* magic, int oldest, int newest) {
+  const std::string m = token();
+  if (m != magic) throw StateError("not a state file: expected \"" + std::string(magic) + "\"");
+  const std::int64_t v = i64();
+  if (v < oldest || v > newest) {
+    throw StateError("state file version " + std::to_string(v) + ", this build reads " +
+                     std::to_string(oldest) + " to " + std::to_string(newest));
+  }
+  version_ = static_cast<int>(v);
+  return version_;
+}
+
+void StateReader::key(const char* name) {
+  const std::string t = token();
+  if (t != std::string("@") + name) {
+    throw StateError("state file: expected section @" + std::string(name) + " after @" + section_ +
+                     ", found \"" + t.substr(0, 40) + "\"");
+  }
+  section_ = name;
+}
+
+double StateReader::f64() {
+  const std::string t = token();
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(t.c_str(), &end);
+  if (end == t.c_str() || *end != '\0') {
+    throw StateError("state file: bad number \"" + t.substr(0, 40) + "\" in section @" + section_);
+  }
+  return v;
+}
+
+std::uint64_t StateReader::u64() {
+  const std::string t = token();
+  char* end = nullptr;
+  const unsigned long long v = std::strtoull(t.c_str(), &end, 10);
+  if (end == t.c_str() || *end != '\0' || t[0] == '-') {
+    throw StateError("state file: bad count \"" + t.substr(0, 40) + "\" in section @" + section_);
+  }
+  return v;
+}
+
+std::int64_t StateReader::i64() {
+  const std::string t = token();
+  char* end = nullptr;
+  const long long v = std::strtoll(t.c_str(), &end, 10);
+  if (end == t.c_str() || *end != '\0') {
+    throw StateError("state file: bad integer \"" + t.substr(0, 40) + "\" in section @" + section_);
+  }
+  return v;
+}
+
+std::string StateReader::str() {
+  in_ >> std::ws;
+  std::size_t n = 0;
+  char colon = 0;
+  if (!(in_ >> n >> colon) || colon != ':' || n > (1u << 20)) {
+    throw StateError("state file: bad string in section @" + section_);
+  }
+  std::string s(n, '\0');
+  if (n > 0 && !in_.read(s.data(), static_cast<std::streamsize>(n))) {
+    throw StateError("state file ends inside a string in section @" + section_);
+  }
+  return s;
+}
+
+void StateReader::end() { key("end"); }
+
+// ------------------------------------------------------------------ config
+
+void write_config(StateWriter& w, const SimConfig& c) {
+  w.key("config");
+  w.u64(c.species.size());
+  for (const SpeciesDef& s : c.species) {
+    w.line();
+    w.str(s.name);
+    w.i64(s.count);
+    w.f64(s.mass);
+    w.f64(s.diameter);
+  }
+  w.line();
+  w.f64(c.box.width);
+  w.f64(c.box.height);
+  w.i64(c.box.periodic_x);
+  w.i64(c.box.periodic_z);
+  w.i64(c.compartments);
+  w.f64(c.barrier.height);
+  w.f64(c.barrier.thickness);
+  w.f64(c.gravity);
+  w.i64(static_cast<int>(c.restitution.law));
+  w.f64(c.restitution.r);
+  w.f64(c.restitution.v0);
+  w.f64(c.restitution.base);
+  w.i64(static_cast<int>(c.drive.waveform));
+  w.f64(c.drive.amplitude);
+  w.f64(c.drive.frequency);
+  w.i64(static_cast<int>(c.restitution.base_law));
+  w.f64(c.drive.scale);
+  w.f64(c.initial.temperature);
+  w.i64(static_cast<int>(c.initial.layout));
+  w.u64(c.seed);
+}
+
+SimConfig read_config(StateReader& r) {
+  r.key("config");
+  SimConfig c;
+  const std::uint64_t ns = r.u64();
+  if (ns > 64) throw StateError("state file: " + std::to_string(ns) + " species");
+  c.species.resize(ns);
+  for (SpeciesDef& s : c.species) {
+    s.name = r.str();
+    s.count = static_cast<int>(r.i64());
+    s.mass = r.f64();
+    s.diameter = r.f64();
+  }
+  c.box.width = r.f64();
+  c.box.height = r.f64();
+  c.box.periodic_x = r.i64() != 0;
+  c.box.periodic_z = r.i64() != 0;
+  c.compartments = static_cast<int>(r.i64());
+  c.barrier.height = r.f64();
+  c.barrier.thickness = r.f64();
+  c.gravity = r.f64();
+  c.restitution.law = static_cast<RestitutionLaw>(r.i64());
+  c.restitution.r = r.f64();
+  c.restitution.v0 = r.f64();
+  c.restitution.base = r.f64();
+  c.drive.waveform = static_cast<Waveform>(r.i64());
+  c.drive.amplitude = r.f64();
+  c.drive.frequency = r.f64();
+  if (r.version() >= 2) {
+    const std::int64_t law = r.i64();
+    if (law < 0 || law > static_cast<int>(BaseLaw::kVelocityDependent)) {
+      throw StateError("state file: bad base law " + std::to_string(law));
+    }
+    c.restitution.base_law = static_cast<BaseLaw>(law);
+    c.drive.scale = r.f64();
+  } else {
+    // Version 1 had no base law: its base was elastic unless restitution.base
+    // said otherwise, and the drive had no scale.
+    c.restitution.base_law = c.restitution.base == 1.0 ? BaseLaw::kElastic : BaseLaw::kConstant;
+    c.drive.scale = 1.0;
+  }
+  c.initial.temperature = r.f64();
+  c.initial.layout = static_cast<InitialLayout>(r.i64());
+  c.seed = r.u64();
+  return c;
+}
+
+// --------------------------------------------------------------- observers
+
+namespace {
+void write_vec(StateWriter& w, const std::vector<double>& v) {
+  w.u64(v.size());
+  for (double x : v) w.f64(x);
+}
+void write_vec(StateWriter& w, const std::vector<std::uint64_t>& v) {
+  w.u64(v.size());
+  for (std::uint64_t x : v) w.u64(x);
+}
+void read_vec(StateReader& r, std::vector<double>& v, const char* what) {
+  const std::uint64_t n = r.u64();
+  if (n != v.size()) throw StateError(std::string("state file: size of ") + what + " differs");
+  for (double& x : v) x = r.f64();
+}
+void read_vec(StateReader& r, std::vector<std::uint64_t>& v, const char* what) {
+  const std::uint64_t n = r.u64();
+  if (n != v.size()) throw StateError(std::string("state file: size of ") + what + " differs");
+  for (std::uint64_t& x : v) x = r.u64();
+}
+}  // namespace
+
+void write_observers(StateWriter& w, const Observers& o) {
+  w.key("observers");
+  w.u64(o.base_collisions);
+  w.f64(o.injected);
+  w.f64(o.dissipated);
+  w.f64(o.energy_initial);
+  w.f64(o.dp_left);
+  w.f64(o.dp_right);
+  w.f64(o.dp_top);
+  w.f64(o.dp_base);
+  w.f64(o.virial);
+  w.f64(o.k_now);
+  w.f64(o.k_integral);
+  w.f64(o.k_last_t);
+  w.u64(o.stale);
+  w.u64(o.samples);
+  w.f64(o.com_under);
+  w.f64(o.com_over);
+  w.line();
+  w.u64(kEventKinds);
+  for (int e = 0; e < kEventKinds; ++e) w.u64(o.event_counts[e]);
+  w.line();
+  write_vec(w, o.collisions);
+  w.line();
+  write_vec(w, o.ke_species);
+  write_vec(w, o.n_species);
+  w.line();
+  write_vec(w, o.prof_n);
+  w.line();
+  write_vec(w, o.prof_ke);
+  w.line();
+  write_vec(w, o.hist_vx);
+  w.line();
+  write_vec(w, o.hist_vz);
+  w.line();
+  write_vec(w, o.hist_v_out);
+  w.line();
+  write_vec(w, o.hist_com);
+}
+
+void read_observers(StateReader& r, Observers& o) {
+  r.key("observers");
+  o.base_collisions = r.u64();
+  o.injected = r.f64();
+  o.dissipated = r.f64();
+  o.energy_initial = r.f64();
+  o.dp_left = r.f64();
+  o.dp_right = r.f64();
+  o.dp_top = r.f64();
+  o.dp_base = r.f64();
+  o.virial = r.f64();
+  o.k_now = r.f64();
+  o.k_integral = r.f64();
+  o.k_last_t = r.f64();
+  o.stale = r.u64();
+  o.samples = r.u64();
+  o.com_under = r.f64();
+  o.com_over = r.f64();
+  if (r.u64() != static_cast<std::uint64_t>(kEventKinds)) {
+    throw StateError("state file: event kinds differ from this build");
+  }
+  for (int e = 0; e < kEventKinds; ++e) o.event_counts[e] = r.u64();
+  read_vec(r, o.collisions, "collisions");
+  read_vec(r, o.ke_species, "ke_species");
+  read_vec(r, o.n_species, "n_species");
+  read_vec(r, o.prof_n, "prof_n");
+  read_vec(r, o.prof_ke, "prof_ke");
+  read_vec(r, o.hist_vx, "hist_vx");
+  read_vec(r, o.hist_vz, "hist_vz");
+  read_vec(r, o.hist_v_out, "hist_v_out");
+  read_vec(r, o.hist_com, "hist_com");
+}
+
+}  // namespace gran

@@ -1,0 +1,25 @@
+# gran_cli: gransim's commands (run, analyze, meanfield, phase, reproduce).
+# It links neither httplib nor OSMesa: reproduce draws with gnuplot.
+add_library(gran_cli STATIC
+  cli_model.cpp
+  cli_run.cpp
+  cli_meanfield.cpp
+  cli_phase.cpp
+  cli_analyze.cpp
+  cli_reproduce.cpp
+  reproduce/reproduce.cpp
+  reproduce/reproduce_runs.cpp
+  reproduce/reproduce_figures.cpp
+  reproduce/reproduce_report.cpp
+  reproduce/ed_phase.cpp
+  reproduce/drive_study.cpp
+  reproduce/plots.cpp
+)
+target_link_libraries(gran_cli PUBLIC gran_io granular_core PRIVATE gran_warnings)
+gran_layer(gran_cli server/cli ALLOW core/util core/edmd core/meanfield core/analysis
+  server/io server/cli/reproduce FORBID ${GRAN_IO_FORBID})
+
+add_executable(gransim gransim_main.cpp)
+target_link_libraries(gransim PRIVATE gran_cli gran_warnings)
+# build/server/gransim, as the README says.
+set_target_properties(gransim PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/server")

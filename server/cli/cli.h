@@ -1,0 +1,58 @@
+// gransim: the batch command line. Each subcommand lives in its own
+// server/cli/cli_<name>.cpp and is listed in kCommands (gransim_main.cpp).
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "server/io/usage_error.h"
+
+namespace gran {
+
+/// A subcommand's entry point: args exclude "gransim" and the command name.
+/// Returns the process exit code (0 ok, 1 run failure, 2 usage error).
+using CommandMain = int (*)(const std::vector<std::string>& args);
+
+struct Command {
+  const char* name;
+  const char* summary;
+  CommandMain main;
+};
+
+
+// --- The model document of run, meanfield and phase (server/cli/cli_model.cpp) ---
+
+/// Where a subcommand's model document comes from: --preset NAME or
+/// --config FILE.json, then the --set key.path=value overrides in order.
+struct ModelArgs {
+  std::optional<std::string> preset, config;
+  std::vector<std::string> sets;
+  /// How many of --preset and --config were given.
+  int sources() const { return preset.has_value() + config.has_value(); }
+};
+
+/// The value of the flag being read: the next argument, or UsageError
+/// "FLAG needs a value" with the usage when there is none.
+using ArgValue = std::function<std::string()>;
+/// A subcommand's own flags: takes `flag` (reading its value with value())
+/// and returns true, or returns false for a flag it does not know.
+using FlagHandler = std::function<bool(const std::string& flag, const ArgValue& value)>;
+
+/// Reads a subcommand's arguments: --help / -h prints `usage` to stdout and
+/// returns false (the command exits 0); --preset, --config and --set fill
+/// `model`; every other argument goes to `flag`, and one it refuses is a
+/// UsageError "unknown argument 'X'" with the usage.
+bool parse_command_args(const std::vector<std::string>& args, const char* usage, ModelArgs& model,
+                        const FlagHandler& flag);
+
+/// Loads the document of `model`: exactly one of --preset, --config (else
+/// UsageError), its "model" checked against `kind` ("edmd": absent or
+/// "edmd"; "meanfield": must be "meanfield"; else FieldError "model"), then
+/// the --set overrides applied (FieldError naming a malformed path).
+nlohmann::json load_model_document(const ModelArgs& model, const std::string& kind);
+
+}  // namespace gran

@@ -1,0 +1,371 @@
+// gransim reproduce's report: see server/cli/reproduce/reproduce_report.h.
+#include "server/cli/reproduce/reproduce_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "core/util/format.h"
+
+namespace gran {
+
+namespace {
+
+std::string fmt(double v, int digits = 3) { return repro_fmt(v, digits); }
+
+/// Labels (core/analysis/regime.h strings) that count as agreeing with the paper.
+std::set<std::string> expected_labels(const std::string& preset) {
+  if (preset == "panels4-A" || preset == "panels4-B") return {"symmetric"};
+  if (preset == "panels4-C") return {"bistable", "oscillating"};
+  if (preset == "panels4-D") return {"asymmetric"};
+  if (preset == "panels4-freq-C") return {"bistable", "oscillating"};
+  if (preset.rfind("panels4-freq-", 0) == 0) return {"bistable", "oscillating", "asymmetric"};
+  if (preset.rfind("panels4dp-", 0) == 0) return {"symmetric", "asymmetric", "bistable"};
+  if (preset == "snapshot") return {"asymmetric", "bistable"};
+  if (preset == "distribu") return {"bistable"};
+  return {};
+}
+
+std::string regime_cell(const EdResult& r) {
+  if (!r.error.empty() && !r.regime_ok) return "error: " + r.error;
+  if (!r.regime_ok) return "n/a (" + r.regime_error + ")";
+  std::string s = std::string("**") + to_string(r.regime.regime) + "** (conf " +
+                  fmt(r.regime.confidence, 2) + "; mean x " + fmt(r.regime.mean, 2) + ", std " +
+                  fmt(r.regime.std_dev, 2) + ", decided " + fmt(r.regime.decided_fraction, 2) +
+                  ", switches " + std::to_string(r.regime.switches) + "; heavy moves/1e3 cycles " +
+                  fmt(r.heavy_moves, 3) + ")";
+  const LightFirst& lead = r.features.lead;
+  if (r.features_ok && lead.switches > 0)
+    s += "; light crossed 1/2 first at " + std::to_string(lead.light_first) + " of " +
+         std::to_string(lead.switches) + " heavy switches, median lead " +
+         fmt(lead.median_lead, 3) + " cycles";
+  if (r.heavy_moves < 1.0 && std::fabs(r.regime.mean) < 0.8)
+    s += " **frozen: heavy grains no longer cross**";
+  if (!r.error.empty()) s += "; " + r.error;
+  return s;
+}
+
+std::string verdict(const EdResult& r) {
+  const std::set<std::string> e = expected_labels(r.spec.preset);
+  if (e.empty() || !r.regime_ok || !r.spec.variant.empty()) return "";
+  return e.count(to_string(r.regime.regime)) ? "agrees" : "differs";
+}
+
+std::string temps_cell(const EdResult& r) {
+  std::string s;
+  for (std::size_t mu = 0; mu < r.temperature.size(); ++mu) {
+    if (mu) s += " / ";
+    s += fmt(r.temperature[mu], 3);
+  }
+  s += " erg; v_x^rms ";
+  for (std::size_t mu = 0; mu < r.vx_rms.size(); ++mu) {
+    if (mu) s += " / ";
+    s += fmt(r.vx_rms[mu], 3);
+  }
+  return s + " cm/s";
+}
+
+std::string run_cell(const EdResult& r) {
+  return fmt(r.cycles_done, 6) + " cycles, seed " + std::to_string(r.seed) + ", " +
+         fmt(static_cast<double>(r.events), 3) + " events, " + fmt(r.wall, 3) + " s";
+}
+
+std::string drive_cell(const SimConfig& c) {
+  return std::string(to_string(c.drive.waveform)) + ", A = " + shortest(c.drive.amplitude) +
+         " cm printed, drive.scale " + shortest(c.drive.scale) + " (half stroke " +
+         shortest(c.drive.effective_amplitude()) + " cm), base law " +
+         to_string(c.restitution.base_law);
+}
+
+void figure_line(std::ostringstream& md, const ReproductionResults& res, const std::string& key,
+                 const std::string& caption) {
+  const auto it = res.drawn.find(key);
+  if (it == res.drawn.end()) return;
+  if (!it->second.png.empty()) {
+    md << "![" << caption << "](" << it->second.png << ")\n\n";
+  } else {
+    md << "(" << caption << ": not drawn, " << it->second.why << ")\n\n";
+  }
+}
+
+const EdResult* find_run(const ReproductionResults& res, const std::string& stem) {
+  for (const EdResult& r : res.ed)
+    if (r.spec.stem == stem) return &r;
+  return nullptr;
+}
+
+void velocity_row(std::ostringstream& md, const std::string& what, const std::string& paper,
+                  const VelocityStats& v) {
+  md << "| " << what << " | " << paper << " | ";
+  md << (std::isfinite(v.v_rms) ? "v_rms " + fmt(v.v_rms, 4) + " cm/s" : std::string("too few samples"));
+  if (v.fitted)
+    md << ", A " << fmt(v.fit.law.A) << ", beta " << fmt(v.fit.law.beta) << ", lambda "
+       << fmt(v.fit.law.lambda);
+  md << " |\n";
+}
+
+void distribu_section(std::ostringstream& md, const ReproductionResults& res, const EdResult& r) {
+  md << "## distribu and its analyses (figresidence, figpdv, figprofili, figdeltaE)\n\n";
+  md << "Run: " << run_cell(r) << ", R = " << fmt(r.R, 3) << "; " << drive_cell(r.config) << ". "
+     << temps_cell(r) << ".";
+  if (!r.error.empty()) md << " **" << r.error << "**";
+  md << "\n\n";
+  figure_line(md, res, "distribu", "distribu: occupation numbers and centre of mass");
+  figure_line(md, res, "residence", "figresidence");
+  figure_line(md, res, "velocities", "figpdv");
+  figure_line(md, res, "profiles", "figprofili");
+  figure_line(md, res, "deltaE", "figdeltaE");
+  if (!r.has_distribu) return;
+  const DistribuResult& d = r.distribu;
+  const ResidenceStats& rs = d.residence;
+  md << "| quantity | paper | measured |\n| --- | --- | --- |\n";
+  md << "| regime of N2 | plateaus for thousands of cycles, stochastic switching | "
+     << regime_cell(r) << " |\n";
+  md << "| mean residence time (80 % of heavy) | about 6e3 T, exponential | ";
+  if (std::isfinite(rs.fit.mean))
+    md << fmt(rs.fit.mean, 3) << " T (95 % CI " << fmt(rs.fit.ci_lo, 3) << " - "
+       << fmt(rs.fit.ci_hi, 3) << "), " << rs.fit.complete << " complete intervals, median "
+       << fmt(rs.median, 3) << ", cv " << fmt(rs.fit.cv, 2) << " (1 for exponential), chi-square p "
+       << fmt(rs.gof_p, 2);
+  else
+    md << "no complete residence interval";
+  md << " |\n";
+  md << "| spectrum of hardened N2 | no peak, close to the synthetic dichotomic signal | ";
+  if (d.spectrum.ok)
+    md << "mean ln(P/P_synthetic) over the 32 lowest bins " << fmt(d.spectrum.mean_log_ratio_low_f, 2)
+       << "; peak ratio " << fmt(r.regime_ok ? r.regime.peak_ratio : kReproNaN, 2);
+  else
+    md << "not computable (" << d.spectrum.why << ")";
+  md << " |\n";
+  md << "| centre-of-mass x histogram | double-peaked | "
+     << (d.com_ok ? (d.com_shape.double_peaked ? "double-peaked" : "not double-peaked")
+                  : std::string("n/a"))
+     << " (peaks " << fmt(d.com_shape.peak_left) << ", " << fmt(d.com_shape.peak_right)
+     << ", middle " << fmt(d.com_shape.middle) << ") |\n";
+  const VelocityMeasures& v = d.velocities;
+  velocity_row(md, "full, light", "v_rms 38.29 cm/s", v.side[kFull][0]);
+  velocity_row(md, "full, heavy", "v_rms 22.12 cm/s", v.side[kFull][1]);
+  velocity_row(md, "full, both species", "A 0.9, beta 1.38, lambda 1.14", v.full_both);
+  velocity_row(md, "empty, light", "v_rms 59.44 cm/s; A 0.8, beta 1.1, lambda 1.35", v.side[kEmpty][0]);
+  velocity_row(md, "empty, heavy", "v_rms 32.40 cm/s; A 1.03, beta 1.6, lambda 0.98", v.side[kEmpty][1]);
+  const EdResult* ref = find_run(res, "distribu_reference");
+  if (!d.full_profiles.z.empty()) {
+    try {
+      const ProfileClaims c = profile_claims(
+          d.full_profiles, ref && !ref->profiles.z.empty() ? &ref->profiles : nullptr,
+          r.config.barrier.height);
+      auto yn = [](bool b) { return std::string(b ? "yes" : "no"); };
+      md << "| T2 > T1 near the base (z < h/2, density-weighted) | yes | "
+         << yn(c.heavy_hotter_near_base()) << " (" << fmt(c.temperature_base[1]) << " vs "
+         << fmt(c.temperature_base[0]) << " erg) |\n";
+      md << "| light hotter high up (z > h) | yes | " << yn(c.light_hotter_high_up()) << " ("
+         << fmt(c.temperature_above[0]) << " vs " << fmt(c.temperature_above[1])
+         << " erg; first bin with T1 > T2 at z = " << fmt(c.temperature_crossover_z)
+         << " cm; decay lengths " << fmt(c.decay_length[0]) << " / " << fmt(c.decay_length[1])
+         << " cm) |\n";
+      md << "| density peak of light above heavy | yes | " << yn(c.light_peak_above_heavy())
+         << " (light at z = " << fmt(c.density_peak_z[0]) << " cm, heavy at "
+         << fmt(c.density_peak_z[1]) << " cm) |\n";
+      md << "| above the barrier mostly light | yes | light fraction " << fmt(c.light_fraction_above)
+         << " |\n";
+      if (!c.density_ratio_above.empty())
+        md << "| reference (1 compartment) lower n(z), T(z) high up | yes | "
+           << yn(c.reference_lower_high_up()) << " (full/reference above h: n "
+           << fmt(c.density_ratio_above[0]) << " / " << fmt(c.density_ratio_above[1]) << ", T "
+           << fmt(c.temperature_ratio_above[0]) << " / " << fmt(c.temperature_ratio_above[1])
+           << "; reference " << run_cell(*ref) << ") |\n";
+    } catch (const std::exception& e) {
+      md << "| profiles | | " << e.what() << " |\n";
+    }
+  }
+  const EnergyClaims& e = d.energy;
+  md << "| dK1 > 0 (light gain), larger at small N~ | yes | dK1 > 0 in " << e.positive << " of "
+     << e.qualifying << " N~ bins with at least 10 windows (eq. f21 as printed; "
+     << e.positive_per_collision << " in the per-collision derivation), rank correlation with N~ "
+     << fmt(e.spearman, 2) << " |\n\n";
+}
+
+}  // namespace
+
+std::string reproduction_markdown(const ReproductionResults& res, const ReproduceOptions& opt) {
+  std::ostringstream md;
+  md << "# Reproduction report\n\n";
+  md << "Generated by `gransim reproduce`";
+  if (opt.cycles) md << " --cycles " << fmt(*opt.cycles, 8);
+  if (opt.drive_scale) md << " --drive-scale " << fmt(*opt.drive_scale, 6);
+  if (!opt.base_law.empty()) md << " --base-law " << opt.base_law;
+  if (opt.printed) md << " --printed";
+  md << " (" << res.jobs
+     << " jobs). Regime labels are those of `core/analysis/regime.h` (symmetric, bistable, "
+        "asymmetric, oscillating) on the heavy species' left fraction, first 10 % of samples "
+        "dropped; the mean-field labels are those of `core/meanfield/mean_field_analysis.h`.";
+  const SimConfig* first = nullptr;
+  for (const EdResult& r : res.ed)
+    if (r.spec.variant.empty() && r.error.empty()) {
+      first = &r.config;
+      break;
+    }
+  if (first) md << " Drive of the paper runs: " << drive_cell(*first) << ".";
+  if (opt.drive_scale || !opt.base_law.empty() || opt.printed)
+    md << " **The drive is set by the command line, not by the presets.**";
+  md << "\n\n";
+  if (res.scorecard) {
+    std::string seeds;
+    for (std::uint64_t s : res.seeds) seeds += (seeds.empty() ? "" : ", ") + std::to_string(s);
+    md << "## Scorecard at this drive\n\n"
+       << "The twelve items of `core/analysis/scorecard.h` (docs/reproduction.md) on these runs"
+       << (seeds.empty() ? " (one seed per panel, the presets')" : " (seeds " + seeds + ")")
+       << ": " << score_total(*res.scorecard) << " of 12.\n\n"
+       << "| item | claim | passes | measured |\n| --- | --- | --- | --- |\n";
+    for (const ScoreItem& i : *res.scorecard)
+      md << "| " << i.number << " | " << i.claim << " | " << (i.pass ? "yes" : "**no**") << " | "
+         << i.measured << " |\n";
+    md << "\n";
+  }
+  auto ed_table = [&](const std::string& fig, const std::string& title) {
+    bool any = false;
+    for (const EdResult& r : res.ed) any = any || (r.spec.figure == fig && !r.spec.reference);
+    if (!any) return;
+    md << "## " << title << "\n\n";
+    figure_line(md, res, fig, fig);
+    md << "| run | R | paper | measured regime | verdict | T light / heavy; v_x^rms light / heavy "
+          "| run |\n";
+    md << "| --- | --- | --- | --- | --- | --- | --- |\n";
+    for (const EdResult& r : res.ed) {
+      if (r.spec.figure != fig || r.spec.reference) continue;
+      md << "| " << r.spec.stem << (r.spec.variant.empty() ? "" : " (" + r.spec.variant + ")")
+         << " | " << fmt(r.R, 3) << " | "
+         << (r.spec.variant.empty() ? r.paper : "(not a paper panel)") << " | " << regime_cell(r)
+         << " | " << verdict(r) << " | " << temps_cell(r) << " | " << run_cell(r) << " |\n";
+    }
+    md << "\n";
+  };
+  for (const std::string& f : res.figures) {
+    if (f == "snapshot") ed_table("snapshot", "snapshot");
+    if (f == "panels4")
+      ed_table("panels4", "panels4 (m2/m1 = 8, nu = 47 Hz, Lx = 160, 120, 80, 62 sigma)");
+    if (f == "panels4-freq")
+      ed_table("panels4-freq", "panels4-freq (Lx = 68 sigma, nu = 37, 47, 50, 52 Hz)");
+    if (f == "panels4dp") ed_table("panels4dp", "panels4dp (m2/m1 = 2)");
+    if (f == "drive-variants")
+      ed_table("drive-variants",
+               "drive-variants (not in the paper: waveform and a dissipative base)");
+    if (f == "distribu") {
+      if (const EdResult* r = find_run(res, "distribu")) distribu_section(md, res, *r);
+    }
+    if (f == "drive-study" && res.study) {
+      figure_line(md, res, "drive-study", "the drive study: score against drive.scale");
+      md << drive_study_markdown(*res.study, res.study_options) << "\n";
+    }
+    if (f == "ed-phase1" && res.ed_phase) {
+      md << ed_phase_markdown(*res.ed_phase);
+      figure_line(md, res, "ed-phase1", "ed-phase1 beside the mean-field phase1");
+    }
+    if (f == "mft_solut") {
+      md << "## mft_solut (mean field, m2/m1 = 8, N1/N2 = 70/20)\n\n";
+      figure_line(md, res, "mft_solut", "mft_solut");
+      md << "| panel | R_MF | paper | measured | verdict |\n| --- | --- | --- | --- | --- |\n";
+      const std::map<std::string, std::string> want = {{"mft_solut-A", "symmetric"},
+                                                       {"mft_solut-B", "oscillating"},
+                                                       {"mft_solut-C", "oscillating"},
+                                                       {"mft_solut-D", "asymmetric"}};
+      double pB = kReproNaN, pC = kReproNaN;
+      for (const MfResult& m : res.mf) {
+        if (m.spec.stem == "mft_solut-B") pB = m.period;
+        if (m.spec.stem == "mft_solut-C") pC = m.period;
+      }
+      for (const MfResult& m : res.mf) {
+        if (m.spec.figure != "mft_solut") continue;
+        md << "| " << m.spec.stem << " | " << fmt(m.R_MF) << " | " << m.paper << " | ";
+        if (!m.error.empty()) {
+          md << "error: " << m.error << " | |\n";
+          continue;
+        }
+        md << "**" << m.regime << "**" << (m.converged ? "" : " (not converged)");
+        if (m.regime == "oscillating")
+          md << ", period " << fmt(m.period, 4) << " tau_s, amplitude " << fmt(m.amplitude, 3);
+        md << " | "
+           << (want.count(m.spec.stem) && want.at(m.spec.stem) == m.regime ? "agrees" : "differs");
+        if (m.spec.stem == "mft_solut-C" && std::isfinite(pB) && std::isfinite(pC))
+          md << (pC > pB ? " (period longer than B's)" : " (period NOT longer than B's)");
+        md << " |\n";
+      }
+      md << "\n";
+    }
+    if (f == "phase1" || f == "phase2") {
+      for (const PhaseResult& p : res.phases) {
+        if (p.name != f) continue;
+        md << "## " << f << " (mean field, " << p.nx << " x " << p.ny << " grid, " << p.runs
+           << " runs, " << fmt(p.wall) << " s)\n\n";
+        figure_line(md, res, f, f);
+        md << "Paper: " << p.paper << "\n\n";
+        if (!p.error.empty()) md << "error: " << p.error << "\n\n";
+        for (const std::string& s : p.statements) md << "- measured: " << s << "\n";
+        for (const std::string& s : p.verdicts) md << "- " << s << "\n";
+        md << "\n";
+      }
+    }
+    if (f == "regime-axis") {
+      md << "## Event-driven and mean-field regimes on one R axis\n\n";
+      md << "Mean-field points: the mft_solut convention (N1/N2 = 70/20, docs/mean-field.md) with "
+            "the event-driven run's mass ratio, at R_MF = R; see regime_axis.csv.\n\n";
+      md << "| R | m2/m1 | event-driven runs | mean field |\n| --- | --- | --- | --- |\n";
+      std::map<std::pair<double, double>, std::string> edl, mfl;
+      for (const EdResult& r : res.ed) {
+        if (!r.regime_ok || r.spec.reference || r.config.species.size() != 2) continue;
+        const double ratio =
+            std::round(100 * r.config.species[1].mass / r.config.species[0].mass) / 100;
+        std::string& s = edl[{std::round(r.R * 1000) / 1000, ratio}];
+        s += (s.empty() ? "" : ", ") + std::string(to_string(r.regime.regime)) + " (" +
+             r.spec.stem + ")";
+      }
+      for (const MfResult& m : res.axis_mf) {
+        const double ratio = std::round(100 * m.spec.mass_ratio) / 100;
+        mfl[{std::round(m.spec.R * 1000) / 1000, ratio}] =
+            m.error.empty()
+                ? m.regime +
+                      (m.regime == "oscillating" ? " (period " + fmt(m.period, 3) + " tau_s)" : "")
+                : "error: " + m.error;
+      }
+      for (const auto& [key, s] : edl)
+        md << "| " << fmt(key.first, 4) << " | " << fmt(key.second, 3) << " | " << s << " | "
+           << (mfl.count(key) ? mfl[key] : "") << " |\n";
+      md << "\n";
+    }
+  }
+  if (!res.single_panels.empty()) {
+    md << "## Single panels\n\n| run | R | paper | measured | verdict | temperatures | run |\n| "
+          "--- | --- | --- | --- | --- | --- | --- |\n";
+    for (const EdResult& r : res.ed) {
+      if (std::find(res.single_panels.begin(), res.single_panels.end(), r.spec.stem) ==
+          res.single_panels.end())
+        continue;
+      md << "| " << r.spec.stem << " | " << fmt(r.R, 3) << " | " << r.paper << " | "
+         << regime_cell(r) << " | " << verdict(r) << " | " << temps_cell(r) << " | " << run_cell(r)
+         << " |\n";
+    }
+    for (const MfResult& m : res.mf) {
+      if (std::find(res.single_panels.begin(), res.single_panels.end(), m.spec.stem) ==
+          res.single_panels.end())
+        continue;
+      md << "| " << m.spec.stem << " | R_MF " << fmt(m.R_MF) << " | " << m.paper << " | **"
+         << m.regime << "**"
+         << (m.regime == "oscillating" ? ", period " + fmt(m.period, 4) + " tau_s" : "")
+         << (m.error.empty() ? "" : " error: " + m.error) << " | | | " << fmt(m.wall) << " s |\n";
+    }
+    md << "\n";
+  }
+  const ReproduceSummary& sum = res.summary;
+  md << "## Timing\n\n"
+     << sum.runs << " runs (" << sum.failed << " failed) in " << fmt(sum.wall_seconds, 4)
+     << " s wall on " << res.jobs << " jobs; event-driven: " << fmt(sum.ed_cycles, 4)
+     << " cycles, " << fmt(static_cast<double>(sum.ed_events), 4) << " events, "
+     << fmt(sum.ed_cycles / std::max(sum.wall_seconds, 1e-9), 4) << " cycles/s and "
+     << fmt(sum.ed_events / std::max(sum.wall_seconds, 1e-9), 4) << " events/s overall ("
+     << fmt(sum.ed_events / std::max(sum.ed_cpu_seconds, 1e-9), 4)
+     << " events/s per run thread).\n";
+  return md.str();
+}
+
+}  // namespace gran

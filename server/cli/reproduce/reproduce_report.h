@@ -1,0 +1,44 @@
+// gransim reproduce's report: DIR/report.md from the typed results of the
+// runners (server/cli/reproduce/reproduce_runs.h), the figures drawn of them
+// (server/cli/reproduce/reproduce_figures.h), the scorecard at the presets' drive
+// (core/analysis/scorecard.h) and the drive study (server/cli/reproduce/drive_study.h).
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/analysis/scorecard.h"
+#include "server/cli/reproduce/drive_study.h"
+#include "server/cli/reproduce/ed_phase.h"
+#include "server/cli/reproduce/reproduce.h"
+#include "server/cli/reproduce/reproduce_figures.h"
+#include "server/cli/reproduce/reproduce_runs.h"
+
+namespace gran {
+
+struct ReproductionResults {
+  std::vector<std::string> figures;        ///< whole figures, in catalogue order
+  std::vector<std::string> single_panels;  ///< e.g. panels4-C
+  std::vector<std::uint64_t> seeds;        ///< the paper panels' seeds (empty: the presets')
+  int jobs = 1;
+  std::vector<EdResult> ed;
+  std::vector<MfResult> mf;
+  std::vector<PhaseResult> phases;
+  std::vector<MfResult> axis_mf;  ///< regime-axis: mean-field points at the ED R's
+  std::optional<DriveStudyResult> study;
+  DriveStudyOptions study_options;
+  std::optional<EdPhaseResult> ed_phase;
+  /// The scorecard on the paper panels at the presets' drive (when every
+  /// panel it judges was run), and the seeds it pooled.
+  std::optional<std::vector<ScoreItem>> scorecard;
+  std::map<std::string, FigureOut> drawn;  ///< figure key -> PNG or why not
+  ReproduceSummary summary;
+};
+
+/// The paper's statement beside ours, figure by figure.
+std::string reproduction_markdown(const ReproductionResults& results,
+                                  const ReproduceOptions& options);
+
+}  // namespace gran

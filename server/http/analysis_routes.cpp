@@ -1,0 +1,458 @@
+#include "server/http/routes.h"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <initializer_list>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/util/format.h"
+#include "core/analysis/krouskop_talbot.h"
+#include "core/edmd/observables.h"
+#include "core/analysis/occupation_series.h"
+#include "core/analysis/profiles.h"
+#include "server/io/analysis_json.h"
+#include "server/io/api_errors.h"
+#include "server/http/http_query.h"
+#include "server/sessions/sample_series.h"
+#include "server/sessions/session.h"
+#include "server/sessions/session_manager.h"
+
+namespace gran {
+
+namespace {
+
+using nlohmann::json;
+
+/// The query of one analysis call: unknown keys and bad values are ApiError
+/// 400 naming the parameter, with what is allowed.
+class Query {
+ public:
+  Query(const httplib::Request& req, std::initializer_list<const char*> allowed) : req_(req) {
+    check_query(req, allowed);
+  }
+  bool has(const char* name) const { return req_.has_param(name); }
+  std::string text(const char* name, const std::string& fallback) const {
+    return has(name) ? req_.get_param_value(name) : fallback;
+  }
+  /// A finite number satisfying `ok`, else 400 "name = "v": allowed <what>".
+  template <class Ok>
+  double real(const char* name, double fallback, Ok ok, const std::string& what) const {
+    if (!has(name)) return fallback;
+    const std::string v = req_.get_param_value(name);
+    double x = 0.0;
+    const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+    if (ec != std::errc() || end != v.data() + v.size() || !std::isfinite(x) || !ok(x)) {
+      throw ApiError(400, std::string(name) + " = \"" + v + "\": allowed " + what, name);
+    }
+    return x;
+  }
+  std::int64_t integer(const char* name, std::int64_t fallback, std::int64_t lo,
+                       std::int64_t hi) const {
+    if (!has(name)) return fallback;
+    const std::string v = req_.get_param_value(name);
+    std::int64_t x = 0;
+    const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+    if (ec != std::errc() || end != v.data() + v.size() || x < lo || x > hi) {
+      throw ApiError(400,
+                     std::string(name) + " = \"" + v + "\": allowed an integer from " +
+                         std::to_string(lo) + " to " + std::to_string(hi),
+                     name);
+    }
+    return x;
+  }
+  std::string choice(const char* name, const std::string& fallback,
+                     std::initializer_list<const char*> options) const {
+    const std::string v = text(name, fallback);
+    std::string list;
+    for (const char* o : options) {
+      if (v == o) return v;
+      list += (list.empty() ? "" : ", ") + std::string(o);
+    }
+    throw ApiError(400, std::string(name) + " = \"" + v + "\": allowed " + list, name);
+  }
+
+ private:
+  const httplib::Request& req_;
+};
+
+/// Windows with a full compartment the energy analysis needs.
+constexpr std::size_t kMinEnergyWindows = 8;
+
+/// The session's series, copied under its lock (never waiting for the engine).
+struct SessionSeries {
+  SeriesLayout layout;
+  OccupationSeries series;
+};
+
+SessionSeries copy_series(const Session& session) {
+  SessionSeries s;
+  std::vector<double> rows;
+  // In pieces, so that the session's lock is never held for long: the worker
+  // appends its samples between two pieces. Samples taken meanwhile join in.
+  constexpr std::uint64_t kPiece = 1 << 15;
+  std::uint64_t next = 0;
+  for (;;) {
+    const std::size_t before = rows.size();
+    next = session.copy_rows(next, kPiece, rows, &s.layout);
+    if (rows.size() - before < kPiece * static_cast<std::size_t>(s.layout.width())) break;
+  }
+  const int K = s.layout.compartments;
+  const int S = s.layout.species_count();
+  const std::size_t width = static_cast<std::size_t>(s.layout.width());
+  const std::size_t n = width ? rows.size() / width : 0;
+  const bool edmd = s.layout.model == SessionModel::kEdmd;
+  const int off = s.layout.counts_offset();
+  s.series.compartments = K;
+  s.series.species = S;
+  s.series.t.reserve(n);
+  s.series.cycle.reserve(n);
+  s.series.counts.reserve(n * static_cast<std::size_t>(K * S));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* row = rows.data() + i * width;
+    s.series.t.push_back(row[0]);
+    s.series.cycle.push_back(edmd ? row[1] : row[0]);  // the mean field: t in tau_s
+    for (int k = 0; k < K * S; ++k) s.series.counts.push_back(row[off + k]);
+  }
+  return s;
+}
+
+/// 409 unless the series has two compartments and at least `need` samples.
+void require_samples(const Session& session, const SessionSeries& s, std::size_t need,
+                     const std::string& analysis) {
+  if (s.layout.compartments != 2) {
+    throw ApiError(409, analysis + " needs two compartments (left and right); session " +
+                            session.id() + " has " + std::to_string(s.layout.compartments));
+  }
+  if (s.series.size() < need) {
+    throw ApiError(409, analysis + " needs at least " + std::to_string(need) +
+                            " samples; session " + session.id() + " has " +
+                            std::to_string(s.series.size()) + " (run it longer)");
+  }
+}
+
+/// species (1-based, default the last: the heavy one), threshold, clock.
+SeriesPick pick_of(const Query& q, const SeriesLayout& layout) {
+  SeriesPick p;
+  const int S = layout.species_count();
+  p.species = static_cast<int>(q.integer("species", S, 1, S)) - 1;
+  p.threshold = q.real(
+      "threshold", 0.8, [](double x) { return x > 0.5 && x <= 1.0; }, "a number in (0.5, 1]");
+  p.cycles = q.choice("clock", "cycle", {"cycle", "t"}) == "cycle";
+  return p;
+}
+
+double confidence_of(const Query& q) {
+  return q.real(
+      "confidence", 0.95, [](double x) { return x > 0.0 && x < 1.0; }, "a number in (0, 1)");
+}
+
+Censoring censoring_of(const Query& q) {
+  return q.choice("censoring", "last", {"last", "drop"}) == "last" ? Censoring::kLastRightCensored
+                                                                   : Censoring::kDropCensored;
+}
+
+/// Runs an analysis of the data; what the core refuses about the data
+/// (std::invalid_argument, a series never decided) is a 409.
+template <class Fn>
+json analyse(const std::string& analysis, Fn fn) {
+  try {
+    return fn();
+  } catch (const ApiError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw ApiError(409, analysis + ": the session's data cannot be analysed: " + e.what());
+  }
+}
+
+json base(const Session& session, const std::string& analysis) {
+  return {{"id", session.id()}, {"analysis", analysis}};
+}
+
+Histogram histogram_of(const json& j) {
+  Histogram h;
+  h.lo = j.at("lo").get<double>();
+  h.hi = j.at("hi").get<double>();
+  h.counts = j.at("counts").get<std::vector<double>>();
+  h.underflow = j.value("underflow", 0.0);
+  h.overflow = j.value("overflow", 0.0);
+  return h;
+}
+
+Profiles profiles_of(const json& j) {
+  Profiles p;
+  p.z = j.at("z").get<std::vector<double>>();
+  p.density = j.at("density").get<std::vector<std::vector<double>>>();
+  p.temperature = j.at("temperature").get<std::vector<std::vector<double>>>();
+  return p;
+}
+
+json profiles_to_json(const Profiles& p) {
+  return {{"z", p.z}, {"density", p.density}, {"temperature", p.temperature}};
+}
+
+/// The observables of an edmd session with time averages, else 409.
+json edmd_observables(Session& session, const std::string& analysis) {
+  if (session.model() != SessionModel::kEdmd) {
+    throw ApiError(409, analysis + " needs particles: session " + session.id() +
+                            " runs the mean-field model, which has no velocities or profiles");
+  }
+  json obs = session.observables();  // a copy made by the worker; the fit runs here
+  if (obs.value("samples", 0) == 0) {
+    throw ApiError(
+        409, analysis + " needs time averages; session " + session.id() + " has none yet (run it)");
+  }
+  return obs;
+}
+
+/// The compartment holding most heavy grains (the last species) on average
+/// over the series; -1 when the series is empty.
+int full_compartment(const SessionSeries& s) {
+  const int K = s.series.compartments, S = s.series.species;
+  if (s.series.size() == 0 || S == 0) return -1;
+  int best = 0;
+  double best_sum = -1.0;
+  for (int a = 0; a < K; ++a) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < s.series.size(); ++i) sum += s.series.count(i, a, S - 1);
+    if (sum > best_sum) best = a, best_sum = sum;
+  }
+  return best;
+}
+
+}  // namespace
+
+void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
+  const std::string base_path = "/api/sessions/([^/]+)/analysis/";
+  SessionManager* mgr = &sessions;
+
+  route("GET", base_path + "residence", [mgr](const httplib::Request& req, httplib::Response& res) {
+    const Query q(req, {"species", "threshold", "clock", "confidence", "censoring", "bins"});
+    auto session = mgr->get(req.matches[1]);
+    const SessionSeries s = copy_series(*session);
+    const SeriesPick pick = pick_of(q, s.layout);
+    const double confidence = confidence_of(q);
+    const Censoring censoring = censoring_of(q);
+    const int bins = static_cast<int>(q.integer("bins", 20, 1, 100000));
+    require_samples(*session, s, 2, "residence");
+    json j = analyse("residence",
+                     [&] { return residence_json(s.series, pick, confidence, censoring, bins); });
+    j["id"] = session->id();
+    send_json(res, 200, j);
+  });
+
+  route("GET", base_path + "spectrum", [mgr](const httplib::Request& req, httplib::Response& res) {
+    const Query q(req, {"species", "threshold", "clock", "segment", "overlap", "window", "seed",
+                        "confidence", "censoring"});
+    auto session = mgr->get(req.matches[1]);
+    const SessionSeries s = copy_series(*session);
+    const SeriesPick pick = pick_of(q, s.layout);
+    SpectrumRequest r;
+    r.welch.segment = static_cast<std::size_t>(q.integer("segment", 0, 0, 1LL << 40));
+    if (r.welch.segment != 0 && r.welch.segment < 8) {
+      throw ApiError(
+          400,
+          "segment = \"" + q.text("segment", "") + "\": allowed 0 (automatic) or an integer >= 8",
+          "segment");
+    }
+    r.welch.overlap = q.real(
+        "overlap", 0.5, [](double x) { return x >= 0.0 && x < 1.0; }, "a number in [0, 1)");
+    r.welch.window = q.choice("window", "hann", {"hann", "rectangular"}) == "hann"
+                         ? Window::kHann
+                         : Window::kRectangular;
+    r.seed = static_cast<std::uint64_t>(q.integer("seed", 1, 0, 1LL << 62));
+    r.confidence = confidence_of(q);
+    r.censoring = censoring_of(q);
+    r.deterministic = session->model() == SessionModel::kMeanField;
+    require_samples(*session, s, 16, "spectrum");
+    json j = analyse("spectrum", [&] { return spectrum_json(s.series, pick, r); });
+    j["id"] = session->id();
+    send_json(res, 200, j);
+  });
+
+  route("GET", base_path + "regime", [mgr](const httplib::Request& req, httplib::Response& res) {
+    const Query q(req, {"species", "threshold", "clock", "discard", "segments"});
+    auto session = mgr->get(req.matches[1]);
+    const SessionSeries s = copy_series(*session);
+    const SeriesPick pick = pick_of(q, s.layout);
+    SeriesRegimeOptions o;
+    o.discard = q.real(
+        "discard", o.discard, [](double x) { return x >= 0.0 && x < 1.0; }, "a number in [0, 1)");
+    o.segments = static_cast<int>(q.integer("segments", o.segments, 1, 1000000));
+    // classify_regime needs 32 samples after the discard.
+    const auto need = static_cast<std::size_t>(std::ceil(32.0 / (1.0 - o.discard) - 1e-9));
+    require_samples(*session, s, need, "regime");
+    json j = analyse("regime", [&] { return regime_json(s.series, pick, o); });
+    j["id"] = session->id();
+    j["model"] = to_string(s.layout.model);
+    send_json(res, 200, j);
+  });
+
+  route("GET", base_path + "velocity", [mgr](const httplib::Request& req, httplib::Response& res) {
+    const Query q(req, {"min_count"});
+    const double min_count = q.real(
+        "min_count", 5.0, [](double x) { return x >= 0.0; }, "a number >= 0");
+    auto session = mgr->get(req.matches[1]);
+    const SessionSeries s = copy_series(*session);
+    require_samples(*session, s, 1, "velocity");
+    const json obs = edmd_observables(*session, "velocity");
+    const int full = full_compartment(s);
+    json j = base(*session, "velocity");
+    j["law"] = kVelocityLawText;
+    j["full_compartment"] = full + 1;
+    j["duration"] = obs["duration"];
+    j["note"] =
+        "histograms accumulated since t = 0; full = the compartment holding most heavy grains "
+        "on average over the samples";
+    json fits = json::array();
+    const json& vx = obs.at("vx");
+    const std::vector<std::string> names = obs.at("species").get<std::vector<std::string>>();
+    for (std::size_t c = 0; c < vx.size(); ++c) {
+      for (std::size_t m = 0; m < vx[c].size(); ++m) {
+        json one = {{"compartment", c + 1},
+                    {"role", static_cast<int>(c) == full ? "full" : "empty"},
+                    {"species", m + 1},
+                    {"name", m < names.size() ? names[m] : ""}};
+        try {
+          const Histogram h = histogram_of(vx[c][m]);
+          one.update(velocity_fit_json(rescale_histogram(h, h.underflow + h.overflow), min_count));
+        } catch (const std::invalid_argument& e) {
+          one["error"] = e.what();  // e.g. an empty compartment: reported, not fatal
+        }
+        fits.push_back(one);
+      }
+    }
+    j["fits"] = fits;
+    send_json(res, 200, j);
+  });
+
+  route("GET", base_path + "profiles", [mgr](const httplib::Request& req, httplib::Response& res) {
+    const Query q(req, {"above", "reference"});
+    auto session = mgr->get(req.matches[1]);
+    const json config = session->describe()["config"];
+    const double barrier =
+        config.contains("barrier") ? config["barrier"].value("height", 0.0) : 0.0;
+    const double height =
+        config.contains("box") ? config["box"].value("height", INFINITY) : INFINITY;
+    const double above = q.real(
+        "above", barrier, [height](double x) { return x >= 0.0 && x < height; },
+        "a height in cm in [0, box.height = " + shortest(height) + ")");
+    std::shared_ptr<Session> reference;
+    if (q.has("reference")) {
+      const std::string rid = q.text("reference", "");
+      try {
+        reference = mgr->get(rid);
+      } catch (const ApiError&) {
+        throw ApiError(400, "reference = \"" + rid + "\": no such session", "reference");
+      }
+      if (reference->layout().compartments != 1 || reference->model() != SessionModel::kEdmd) {
+        throw ApiError(400,
+                       "reference = \"" + rid +
+                           "\": allowed an edmd session with compartments = 1 "
+                           "(the single-compartment reference run)",
+                       "reference");
+      }
+    }
+    const SessionSeries s = copy_series(*session);
+    require_samples(*session, s, 1, "profiles");
+    const json obs = edmd_observables(*session, "profiles");
+    const int full = full_compartment(s);
+    const Profiles full_p = profiles_of(obs.at("profiles_by_compartment").at(full));
+    json j = base(*session, "profiles");
+    j["full_compartment"] = full + 1;
+    j["above"] = above;
+    j["species"] = obs["species"];
+    j["full"] = profiles_to_json(full_p);
+    j["box"] = obs["profiles"];
+    j["note"] =
+        "time averages since t = 0: density in grains per cm^2, temperature <m v^2/2> in erg, "
+        "per z bin; full = the compartment holding most heavy grains on average";
+    Profiles ref_p;
+    if (reference) {
+      ref_p = profiles_of(edmd_observables(*reference, "profiles reference").at("profiles"));
+      j["reference"] = {{"id", reference->id()}, {"profiles", profiles_to_json(ref_p)}};
+    } else {
+      j["reference"] = nullptr;
+    }
+    if (full_p.density.size() == 2) {
+      try {
+        const ProfileClaims c = profile_claims(full_p, reference ? &ref_p : nullptr, above);
+        j["claims"] = {{"heavy_hotter_at_base", c.heavy_hotter_at_base},
+                       {"temperature_crossover_z", json_number(c.temperature_crossover_z)},
+                       {"density_peak_z", json_numbers(c.density_peak_z)},
+                       {"light_fraction_above", json_number(c.light_fraction_above)},
+                       {"decay_length", json_numbers(c.decay_length)},
+                       {"density_ratio_above", json_numbers(c.density_ratio_above)},
+                       {"temperature_ratio_above", json_numbers(c.temperature_ratio_above)},
+                       {"temperature_base", json_numbers(c.temperature_base)},
+                       {"temperature_above", json_numbers(c.temperature_above)}};
+      } catch (const std::invalid_argument& e) {
+        if (reference) throw ApiError(400, "reference: " + std::string(e.what()), "reference");
+        j["claims"] = nullptr;
+        j["claims_error"] = e.what();
+      }
+    } else {
+      j["claims"] = nullptr;
+      j["claims_error"] = "the claims of figprofili are about two species";
+    }
+    send_json(res, 200, j);
+  });
+
+  route("GET", base_path + "energy", [mgr](const httplib::Request& req, httplib::Response& res) {
+    const Query q(req, {});
+    auto session = mgr->get(req.matches[1]);
+    if (session->model() != SessionModel::kEdmd) {
+      throw ApiError(409, "energy: session " + session->id() +
+                              " runs the mean-field model, which has no collisions");
+    }
+    const EnergyWindows w = session->energy_windows();
+    if (!w.unavailable.empty()) {
+      throw ApiError(409, "energy: session " + session->id() + ": " + w.unavailable);
+    }
+    if (w.full.size() < kMinEnergyWindows) {
+      throw ApiError(409, "energy: dK1, dK2 against N~ need at least " +
+                              std::to_string(kMinEnergyWindows) + " windows of " +
+                              shortest(w.window_cycles) +
+                              " cycles with a full compartment; session " + session->id() +
+                              " has " + std::to_string(w.full.size()) + " (of " +
+                              std::to_string(w.closed) + " windows, " + std::to_string(w.split) +
+                              " with the heavy grains split evenly): run it longer");
+    }
+    const json bins = analyse("energy", [&] {
+      json list = json::array();
+      for (const KTBin& b : bin_by_light_count(w.full, w.m1, w.m2, w.r, KTConvention::kPrinted)) {
+        list.push_back(kt_bin_json(b, per_collision_balance(b, w.m1, w.m2, w.r)));
+      }
+      return list;
+    });
+    const auto counts = [](const std::array<double, 3>& c) {
+      return json{{"11", c[0]}, {"12", c[1]}, {"22", c[2]}};
+    };
+    json j = base(*session, "energy");
+    j["window_cycles"] = w.window_cycles;
+    j["windows"] = {{"full", w.full.size()},
+                    {"split", w.split},
+                    {"closed", w.closed},
+                    {"dropped", w.dropped},
+                    {"since_cycle", json_number(w.since_cycle)},
+                    {"until_cycle", json_number(w.until_cycle)}};
+    j["masses"] = {w.m1, w.m2};
+    j["r"] = w.r;
+    j["collisions"] = {{"full", counts(w.collisions_full)}, {"both", counts(w.collisions_all)}};
+    j["bins"] = bins;
+    j["note"] =
+        "windows of window_cycles driving periods; full = the compartment holding more heavy "
+        "grains over a window's samples; N~ = its mean light count; T in erg; M11, M12, M22 "
+        "collisions per second there; dE and dK1, dK2 in the printed convention of eq. f21 "
+        "(cm^2/s^2), dK*_per_collision_erg in erg per collision (docs/analysis.md)";
+    send_json(res, 200, j);
+  });
+}
+
+}  // namespace gran

@@ -1,0 +1,70 @@
+// granserve: the executable is the server library plus main().
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "server/io/usage_error.h"
+#include "server/http/http_server.h"
+#include "server/http/server_options.h"
+
+int main(int argc, char** argv) {
+  gran::ServerOptions options;
+  try {
+    bool help = false;
+    options = gran::parse_server_options(std::vector<std::string>(argv + 1, argv + argc), help);
+    if (help) {
+      std::fputs(gran::server_usage(), stdout);
+      return 0;
+    }
+  } catch (const gran::UsageError& e) {
+    std::fprintf(stderr, "granserve: %s\n%s", e.message.c_str(), gran::server_usage());
+    return 2;
+  }
+
+  // SIGINT/SIGTERM are taken by a waiting thread, not an async handler, so
+  // that stopping runs ordinary code (saving sessions, joining workers).
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  // A client that vanishes mid-response must not kill the server.
+  std::signal(SIGPIPE, SIG_IGN);
+
+  try {
+    gran::HttpServer server(options);
+    const int port = server.bind();
+    std::printf("granserve listening on http://%s:%d\n", options.host.c_str(), port);
+    std::fflush(stdout);
+    std::thread waiter([&] {
+      int sig = 0;
+      sigwait(&signals, &sig);
+      std::fprintf(stderr, "granserve: signal %d, stopping\n", sig);
+      server.stop();
+    });
+    server.listen();
+    // listen() also returns when the server failed; wake the waiter then.
+    pthread_kill(waiter.native_handle(), SIGTERM);
+    waiter.join();
+    // Save every session to --data-dir (restored at the next start).
+    const gran::SessionManager::SaveCount saved = server.save_sessions();
+    if (!options.data_dir.empty()) {
+      std::fprintf(stderr, "granserve: saved %d session(s) to %s\n", saved.saved,
+                   options.data_dir.c_str());
+    }
+    if (saved.failed > 0) {
+      std::fprintf(stderr,
+                   "granserve: %d session(s) could not be saved; their last saved copies are "
+                   "kept in %s\n",
+                   saved.failed, options.data_dir.c_str());
+      return 1;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "granserve: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,702 @@
+#include "server/http/http_server.h"
+
+#include <sys/socket.h>
+
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <regex>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include "core/analysis/control_parameter.h"
+#include "server/http/routes.h"
+#include "server/io/api_errors.h"
+#include "server/io/config_json.h"
+#include "server/http/connection_guard.h"
+#include "server/http/http_query.h"
+#include "server/io/json_reader.h"
+#include "server/sessions/phase_jobs.h"
+#include "server/io/presets.h"
+#include "server/http/request_screen.h"
+#include "server/render/render_worker.h"
+#include "server/render/renderer.h"
+#include "server/sessions/sample_series.h"
+#include "server/sessions/session.h"
+#include "server/sessions/session_manager.h"
+
+#ifndef GRAN_VERSION
+#define GRAN_VERSION "0.0.0"
+#endif
+
+namespace gran {
+
+void send_json(httplib::Response& res, int status, const nlohmann::json& body) {
+  res.status = status;
+  // replace: an error message may quote invalid UTF-8 from a request.
+  res.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
+                  "application/json");
+}
+
+namespace {
+/// Pending connections the kernel queues before accept (was httplib's 5).
+constexpr int kListenBacklog = 1024;
+}  // namespace
+
+namespace {
+
+using nlohmann::json;
+
+constexpr std::uint64_t kMaxRowsPerResponse = 100000;
+constexpr std::uint64_t kRowsPerStreamWrite = 512;
+constexpr auto kStreamPoll = std::chrono::milliseconds(250);
+constexpr auto kStreamKeepalive = std::chrono::seconds(15);
+constexpr auto kRenderTimeout = std::chrono::seconds(30);
+
+void send_error(httplib::Response& res) {
+  const auto [status, body] = current_exception_to_error();
+  send_json(res, status, body);
+}
+
+std::uint64_t parse_uint(const std::string& name, const std::string& text, std::uint64_t lo,
+                         std::uint64_t hi) {
+  std::uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi) {
+    throw ApiError(400, name + " = \"" + text + "\": allowed an integer from " +
+                            std::to_string(lo) + " to " + std::to_string(hi), name);
+  }
+  return v;
+}
+
+std::uint64_t query_uint(const httplib::Request& req, const char* name, std::uint64_t fallback,
+                         std::uint64_t lo, std::uint64_t hi) {
+  if (!req.has_param(name)) return fallback;
+  return parse_uint(name, req.get_param_value(name), lo, hi);
+}
+
+/// A body that must be empty or an empty JSON object.
+void expect_empty_body(const httplib::Request& req) {
+  const json body = parse_json_object(req.body);
+  if (!body.empty()) {
+    throw ApiError(400, "unknown key \"" + body.begin().key() + "\": this call takes no body",
+                   body.begin().key());
+  }
+}
+
+json preset_entry(const std::string& name, const json& doc) {
+  json params = doc;
+  for (const std::string& meta : preset_metadata_keys()) params.erase(meta);
+  json entry = {{"name", name},
+                {"model", doc.value("model", "")},
+                {"figure", doc.value("figure", "")},
+                {"panel", doc.contains("panel") ? doc["panel"] : json()},
+                {"description", doc.value("description", "")},
+                {"paper", doc.value("paper", "")},
+                {"caption", doc.contains("caption") ? doc["caption"] : json::object()},
+                {"reproduces", doc.contains("reproduces") ? doc["reproduces"] : json::array()},
+                {"parameters", params}};
+  if (doc.value("model", "") == "edmd") {
+    const SimConfig config = sim_config_from_json(doc);
+    entry["parameters"] = to_json(config);
+    entry["parameters"].erase("model");
+    entry["derived"] = {{"R", control_parameter_R(config)}, {"drive", drive_json(config)}};
+  } else if (doc.contains("R_MF")) {
+    entry["derived"] = {{"R_MF", doc["R_MF"]}};
+  } else {
+    entry["derived"] = json::object();
+  }
+  return entry;
+}
+
+// SSE framing of one sample: "id: SEQ\ndata: JSON\n\n".
+void append_sse_sample(std::string& out, const SeriesLayout& layout, std::uint64_t seq,
+                       const double* row) {
+  out += "id: ";
+  out += std::to_string(seq);
+  out += "\ndata: ";
+  append_sample_json(out, layout, seq, row);
+  out += "\n\n";
+}
+
+}  // namespace
+
+const char* granserve_version() { return GRAN_VERSION; }
+
+struct HttpServer::Impl {
+  ServerOptions options;
+  std::unique_ptr<PresetStore> presets;
+  std::unique_ptr<SessionManager> sessions;
+  std::unique_ptr<PhaseJobs> phases;
+  std::unique_ptr<RenderWorker> renderer;
+  httplib::Server http;
+  int port = -1;
+  std::atomic<int> streams{0};
+  std::filesystem::path web_root_canonical;
+  int listen_socket = -1;
+  std::unique_ptr<ConnectionGuard> guard;
+  std::atomic<bool> stopping{false};
+
+  // Routes: pattern -> method -> handler; methods not listed answer 405.
+  std::vector<std::pair<std::string, std::map<std::string, Handler>>> routes;
+  // The same, compiled, with 405s filled in: for requests httplib would
+  // refuse before routing (a POST without Content-Length, as `curl -X POST`
+  // sends it).
+  std::vector<std::pair<std::regex, std::map<std::string, Handler>>> dispatch_table;
+
+  void route(const std::string& method, const std::string& pattern, Handler handler);
+  void install_routes();
+  void register_routes();
+  /// Runs the route's handler for `req`; false when no route matches.
+  bool dispatch(const httplib::Request& req, httplib::Response& res) const;
+  int max_streams() const { return std::max(0, options.threads - 2); }
+
+  void stream(const std::shared_ptr<Session>& session, std::uint64_t from,
+              httplib::Response& res);
+};
+
+void HttpServer::Impl::route(const std::string& method, const std::string& pattern,
+                             Handler handler) {
+  for (auto& [p, methods] : routes) {
+    if (p == pattern) {
+      methods[method] = std::move(handler);
+      return;
+    }
+  }
+  routes.push_back({pattern, {{method, std::move(handler)}}});
+}
+
+void HttpServer::Impl::register_routes() {
+  for (const auto& route_entry : routes) {
+    // Named, not a structured binding: lambdas below capture them (clang 14
+    // does not capture structured bindings).
+    const std::string& pattern = route_entry.first;
+    const auto& methods = route_entry.second;
+    std::string allow;
+    for (const auto& [m, h] : methods) allow += (allow.empty() ? "" : ", ") + m;
+    if (methods.count("GET")) allow += ", HEAD";
+    allow += ", OPTIONS";
+    auto wrap = [this](Handler h) {
+      return [h, this](const httplib::Request& req, httplib::Response& res) {
+        guard->handling();
+        try {
+          h(req, res);
+        } catch (...) {
+          send_error(res);
+        }
+      };
+    };
+    auto refuse = [allow](const std::string& method) {
+      return [allow, method](const httplib::Request& req, httplib::Response& res) {
+        res.set_header("Allow", allow);
+        send_json(res, 405, error_body(405, method + " not allowed on " + req.path +
+                                                ": allowed " + allow));
+      };
+    };
+    auto pick = [&](const char* method) {
+      auto it = methods.find(method);
+      return it != methods.end() ? wrap(it->second) : Handler(refuse(method));
+    };
+    std::map<std::string, Handler> all;
+    for (const char* m : {"GET", "POST", "PUT", "PATCH", "DELETE"}) all[m] = pick(m);
+    http.Get(pattern, all["GET"]);
+    http.Post(pattern, all["POST"]);
+    http.Put(pattern, all["PUT"]);
+    http.Patch(pattern, all["PATCH"]);
+    http.Delete(pattern, all["DELETE"]);
+    dispatch_table.push_back({std::regex(pattern), std::move(all)});
+    http.Options(pattern, [allow](const httplib::Request&, httplib::Response& res) {
+      res.set_header("Allow", allow);
+      res.status = 204;
+    });
+  }
+}
+
+bool HttpServer::Impl::dispatch(const httplib::Request& req, httplib::Response& res) const {
+  for (const auto& [re, methods] : dispatch_table) {
+    std::smatch m;
+    if (!std::regex_match(req.path, m, re)) continue;
+    auto it = methods.find(req.method);
+    if (it == methods.end()) return false;
+    httplib::Request copy = req;
+    copy.matches = m;
+    it->second(copy, res);
+    return true;
+  }
+  return false;
+}
+
+void HttpServer::Impl::install_routes() {
+  const std::string sid = "/api/sessions/([^/]+)";
+
+  route("GET", "/api/health", [](const httplib::Request& req, httplib::Response& res) {
+    check_query(req, {});
+    send_json(res, 200, {{"status", "ok"}, {"version", granserve_version()}});
+  });
+
+  route("GET", "/api/openapi.json", [](const httplib::Request& req, httplib::Response& res) {
+    check_query(req, {});
+    res.status = 200;
+    res.set_content(openapi_json_text(), "application/json");
+  });
+
+  route("GET", "/api/presets", [this](const httplib::Request& req, httplib::Response& res) {
+    check_query(req, {});
+    json list = json::array();
+    for (const std::string& name : presets->names()) {
+      list.push_back(preset_entry(name, presets->load(name)));
+    }
+    send_json(res, 200, {{"presets", list}});
+  });
+
+  route("GET", "/api/presets/([^/]+)", [this](const httplib::Request& req,
+                                              httplib::Response& res) {
+    check_query(req, {});
+    const std::string name = req.matches[1];
+    if (!presets->contains(name)) {
+      throw ApiError(404, "no preset \"" + name + "\"; GET /api/presets lists them", "name");
+    }
+    send_json(res, 200, preset_entry(name, presets->load(name)));
+  });
+
+  route("GET", "/api/sessions", [this](const httplib::Request& req, httplib::Response& res) {
+    check_query(req, {});
+    json list = json::array();
+    for (const auto& s : sessions->list()) list.push_back(s->status());
+    send_json(res, 200, {{"sessions", list}, {"max_sessions", sessions->max_sessions()}});
+  });
+
+  route("POST", "/api/sessions", [this](const httplib::Request& req, httplib::Response& res) {
+    check_query(req, {});
+    const json body = parse_json_object(req.body);
+    auto session = sessions->create(body);
+    res.set_header("Location", "/api/sessions/" + session->id());
+    send_json(res, 201, session->describe());
+  });
+
+  route("GET", sid, [this](const httplib::Request& req, httplib::Response& res) {
+    check_query(req, {});
+    send_json(res, 200, sessions->get(req.matches[1])->describe());
+  });
+
+  route("DELETE", sid, [this](const httplib::Request& req, httplib::Response& res) {
+    check_query(req, {});
+    sessions->remove(req.matches[1]);
+    res.status = 204;
+  });
+
+  route("GET", sid + "/config", [this](const httplib::Request& req, httplib::Response& res) {
+    check_query(req, {});
+    const json d = sessions->get(req.matches[1])->describe();
+    send_json(res, 200,
+              {{"config", d["config"]}, {"derived", d["derived"]}, {"live_keys", d["live_keys"]}});
+  });
+
+  route("PATCH", sid + "/config", [this](const httplib::Request& req, httplib::Response& res) {
+    auto session = sessions->get(req.matches[1]);
+    check_query(req, {});
+    const json patch = parse_json_object(req.body);
+    send_json(res, 200, session->patch_config(patch));
+  });
+
+  route("POST", sid + "/run", [this](const httplib::Request& req, httplib::Response& res) {
+    auto session = sessions->get(req.matches[1]);
+    check_query(req, {});
+    const json body = parse_json_object(req.body);
+    std::optional<double> cycles;
+    ObjectReader in(body, "");
+    if (const json* c = in.get("cycles"); c && !c->is_null()) {
+      if (!c->is_number()) {
+        throw ApiError(400, "cycles: expected a number or null, got " + show_json(*c), "cycles");
+      }
+      const double n = c->get<double>();
+      if (!(n > 0.0 && n <= 1e9)) {
+        throw ApiError(400, "cycles = " + show_json(*c) + ": allowed a number in (0, 1e9]",
+                       "cycles");
+      }
+      cycles = n;
+    }
+    in.finish();
+    session->run(cycles);
+    send_json(res, 200, session->status());
+  });
+
+  route("POST", sid + "/pause", [this](const httplib::Request& req, httplib::Response& res) {
+    auto session = sessions->get(req.matches[1]);
+    check_query(req, {});
+    expect_empty_body(req);
+    session->pause();
+    sessions->save(session, std::cerr);  // with --data-dir: a pause is a save point
+    send_json(res, 200, session->status());
+  });
+
+  route("POST", sid + "/reset", [this](const httplib::Request& req, httplib::Response& res) {
+    auto session = sessions->get(req.matches[1]);
+    check_query(req, {});
+    expect_empty_body(req);
+    session->reset();
+    send_json(res, 200, session->status());
+  });
+
+  route("GET", sid + "/occupation", [this](const httplib::Request& req,
+                                           httplib::Response& res) {
+    check_query(req, {"since", "limit", "format"});
+    auto session = sessions->get(req.matches[1]);
+    const std::uint64_t since = query_uint(req, "since", 0, 0, UINT64_MAX / 2);
+    const std::uint64_t limit =
+        query_uint(req, "limit", kMaxRowsPerResponse, 1, kMaxRowsPerResponse);
+    const std::string format = req.has_param("format") ? req.get_param_value("format") : "json";
+    if (format != "json" && format != "csv") {
+      throw ApiError(400, "format = \"" + format + "\": allowed json, csv", "format");
+    }
+    std::vector<double> rows;
+    SeriesLayout layout;
+    const std::uint64_t next = session->copy_rows(since, limit, rows, &layout);
+    const std::size_t width = static_cast<std::size_t>(layout.width());
+    const std::uint64_t n = rows.size() / width;
+    std::string out;
+    out.reserve(n * (format == "csv" ? 120 : 260) + 256);
+    res.set_header("X-Next-Since", std::to_string(next));
+    if (format == "csv") {
+      out += csv_header(layout);
+      for (std::uint64_t i = 0; i < n; ++i) {
+        append_sample_csv(out, layout, since + i, rows.data() + i * width);
+      }
+      res.status = 200;
+      res.set_content(std::move(out), "text/csv");
+      return;
+    }
+    out += "{\"id\":" + json(session->id()).dump() + ",\"model\":\"" +
+           to_string(layout.model) + "\",\"species\":" + json(layout.species).dump() +
+           ",\"samples\":[";
+    for (std::uint64_t i = 0; i < n; ++i) {
+      if (i) out += ',';
+      append_sample_json(out, layout, since + i, rows.data() + i * width);
+    }
+    json changes = json::array();
+    for (const LiveChange& c : session->changes_since(since)) {
+      if (c.seq > next) break;
+      changes.push_back({{"seq", c.seq}, {"t", c.t}, {"cycle", c.cycle}, {"set", c.set}});
+    }
+    out += "],\"next\":" + std::to_string(next) +
+           ",\"total\":" + std::to_string(session->sample_count()) +
+           ",\"changes\":" + changes.dump() + "}";
+    res.status = 200;
+    res.set_content(std::move(out), "application/json");
+  });
+
+  route("GET", sid + "/stream", [this](const httplib::Request& req, httplib::Response& res) {
+    check_query(req, {"since"});
+    auto session = sessions->get(req.matches[1]);
+    std::uint64_t from = query_uint(req, "since", 0, 0, UINT64_MAX / 2);
+    if (req.has_header("Last-Event-ID")) {
+      const std::string last = req.get_header_value("Last-Event-ID");
+      if (!last.empty()) from = parse_uint("Last-Event-ID", last, 0, UINT64_MAX / 2) + 1;
+    }
+    stream(session, from, res);
+  });
+
+  route("GET", sid + "/observables", [this](const httplib::Request& req,
+                                            httplib::Response& res) {
+    check_query(req, {});
+    auto session = sessions->get(req.matches[1]);
+    json body = session->observables();
+    const json status = session->status();
+    body["id"] = session->id();
+    body["t"] = status["t"];
+    body["cycle"] = status["cycle"];
+    send_json(res, 200, body);
+  });
+
+  route("GET", sid + "/snapshot.png", [this](const httplib::Request& req,
+                                             httplib::Response& res) {
+    check_query(req, {"width", "height"});
+    auto session = sessions->get(req.matches[1]);
+    const int width = static_cast<int>(query_uint(req, "width", 800, 1, kMaxRenderSize));
+    const int height = static_cast<int>(query_uint(req, "height", 600, 1, kMaxRenderSize));
+    Snapshot snap = session->snapshot();
+    auto png = renderer->submit(std::move(snap), width, height);
+    if (!png) throw ApiError(503, "the renderer is busy; retry shortly");
+    if (png->wait_for(kRenderTimeout) != std::future_status::ready) {
+      throw ApiError(503, "rendering took longer than 30 s");
+    }
+    res.set_header("Cache-Control", "no-store");
+    res.status = 200;
+    res.set_content(png->get(), "image/png");
+  });
+
+  route("GET", sid + "/state", [this](const httplib::Request& req, httplib::Response& res) {
+    check_query(req, {"samples"});
+    auto session = sessions->get(req.matches[1]);
+    bool with_samples = true;
+    if (req.has_param("samples")) {
+      const std::string v = req.get_param_value("samples");
+      if (v != "true" && v != "false") {
+        throw ApiError(400, "samples = \"" + v + "\": allowed true, false", "samples");
+      }
+      with_samples = v == "true";
+    }
+    send_json(res, 200, session->state_document(with_samples));
+  });
+
+  install_analysis_routes([this](const std::string& m, const std::string& p,
+                                 Handler h) { route(m, p, std::move(h)); }, *sessions);
+  install_phase_routes([this](const std::string& m, const std::string& p,
+                              Handler h) { route(m, p, std::move(h)); }, *phases);
+}
+
+void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint64_t from,
+                              httplib::Response& res) {
+  if (streams.fetch_add(1) >= max_streams()) {
+    streams.fetch_sub(1);
+    // A refused stream frees its connection (and thread) at once, instead of
+    // keeping it alive for the next request.
+    res.set_header("Connection", "close");
+    throw ApiError(503, "too many open streams (" + std::to_string(max_streams()) +
+                            ", --threads - 2); close one or poll /occupation?since=K");
+  }
+  guard->streaming();  // an open stream has no deadline
+  struct Cursor {
+    std::uint64_t next;
+    std::uint64_t version = UINT64_MAX;
+    std::size_t changes = 0;
+    bool started = false;
+    std::chrono::steady_clock::time_point last_write = std::chrono::steady_clock::now();
+    std::vector<double> rows;
+    std::string out;
+  };
+  auto cursor = std::make_shared<Cursor>();
+  cursor->next = from;
+  res.set_header("Cache-Control", "no-cache");
+  res.set_header("X-Accel-Buffering", "no");
+  res.set_chunked_content_provider(
+      "text/event-stream",
+      [this, session, cursor](std::size_t, httplib::DataSink& sink) {
+        Cursor& c = *cursor;
+        if (stopping || session->closed()) {
+          sink.done();
+          return true;
+        }
+        c.out.clear();
+        if (!c.started) {
+          c.out += "retry: 2000\n\n";
+          c.started = true;
+        }
+        auto collect = [&] {
+          const std::uint64_t version = session->version();
+          if (version != c.version) {
+            c.version = version;
+            c.out += "event: status\ndata: " + session->status().dump() + "\n\n";
+            const std::vector<LiveChange> changes = session->changes_since(0);
+            if (changes.size() < c.changes) c.changes = 0;  // reset cleared them
+            for (std::size_t i = c.changes; i < changes.size(); ++i) {
+              const LiveChange& ch = changes[i];
+              c.out += "event: change\ndata: " +
+                       json({{"seq", ch.seq}, {"t", ch.t}, {"cycle", ch.cycle}, {"set", ch.set}})
+                           .dump() +
+                       "\n\n";
+            }
+            c.changes = changes.size();
+          }
+          c.rows.clear();
+          SeriesLayout layout;
+          const std::uint64_t first = c.next;
+          c.next = session->copy_rows(first, kRowsPerStreamWrite, c.rows, &layout);
+          const std::size_t width = static_cast<std::size_t>(layout.width());
+          for (std::uint64_t i = 0; i < c.rows.size() / width; ++i) {
+            append_sse_sample(c.out, layout, first + i, c.rows.data() + i * width);
+          }
+        };
+        collect();
+        if (c.out.empty()) {
+          // Nothing new: wait a little (never for the simulation), then look again.
+          session->wait_for_news(c.next, c.version, kStreamPoll);
+          if (stopping || session->closed()) {
+            sink.done();
+            return true;
+          }
+          collect();
+        }
+        const auto now = std::chrono::steady_clock::now();
+        if (c.out.empty() && now - c.last_write >= kStreamKeepalive) c.out = ": keepalive\n\n";
+        if (c.out.empty()) return true;
+        c.last_write = now;
+        return sink.write(c.out.data(), c.out.size());
+      },
+      [this](bool) { streams.fetch_sub(1); });
+}
+
+HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) {
+  if (options.web_root.empty()) options.web_root = default_web_root().string();
+  if (options.presets_dir.empty()) options.presets_dir = default_presets_dir().string();
+  impl_->options = std::move(options);
+  Impl& s = *impl_;
+  httplib::Server& http = s.http;
+
+  s.presets = std::make_unique<PresetStore>(s.options.presets_dir);
+  if (s.presets->names().empty()) {
+    throw std::runtime_error("--presets " + s.options.presets_dir + ": no *.json presets there");
+  }
+  s.sessions =
+      std::make_unique<SessionManager>(*s.presets, s.options.max_sessions, s.options.data_dir);
+  s.renderer = std::make_unique<RenderWorker>();
+  s.phases = std::make_unique<PhaseJobs>(*s.presets);
+
+  s.sessions->set_limits(static_cast<std::uint64_t>(s.options.max_samples), s.options.max_disks);
+  const int restored = s.sessions->restore_all(std::cerr);
+  if (restored > 0) {
+    std::cerr << "granserve: restored " << restored << " session(s) from "
+              << s.options.data_dir << "\n";
+  }
+  if (s.sessions->size() == 0 && s.options.default_session != "none") {
+    try {
+      s.sessions->create({{"preset", s.options.default_session}});
+    } catch (const std::exception& e) {
+      throw std::runtime_error("--default-session " + s.options.default_session + ": " +
+                               e.what());
+    }
+  }
+  s.sessions->start_autosave(s.options.save_interval, std::cerr);
+
+  // httplib's default socket options add SO_REUSEPORT, with which a second
+  // granserve on a port in use starts too and the kernel splits the
+  // connections between the two. SO_REUSEADDR alone only allows a restart
+  // while old connections linger in TIME_WAIT.
+  http.set_socket_options([&s](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<void*>(&yes), sizeof(yes));
+    s.listen_socket = sock;  // only the listening socket comes through here
+  });
+  http.set_payload_max_length(static_cast<std::size_t>(s.options.max_body_mib) << 20);
+  http.set_keep_alive_timeout(2);
+  // Slow clients are cut by the connection guard (server/http/connection_guard.h).
+  s.guard = std::make_unique<ConnectionGuard>(s.options.threads, ConnectionLimits{});
+  http.new_task_queue = [&s] { return s.guard->make_queue(); };
+  http.set_logger([&s](const httplib::Request&, const httplib::Response&) { s.guard->answered(); });
+
+  s.install_routes();
+  s.register_routes();
+
+  // Static files only from the web root; httplib rejects paths with "..",
+  // and screen_request lets through only the page's own files.
+  if (!http.set_mount_point("/", s.options.web_root)) {
+    throw std::runtime_error("--web-root " + s.options.web_root + ": not a directory");
+  }
+  s.web_root_canonical = std::filesystem::canonical(s.options.web_root);
+
+  // Before httplib reads a body: refuse what RFC 9112 says must be refused,
+  // what would bypass --max-body-mib, and what is no file of the page
+  // (screen_request); then route a POST, PUT or PATCH without
+  // Content-Length, which httplib 0.11 would answer 400 before routing (such
+  // a request has an empty body).
+  http.set_pre_routing_handler([&s](const httplib::Request& req, httplib::Response& res) {
+    s.guard->head_received();
+    if (const std::optional<ApiError> refused = screen_request(req, s.web_root_canonical)) {
+      send_json(res, refused->status(),
+                error_body(refused->status(), refused->what(), refused->field()));
+      res.set_header("Connection", "close");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    const bool bodyless = (req.method == "POST" || req.method == "PUT" || req.method == "PATCH") &&
+                          !req.has_header("Content-Length") &&
+                          !req.has_header("Transfer-Encoding");
+    if (bodyless && s.dispatch(req, res)) return httplib::Server::HandlerResponse::Handled;
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+
+  http.set_exception_handler(
+      [](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+        try {
+          std::rethrow_exception(ep);
+        } catch (...) {
+          send_error(res);
+        }
+      });
+
+  http.set_error_handler([mib = s.options.max_body_mib](const httplib::Request& req,
+                                                          httplib::Response& res) {
+    if (res.status == 404 && res.body.empty()) {
+      send_json(res, 404, error_body(404, "no route for " + req.method + " " + req.path));
+    } else if (res.status == 413) {
+      // httplib limits a body labelled as a form (curl -d's default) to 8
+      // KiB, whatever --max-body-mib says: say which limit was hit.
+      const std::string type = req.get_header_value("Content-Type");
+      const std::size_t length =
+          std::strtoull(req.get_header_value("Content-Length").c_str(), nullptr, 10);
+      if (type.find("application/x-www-form-urlencoded") != std::string::npos &&
+          length <= (static_cast<std::size_t>(mib) << 20)) {
+        send_json(res, 413,
+                  error_body(413, "a body labelled Content-Type: application/x-www-form-urlencoded "
+                                  "(curl -d's default) is limited to 8 KiB; send JSON with "
+                                  "-H 'Content-Type: application/json'"));
+      } else {
+        send_json(res, 413, error_body(413, "request body larger than " + std::to_string(mib) +
+                                              " MiB (granserve --max-body-mib)"));
+      }
+    } else if (res.body.empty()) {
+      send_json(res, res.status, error_body(res.status, "HTTP error " + std::to_string(res.status)));
+    }
+  });
+}
+
+HttpServer::~HttpServer() {
+  stop();
+  // Sessions and phase-diagram jobs stop before the renderer and the presets
+  // they may use.
+  impl_->sessions.reset();
+  impl_->phases.reset();
+}
+
+const ServerOptions& HttpServer::options() const { return impl_->options; }
+SessionManager& HttpServer::sessions() { return *impl_->sessions; }
+int HttpServer::open_streams() const { return impl_->streams.load(); }
+int HttpServer::max_streams() const { return impl_->max_streams(); }
+
+int HttpServer::bind() {
+  Impl& s = *impl_;
+  if (s.options.port == 0) {
+    s.port = s.http.bind_to_any_port(s.options.host.c_str());
+  } else {
+    s.port = s.http.bind_to_port(s.options.host.c_str(), s.options.port) ? s.options.port : -1;
+  }
+  if (s.port < 0) {
+    throw std::runtime_error("cannot listen on " + s.options.host + ":" +
+                             std::to_string(s.options.port) + " (address in use or invalid)");
+  }
+  // httplib 0.11 listens with a backlog of 5 (CPPHTTPLIB_LISTEN_BACKLOG,
+  // compiled into Debian's library): under load the queue overflowed and
+  // clients waited a retransmission (~1 s) or were reset. listen() again on
+  // the listening socket raises the backlog (Linux keeps the socket).
+  if (s.listen_socket >= 0) ::listen(s.listen_socket, kListenBacklog);
+  s.guard->set_port(s.port);
+  return s.port;
+}
+
+void HttpServer::listen() { impl_->http.listen_after_bind(); }
+
+void HttpServer::stop() {
+  if (!impl_) return;
+  impl_->stopping = true;
+  if (impl_->http.is_running()) impl_->http.stop();
+}
+
+void HttpServer::wait_until_ready() const {
+  // httplib 0.11 has no wait_until_ready(); is_running() turns true in listen.
+  while (!impl_->http.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+}
+
+SessionManager::SaveCount HttpServer::save_sessions() {
+  impl_->sessions->pause_all();
+  return impl_->sessions->save_all(std::cerr);
+}
+
+}  // namespace gran

@@ -1,0 +1,40 @@
+// The route table of granserve (docs/api.md): HttpServer owns it, and each
+// resource's file adds its routes through an AddRoute. A handler throws what
+// goes wrong; the table turns it into the JSON error body (api_errors.h).
+//   http_server.cpp      health, openapi, presets, sessions, stream, snapshot
+//   analysis_routes.cpp  /api/sessions/{id}/analysis/...
+//   phase_routes.cpp     /api/phase-diagrams
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+namespace gran {
+
+class SessionManager;
+class PhaseJobs;
+
+using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
+/// Adds one route (method, regex pattern, handler) to the server's table.
+using AddRoute =
+    std::function<void(const std::string& method, const std::string& pattern, Handler)>;
+
+/// Sets the status and `body` as application/json (invalid UTF-8 quoted from
+/// a request is replaced, never thrown on).
+void send_json(httplib::Response& res, int status, const nlohmann::json& body);
+
+/// The analyses of a session. Each handler copies the session's samples
+/// (under the session's lock) or its observables (one copy made by the worker
+/// between chunks) and computes on the HTTP thread: an analysis never runs
+/// on, nor holds up, the simulation's worker thread. `sessions` must outlive
+/// the routes.
+void install_analysis_routes(const AddRoute& route, SessionManager& sessions);
+
+/// POST/GET /api/phase-diagrams and GET/DELETE /api/phase-diagrams/{id};
+/// `jobs` must outlive the routes.
+void install_phase_routes(const AddRoute& route, PhaseJobs& jobs);
+
+}  // namespace gran

@@ -1,0 +1,148 @@
+#include "server/io/config_json.h"
+
+#include <string>
+
+#include "core/edmd/drive.h"
+#include "server/io/json_reader.h"
+#include "server/io/presets.h"
+
+namespace gran {
+
+namespace {
+
+using nlohmann::json;
+
+SpeciesDef read_species(const json& j, const std::string& path) {
+  SpeciesDef s;
+  ObjectReader in(j, path);
+  in.string("name", s.name);
+  in.integer("count", s.count, 0, 10'000'000);
+  in.number("mass", s.mass);
+  in.number("diameter", s.diameter);
+  in.finish();
+  return s;
+}
+
+}  // namespace
+
+void throw_if_invalid(const SimConfig& config) {
+  const std::vector<ConfigIssue> issues = config.validate();
+  if (issues.empty()) return;
+  std::string message;
+  for (const ConfigIssue& issue : issues) {
+    message += (message.empty() ? "" : "; ") + to_string(issue);
+  }
+  throw FieldError(issues.front().field, message);
+}
+
+SimConfig sim_config_from_json(const json& doc) {
+  SimConfig c;
+  ObjectReader in(doc, "");
+  in.ignore(preset_metadata_keys());
+  if (const json* model = in.get("model"); model && *model != "edmd") {
+    throw FieldError("model", "got " + show_json(*model) + ": this reader takes \"edmd\"");
+  }
+  if (const json* list = in.get("species")) {
+    if (!list->is_array() || list->empty()) {
+      throw FieldError("species", "expected a non-empty list of {name, count, mass, diameter}");
+    }
+    c.species.clear();
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      c.species.push_back(read_species((*list)[i], "species." + std::to_string(i)));
+    }
+  }
+  if (const json* box = in.get("box")) {
+    ObjectReader b(*box, "box");
+    b.number("width", c.box.width);
+    b.number("height", c.box.height);
+    b.boolean("periodic_x", c.box.periodic_x);
+    b.boolean("periodic_z", c.box.periodic_z);
+    b.finish();
+  }
+  in.integer("compartments", c.compartments, 1, 64);
+  if (const json* barrier = in.get("barrier")) {
+    ObjectReader b(*barrier, "barrier");
+    b.number("height", c.barrier.height);
+    b.number("thickness", c.barrier.thickness);
+    b.finish();
+  }
+  in.number("gravity", c.gravity);
+  if (const json* rest = in.get("restitution")) {
+    ObjectReader r(*rest, "restitution");
+    const int law = r.choice("law", {"velocity_dependent", "constant"});
+    if (law >= 0) c.restitution.law = static_cast<RestitutionLaw>(law);
+    r.number("r", c.restitution.r);
+    r.number("v0", c.restitution.v0);
+    const int base_law = r.choice("base_law", {"elastic", "constant", "velocity_dependent"});
+    if (base_law >= 0) c.restitution.base_law = static_cast<BaseLaw>(base_law);
+    r.number("base", c.restitution.base);
+    r.finish();
+  }
+  if (const json* drive = in.get("drive")) {
+    ObjectReader d(*drive, "drive");
+    const int wave = d.choice("waveform", {"triangle", "sawtooth", "sine", "none"});
+    if (wave >= 0) c.drive.waveform = static_cast<Waveform>(wave);
+    d.number("amplitude", c.drive.amplitude);
+    d.number("frequency", c.drive.frequency);
+    d.number("scale", c.drive.scale);
+    d.finish();
+  }
+  if (const json* init = in.get("initial")) {
+    ObjectReader i(*init, "initial");
+    i.number("temperature", c.initial.temperature);
+    const int layout = i.choice("layout", {"random", "lattice"});
+    if (layout >= 0) c.initial.layout = static_cast<InitialLayout>(layout);
+    i.finish();
+  }
+  in.unsigned_integer("seed", c.seed);
+  in.finish();
+  throw_if_invalid(c);
+  return c;
+}
+
+json to_json(const SimConfig& c) {
+  json species = json::array();
+  for (const SpeciesDef& s : c.species) {
+    species.push_back({{"name", s.name}, {"count", s.count}, {"mass", s.mass},
+                       {"diameter", s.diameter}});
+  }
+  return {
+      {"model", "edmd"},
+      {"species", species},
+      {"box",
+       {{"width", c.box.width},
+        {"height", c.box.height},
+        {"periodic_x", c.box.periodic_x},
+        {"periodic_z", c.box.periodic_z}}},
+      {"compartments", c.compartments},
+      {"barrier", {{"height", c.barrier.height}, {"thickness", c.barrier.thickness}}},
+      {"gravity", c.gravity},
+      {"restitution",
+       {{"law", to_string(c.restitution.law)},
+        {"r", c.restitution.r},
+        {"v0", c.restitution.v0},
+        {"base_law", to_string(c.restitution.base_law)},
+        {"base", c.restitution.base}}},
+      {"drive",
+       {{"waveform", to_string(c.drive.waveform)},
+        {"amplitude", c.drive.amplitude},
+        {"frequency", c.drive.frequency},
+        {"scale", c.drive.scale}}},
+      {"initial",
+       {{"temperature", c.initial.temperature}, {"layout", to_string(c.initial.layout)}}},
+      {"seed", c.seed},
+  };
+}
+
+json drive_json(const SimConfig& c) {
+  const BaseMotion base = BaseMotion::from(c.drive);
+  return {{"waveform", to_string(c.drive.waveform)},
+          {"frequency", c.drive.frequency},
+          {"amplitude_printed", c.drive.amplitude},
+          {"scale", c.drive.scale},
+          {"amplitude_effective", c.drive.effective_amplitude()},
+          {"base_speed_max", base.max_speed()},
+          {"base_law", to_string(c.restitution.base_law)}};
+}
+
+}  // namespace gran

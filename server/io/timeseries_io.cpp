@@ -1,0 +1,369 @@
+#include "server/io/timeseries_io.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "server/io/json_reader.h"
+
+namespace gran {
+
+namespace {
+
+std::string trim(const std::string& s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  return s.substr(a, b - a);
+}
+
+std::string show(const nlohmann::json& v) {
+  std::string text = v.dump();
+  if (text.size() > 60) text = text.substr(0, 57) + "...";
+  return text;
+}
+
+// Reads a finite number from JSON, or throws naming the key.
+double json_number(const nlohmann::json& v, const std::string& key, const std::string& name,
+                   int line) {
+  if (!v.is_number())
+    throw SeriesReadError(name, line, "\"" + key + "\" must be a number, got " + show(v));
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) throw SeriesReadError(name, line, "\"" + key + "\" is not finite");
+  return x;
+}
+
+double json_count(const nlohmann::json& v, const std::string& key, const std::string& name,
+                  int line) {
+  const double x = json_number(v, key, name, line);
+  if (x < 0.0) throw SeriesReadError(name, line, key + " = " + show(v) + ": a count must be >= 0");
+  return x;
+}
+
+// Parses a whole token as a finite double.
+bool parse_double(const std::string& token, double& out) {
+  if (token.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  out = std::strtod(token.c_str(), &end);
+  return end == token.c_str() + token.size() && errno == 0 && std::isfinite(out);
+}
+
+struct Reader {
+  std::string name;
+  OccupationSeries series;
+  bool have_shape = false;
+  bool have_cycle = false;
+  enum class Kind { kNone, kRun, kMeanField } kind = Kind::kNone;
+  std::vector<double> row;
+
+  void set_shape(int K, int S, int line) {
+    if (!have_shape) {
+      if (K < 1 || S < 1)
+        throw SeriesReadError(name, line, "no compartments or no species in the first sample");
+      series.compartments = K;
+      series.species = S;
+      have_shape = true;
+      return;
+    }
+    if (K != series.compartments || S != series.species)
+      throw SeriesReadError(name, line,
+                            std::to_string(K) + " compartments x " + std::to_string(S) +
+                                " species, but the first sample has " +
+                                std::to_string(series.compartments) + " x " +
+                                std::to_string(series.species));
+  }
+
+  void push(double t, double cycle, bool has_cycle, int line) {
+    if (!series.t.empty() && !(t > series.t.back()))
+      throw SeriesReadError(name, line,
+                            "t = " + std::to_string(t) + " does not increase (previous t = " +
+                                std::to_string(series.t.back()) + ")");
+    if (series.t.empty()) {
+      have_cycle = has_cycle;
+    } else if (has_cycle != have_cycle) {
+      throw SeriesReadError(name, line,
+                            have_cycle ? "\"cycle\" missing (the first sample has one)"
+                                       : "\"cycle\" given but the first sample has none");
+    }
+    series.append(t, row, has_cycle ? cycle : -1.0);
+  }
+
+  void json_line(const std::string& text, int line, bool& summary_seen) {
+    nlohmann::json j;
+    try {
+      j = parse_json_text(text, "invalid JSON");
+    } catch (const FieldError& e) {
+      throw SeriesReadError(name, line, e.what());
+    }
+    if (!j.is_object()) throw SeriesReadError(name, line, "expected a JSON object, got " + show(j));
+    if (summary_seen) throw SeriesReadError(name, line, "data after the {\"summary\": ..} line");
+    if (j.contains("summary")) {
+      summary_seen = true;
+      return;
+    }
+    if (!j.contains("t")) throw SeriesReadError(name, line, "missing \"t\"");
+    const double t = json_number(j["t"], "t", name, line);
+    double cycle = 0.0;
+    const bool has_cycle = j.contains("cycle");
+    if (has_cycle) cycle = json_number(j["cycle"], "cycle", name, line);
+    row.clear();
+    Kind k;
+    if (j.contains("compartments")) {
+      k = Kind::kRun;
+      const nlohmann::json& c = j["compartments"];
+      if (!c.is_array() || c.empty())
+        throw SeriesReadError(name, line,
+                              "\"compartments\" must be a non-empty array, got " + show(c));
+      int S = -1;
+      for (std::size_t a = 0; a < c.size(); ++a) {
+        const std::string key = "compartments[" + std::to_string(a) + "].counts";
+        if (!c[a].is_object() || !c[a].contains("counts"))
+          throw SeriesReadError(name, line, "missing " + key);
+        const nlohmann::json& counts = c[a]["counts"];
+        if (!counts.is_array() || counts.empty())
+          throw SeriesReadError(name, line,
+                                key + " must be a non-empty array, got " + show(counts));
+        if (S >= 0 && static_cast<int>(counts.size()) != S)
+          throw SeriesReadError(name, line,
+                                key + " has " + std::to_string(counts.size()) +
+                                    " species, compartment 0 has " + std::to_string(S));
+        S = static_cast<int>(counts.size());
+        for (std::size_t m = 0; m < counts.size(); ++m)
+          row.push_back(json_count(counts[m], key + "[" + std::to_string(m) + "]", name, line));
+      }
+      set_shape(static_cast<int>(c.size()), S, line);
+    } else if (j.contains("n")) {
+      k = Kind::kMeanField;
+      const nlohmann::json& n = j["n"];
+      if (!n.is_array() || n.empty())
+        throw SeriesReadError(name, line,
+                              "\"n\" must be a non-empty array of arrays, got " + show(n));
+      int S = -1;
+      for (std::size_t a = 0; a < n.size(); ++a) {
+        const std::string key = "n[" + std::to_string(a) + "]";
+        if (!n[a].is_array() || n[a].empty())
+          throw SeriesReadError(name, line, key + " must be a non-empty array, got " + show(n[a]));
+        if (S >= 0 && static_cast<int>(n[a].size()) != S)
+          throw SeriesReadError(name, line,
+                                key + " has " + std::to_string(n[a].size()) +
+                                    " species, n[0] has " + std::to_string(S));
+        S = static_cast<int>(n[a].size());
+        for (std::size_t m = 0; m < n[a].size(); ++m)
+          row.push_back(json_count(n[a][m], key + "[" + std::to_string(m) + "]", name, line));
+      }
+      set_shape(static_cast<int>(n.size()), S, line);
+    } else {
+      throw SeriesReadError(name, line,
+                            "expected \"compartments\" (gransim run) or \"n\" (gransim meanfield)");
+    }
+    if (kind != Kind::kNone && k != kind)
+      throw SeriesReadError(name, line, "mixes gransim run and gransim meanfield lines");
+    kind = k;
+    push(t, cycle, has_cycle, line);
+  }
+};
+
+std::vector<std::string> split_csv(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  std::istringstream is(s);
+  while (std::getline(is, cur, ',')) out.push_back(trim(cur));
+  if (!s.empty() && s.back() == ',') out.push_back("");
+  return out;
+}
+
+}  // namespace
+
+OccupationSeries read_occupation_series(std::istream& in, const std::string& name) {
+  Reader r;
+  r.name = name;
+  std::string text;
+  int line = 0;
+  bool json = false, decided = false, summary_seen = false;
+  int S = 0;
+  while (std::getline(in, text)) {
+    ++line;
+    const std::string s = trim(text);
+    if (s.empty()) continue;
+    if (!decided) {
+      decided = true;
+      json = s[0] == '{';
+      if (!json) {
+        const std::vector<std::string> h = split_csv(s);
+        const std::string expect =
+            "t,left_1,...,left_S,right_1,...,right_S (e.g. t,left_1,left_2,right_1,right_2)";
+        if (h.size() < 3 || h.size() % 2 == 0 || h[0] != "t")
+          throw SeriesReadError(name, line, "CSV header \"" + s + "\": expected " + expect);
+        S = static_cast<int>(h.size() - 1) / 2;
+        for (int m = 0; m < S; ++m) {
+          if (h[1 + m] != "left_" + std::to_string(m + 1) ||
+              h[1 + S + m] != "right_" + std::to_string(m + 1))
+            throw SeriesReadError(name, line, "CSV header \"" + s + "\": expected " + expect);
+        }
+        r.set_shape(2, S, line);
+        continue;
+      }
+    }
+    if (json) {
+      r.json_line(s, line, summary_seen);
+      continue;
+    }
+    const std::vector<std::string> cells = split_csv(s);
+    if (static_cast<int>(cells.size()) != 1 + 2 * S)
+      throw SeriesReadError(
+          name, line,
+          std::to_string(cells.size()) + " columns, the header has " + std::to_string(1 + 2 * S));
+    double t = 0.0;
+    if (!parse_double(cells[0], t))
+      throw SeriesReadError(name, line, "t = \"" + cells[0] + "\" is not a finite number");
+    r.row.clear();
+    for (int c = 1; c <= 2 * S; ++c) {
+      double v = 0.0;
+      const std::string col =
+          c <= S ? "left_" + std::to_string(c) : "right_" + std::to_string(c - S);
+      if (!parse_double(cells[c], v))
+        throw SeriesReadError(name, line, col + " = \"" + cells[c] + "\" is not a finite number");
+      if (v < 0.0)
+        throw SeriesReadError(name, line, col + " = " + cells[c] + ": a count must be >= 0");
+      r.row.push_back(v);
+    }
+    r.push(t, 0.0, false, line);
+  }
+  if (r.series.t.empty()) throw SeriesReadError(name, line, "no samples");
+  return r.series;
+}
+
+OccupationSeries read_occupation_series_file(const std::string& path) {
+  if (path == "-") return read_occupation_series(std::cin, "stdin");
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cannot open " + path + " for reading");
+  return read_occupation_series(f, path);
+}
+
+namespace {
+
+// A histogram object {"lo", "hi", "counts", "underflow"?, "overflow"?}.
+Histogram json_histogram(const nlohmann::json& j, const std::string& where, const std::string& name,
+                         int line, double& outside) {
+  if (!j.is_object()) throw SeriesReadError(name, line, where + ": expected a histogram object");
+  for (const char* key : {"lo", "hi", "counts"})
+    if (!j.contains(key)) throw SeriesReadError(name, line, where + ": missing \"" + key + "\"");
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (it.key() != "lo" && it.key() != "hi" && it.key() != "counts" && it.key() != "underflow" &&
+        it.key() != "overflow")
+      throw SeriesReadError(name, line,
+                            where + ": unknown key \"" + it.key() +
+                                "\" (allowed: lo, hi, counts, underflow, overflow)");
+  Histogram h;
+  h.lo = json_number(j["lo"], where + ".lo", name, line);
+  h.hi = json_number(j["hi"], where + ".hi", name, line);
+  if (!(h.hi > h.lo)) throw SeriesReadError(name, line, where + ": hi must exceed lo");
+  if (!j["counts"].is_array() || j["counts"].size() < 2)
+    throw SeriesReadError(name, line,
+                          where + ": \"counts\" must be an array of at least 2 numbers");
+  for (std::size_t k = 0; k < j["counts"].size(); ++k)
+    h.counts.push_back(
+        json_count(j["counts"][k], where + ".counts[" + std::to_string(k) + "]", name, line));
+  outside = 0.0;
+  for (const char* key : {"underflow", "overflow"})
+    if (j.contains(key)) outside += json_count(j[key], where + "." + key, name, line);
+  return h;
+}
+
+}  // namespace
+
+VelocityInput read_velocity_input(std::istream& in, const std::string& name) {
+  VelocityInput v;
+  std::string text;
+  int line = 0;
+  while (std::getline(in, text)) {
+    ++line;
+    const std::string s = trim(text);
+    if (s.empty() || s[0] == '#') continue;
+    if (s[0] == '{' && v.samples.empty()) {
+      // JSON: the rest of the stream is one object (it may span lines), or
+      // gransim run NDJSON whose last line is the summary.
+      const int first_line = line;
+      std::vector<std::string> lines = {s};
+      std::string more;
+      while (std::getline(in, more)) lines.push_back(more);
+      std::string all;
+      for (const std::string& l : lines) all += l + "\n";
+      // Untrusted text: parse_json_text bounds the depth; a failure here
+      // means "not one JSON document", and the last line is tried as a run's
+      // summary instead.
+      auto parse_or_discard = [](const std::string& text) {
+        try {
+          return parse_json_text(text, "input");
+        } catch (const FieldError&) {
+          return nlohmann::json(nlohmann::json::value_t::discarded);
+        }
+      };
+      nlohmann::json j = parse_or_discard(all);
+      int at = first_line;
+      if (j.is_discarded()) {
+        std::size_t last = lines.size();
+        while (last > 0 && trim(lines[last - 1]).empty()) --last;
+        at = first_line + static_cast<int>(last) - 1;
+        j = parse_or_discard(lines[last - 1]);
+        if (j.is_discarded() || !j.is_object() || !j.contains("summary"))
+          throw SeriesReadError(name, at,
+                                "neither one JSON histogram object nor gransim run NDJSON ending "
+                                "with a {\"summary\": ..} line");
+      }
+      if (j.is_object() && j.contains("summary")) {
+        const nlohmann::json& sum = j["summary"];
+        if (!sum.is_object() || !sum.contains("histograms") || !sum["histograms"].is_object() ||
+            !sum["histograms"].contains("vx"))
+          throw SeriesReadError(name, at, "the summary has no histograms.vx");
+        const nlohmann::json& vx = sum["histograms"]["vx"];
+        if (!vx.is_array() || vx.empty())
+          throw SeriesReadError(name, at, "summary.histograms.vx must be a non-empty array");
+        v.kind = VelocityInput::Kind::kRun;
+        for (std::size_t a = 0; a < vx.size(); ++a) {
+          if (!vx[a].is_array())
+            throw SeriesReadError(name, at,
+                                  "summary.histograms.vx[" + std::to_string(a) +
+                                      "] must be an array (one histogram per species)");
+          v.vx.emplace_back();
+          v.vx_outside.emplace_back();
+          for (std::size_t m = 0; m < vx[a].size(); ++m) {
+            double outside = 0.0;
+            v.vx.back().push_back(json_histogram(
+                vx[a][m],
+                "summary.histograms.vx[" + std::to_string(a) + "][" + std::to_string(m) + "]", name,
+                at, outside));
+            v.vx_outside.back().push_back(outside);
+          }
+        }
+        return v;
+      }
+      v.kind = VelocityInput::Kind::kHistogram;
+      v.histogram = json_histogram(j, "histogram", name, at, v.outside);
+      return v;
+    }
+    double x = 0.0;
+    if (!parse_double(s, x))
+      throw SeriesReadError(name, line,
+                            "\"" + (s.size() > 40 ? s.substr(0, 37) + "..." : s) +
+                                "\" is not a velocity (one finite number a line)");
+    v.samples.push_back(x);
+  }
+  if (v.samples.empty()) throw SeriesReadError(name, line, "no velocity samples");
+  return v;
+}
+
+VelocityInput read_velocity_input_file(const std::string& path) {
+  if (path == "-") return read_velocity_input(std::cin, "stdin");
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cannot open " + path + " for reading");
+  return read_velocity_input(f, path);
+}
+
+}  // namespace gran

@@ -1,0 +1,51 @@
+// Off-screen pictures of a Snapshot: OSMesa (software OpenGL, no GPU, no
+// display) draws the box, the base at its current height, the barriers and
+// the disks; libpng encodes the pixels.
+//
+// Style follows the paper's snapshots: species 0 (light) as open circles,
+// species 1 (heavy) filled black, further species filled in distinct colours.
+// The picture keeps the box's aspect ratio, centred with margins. Edges are
+// anti-aliased by a feathered alpha ring one pixel wide around every shape
+// (OSMesa has no multisampling).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "core/edmd/snapshot.h"
+
+namespace gran {
+
+/// Largest width or height render_snapshot_png() accepts, in pixels.
+inline constexpr int kMaxRenderSize = 4096;
+
+/// An RGB colour, components in [0, 1].
+using Rgb = std::array<float, 3>;
+
+/// The colour disks of `species` are drawn in (species 0 is its outline).
+Rgb species_colour(std::uint16_t species);
+
+/// Where world coordinates (cm) land in a width x height picture of a
+/// snapshot, in image pixels (origin at the top left, y down; pixel (i, j)
+/// covers [i, i+1) x [j, j+1)). One scale for both axes.
+struct PixelMap {
+  double scale = 1.0;  ///< pixels per cm
+  double x0 = 0.0;     ///< image x of world x = 0
+  double y0 = 0.0;     ///< image y of world z = 0
+  double z_lo = 0.0;   ///< lowest world z in view (below the base's band)
+  double x(double world_x) const { return x0 + scale * world_x; }
+  double y(double world_z) const { return y0 - scale * world_z; }
+};
+
+/// The mapping render_snapshot_png() uses for this snapshot and size.
+PixelMap snapshot_pixel_map(const Snapshot& snapshot, int width, int height);
+
+/// Renders `snapshot` to a width x height RGB PNG and returns its bytes.
+/// Throws std::invalid_argument naming the size when width or height is
+/// outside 1..kMaxRenderSize, std::runtime_error when OSMesa or libpng fails.
+/// Thread-safe: each calling thread gets its own OSMesa context (kept for
+/// its next calls, destroyed when the thread ends).
+std::string render_snapshot_png(const Snapshot& snapshot, int width, int height);
+
+}  // namespace gran

@@ -1,0 +1,13 @@
+# gran_sessions: what granserve holds between requests. No HTTP: errors are
+# domain errors (server/io/api_errors.h) that server/http maps to statuses.
+add_library(gran_sessions STATIC
+  sample_series.cpp
+  session_engine.cpp
+  mean_field_engine.cpp
+  session.cpp
+  session_manager.cpp
+  phase_jobs.cpp
+)
+target_link_libraries(gran_sessions PUBLIC gran_io granular_core PRIVATE gran_warnings)
+gran_layer(gran_sessions server/sessions
+  ALLOW core/util core/edmd core/meanfield core/analysis server/io FORBID ${GRAN_IO_FORBID})

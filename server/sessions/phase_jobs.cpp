@@ -1,0 +1,239 @@
+// Eigen (through core/meanfield/phase_diagram.h) before httplib (through
+// server/sessions/phase_jobs.h): <resolv.h>, which httplib pulls in, defines a macro
+// _res, a name Eigen's headers use.
+#include "core/meanfield/phase_diagram.h"
+#include "server/io/mean_field_json.h"
+
+#include "server/sessions/phase_jobs.h"
+
+#include <algorithm>
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <exception>
+#include <string>
+#include <utility>
+
+#include "server/io/api_errors.h"
+#include "server/io/json_reader.h"
+
+namespace gran {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+struct PhaseJobs::Job {
+  std::uint64_t number = 0;
+  std::string id, preset;
+  json doc;  // the resolved document (preset + config)
+  PhaseSweep sweep;
+  std::atomic<int> runs{0};
+  std::atomic<bool> cancel{false};
+  std::string state = "queued";  // queued | running | done | failed | cancelled
+  std::string error;
+  nlohmann::ordered_json result;
+  Clock::time_point started;
+  double seconds = 0.0;
+};
+
+namespace {
+
+/// The body's document: the preset (a mean-field one) with `config` merged
+/// in as a JSON merge patch, as POST /api/sessions does.
+json resolve_document(const PresetStore& presets, const json& body, std::string& preset) {
+  ObjectReader in(body, "");
+  in.string("preset", preset);
+  json doc;
+  if (!preset.empty()) {
+    if (!presets.contains(preset)) {
+      throw ApiError(400,
+                     "preset = \"" + preset + "\": no such preset; GET /api/presets lists them",
+                     "preset");
+    }
+    doc = presets.load(preset);
+    const std::string model = doc.value("model", "");
+    if (model != "meanfield") {
+      throw ApiError(400,
+                     "preset = \"" + preset +
+                         "\": a phase diagram needs a mean-field preset "
+                         "(phase1, phase2, or mft_solut-* with a config.sweep); this one is \"" +
+                         model + "\"",
+                     "preset");
+    }
+  } else {
+    doc = {{"model", "meanfield"}};
+  }
+  if (const json* config = in.get("config")) {
+    if (!config->is_object()) throw FieldError("config", "expected an object of preset keys");
+    if (config->contains("model") && (*config)["model"] != "meanfield") {
+      throw FieldError("config.model", "got " + show_json((*config)["model"]) +
+                                           ": phase diagrams are of the mean-field model");
+    }
+    doc.merge_patch(*config);
+  }
+  in.finish();
+  return doc;
+}
+
+/// The sweep of `doc` within the server's bounds; ApiError 400 naming the
+/// config key.
+PhaseSweep server_sweep(const json& doc) {
+  PhaseSweep sweep;
+  try {
+    sweep = phase_sweep_from_json(doc);
+  } catch (const FieldError& e) {
+    // The grid's range is gransim phase's; the server's bound is lower.
+    const bool grid = e.field() == "sweep.nx" || e.field() == "sweep.ny";
+    throw ApiError(400,
+                   "config." + std::string(e.what()) +
+                       (grid ? " (on the server at most " + std::to_string(kMaxPhaseGrid) + ")"
+                             : ""),
+                   "config" + (e.field().empty() ? "" : "." + e.field()));
+  }
+  for (const auto& [name, n] : {std::pair{"nx", sweep.nx}, std::pair{"ny", sweep.ny}}) {
+    if (n > kMaxPhaseGrid) {
+      throw ApiError(400,
+                     std::string("config.sweep.") + name + " = " + std::to_string(n) +
+                         ": allowed at most " + std::to_string(kMaxPhaseGrid) +
+                         " on the server (gransim phase takes up to 1024)",
+                     std::string("config.sweep.") + name);
+    }
+  }
+  // One thread unless the body asks: the sessions share the cores.
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if (!doc["sweep"].contains("threads")) {
+    sweep.threads = 1;
+  } else if (sweep.threads > cores) {
+    throw ApiError(400,
+                   "config.sweep.threads = " + std::to_string(sweep.threads) +
+                       ": allowed 0 (all cores) to " + std::to_string(cores),
+                   "config.sweep.threads");
+  }
+  return sweep;
+}
+
+}  // namespace
+
+PhaseJobs::PhaseJobs(const PresetStore& presets, int max_jobs)
+    : presets_(presets), max_jobs_(max_jobs) {
+  worker_ = std::thread([this] { worker_main(); });
+}
+
+PhaseJobs::~PhaseJobs() {
+  {
+    std::lock_guard lock(mu_);
+    stopping_ = true;
+    for (auto& [n, job] : jobs_) job->cancel = true;
+  }
+  cv_.notify_all();
+  worker_.join();
+}
+
+json PhaseJobs::create(const json& body) {
+  if (!body.is_object()) throw ApiError(400, "expected a JSON object");
+  auto job = std::make_shared<Job>();
+  job->doc = resolve_document(presets_, body, job->preset);
+  job->sweep = server_sweep(job->doc);
+  std::lock_guard lock(mu_);
+  if (static_cast<int>(jobs_.size()) >= max_jobs_) {
+    throw ApiError(429, "too many phase-diagram jobs: " + std::to_string(max_jobs_) +
+                            " are kept; DELETE /api/phase-diagrams/{id} one that is done");
+  }
+  job->number = next_number_++;
+  job->id = "p" + std::to_string(job->number);
+  jobs_[job->number] = job;
+  queue_.push_back(job);
+  cv_.notify_all();
+  return status_locked(*job, false);
+}
+
+std::shared_ptr<PhaseJobs::Job> PhaseJobs::find_locked(const std::string& id) const {
+  std::uint64_t n = 0;
+  const char* first = id.data() + 1;
+  const char* last = id.data() + id.size();
+  if (id.size() > 1 && id[0] == 'p') {
+    const auto [end, ec] = std::from_chars(first, last, n);
+    if (ec == std::errc() && end == last) {
+      if (auto it = jobs_.find(n); it != jobs_.end()) return it->second;
+    }
+  }
+  throw ApiError(404, "no phase diagram \"" + id + "\"; GET /api/phase-diagrams lists them", "id");
+}
+
+json PhaseJobs::get(const std::string& id) const {
+  std::lock_guard lock(mu_);
+  return status_locked(*find_locked(id), true);
+}
+
+json PhaseJobs::list() const {
+  std::lock_guard lock(mu_);
+  json list = json::array();
+  for (const auto& [n, job] : jobs_) list.push_back(status_locked(*job, false));
+  return list;
+}
+
+void PhaseJobs::remove(const std::string& id) {
+  std::lock_guard lock(mu_);
+  const std::shared_ptr<Job> job = find_locked(id);
+  job->cancel = true;  // a running job stops before its next run
+  jobs_.erase(job->number);
+  std::erase(queue_, job);
+}
+
+json PhaseJobs::status_locked(const Job& job, bool with_result) const {
+  const int grid_runs = job.sweep.nx * job.sweep.ny;
+  const int runs = job.runs.load();
+  const double seconds = job.state == "running"
+                             ? std::chrono::duration<double>(Clock::now() - job.started).count()
+                             : job.seconds;
+  json s = {{"id", job.id},
+            {"state", job.state},
+            {"preset", job.preset.empty() ? json() : json(job.preset)},
+            {"figure", job.doc.contains("figure") ? job.doc["figure"] : json()},
+            {"axis", to_string(job.sweep.axis)},
+            {"grid", {{"nx", job.sweep.nx}, {"ny", job.sweep.ny}}},
+            {"threads", job.sweep.threads},
+            {"progress",
+             {{"runs", runs},
+              {"grid_runs", grid_runs},
+              {"grid_fraction", std::min(1.0, static_cast<double>(runs) / grid_runs)}}},
+            {"seconds", seconds},
+            {"error", job.error.empty() ? json() : json(job.error)}};
+  if (with_result && job.state == "done") s["result"] = job.result;
+  return s;
+}
+
+void PhaseJobs::worker_main() {
+  std::unique_lock lock(mu_);
+  for (;;) {
+    cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+    if (stopping_) return;
+    const std::shared_ptr<Job> job = queue_.front();
+    queue_.pop_front();
+    job->state = "running";
+    job->started = Clock::now();
+    PhaseSweep sweep = job->sweep;
+    sweep.runs_done = &job->runs;
+    sweep.cancel = &job->cancel;
+    lock.unlock();
+
+    std::string error;
+    nlohmann::ordered_json result;
+    bool cancelled = false;
+    try {
+      result = phase_document_json(compute_phase_diagram(sweep), job->preset, job->doc);
+    } catch (const PhaseSweepCancelled&) {
+      cancelled = true;
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+
+    lock.lock();
+    job->seconds = std::chrono::duration<double>(Clock::now() - job->started).count();
+    job->state = cancelled ? "cancelled" : error.empty() ? "done" : "failed";
+    job->error = error;
+    job->result = std::move(result);
+  }
+}
+
+}  // namespace gran

@@ -1,0 +1,69 @@
+// Mean-field phase diagrams over REST (docs/api.md, "Phase diagrams"):
+// POST /api/phase-diagrams queues a job (the body like POST /api/sessions:
+// "preset" and a "config" merge patch, the document needing a "sweep"); one
+// worker thread runs the jobs in the order they came, each with
+// compute_phase_diagram() (core/meanfield/phase_diagram.h); GET
+// /api/phase-diagrams/{id} gives the state, the progress and, once done, the
+// document `gransim phase` writes. The grid is bounded (kMaxPhaseGrid a side)
+// and so is the number of jobs kept (429 beyond; DELETE frees one, cancelling
+// it if it runs).
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "server/io/presets.h"
+
+namespace gran {
+
+/// Grid points a side of a server-run phase diagram (gransim phase: 1024).
+inline constexpr int kMaxPhaseGrid = 64;
+/// Jobs kept at once (queued, running or finished).
+inline constexpr int kMaxPhaseJobs = 8;
+
+class PhaseJobs {
+ public:
+  explicit PhaseJobs(const PresetStore& presets, int max_jobs = kMaxPhaseJobs);
+  /// Cancels the running job and joins the worker.
+  ~PhaseJobs();
+  PhaseJobs(const PhaseJobs&) = delete;
+  PhaseJobs& operator=(const PhaseJobs&) = delete;
+
+  /// Validates `body` and queues the job; returns its status. ApiError 400
+  /// naming the field, 429 when max_jobs jobs are kept.
+  nlohmann::json create(const nlohmann::json& body);
+  /// The job's status (with "result" once done); ApiError 404.
+  nlohmann::json get(const std::string& id) const;
+  /// Every job's status, without results.
+  nlohmann::json list() const;
+  /// Forgets the job, cancelling it if it runs; ApiError 404.
+  void remove(const std::string& id);
+
+  int max_jobs() const { return max_jobs_; }
+
+ private:
+  struct Job;
+  void worker_main();
+  nlohmann::json status_locked(const Job& job, bool with_result) const;
+  std::shared_ptr<Job> find_locked(const std::string& id) const;
+
+  const PresetStore& presets_;
+  const int max_jobs_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  std::map<std::uint64_t, std::shared_ptr<Job>> jobs_;  // by number, p1 first
+  std::deque<std::shared_ptr<Job>> queue_;
+  std::uint64_t next_number_ = 1;
+  bool stopping_ = false;
+  std::thread worker_;
+};
+
+}  // namespace gran

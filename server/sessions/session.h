@@ -1,0 +1,190 @@
+// One simulation (edmd or meanfield) that advances on its own worker thread,
+// never on the caller's. It runs a requested number of cycles or until
+// paused; the live keys (drive.amplitude, drive.frequency, restitution.r; for
+// the mean field R_MF, eta and r) change while it runs and the change is in
+// the time series. Every sample is kept, so results can be read after a run.
+//
+// Threads: only the worker touches the engine. Callers post tasks to it
+// (snapshot, observables, config changes, save) and wait for the result,
+// which takes at most one chunk of work (about kChunkSeconds). The time
+// series and the status are read under the session's mutex, never waiting for
+// the engine: a slow reader never slows the simulation.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/edmd/snapshot.h"
+#include "server/sessions/sample_series.h"
+#include "server/sessions/session_engine.h"
+
+namespace gran {
+
+enum class SessionState { kIdle, kRunning, kPaused, kFinished, kFailed };
+const char* to_string(SessionState state);
+
+/// Every sample ever taken, in blocks so that appending never moves old rows.
+class RowStore {
+ public:
+  explicit RowStore(int width = 1) : width_(width) {}
+  int width() const { return width_; }
+  std::uint64_t size() const { return size_; }
+  void clear(int width);
+  /// Appends whole rows (`values.size()` a multiple of width()).
+  void append(const std::vector<double>& values);
+  /// Copies rows [first, last) to `out` (appended).
+  void copy(std::uint64_t first, std::uint64_t last, std::vector<double>& out) const;
+
+ private:
+  static constexpr std::uint64_t kBlockRows = 4096;
+  int width_;
+  std::uint64_t size_ = 0;
+  std::vector<std::vector<double>> blocks_;
+};
+
+/// A change of live keys while the session had run: where it lands in the
+/// series (the first sample taken under it) and what it set.
+struct LiveChange {
+  std::uint64_t seq = 0;  ///< index of the first sample taken after the change
+  double t = 0.0;
+  double cycle = 0.0;
+  nlohmann::json set;  ///< the live keys' new values
+};
+
+class Session {
+ public:
+  /// Takes ownership of a fresh engine; starts the worker thread.
+  Session(std::string id, std::string preset, EngineSpec spec,
+          std::unique_ptr<SessionEngine> engine);
+  /// Rebuilds a session from state_document(); throws ApiError 400 naming
+  /// the bad field. A session that was running comes back paused.
+  static std::unique_ptr<Session> restore(std::string id, const nlohmann::json& doc);
+  /// Stops and joins the worker.
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  const std::string& id() const { return id_; }
+  SessionModel model() const { return spec_.model; }
+  SessionState state() const;
+
+  /// Status: state, t, cycle, events, events per second, progress of the
+  /// requested run, the number of samples, an error if it failed.
+  nlohmann::json status() const;
+  /// status() plus the full config, derived quantities and live changes.
+  nlohmann::json describe() const;
+
+  /// Runs `cycles` more cycles; without cycles resumes a paused run that had
+  /// cycles left, else runs until paused. ApiError 409 when running or failed.
+  void run(std::optional<double> cycles);
+  /// ApiError 409 unless running.
+  void pause();
+  /// Back to t = 0 with the current config (live changes included) and the
+  /// same seed; clears the series.
+  void reset();
+  /// Applies a partial config (preset keys). Before the first run any key may
+  /// change (the engine is rebuilt); afterwards only live keys (else 409
+  /// naming the key). Returns describe().
+  nlohmann::json patch_config(const nlohmann::json& patch);
+
+  // The time series.
+  SeriesLayout layout() const;
+  std::uint64_t sample_count() const;
+  /// Copies rows [first, min(first + max, count)); returns the first index
+  /// after the copy.
+  std::uint64_t copy_rows(std::uint64_t first, std::uint64_t max, std::vector<double>& out,
+                          SeriesLayout* layout = nullptr) const;
+  /// Live changes with seq >= first_seq.
+  std::vector<LiveChange> changes_since(std::uint64_t first_seq) const;
+  /// Bumps whenever the state changes (run, pause, finish, failure, reset).
+  std::uint64_t version() const;
+  /// Waits until there are more than `known_samples` samples, the version
+  /// differs from `known_version`, the session closes, or `timeout` passes.
+  void wait_for_news(std::uint64_t known_samples, std::uint64_t known_version,
+                     std::chrono::milliseconds timeout) const;
+  bool closed() const;
+
+  // Copies out of the engine, made on the worker thread.
+  /// ApiError 409 for models without particles.
+  Snapshot snapshot();
+  nlohmann::json observables();
+  /// The engine's energy windows (EnergyWindows; `unavailable` says why a
+  /// session has none).
+  EnergyWindows energy_windows();
+  /// Everything to rebuild the session: config, engine state (base64), the
+  /// series (unless with_samples is false), live changes, run progress.
+  nlohmann::json state_document(bool with_samples = true);
+
+  /// What a state_document() now would differ by from an earlier one: the
+  /// version, the events, the samples, the live changes and the config.
+  /// Equal fingerprints mean nothing to save again.
+  std::string fingerprint() const;
+
+  /// Stops the worker; later calls that need it throw ApiError 404.
+  void close();
+
+  /// The most samples the session keeps (--max-samples): a run that reaches
+  /// it pauses (at most one chunk, kMaxSamplesPerChunk samples, past it),
+  /// `limit` in the status says so, and run() answers 409.
+  void set_sample_limit(std::uint64_t max_samples);
+
+ private:
+  Session(std::string id, std::string preset, EngineSpec spec);
+  void start_worker(std::unique_ptr<SessionEngine> engine);
+  void worker_main();
+  /// Runs `fn(engine)` on the worker thread and returns its result.
+  template <class Fn>
+  auto on_worker(Fn fn) -> decltype(fn(std::declval<SessionEngine&>()));
+  void refresh_cache_locked(const SessionEngine& engine);
+  nlohmann::json status_locked() const;
+  bool fresh_locked() const;
+
+  const std::string id_;
+  const std::string preset_;
+  EngineSpec spec_;  // model, sample_every; config as last rebuilt
+
+  mutable std::mutex mu_;
+  mutable std::condition_variable work_cv_;  // wakes the worker
+  mutable std::condition_variable news_cv_;  // wakes readers
+  std::vector<std::function<void()>> tasks_;
+  std::unique_ptr<SessionEngine> engine_;  // touched by the worker only once started
+  std::thread worker_;
+  bool closing_ = false;
+  bool in_chunk_ = false;  // the worker is advancing the engine (outside mu_)
+
+  SessionState state_ = SessionState::kIdle;
+  std::string error_;
+  std::uint64_t version_ = 0;
+  std::optional<double> requested_cycles_;  // of the current or last run
+  double start_cycle_ = 0.0;
+  double target_cycle_ = 0.0;  // +inf: until paused
+  RowStore rows_;
+  SeriesLayout layout_;
+  std::vector<LiveChange> changes_;
+  // Cached from the engine after each chunk (read without the engine).
+  double t_ = 0.0, cycle_ = 0.0;
+  std::uint64_t events_ = 0;
+  nlohmann::json config_cache_, derived_cache_;
+  std::vector<std::string> live_keys_;
+  double events_per_second_ = 0.0;
+  double run_wall_seconds_ = 0.0;  // of the current or last run
+  double cpu_seconds_ = 0.0;       // worker CPU time since t = 0 (or the restore)
+  std::uint64_t budget_ = 20000;  // events per chunk, adapted to kChunkSeconds
+  std::uint64_t max_samples_ = UINT64_MAX;
+};
+
+/// Wall time one chunk of work aims at: bounds how long a caller waits.
+inline constexpr double kChunkSeconds = 0.02;
+
+}  // namespace gran

@@ -1,0 +1,392 @@
+#include "server/io/presets.h"
+#include "server/sessions/session_manager.h"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <ostream>
+#include <sstream>
+
+#include "core/edmd/simulation.h"
+#include "server/io/api_errors.h"
+#include "server/io/atomic_file.h"
+#include "server/io/json_reader.h"
+
+namespace gran {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+// In the data dir beside sessions/: the number of the next session id.
+constexpr const char* kNextIdFile = "next-session-number";
+}  // namespace
+
+std::uint64_t session_number(const std::string& id) {
+  if (id.size() < 2 || id.size() > 19 || id[0] != 's') return 0;
+  std::uint64_t n = 0;
+  for (std::size_t i = 1; i < id.size(); ++i) {
+    if (id[i] < '0' || id[i] > '9') return 0;
+    n = n * 10 + static_cast<std::uint64_t>(id[i] - '0');
+  }
+  return n;
+}
+
+SessionManager::SessionManager(const PresetStore& presets, int max_sessions,
+                               std::string data_dir)
+    : presets_(presets), max_sessions_(max_sessions), data_dir_(std::move(data_dir)) {
+  if (!data_dir_.empty()) {
+    std::error_code ec;
+    fs::create_directories(fs::path(data_dir_) / "sessions", ec);
+    if (ec) {
+      throw std::runtime_error("--data-dir " + data_dir_ + ": cannot create " +
+                               (fs::path(data_dir_) / "sessions").string() + ": " + ec.message());
+    }
+  }
+}
+
+SessionManager::~SessionManager() {
+  {
+    std::lock_guard lock(autosave_mu_);
+    autosave_stop_ = true;
+  }
+  autosave_cv_.notify_all();
+  if (autosave_.joinable()) autosave_.join();
+  pause_all();
+}
+
+std::string SessionManager::next_id_locked() {
+  std::string id = "s";  // (not "s" + ...: GCC 12 warns a false -Wrestrict there)
+  id += std::to_string(next_number_++);
+  return id;
+}
+
+void SessionManager::reserve_slot_locked() const {
+  if (static_cast<int>(sessions_.size()) + pending_ >= max_sessions_) {
+    throw ApiError(429, "at most " + std::to_string(max_sessions_) +
+                            " sessions (--max-sessions); delete one first");
+  }
+}
+
+namespace {
+
+/// The preset-style document of a create request: preset, then overrides.
+EngineSpec resolve_spec(const PresetStore& presets, const json& body, std::string& preset) {
+  ObjectReader in(body, "");
+  const int model = in.choice("model", {"edmd", "meanfield"});
+  in.string("preset", preset);
+  json doc;
+  if (!preset.empty()) {
+    doc = presets.load(preset);
+    const std::string preset_model = doc.value("model", "");
+    if (model >= 0 && preset_model != (model == 0 ? "edmd" : "meanfield")) {
+      throw FieldError("model", std::string("got \"") + (model == 0 ? "edmd" : "meanfield") +
+                                    "\" but preset \"" + preset + "\" is \"" + preset_model + "\"");
+    }
+  } else {
+    doc = {{"model", model == 1 ? "meanfield" : "edmd"}};
+  }
+  EngineSpec spec;
+  spec.model = doc["model"] == "meanfield" ? SessionModel::kMeanField : SessionModel::kEdmd;
+  for (const std::string& meta : preset_metadata_keys())
+    if (meta != "model") doc.erase(meta);
+  if (const json* config = in.get("config")) {
+    if (!config->is_object()) throw FieldError("config", "expected an object of preset keys");
+    if (config->contains("model") && (*config)["model"] != doc["model"]) {
+      throw FieldError("config.model", "got " + show_json((*config)["model"]) +
+                                           ": the model is set by \"model\" or the preset");
+    }
+    doc.merge_patch(*config);
+  }
+  if (const json* seed = in.get("seed")) {
+    if (!seed->is_number_unsigned() &&
+        !(seed->is_number_integer() && seed->get<long long>() >= 0)) {
+      throw FieldError("seed", "expected an integer >= 0, got " + show_json(*seed));
+    }
+    if (spec.model == SessionModel::kMeanField) {
+      throw FieldError("seed", "the mean-field model is deterministic: no seed");
+    }
+    doc["seed"] = *seed;
+  }
+  in.number("sample_every", spec.sample_every);
+  in.finish();
+  doc.erase("model");
+  spec.config = std::move(doc);
+  return spec;
+}
+
+}  // namespace
+
+void SessionManager::set_limits(std::uint64_t max_samples, long long max_disks) {
+  std::lock_guard lock(mu_);
+  max_samples_ = max_samples;
+  max_disks_ = max_disks;
+}
+
+namespace {
+
+// The disks a config asks for, from its species counts (before anything is
+// allocated for them); `field` names where the config sits.
+void check_disks(const json& config, long long max_disks, const std::string& field) {
+  if (!config.is_object() || !config.contains("species") || !config["species"].is_array()) return;
+  long long total = 0;
+  for (const json& s : config["species"]) {
+    if (s.is_object() && s.contains("count") && s["count"].is_number_integer()) {
+      total += std::max<long long>(0, s["count"].get<long long>());
+    }
+  }
+  if (total > max_disks) {
+    throw ApiError(400,
+                   field + ".species: " + std::to_string(total) + " disks in all; allowed at most " +
+                       std::to_string(max_disks) + " (--max-disks)",
+                   field + ".species");
+  }
+}
+
+}  // namespace
+
+std::shared_ptr<Session> SessionManager::create(const json& body) {
+  if (!body.is_object()) throw ApiError(400, "expected a JSON object");
+  std::string id;
+  {
+    std::lock_guard lock(mu_);
+    reserve_slot_locked();
+    ++pending_;
+    id = next_id_locked();
+  }
+  try {
+    std::shared_ptr<Session> session;
+    if (body.contains("state")) {
+      if (body.size() != 1) {
+        for (auto it = body.begin(); it != body.end(); ++it) {
+          if (it.key() != "state") {
+            throw ApiError(400, it.key() + ": not allowed beside \"state\" (a saved session "
+                                           "brings its own config)", it.key());
+          }
+        }
+      }
+      if (body["state"].is_object() && body["state"].contains("config")) {
+        check_disks(body["state"]["config"], max_disks_, "state.config");
+      }
+      session = Session::restore(id, body["state"]);
+    } else {
+      std::string preset;
+      EngineSpec spec = resolve_spec(presets_, body, preset);  // errors name top-level keys
+      if (spec.model == SessionModel::kEdmd) check_disks(spec.config, max_disks_, "config");
+      std::unique_ptr<SessionEngine> engine;
+      try {
+        engine = make_engine(spec);
+      } catch (const FieldError& e) {
+        // Keys inside the merged document are the config's keys.
+        const std::string field = "config" + (e.field().empty() ? "" : "." + e.field());
+        throw ApiError(400, "config." + std::string(e.what()), field);
+      } catch (const ConfigError& e) {
+        const std::string field = e.issues().empty() ? "config" : "config." + e.issues()[0].field;
+        throw ApiError(400, std::string("config: ") + e.what(), field);
+      }
+      spec.config = engine->config();
+      session = std::make_shared<Session>(id, preset, spec, std::move(engine));
+    }
+    {
+      std::lock_guard lock(mu_);
+      --pending_;
+      session->set_sample_limit(max_samples_);
+      sessions_[session_number(id)] = session;
+    }
+    if (!data_dir_.empty()) {
+      // Persisted at once: a crash right after a 201 keeps the session and
+      // never gives its id out again.
+      save(session, std::cerr);
+      std::lock_guard lock(persist_mu_);
+      save_next_id(std::cerr);
+    }
+    return session;
+  } catch (...) {
+    std::lock_guard lock(mu_);
+    --pending_;
+    // A refused request does not use up an id (unless a later one was given
+    // out meanwhile): ids stay s1, s2, ... in the order sessions were made.
+    if (session_number(id) + 1 == next_number_) --next_number_;
+    throw;
+  }
+}
+
+std::shared_ptr<Session> SessionManager::get(const std::string& id) const {
+  std::lock_guard lock(mu_);
+  auto it = sessions_.find(session_number(id));
+  if (it == sessions_.end() || it->second->id() != id) {
+    throw ApiError(404, "no session \"" + id + "\"", "id");
+  }
+  return it->second;
+}
+
+std::vector<std::shared_ptr<Session>> SessionManager::list() const {
+  std::lock_guard lock(mu_);
+  std::vector<std::shared_ptr<Session>> out;
+  for (const auto& [n, s] : sessions_) out.push_back(s);
+  return out;
+}
+
+void SessionManager::remove(const std::string& id) {
+  std::shared_ptr<Session> session;
+  {
+    std::lock_guard lock(mu_);
+    auto it = sessions_.find(session_number(id));
+    if (it == sessions_.end() || it->second->id() != id) {
+      throw ApiError(404, "no session \"" + id + "\"", "id");
+    }
+    session = std::move(it->second);
+    sessions_.erase(it);
+  }
+  session->close();  // outside the lock: joins the worker
+  if (!data_dir_.empty()) {
+    std::lock_guard lock(persist_mu_);
+    std::error_code ec;
+    fs::remove(fs::path(data_dir_) / "sessions" / (id + ".json"), ec);
+    saved_fingerprint_.erase(id);
+    save_next_id(std::cerr);
+  }
+}
+
+std::size_t SessionManager::size() const {
+  std::lock_guard lock(mu_);
+  return sessions_.size();
+}
+
+void SessionManager::pause_all() {
+  for (const auto& s : list()) {
+    try {
+      if (s->state() == SessionState::kRunning) s->pause();
+    } catch (const ApiError&) {
+      // finished in the meantime
+    }
+  }
+}
+
+int SessionManager::restore_all(std::ostream& log) {
+  if (data_dir_.empty()) return 0;
+  const fs::path dir = fs::path(data_dir_) / "sessions";
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".json") {
+      files.push_back(entry.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  // The next id survives a restart, so that an id deleted before it is never
+  // given to a new session (a script holding it would reach a stranger).
+  {
+    std::ifstream in(fs::path(data_dir_) / kNextIdFile);
+    std::uint64_t n = 0;
+    if (in >> n) {
+      std::lock_guard lock(mu_);
+      next_number_ = std::max<std::uint64_t>(next_number_, n);
+    }
+  }
+  int restored = 0;
+  for (const fs::path& file : files) {
+    const std::string id = file.stem().string();
+    try {
+      if (session_number(id) == 0) throw std::runtime_error("not a session id");
+      json doc = read_json_file(file);
+      if (doc.is_object() && doc.contains("config")) check_disks(doc["config"], max_disks_, "config");
+      std::shared_ptr<Session> session = Session::restore(id, doc);
+      std::lock_guard lock(mu_);
+      const std::string print = session->fingerprint();
+      session->set_sample_limit(max_samples_);
+      sessions_[session_number(id)] = std::move(session);
+      next_number_ = std::max(next_number_, session_number(id) + 1);
+      saved_fingerprint_[id] = print;
+      ++restored;
+    } catch (const std::exception& e) {
+      fs::path bad = file;
+      bad += ".unreadable";
+      fs::rename(file, bad, ec);
+      log << "granserve: cannot restore " << file.string() << ": " << e.what() << " (kept as "
+          << bad.string() << ")\n";
+    }
+  }
+  return restored;
+}
+
+bool SessionManager::save_locked(const std::shared_ptr<Session>& session, std::ostream& log) {
+  const fs::path file = fs::path(data_dir_) / "sessions" / (session->id() + ".json");
+  {
+    std::lock_guard lock(mu_);
+    const auto it = sessions_.find(session_number(session->id()));
+    if (it == sessions_.end() || it->second != session) return true;  // deleted meanwhile
+  }
+  try {
+    const std::string print = session->fingerprint();
+    const std::string text = session->state_document(true).dump();
+    write_file_atomically(file, text);
+    saved_fingerprint_[session->id()] = print;
+    return true;
+  } catch (const ApiError& e) {
+    if (e.status() == 404) return true;  // closed while being saved: it was deleted
+    log << "granserve: cannot save session " << session->id() << " to " << file.string() << ": "
+        << e.what() << " (the last saved copy is kept)\n";
+  } catch (const std::exception& e) {
+    log << "granserve: cannot save session " << session->id() << " to " << file.string() << ": "
+        << e.what() << " (the last saved copy is kept)\n";
+  }
+  return false;
+}
+
+bool SessionManager::save(const std::shared_ptr<Session>& session, std::ostream& log) {
+  if (data_dir_.empty()) return true;
+  std::lock_guard lock(persist_mu_);
+  return save_locked(session, log);
+}
+
+void SessionManager::save_next_id(std::ostream& log) {
+  std::uint64_t next = 0;
+  {
+    std::lock_guard lock(mu_);
+    next = next_number_;
+  }
+  try {
+    write_file_atomically(fs::path(data_dir_) / kNextIdFile, std::to_string(next) + "\n");
+  } catch (const std::exception& e) {
+    log << "granserve: " << e.what()
+        << ": ids of deleted sessions may be given again after a restart\n";
+  }
+}
+
+SessionManager::SaveCount SessionManager::save_all(std::ostream& log) {
+  SaveCount count;
+  if (data_dir_.empty()) return count;
+  std::lock_guard lock(persist_mu_);
+  for (const auto& session : list()) {
+    if (save_locked(session, log)) {
+      ++count.saved;
+    } else {
+      ++count.failed;
+    }
+  }
+  save_next_id(log);
+  return count;
+}
+
+void SessionManager::start_autosave(double seconds, std::ostream& log) {
+  if (data_dir_.empty() || autosave_.joinable()) return;
+  if (!(seconds > 0.0)) throw std::invalid_argument("autosave interval must be > 0 s");
+  autosave_ = std::thread([this, seconds, &log] {
+    std::unique_lock wait(autosave_mu_);
+    while (!autosave_cv_.wait_for(wait, std::chrono::duration<double>(seconds),
+                                  [this] { return autosave_stop_; })) {
+      wait.unlock();
+      for (const auto& session : list()) {
+        std::lock_guard lock(persist_mu_);
+        const auto it = saved_fingerprint_.find(session->id());
+        if (it != saved_fingerprint_.end() && it->second == session->fingerprint()) continue;
+        save_locked(session, log);
+      }
+      wait.lock();
+    }
+  });
+}
+
+}  // namespace gran

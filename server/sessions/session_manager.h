@@ -1,0 +1,107 @@
+// The sessions of one granserve: ids, the --max-sessions bound, and
+// persistence to --data-dir, restored at the next start with the same ids.
+//
+// WHAT IS SAVED WHEN (docs/api.md, "Limits and guarantees"). Every file is
+// written atomically (server/io/atomic_file.h): a failed save keeps the last good
+// copy. A session is saved when it is created (or restored) and when it is
+// paused; its file is removed when it is deleted; the next id is saved with
+// each creation and deletion. While sessions run, the autosave thread saves
+// every session whose state changed since its last save, every
+// `autosave_seconds` of wall time, so a crash or a SIGKILL loses at most that
+// interval of a run. On a clean stop every session is saved once more.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <iosfwd>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "server/io/presets.h"
+#include "server/sessions/session.h"
+
+namespace gran {
+
+class SessionManager {
+ public:
+  /// `data_dir` empty: nothing is persisted.
+  SessionManager(const PresetStore& presets, int max_sessions, std::string data_dir);
+  ~SessionManager();
+  SessionManager(const SessionManager&) = delete;
+  SessionManager& operator=(const SessionManager&) = delete;
+
+  /// POST /api/sessions: {"model", "preset", "config", "seed", "sample_every"}
+  /// or {"state": state_document()}. Throws ApiError 400 naming the key,
+  /// 429 when max_sessions sessions exist.
+  std::shared_ptr<Session> create(const nlohmann::json& body);
+  /// Throws ApiError 404.
+  std::shared_ptr<Session> get(const std::string& id) const;
+  /// Sorted by creation.
+  std::vector<std::shared_ptr<Session>> list() const;
+  /// Closes and forgets; throws ApiError 404.
+  void remove(const std::string& id);
+  std::size_t size() const;
+  int max_sessions() const { return max_sessions_; }
+
+  /// Bounds on what one session may hold (--max-samples, --max-disks); new
+  /// and restored sessions get them. A creation with more disks is a 400.
+  void set_limits(std::uint64_t max_samples, long long max_disks);
+
+  /// Loads data_dir/sessions/*.json; an unreadable file is reported to `log`
+  /// and renamed *.json.unreadable (never deleted). Returns how many came back.
+  int restore_all(std::ostream& log);
+
+  struct SaveCount {
+    int saved = 0;
+    int failed = 0;  ///< each reported to the log; their old files are kept
+  };
+  /// Writes every session to data_dir/sessions/ID.json (atomically) and the
+  /// next id. Never removes a file of a listed session.
+  SaveCount save_all(std::ostream& log);
+  /// Saves one session now (e.g. after a pause); false (and a line in `log`)
+  /// when it could not be written. Nothing without a data dir.
+  bool save(const std::shared_ptr<Session>& session, std::ostream& log);
+  /// Starts the autosave thread (with a data dir only): every `seconds` of
+  /// wall time, each session whose state changed since its last save is
+  /// saved. Stopped by the destructor.
+  void start_autosave(double seconds, std::ostream& log);
+  /// Stops every worker (sessions stay listed for save_all()).
+  void pause_all();
+
+ private:
+  std::string next_id_locked();
+  void reserve_slot_locked() const;
+
+  const PresetStore& presets_;
+  const int max_sessions_;
+  const std::string data_dir_;
+  mutable std::mutex mu_;
+  std::map<std::uint64_t, std::shared_ptr<Session>> sessions_;  // by number: creation order
+  std::uint64_t next_number_ = 1;
+  int pending_ = 0;  // creations in progress (slots reserved)
+  std::uint64_t max_samples_ = UINT64_MAX;
+  long long max_disks_ = 1LL << 62;
+  // Persistence: file writes and removals are serialized by persist_mu_, and
+  // a session is written only while it is still listed, so a save racing a
+  // DELETE never brings the deleted session back.
+  bool save_locked(const std::shared_ptr<Session>& session, std::ostream& log);
+  void save_next_id(std::ostream& log);
+  std::mutex persist_mu_;
+  std::map<std::string, std::string> saved_fingerprint_;  // id -> what its file holds
+  std::thread autosave_;
+  std::mutex autosave_mu_;
+  std::condition_variable autosave_cv_;
+  bool autosave_stop_ = false;
+};
+
+/// "s12" -> 12; 0 when `id` is not of that form.
+std::uint64_t session_number(const std::string& id);
+
+}  // namespace gran

@@ -1,0 +1,192 @@
+// gransim's shared flags for the model document (server/cli/cli_model.cpp):
+// --preset / --config / --set parsing, the loading and model checks with
+// their messages, and run, meanfield and phase going through them.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "server/cli/cli.h"
+#include "server/io/json_reader.h"
+
+namespace gran {
+int run_main(const std::vector<std::string>& args);
+int meanfield_main(const std::vector<std::string>& args);
+int phase_main(const std::vector<std::string>& args);
+}  // namespace gran
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Args = std::vector<std::string>;
+
+const char* kUsage = "usage: test\n";
+
+// Returns the message of the UsageError `f` throws ("" if none).
+template <class F>
+std::string usage_error(F&& f) {
+  try {
+    f();
+  } catch (const gran::UsageError& e) {
+    return e.message;
+  }
+  return "";
+}
+
+template <class F>
+std::string field_error(F&& f, std::string* field = nullptr) {
+  try {
+    f();
+  } catch (const gran::FieldError& e) {
+    if (field) *field = e.field();
+    return e.what();
+  }
+  return "";
+}
+
+fs::path temp_file(const std::string& name) {
+  return fs::temp_directory_path() / ("gran_cli_model_test_" + name);
+}
+
+std::vector<json> read_lines(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<json> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(json::parse(line));
+  return lines;
+}
+
+TEST(CliModel, ParseTakesModelFlagsInOrderAndHandsTheRestToTheCommand) {
+  gran::ModelArgs model;
+  std::vector<std::string> seen;
+  const auto flag = [&](const std::string& a, const gran::ArgValue& value) {
+    if (a != "--out") return false;
+    seen.push_back(value());
+    return true;
+  };
+  ASSERT_TRUE(gran::parse_command_args(
+      {"--set", "a.b=1", "--preset", "p", "--out", "f", "--set", "c=2"}, kUsage, model, flag));
+  EXPECT_EQ(model.preset, "p");
+  EXPECT_FALSE(model.config.has_value());
+  EXPECT_EQ(model.sets, (Args{"a.b=1", "c=2"}));  // applied in the order given
+  EXPECT_EQ(seen, Args{"f"});
+  EXPECT_EQ(model.sources(), 1);
+}
+
+TEST(CliModel, ParseErrorsCarryTheFlagAndTheUsage) {
+  const auto none = [](const std::string&, const gran::ArgValue&) { return false; };
+  const auto out = [](const std::string& a, const gran::ArgValue& value) {
+    if (a == "--out") value();
+    return a == "--out";
+  };
+  gran::ModelArgs model;
+  EXPECT_EQ(usage_error([&] { gran::parse_command_args({"--bogus"}, kUsage, model, none); }),
+            std::string("unknown argument '--bogus'\n") + kUsage);
+  EXPECT_EQ(usage_error([&] { gran::parse_command_args({"--set"}, kUsage, model, none); }),
+            std::string("--set needs a value\n") + kUsage);
+  EXPECT_EQ(usage_error([&] { gran::parse_command_args({"--out"}, kUsage, model, out); }),
+            std::string("--out needs a value\n") + kUsage);
+  // --help wins over what follows it: the command prints its usage, exits 0.
+  testing::internal::CaptureStdout();
+  EXPECT_FALSE(gran::parse_command_args({"--help", "--bogus"}, kUsage, model, none));
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), kUsage);
+}
+
+TEST(CliModel, LoadsAPresetAndAppliesTheSets) {
+  gran::ModelArgs model;
+  model.preset = "mft_solut-A";
+  model.sets = {"R_MF=12", "species.1.mass=4", "R_MF=24"};
+  const json doc = gran::load_model_document(model, "meanfield");
+  EXPECT_EQ(doc["R_MF"], 24);  // the later assignment wins
+  EXPECT_EQ(doc["species"][1]["mass"], 4);
+  EXPECT_EQ(doc["figure"], "mft_solut");
+
+  model.sets = {"species.7.mass=4"};  // no such list item
+  std::string field;
+  EXPECT_NE(field_error([&] { gran::load_model_document(model, "meanfield"); }, &field), "");
+  EXPECT_EQ(field, "species.7");
+}
+
+TEST(CliModel, LoadsAConfigFileWithoutAModelKeyAsEdmd) {
+  const fs::path file = temp_file("config.json");
+  std::ofstream(file) << R"({"gravity": 500.0})";
+  gran::ModelArgs model;
+  model.config = file.string();
+  model.sets = {"seed=3"};
+  const json doc = gran::load_model_document(model, "edmd");
+  EXPECT_EQ(doc, json({{"gravity", 500.0}, {"seed", 3}}));
+  // The mean-field commands need the model named.
+  EXPECT_EQ(
+      field_error([&] { gran::load_model_document(model, "meanfield"); }),
+      "model: " + file.string() + ": not a mean-field document (model must be \"meanfield\")");
+  fs::remove(file);
+}
+
+TEST(CliModel, LoadErrorsNameTheSourceAndTheModel) {
+  gran::ModelArgs model;
+  EXPECT_EQ(usage_error([&] { gran::load_model_document(model, "meanfield"); }),
+            "give exactly one of --preset NAME or --config FILE.json");
+  model.preset = "panels4-A";
+  model.config = "x.json";
+  EXPECT_EQ(usage_error([&] { gran::load_model_document(model, "meanfield"); }),
+            "give exactly one of --preset NAME or --config FILE.json");
+  model.config.reset();
+  std::string field;
+  EXPECT_EQ(field_error([&] { gran::load_model_document(model, "meanfield"); }, &field),
+            "model: preset panels4-A: not a mean-field document (model must be \"meanfield\")");
+  EXPECT_EQ(field, "model");
+  model.preset = "mft_solut-A";
+  EXPECT_EQ(field_error([&] { gran::load_model_document(model, "edmd"); }),
+            "model: got \"meanfield\": gransim run needs an \"edmd\" config (use gransim "
+            "meanfield for mean-field presets)");
+}
+
+TEST(CliModel, RunTakesItsDocumentThroughTheSharedFlags) {
+  EXPECT_EQ(usage_error([] {
+              gran::run_main({"--events", "10"});
+            }).rfind("give exactly one of --preset, --config, --load-state\n", 0),
+            0u);
+  EXPECT_EQ(usage_error([] {
+              gran::run_main({"--preset", "snapshot", "--load-state", "s", "--events", "1"});
+            }).rfind("give exactly one of --preset, --config, --load-state\n", 0),
+            0u);
+  const fs::path out = temp_file("run.ndjson");
+  ASSERT_EQ(gran::run_main({"--preset", "snapshot", "--set", "drive.frequency=40", "--seed", "7",
+                            "--events", "3000", "--out", out.string()}),
+            0);
+  const std::vector<json> lines = read_lines(out);
+  ASSERT_FALSE(lines.empty());
+  const json& summary = lines.back()["summary"];
+  EXPECT_EQ(summary["events"], 3000);  // the budget stops the run exactly
+  EXPECT_EQ(summary["events_total"], 3000);
+  fs::remove(out);
+}
+
+TEST(CliModel, MeanfieldAndPhaseTakeTheirDocumentThroughTheSharedFlags) {
+  const fs::path out = temp_file("mf.ndjson");
+  ASSERT_EQ(gran::meanfield_main({"--preset", "mft_solut-A", "--set", "R_MF=12", "--t-end", "4",
+                                  "--dt", "1", "--out", out.string()}),
+            0);
+  const std::vector<json> lines = read_lines(out);
+  ASSERT_GE(lines.size(), 2u);
+  // The --set reached the model: the summary reports the overridden R_MF.
+  EXPECT_DOUBLE_EQ(lines.back()["summary"]["R_MF"].get<double>(), 12.0);
+  fs::remove(out);
+
+  EXPECT_EQ(field_error([] {
+              gran::phase_main({"--preset", "panels4-A"});
+            }),
+            "model: preset panels4-A: not a mean-field document (model must be \"meanfield\")");
+  EXPECT_EQ(usage_error([] {
+              gran::phase_main({"--preset", "phase1", "--grid", "3"});
+            }),
+            "--grid = 3: allowed NX,NY");
+  EXPECT_EQ(
+      usage_error([] { gran::phase_main({"--config"}); }).rfind("--config needs a value\n", 0), 0u);
+}
+
+}  // namespace

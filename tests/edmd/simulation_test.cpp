@@ -1,0 +1,230 @@
+// System-level behaviour of the event-driven engine (core/edmd/simulation.h).
+#include "core/edmd/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include "core/edmd/predict.h"
+
+#include <cmath>
+
+namespace gran {
+namespace {
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
+// Elastic disks under gravity on a static base, with a barrier.
+SimConfig elastic_gravity_config() {
+  SimConfig c;
+  c.species = {{"light", 40, 6.545e-2, 0.5}, {"heavy", 20, 5.236e-1, 0.5}};
+  c.box.width = 10.0;
+  c.box.height = 10.0;
+  c.compartments = 2;
+  c.barrier.height = 3.0;
+  c.restitution.law = RestitutionLaw::kConstant;
+  c.restitution.r = 1.0;
+  c.drive.waveform = Waveform::kNone;
+  c.drive.frequency = 0.0;
+  c.initial.temperature = 2000.0;
+  c.seed = 3;
+  return c;
+}
+
+SamplingDef every_second() {
+  SamplingDef s;
+  s.dt = 1.0;
+  return s;
+}
+
+// Elastic periodic disks, no gravity, area fraction phi.
+SimConfig periodic_config(int n, double phi) {
+  SimConfig c;
+  c.species = {{"a", n / 2, 1.0, 0.5}, {"b", n - n / 2, 3.0, 0.5}};
+  const double side = std::sqrt(n * M_PI * 0.25 * 0.25 / phi);
+  c.box = {side, side, true, true};
+  c.compartments = 1;
+  c.gravity = 0.0;
+  c.restitution.law = RestitutionLaw::kConstant;
+  c.restitution.r = 1.0;
+  c.drive.waveform = Waveform::kNone;
+  c.drive.frequency = 0.0;
+  c.initial.temperature = 1.0;
+  c.seed = 5;
+  return c;
+}
+
+// The issue asks for 1e7 events; that takes a few seconds in Release, so the
+// sanitized build (about 10x slower) runs 1e6 of the same test.
+TEST(Simulation, ElasticGravityStaticBaseConservesEnergy) {
+  Simulation sim(elastic_gravity_config(), every_second());
+  const double e0 = sim.total_energy();
+  const std::uint64_t target = kSanitized ? 1000000 : 10000000;
+  sim.advance(kNever, target);
+  ASSERT_EQ(sim.events(), target);
+  // Round-off of ~1e-16 per event accumulates as a random walk (~1e-13 after
+  // 1e7 events); 1e-10 is the issue's bound and catches any real leak (a
+  // missed or wrong collision changes the energy at the 1e-3 level).
+  EXPECT_LT(std::fabs(sim.total_energy() - e0), 1e-10 * std::fabs(e0));
+  const Observables o = sim.observables();
+  EXPECT_EQ(o.energy_injected, 0.0);
+  EXPECT_EQ(o.energy_dissipated, 0.0);
+  EXPECT_TRUE(sim.check_invariants().empty());
+}
+
+TEST(Simulation, PeriodicElasticConservesMomentumAndEnergy) {
+  Simulation sim(periodic_config(400, 0.3), every_second());
+  double px0 = 0, pz0 = 0;
+  sim.momentum(px0, pz0);
+  const double e0 = sim.total_energy();
+  sim.advance(kNever, 2000000);
+  double px = 0, pz = 0;
+  sim.momentum(px, pz);
+  // Momentum scale: sum of |m v| ~ N sqrt(m T) ~ 400 x 1.4; each collision
+  // conserves it to round-off (1e-16 relative), summed over 2e6 events.
+  const double scale = 400 * std::sqrt(3.0);
+  EXPECT_NEAR(px, px0, 1e-10 * scale);
+  EXPECT_NEAR(pz, pz0, 1e-10 * scale);
+  EXPECT_LT(std::fabs(sim.total_energy() - e0), 1e-10 * e0);
+  EXPECT_TRUE(sim.check_invariants().empty());
+  // Pressure is reported for the fully periodic box, and is above the ideal
+  // gas value N T / A (hard disks repel).
+  const Observables o = sim.observables();
+  const double area = sim.config().box.width * sim.config().box.height;
+  EXPECT_GT(o.pressure, e0 / area);
+}
+
+TEST(Simulation, SameSeedGivesBitIdenticalRuns) {
+  SimConfig c;  // the paper's Section V defaults, vibrated, inelastic
+  c.box.width = 40.0;
+  Simulation a(c), b(c);
+  a.advance(100 / 47.0);
+  b.advance(100 / 47.0);
+  EXPECT_EQ(a.events(), b.events());
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+  c.seed = 2;
+  Simulation d(c);
+  d.advance(100 / 47.0);
+  EXPECT_NE(a.state_hash(), d.state_hash());
+}
+
+TEST(Simulation, ChunkedAdvanceGivesTheSameBits) {
+  SimConfig c;
+  c.box.width = 40.0;
+  Simulation a(c), b(c);
+  a.advance(50 / 47.0);
+  for (int k = 1; k <= 10; ++k) b.advance(5.0 * k / 47.0);
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+  // An event budget stops exactly there.
+  Simulation e(c);
+  EXPECT_EQ(e.advance(kNever, 12345), StopReason::kEventBudget);
+  EXPECT_EQ(e.events(), 12345u);
+}
+
+TEST(Simulation, VibratedRunClosesTheEnergyBudget) {
+  SimConfig c;
+  c.box.width = 40.0;
+  Simulation sim(c);
+  sim.advance(300 / 47.0);
+  const Observables o = sim.observables();
+  EXPECT_GT(o.energy_injected, 0.0);
+  EXPECT_GT(o.energy_dissipated, 0.0);
+  EXPECT_GT(o.base_collisions, 0u);
+  const double change = o.energy_now - o.energy_initial;
+  // Exact bookkeeping: only round-off of the sums (~1e-16 x terms) remains.
+  EXPECT_NEAR(o.energy_injected - o.energy_dissipated, change,
+              1e-10 * (o.energy_injected + std::fabs(o.energy_initial)));
+  EXPECT_TRUE(sim.check_invariants().empty());
+}
+
+TEST(Simulation, SamplesOncePerCycleWithCountsOfEveryDisk) {
+  SimConfig c;
+  c.box.width = 40.0;
+  Simulation sim(c);
+  sim.advance(10.0 / 47.0 + 1e-9);
+  const auto s = sim.take_samples();
+  ASSERT_EQ(s.size(), 10u);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    EXPECT_NEAR(s[k].cycle, k + 1.0, 1e-9);
+    int total = 0;
+    for (const auto& comp : s[k].counts) {
+      for (int n : comp) total += n;
+    }
+    EXPECT_EQ(total, 90);
+    EXPECT_GT(s[k].kinetic_total, 0.0);
+  }
+  EXPECT_TRUE(sim.take_samples().empty());
+}
+
+TEST(Simulation, DriveChangeWaitsForTheMeanHeightAndKeepsTheBaseContinuous) {
+  SimConfig c;
+  c.box.width = 40.0;
+  c.drive.waveform = Waveform::kTriangle;  // the printed reading's wave
+  c.drive.scale = 1.0;
+  Simulation sim(c);
+  const double t1 = 10.3 / 47.0;  // phase 0.3: the base is above z = 0
+  sim.advance(t1);
+  sim.set_drive(0.3, 30.0);
+  // The triangle next passes z = 0 at phase 0.5: until then the old wave.
+  sim.advance(10.45 / 47.0);
+  const double z_before = sim.snapshot().base_z;
+  EXPECT_NEAR(z_before, 0.2 * (2 - 4 * 0.45), 1e-9);
+  double last = z_before;
+  double t = sim.time();
+  for (int k = 0; k < 200; ++k) {
+    t += 1e-4;
+    sim.advance(t);
+    const double z = sim.snapshot().base_z;
+    // Continuous: never jumps more than the faster of the old and new speeds
+    // (4 A nu: 37.6 and 36 cm/s) times dt.
+    EXPECT_LE(std::fabs(z - last), 4 * 0.2 * 47.0 * 1e-4 * 1.001 + 1e-12);
+    last = z;
+  }
+  EXPECT_EQ(sim.config().drive.frequency, 30.0);
+  EXPECT_TRUE(sim.check_invariants().empty());
+  EXPECT_THROW(sim.set_drive(-1.0, 30.0), ConfigError);
+  EXPECT_THROW(sim.set_restitution(1.5), ConfigError);
+}
+
+TEST(Simulation, BadConfigNamesTheField) {
+  SimConfig c;
+  c.species[1].mass = -1.0;
+  try {
+    Simulation sim(c);
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    ASSERT_FALSE(e.issues().empty());
+    EXPECT_EQ(e.issues()[0].field, "species.1.mass");
+  }
+  SimConfig dense = periodic_config(400, 0.3);
+  dense.box.width = 1.2;  // too narrow for three cells of periodic grid
+  EXPECT_THROW(Simulation(dense, every_second()), ConfigError);
+}
+
+// Constant restitution r = 0.1 without gravity: the homogeneous cooling
+// state collapses (events pile up at a finite time). The engine must say so
+// with StalledError, not hang.
+TEST(Simulation, InelasticCollapseThrowsStalled) {
+  SimConfig c = periodic_config(200, 0.45);
+  c.restitution.r = 0.1;
+  Simulation sim(c, every_second());
+  bool stalled = false;
+  try {
+    sim.advance(kNever, 50000000);
+  } catch (const StalledError& e) {
+    stalled = true;
+    EXPECT_NE(std::string(e.what()).find("stalled"), std::string::npos);
+  }
+  EXPECT_TRUE(stalled) << "ran " << sim.events() << " events to t = " << sim.time();
+}
+
+}  // namespace
+}  // namespace gran

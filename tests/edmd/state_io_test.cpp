@@ -1,0 +1,213 @@
+// Save/restore of the whole engine state (core/edmd/state_io.h via Simulation).
+#include "core/edmd/state_io.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+#include <vector>
+#include <limits>
+#include <sstream>
+
+#include "core/edmd/event_queue.h"
+#include "core/edmd/simulation.h"
+
+namespace gran {
+namespace {
+
+SimConfig vibrated() {
+  SimConfig c;  // the paper's Section V defaults
+  c.box.width = 40.0;
+  c.seed = 9;
+  return c;
+}
+
+TEST(StateIo, RestoredRunContinuesBitIdentically) {
+  Simulation a(vibrated());
+  a.advance(150 / 47.0);
+  std::stringstream saved;
+  a.save(saved);
+  a.advance(300 / 47.0);
+  const auto tail_a = a.take_samples();
+
+  Simulation b = Simulation::load(saved);
+  EXPECT_EQ(b.time(), 150 / 47.0);
+  b.advance(300 / 47.0);
+  const auto tail_b = b.take_samples();
+
+  EXPECT_EQ(a.events(), b.events());
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+  // The samples match bit for bit; the 150 taken before the save were still
+  // queued in the engine, so they are part of the saved state too.
+  ASSERT_EQ(tail_a.size(), 300u);
+  ASSERT_EQ(tail_b.size(), 300u);
+  for (std::size_t k = 0; k < tail_b.size(); ++k) {
+    EXPECT_EQ(tail_a[k].t, tail_b[k].t);
+    EXPECT_EQ(tail_a[k].kinetic_total, tail_b[k].kinetic_total);
+    EXPECT_EQ(tail_a[k].counts, tail_b[k].counts);
+  }
+  // Observers too: the tallies continue from the saved values.
+  const Observables oa = a.observables(), ob = b.observables();
+  EXPECT_EQ(oa.energy_injected, ob.energy_injected);
+  EXPECT_EQ(oa.energy_dissipated, ob.energy_dissipated);
+  EXPECT_EQ(oa.collisions, ob.collisions);
+  EXPECT_EQ(oa.profiles.density, ob.profiles.density);
+  EXPECT_EQ(oa.temperature, ob.temperature);
+}
+
+// The base law and the drive scale are part of the state: a restored run
+// continues under the same drive.
+TEST(StateIo, SavesTheBaseLawAndTheDriveScale) {
+  SimConfig c = vibrated();
+  c.restitution.base_law = BaseLaw::kVelocityDependent;
+  c.drive.scale = 0.35;
+  Simulation a(c);
+  a.advance(50 / 47.0);
+  std::stringstream saved;
+  a.save(saved);
+  const Simulation b = Simulation::load(saved);
+  EXPECT_EQ(b.config().restitution.base_law, BaseLaw::kVelocityDependent);
+  EXPECT_EQ(b.config().drive.scale, 0.35);
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+}
+
+// A version-1 state (before the base law and the scale) still loads: its base
+// was elastic unless restitution.base said otherwise, and its scale 1. The
+// v1 text is made from a v2 save by dropping the two config fields.
+TEST(StateIo, ReadsVersionOneStates) {
+  for (double base : {1.0, 0.8}) {
+    SimConfig c = vibrated();
+    c.drive.scale = 1.0;
+    c.restitution.base_law = base == 1.0 ? BaseLaw::kElastic : BaseLaw::kConstant;
+    c.restitution.base = base;
+    Simulation a(c);
+    a.advance(20 / 47.0);
+    std::stringstream saved;
+    a.save(saved);
+    std::istringstream in(saved.str());
+    std::vector<std::string> tok;
+    for (std::string t; in >> t;) tok.push_back(t);
+    ASSERT_EQ(tok[0], "gransim-state");
+    ASSERT_EQ(tok[1], "2");
+    tok[1] = "1";
+    const auto cfg = std::find(tok.begin(), tok.end(), "@config") - tok.begin();
+    const std::size_t species = std::stoul(tok[cfg + 1]);
+    // After the species: width height px pz compartments bh bt g law r v0 base
+    // wave amplitude frequency | base_law scale | temperature layout seed.
+    const std::size_t at = cfg + 2 + 4 * species + 15;
+    tok.erase(tok.begin() + at, tok.begin() + at + 2);
+    std::string v1;
+    for (const std::string& t : tok) v1 += t + (t.rfind('@', 0) == 0 ? "\n" : " ");
+    std::istringstream v1in(v1);
+    const Simulation b = Simulation::load(v1in);
+    EXPECT_EQ(b.config().restitution.base_law, c.restitution.base_law);
+    EXPECT_EQ(b.config().drive.scale, 1.0);
+    EXPECT_EQ(a.state_hash(), b.state_hash());
+  }
+}
+
+// A state file is input: crafted values are refused with a StateError, not
+// trusted (each of these crashed the server, corrupted its heap or hung a
+// worker before the checks). Each case edits one token of a real save.
+TEST(StateIo, RefusesCraftedIndicesCountsAndTimes) {
+  Simulation a(vibrated());
+  a.advance(30 / 47.0);
+  std::stringstream saved;
+  a.save(saved);
+  const std::string text = saved.str();
+  // The disk lines follow "@disks N": species x z vx vz t counter cell
+  // event_time partner counter kind part base_vb.
+  std::istringstream in(text);
+  std::vector<std::string> tok;
+  for (std::string t; in >> t;) tok.push_back(t);
+  const auto at = std::find(tok.begin(), tok.end(), "@disks") - tok.begin();
+  ASSERT_LT(static_cast<std::size_t>(at), tok.size());
+  const std::size_t disk0 = at + 2;  // after "@disks" and N
+  auto with = [&](std::size_t offset, const std::string& value) {
+    std::vector<std::string> t = tok;
+    t[disk0 + offset] = value;
+    std::string out;
+    for (const std::string& x : t) out += x + (x.rfind('@', 0) == 0 ? "\n" : " ");
+    return out;
+  };
+  // Disk 0 gets a disk-disk event so that its partner index is read.
+  auto with_partner = [&](const std::string& partner) {
+    std::vector<std::string> t = tok;
+    t[disk0 + 11] = std::to_string(static_cast<int>(EventKind::kDiskDisk));
+    t[disk0 + 9] = partner;
+    std::string out;
+    for (const std::string& x : t) out += x + (x.rfind('@', 0) == 0 ? "\n" : " ");
+    return out;
+  };
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"species 65535", with(0, "65535")},
+      {"species 7", with(0, "7")},
+      {"x NaN", with(1, "nan")},
+      {"z far below the base", with(2, "-0x1.eabp+12")},
+      {"vx inf", with(3, "inf")},
+      {"local time in the future", with(5, "0x1p+40")},
+      {"cell far from the position", with(7, "0")},
+      {"event time -inf", with(8, "-inf")},
+      {"event kind 200", with(11, "200")},
+      {"partner 4e9", with_partner("4000000000")},
+      {"partner itself", with_partner("0")},
+  };
+  for (const auto& [what, state] : cases) {
+    SCOPED_TRACE(what);
+    std::istringstream s(state);
+    EXPECT_THROW(Simulation::load(s), StateError);
+  }
+  // The untouched text still loads.
+  std::istringstream good(text);
+  EXPECT_NO_THROW(Simulation::load(good));
+}
+
+TEST(StateIo, RestoreKeepsAPendingDriveChange) {
+  Simulation a(vibrated());
+  a.advance(10.3 / 47.0);
+  a.set_drive(0.25, 40.0);  // takes effect at phase 0.5, after the save
+  std::stringstream saved;
+  a.save(saved);
+  a.advance(0.5);
+  Simulation b = Simulation::load(saved);
+  b.advance(0.5);
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+  EXPECT_EQ(b.config().drive.frequency, 40.0);
+}
+
+TEST(StateIo, RejectsAFileThatIsNotAState) {
+  std::stringstream junk("hello world");
+  EXPECT_THROW(Simulation::load(junk), StateError);
+  Simulation a(vibrated());
+  std::stringstream saved;
+  a.save(saved);
+  std::string text = saved.str();
+  text.resize(text.size() / 2);  // truncated
+  std::stringstream cut(text);
+  EXPECT_THROW(Simulation::load(cut), StateError);
+}
+
+TEST(StateIo, HexFloatsRoundTripEveryDouble) {
+  const double values[] = {0.1, -1e-310, 1.0 / 3.0, 6.02e23, -0.0,
+                           std::numeric_limits<double>::infinity()};
+  std::stringstream s;
+  StateWriter w(s);
+  w.begin("test", 3);
+  w.key("values");
+  for (double v : values) w.f64(v);
+  w.str("two words");
+  w.end();
+  StateReader r(s);
+  r.begin("test", 3, 3);
+  r.key("values");
+  for (double v : values) {
+    const double got = r.f64();
+    EXPECT_EQ(std::memcmp(&got, &v, sizeof v), 0) << v;
+  }
+  EXPECT_EQ(r.str(), "two words");
+  r.end();
+}
+
+}  // namespace
+}  // namespace gran

@@ -1,0 +1,146 @@
+// The event stream (GET /api/sessions/{id}/stream): order, resumption with
+// Last-Event-ID, live delivery, and that slow, stuck or vanished clients never
+// block the simulation or the server.
+#include "tests/support/api_test_support.h"
+
+namespace {
+
+using namespace gran_test;
+
+std::size_t count_samples(const std::vector<SseEvent>& events) {
+  return samples_of(events).size();
+}
+
+TEST(HttpStream, DeliversSamplesInOrderFromSince) {
+  ServerGuard g;
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 20}}).status, 200);
+  wait_until_stopped(g, "s1");
+  const auto events = read_stream(g, "/api/sessions/s1/stream?since=5",
+                                  [](const auto& ev) { return count_samples(ev) >= 15; });
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.front().event, "status");
+  EXPECT_EQ(json::parse(events.front().data)["state"], "finished");
+  const auto samples = samples_of(events);
+  ASSERT_EQ(samples.size(), 15u);
+  const json occ = get(g, "/api/sessions/s1/occupation?since=5").body["samples"];
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_EQ(samples[i].id, std::to_string(5 + i));
+    // The stream carries exactly what /occupation returns.
+    EXPECT_EQ(json::parse(samples[i].data), occ[i]);
+  }
+}
+
+TEST(HttpStream, ResumesAfterLastEventId) {
+  ServerGuard g;
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 12}}).status, 200);
+  wait_until_stopped(g, "s1");
+  // An EventSource reconnects with its original URL and Last-Event-ID: the
+  // header wins over ?since.
+  const auto events =
+      read_stream(g, "/api/sessions/s1/stream?since=0",
+                  [](const auto& ev) { return count_samples(ev) >= 2; }, {{"Last-Event-ID", "9"}});
+  const auto samples = samples_of(events);
+  ASSERT_EQ(samples.size(), 2u);
+  EXPECT_EQ(samples[0].id, "10");
+  EXPECT_EQ(samples[1].id, "11");
+  expect_error(get(g, "/api/sessions/s1/stream?since=x"), 400, "since");
+}
+
+TEST(HttpStream, SamplesArriveLiveWithStatusAndChangeEvents) {
+  ServerGuard g;
+  std::thread runner([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    post(g, "/api/sessions/s1/run", json::object());
+    wait_for(g, "s1", [](const json& s) { return s["samples"].get<int>() >= 3; });
+    patch(g, "/api/sessions/s1/config", json{{"drive", {{"amplitude", 0.3}}}});
+  });
+  bool saw_change = false;
+  const auto events = read_stream(g, "/api/sessions/s1/stream", [&](const auto& ev) {
+    for (const SseEvent& e : ev) saw_change = saw_change || e.event == "change";
+    return saw_change && count_samples(ev) >= 10;
+  });
+  runner.join();
+  post(g, "/api/sessions/s1/pause", json::object());
+  EXPECT_TRUE(saw_change);
+  const auto samples = samples_of(events);
+  ASSERT_GE(samples.size(), 10u);
+  for (std::size_t i = 0; i < samples.size(); ++i) EXPECT_EQ(samples[i].id, std::to_string(i));
+  bool saw_running = false;
+  for (const SseEvent& e : events) {
+    if (e.event == "status" && json::parse(e.data)["state"] == "running") saw_running = true;
+  }
+  EXPECT_TRUE(saw_running);
+}
+
+TEST(HttpStream, StuckClientNeverBlocksTheSimulation) {
+  ServerGuard g;
+  // A backlog of samples bigger than the socket buffers, then a client that
+  // asks for all of it and never reads.
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 3000}}).status, 200);
+  wait_until_stopped(g, "s1");
+  RawClient stuck(g.port(), stream_request("/api/sessions/s1/stream?since=0"));
+  ASSERT_TRUE(stuck.connected());
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(g.server().open_streams(), 1);
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 3000}}).status, 200);
+  const json s = wait_until_stopped(g, "s1");
+  EXPECT_EQ(s["state"], "finished");
+  EXPECT_EQ(s["samples"], 6000);
+  // The rest of the API stays responsive meanwhile.
+  EXPECT_EQ(get(g, "/api/health").status, 200);
+  EXPECT_EQ(get(g, "/api/sessions/s1/occupation?since=5990").body["samples"].size(), 10u);
+}
+
+TEST(HttpStream, VanishedClientReleasesItsStream) {
+  ServerGuard g;
+  {
+    RawClient gone(g.port(), stream_request("/api/sessions/s1/stream"));
+    ASSERT_TRUE(gone.connected());
+    EXPECT_NE(gone.read_some().find("200"), std::string::npos);
+  }  // closed without a word
+  // The next write fails and frees the HTTP thread.
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json::object()).status, 200);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (g.server().open_streams() > 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(g.server().open_streams(), 0);
+  EXPECT_EQ(post(g, "/api/sessions/s1/pause", json::object()).status, 200);
+}
+
+TEST(HttpStream, TooManyStreamsGive503AndTheApiStaysUp) {
+  gran::ServerOptions o = test_options();
+  o.threads = 4;  // at most 2 streams
+  ServerGuard g(o);
+  EXPECT_EQ(g.server().max_streams(), 2);
+  RawClient a(g.port(), stream_request("/api/sessions/s1/stream"));
+  RawClient b(g.port(), stream_request("/api/sessions/s1/stream"));
+  ASSERT_FALSE(a.read_some().empty());
+  ASSERT_FALSE(b.read_some().empty());
+  expect_error(get(g, "/api/sessions/s1/stream"), 503);
+  EXPECT_EQ(get(g, "/api/health").status, 200);
+}
+
+TEST(HttpStream, DeletingTheSessionEndsItsStream) {
+  ServerGuard g;
+  const std::string id = create(g, json{{"preset", "snapshot"}});
+  std::thread deleter([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    del(g, "/api/sessions/" + id);
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  read_stream(g, "/api/sessions/" + id + "/stream", [](const auto&) { return false; });
+  deleter.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+}
+
+TEST(HttpStream, StopEndsOpenStreamsPromptly) {
+  auto g = std::make_unique<ServerGuard>();
+  RawClient a(g->port(), stream_request("/api/sessions/s1/stream"));
+  ASSERT_FALSE(a.read_some().empty());
+  const auto t0 = std::chrono::steady_clock::now();
+  g->stop();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
+}
+
+}  // namespace

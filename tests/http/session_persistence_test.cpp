@@ -1,0 +1,187 @@
+// --data-dir: every session is saved when the server stops and comes back,
+// with its id, series and state, at the next start.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "tests/support/api_test_support.h"
+
+namespace {
+
+using namespace gran_test;
+namespace fs = std::filesystem;
+
+class TempDir {
+ public:
+  explicit TempDir(const std::string& name)
+      : path_(fs::temp_directory_path() /
+              ("granserve-" + name + "-" + std::to_string(::getpid()))) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+gran::ServerOptions with_data_dir(const fs::path& dir) {
+  gran::ServerOptions o = test_options();
+  o.data_dir = dir.string();
+  return o;
+}
+
+TEST(SessionPersistence, SessionsSurviveARestart) {
+  TempDir dir("restart");
+  json series, config;
+  {
+    ServerGuard g(with_data_dir(dir.path()));
+    const std::string id = create(g, json{{"preset", "snapshot"}, {"seed", 5}});
+    EXPECT_EQ(id, "s2");
+    ASSERT_EQ(post(g, "/api/sessions/s2/run", json{{"cycles", 4}}).status, 200);
+    wait_until_stopped(g, "s2");
+    ASSERT_EQ(patch(g, "/api/sessions/s2/config", json{{"drive", {{"frequency", 45.0}}}}).status,
+              200);
+    ASSERT_EQ(post(g, "/api/sessions/s1/run", json::object()).status, 200);  // running at stop
+    series = get(g, "/api/sessions/s2/occupation").body["samples"];
+    config = get(g, "/api/sessions/s2").body["config"];
+    g.stop();
+    EXPECT_EQ(g.server().save_sessions().saved, 2);
+  }
+  EXPECT_TRUE(fs::exists(dir.path() / "sessions" / "s1.json"));
+  EXPECT_TRUE(fs::exists(dir.path() / "sessions" / "s2.json"));
+  {
+    ServerGuard g(with_data_dir(dir.path()));
+    const json list = get(g, "/api/sessions").body["sessions"];
+    ASSERT_EQ(list.size(), 2u);  // restored: no extra default session
+    EXPECT_EQ(list[0]["id"], "s1");
+    EXPECT_EQ(list[0]["state"], "paused");  // a running session comes back paused
+    EXPECT_EQ(list[1]["id"], "s2");
+    EXPECT_EQ(list[1]["state"], "finished");
+    const json s2 = get(g, "/api/sessions/s2").body;
+    EXPECT_EQ(s2["config"], config);
+    EXPECT_EQ(s2["changes"].size(), 1u);
+    EXPECT_EQ(get(g, "/api/sessions/s2/occupation").body["samples"], series);
+    // It runs on, and new ids do not collide with restored ones.
+    ASSERT_EQ(post(g, "/api/sessions/s2/run", json{{"cycles", 2}}).status, 200);
+    EXPECT_EQ(wait_until_stopped(g, "s2")["samples"], 6);
+    EXPECT_EQ(create(g, json{{"preset", "snapshot"}}), "s3");
+    // A deleted session does not come back.
+    EXPECT_EQ(del(g, "/api/sessions/s1").status, 204);
+    g.stop();
+    EXPECT_EQ(g.server().save_sessions().saved, 2);
+  }
+  EXPECT_FALSE(fs::exists(dir.path() / "sessions" / "s1.json"));
+  ServerGuard g(with_data_dir(dir.path()));
+  const json list = get(g, "/api/sessions").body["sessions"];
+  ASSERT_EQ(list.size(), 2u);
+  EXPECT_EQ(list[0]["id"], "s2");
+  EXPECT_EQ(list[1]["id"], "s3");
+  // The newest session deleted before a restart: its id is not given again.
+  EXPECT_EQ(del(g, "/api/sessions/s3").status, 204);
+  g.stop();
+  EXPECT_EQ(g.server().save_sessions().saved, 1);
+  ServerGuard again(with_data_dir(dir.path()));
+  EXPECT_EQ(create(again, json{{"preset", "snapshot"}}), "s4");
+}
+
+TEST(SessionPersistence, ARefusedCreationUsesUpNoId) {
+  ServerGuard g;  // s1 is the default session
+  expect_error(post(g, "/api/sessions", json{{"preset", "snapshot"}, {"seed", -1}}), 400);
+  expect_error(post(g, "/api/sessions", json{{"preset", "no-such"}}), 400, "preset");
+  EXPECT_EQ(create(g, json{{"preset", "snapshot"}}), "s2");
+}
+
+TEST(SessionPersistence, UnreadableFilesAreKeptAsideNotLost) {
+  TempDir dir("unreadable");
+  fs::create_directories(dir.path() / "sessions");
+  std::ofstream(dir.path() / "sessions" / "s7.json") << "{ not json";
+  ServerGuard g(with_data_dir(dir.path()));
+  EXPECT_TRUE(fs::exists(dir.path() / "sessions" / "s7.json.unreadable"));
+  const json list = get(g, "/api/sessions").body["sessions"];
+  ASSERT_EQ(list.size(), 1u);  // the default session
+  EXPECT_EQ(list[0]["preset"], "snapshot");
+}
+
+TEST(SessionPersistence, NoDataDirSavesNothing) {
+  ServerGuard g;
+  g.stop();
+  EXPECT_EQ(g.server().save_sessions().saved, 0);
+}
+
+json read_file_json(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return json::parse(text.str(), nullptr, false);
+}
+
+// Creation and deletion reach the disk at once, not at the next clean stop:
+// a crash right after them neither loses the session nor revives it.
+TEST(SessionPersistence, CreationAndDeletionArePersistedAtOnce) {
+  TempDir dir("at-once");
+  ServerGuard g(with_data_dir(dir.path()));
+  EXPECT_TRUE(fs::exists(dir.path() / "sessions" / "s1.json"));  // the default session
+  EXPECT_EQ(create(g, json{{"preset", "snapshot"}}), "s2");
+  EXPECT_TRUE(fs::exists(dir.path() / "sessions" / "s2.json"));
+  EXPECT_EQ(read_file_json(dir.path() / "next-session-number"), 3);
+  EXPECT_EQ(del(g, "/api/sessions/s2").status, 204);
+  EXPECT_FALSE(fs::exists(dir.path() / "sessions" / "s2.json"));
+  EXPECT_EQ(read_file_json(dir.path() / "next-session-number"), 3);
+  // A pause is a save point.
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json::object()).status, 200);
+  wait_for(g, "s1", [](const json& st) { return st.value("cycle", 0.0) > 20.0; });
+  ASSERT_EQ(post(g, "/api/sessions/s1/pause", std::string()).status, 200);
+  const double cycle = get(g, "/api/sessions/s1").body["cycle"];
+  EXPECT_EQ(read_file_json(dir.path() / "sessions" / "s1.json")["cycle"], cycle);
+}
+
+// A running session is saved every --save-interval seconds: a server that
+// dies without its clean stop (the guard is destroyed without
+// save_sessions(), as SIGKILL would) loses at most that interval.
+TEST(SessionPersistence, RunningSessionsAreAutosaved) {
+  TempDir dir("autosave");
+  gran::ServerOptions o = with_data_dir(dir.path());
+  o.save_interval = 1;
+  double saved_cycle = 0.0;
+  {
+    ServerGuard g(o);
+    ASSERT_EQ(post(g, "/api/sessions/s1/run", json::object()).status, 200);
+    // Two intervals: at least one autosave happened while running.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      saved_cycle = read_file_json(dir.path() / "sessions" / "s1.json").value("cycle", 0.0);
+      if (saved_cycle > 0.0) break;
+    }
+    EXPECT_GT(saved_cycle, 0.0);
+  }  // no save_sessions(): the crash
+  ServerGuard g(with_data_dir(dir.path()));
+  const json s1 = get(g, "/api/sessions/s1").body;
+  EXPECT_GE(s1["cycle"].get<double>(), saved_cycle);
+  EXPECT_EQ(s1["state"], "paused");
+}
+
+// A save that fails keeps the last good copy and is counted (granserve then
+// exits non-zero). The failure is forced by a directory where the temporary
+// file should go (open fails even for root, unlike permissions).
+TEST(SessionPersistence, AFailedSaveKeepsTheLastGoodCopy) {
+  TempDir dir("failed-save");
+  ServerGuard g(with_data_dir(dir.path()));
+  const fs::path file = dir.path() / "sessions" / "s1.json";
+  const json before = read_file_json(file);
+  ASSERT_TRUE(before.is_object());
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 3}}).status, 200);
+  wait_until_stopped(g, "s1");
+  fs::create_directories(dir.path() / "sessions" / "s1.json.tmp");
+  g.stop();
+  const gran::SessionManager::SaveCount count = g.server().save_sessions();
+  EXPECT_EQ(count.failed, 1);
+  EXPECT_EQ(count.saved, 0);
+  EXPECT_EQ(read_file_json(file), before);  // the old copy, whole
+}
+
+}  // namespace
