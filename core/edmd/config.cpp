@@ -10,6 +10,16 @@ std::string to_string(const ConfigIssue& issue) {
   return issue.field + " = " + issue.value + ": " + issue.allowed;
 }
 
+std::string join_issues(const std::vector<ConfigIssue>& issues) {
+  std::string s;
+  for (const ConfigIssue& issue : issues) s += (s.empty() ? "" : "; ") + to_string(issue);
+  return s;
+}
+
+ConfigError::ConfigError(std::vector<ConfigIssue> issues, const std::string& subject)
+    : std::invalid_argument("invalid " + subject + ": " + join_issues(issues)),
+      issues_(std::move(issues)) {}
+
 const char* to_string(RestitutionLaw law) {
   switch (law) {
     case RestitutionLaw::kVelocityDependent: return "velocity_dependent";

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,23 @@ struct ConfigIssue {
 
 /// Formats an issue as "field = value: allowed".
 std::string to_string(const ConfigIssue& issue);
+
+/// Every issue, "field = value: allowed; field = ...", in order.
+std::string join_issues(const std::vector<ConfigIssue>& issues);
+
+/// Thrown when a configuration (of the engine, the mean-field model or a
+/// phase sweep) cannot be run; issues() names every problem and its field.
+/// An invalid_argument, so that callers may catch it with the other
+/// refusals of bad input.
+class ConfigError : public std::invalid_argument {
+ public:
+  /// what(): "invalid SUBJECT: " then join_issues(issues).
+  explicit ConfigError(std::vector<ConfigIssue> issues, const std::string& subject = "configuration");
+  const std::vector<ConfigIssue>& issues() const { return issues_; }
+
+ private:
+  std::vector<ConfigIssue> issues_;
+};
 
 struct SpeciesDef {
   std::string name = "light";

@@ -28,7 +28,7 @@ void EventHeap::reset(std::uint32_t n) {
   heap_.resize(n);
   pos_.resize(n);
   for (std::uint32_t s = 0; s < n; ++s) {
-    heap_[s] = {kNoEventTime, s};
+    heap_[s] = {kNever, s};
     pos_[s] = s;
   }
 }
@@ -148,11 +148,11 @@ void CalendarQueue::unlink(std::uint32_t slot) const {
 void CalendarQueue::update(std::uint32_t slot, double time) {
   if (built_) unlink(slot);
   node_[slot].time = time;
-  if (built_ && time != kNoEventTime) link(slot);
+  if (built_ && time != kNever) link(slot);
   if (!top_valid_) return;
   if (slot == top_) {
     top_valid_ = false;
-  } else if (time != kNoEventTime &&
+  } else if (time != kNever &&
              (top_ == kNoSlot || key_less(time, slot, node_[top_].time, top_))) {
     top_ = slot;
   }
@@ -160,7 +160,7 @@ void CalendarQueue::update(std::uint32_t slot, double time) {
 
 void CalendarQueue::rebuild(double width) const {
   // Day 0 starts at the earliest scheduled time; every entry is relinked.
-  double tmin = kNoEventTime;
+  double tmin = kNever;
   for (const Node& nd : node_) tmin = std::min(tmin, nd.time);
   std::fill(heads_.begin(), heads_.end(), kNoSlot);
   for (Node& nd : node_) {
@@ -169,16 +169,16 @@ void CalendarQueue::rebuild(double width) const {
   }
   linked_ = 0;
   built_ = true;
-  if (tmin == kNoEventTime) tmin = last_top_time_;
+  if (tmin == kNever) tmin = last_top_time_;
   // Keep the days representable: w never below the resolution of the times.
   const double floor_w = std::max(std::fabs(tmin), 1e-300) * 1e-12;
   if (!(width > floor_w) || !std::isfinite(width)) width = std::max(floor_w, 1e-12);
   width_ = width;
   inv_width_ = 1.0 / width;
-  origin_ = tmin == kNoEventTime ? 0.0 : tmin;
+  origin_ = tmin == kNever ? 0.0 : tmin;
   day_ = 0;
   for (std::uint32_t s = 0; s < node_.size(); ++s) {
-    if (node_[s].time != kNoEventTime) link(s);
+    if (node_[s].time != kNever) link(s);
   }
   pops_ = 0;
   tune_t0_ = last_top_time_;
@@ -188,10 +188,10 @@ void CalendarQueue::find_top() const {
   if (!built_) {
     // First use: the width from the spread of what is scheduled (about
     // kWidthFactor x the mean gap between consecutive scheduled times).
-    double tmin = kNoEventTime, tsum = 0.0;
+    double tmin = kNever, tsum = 0.0;
     std::uint64_t m = 0;
     for (const Node& nd : node_) {
-      if (nd.time == kNoEventTime) continue;
+      if (nd.time == kNever) continue;
       tmin = std::min(tmin, nd.time);
       tsum += nd.time;
       ++m;
@@ -259,7 +259,7 @@ bool CalendarQueue::check() const {
   }
   if (counted != linked_) return false;
   for (std::uint32_t s = 0; s < node_.size(); ++s) {
-    if ((node_[s].time == kNoEventTime) != (node_[s].bucket == kParked)) return false;
+    if ((node_[s].time == kNever) != (node_[s].bucket == kParked)) return false;
   }
   return true;
 }

@@ -21,14 +21,13 @@
 #include <limits>
 #include <vector>
 
-namespace gran {
+#include "core/util/never.h"
 
-/// "Nothing scheduled": +infinity (the same value as predict.h's kNoEventTime).
-inline constexpr double kNoEventTime = std::numeric_limits<double>::infinity();
+namespace gran {
 
 /// What an event does; the partner field j means something per kind.
 enum class EventKind : std::uint8_t {
-  kNone,        ///< nothing scheduled (time = kNoEventTime)
+  kNone,        ///< nothing scheduled (time = kNever)
   kDiskDisk,    ///< j = partner disk
   kWallLeft,    ///< x = radius
   kWallRight,   ///< x = Lx - radius
@@ -46,8 +45,7 @@ const char* to_string(EventKind kind);
 
 /// A scheduled event: 24 bytes.
 struct Event {
-  double time = kNoEventTime;           ///< absolute simulated time, s
-  std::uint32_t i = 0;            ///< the disk owning the event
+  double time = kNever;           ///< absolute simulated time, s
   std::uint32_t j = 0;            ///< partner disk, or barrier index
   std::uint32_t counter = 0;      ///< partner's collision counter at prediction
   EventKind kind = EventKind::kNone;
@@ -58,14 +56,14 @@ static_assert(sizeof(Event) == 24, "Event should stay compact");
 /// Indexed binary heap of slots keyed by (time, slot).
 class EventHeap {
  public:
-  /// n slots, all unscheduled (time kNoEventTime).
+  /// n slots, all unscheduled (time kNever).
   void reset(std::uint32_t n);
-  /// Sets the key of `slot` (kNoEventTime parks it).
+  /// Sets the key of `slot` (kNever parks it).
   void update(std::uint32_t slot, double time);
   /// The slot with the earliest time; only meaningful if !empty().
   std::uint32_t top() const { return heap_[0].slot; }
-  double top_time() const { return heap_.empty() ? kNoEventTime : heap_[0].time; }
-  bool empty() const { return heap_.empty() || heap_[0].time == kNoEventTime; }
+  double top_time() const { return heap_.empty() ? kNever : heap_[0].time; }
+  bool empty() const { return heap_.empty() || heap_[0].time == kNever; }
   double time_of(std::uint32_t slot) const { return heap_[pos_[slot]].time; }
   std::uint32_t size() const { return static_cast<std::uint32_t>(pos_.size()); }
   /// Heap property and index map are consistent.
@@ -106,9 +104,9 @@ class CalendarQueue {
   }
   double top_time() const {
     if (!top_valid_) find_top();
-    return top_ == kNoSlot ? kNoEventTime : node_[top_].time;
+    return top_ == kNoSlot ? kNever : node_[top_].time;
   }
-  bool empty() const { return top_time() == kNoEventTime; }
+  bool empty() const { return top_time() == kNever; }
   double time_of(std::uint32_t slot) const { return node_[slot].time; }
   std::uint32_t size() const { return static_cast<std::uint32_t>(node_.size()); }
   bool check() const;
@@ -118,9 +116,9 @@ class CalendarQueue {
 
  private:
   static constexpr std::uint32_t kNoSlot = 0xffffffffu;
-  static constexpr std::uint32_t kParked = 0xffffffffu;  // time kNoEventTime, or not yet linked
+  static constexpr std::uint32_t kParked = 0xffffffffu;  // time kNever, or not yet linked
   struct Node {
-    double time = kNoEventTime;
+    double time = kNever;
     std::uint32_t next = kNoSlot;
     std::uint32_t prev = kNoSlot;
     std::uint32_t bucket = kParked;

@@ -1,4 +1,5 @@
 #include "core/edmd/invariants.h"
+#include "core/util/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,11 +9,9 @@ namespace gran {
 
 namespace {
 
-std::string fmt(const char* what, std::uint32_t i, double a, double b) {
-  std::ostringstream s;
-  s.precision(17);
-  s << what << " (disk " << i << "): " << a << " vs " << b;
-  return s.str();
+std::string mismatch(const char* what, std::uint32_t i, double a, double b) {
+  return std::string(what) + " (disk " + std::to_string(i) + "): " + shortest(a) + " vs " +
+         shortest(b);
 }
 
 // Distance from (x, z) to the barrier rectangle |x - xb| <= w/2, z <= h.
@@ -37,49 +36,49 @@ std::vector<std::string> check_invariants(const EngineView& v, double tol) {
     if (out.size() < kMax) out.push_back(std::move(s));
   };
 
-  if (t < v.t_previous_check) add(fmt("time went backwards", 0, t, v.t_previous_check));
+  if (t < v.t_previous_check) add(mismatch("time went backwards", 0, t, v.t_previous_check));
   if (!v.queue->check()) add("event queue structure broken");
   if (ev.size() != n || v.queue->size() != n) add("event table size differs from disk count");
 
   for (std::uint32_t i = 0; i < n && i < ev.size(); ++i) {
-    if (sys.kin[i].t > t) add(fmt("local time ahead of the clock", i, sys.kin[i].t, t));
-    if (ev[i].time < t) add(fmt("event scheduled in the past", i, ev[i].time, t));
+    if (sys.kin[i].t > t) add(mismatch("local time ahead of the clock", i, sys.kin[i].t, t));
+    if (ev[i].time < t) add(mismatch("event scheduled in the past", i, ev[i].time, t));
     if (v.queue->time_of(i) != ev[i].time) {
-      add(fmt("queue key differs from the disk's event", i, v.queue->time_of(i), ev[i].time));
+      add(mismatch("queue key differs from the disk's event", i, v.queue->time_of(i), ev[i].time));
     }
     if (ev[i].kind == EventKind::kDiskDisk && (ev[i].j >= n || ev[i].j == i)) {
-      add(fmt("disk-disk event with a bad partner", i, ev[i].j, n));
+      add(mismatch("disk-disk event with a bad partner", i, ev[i].j, n));
     }
     const Kinematics k = sys.state_at(i, t);
     const double r = sys.radius(i);
     const double slack = tol * r + 1e-12;
     if (!std::isfinite(k.x) || !std::isfinite(k.z) || !std::isfinite(k.vx) ||
         !std::isfinite(k.vz)) {
-      add(fmt("non-finite state", i, k.x, k.z));
+      add(mismatch("non-finite state", i, k.x, k.z));
       continue;
     }
     // Walls, base, barriers.
     if (!v.periodic_x) {
-      if (k.x < r - slack) add(fmt("through the left wall", i, k.x, r));
-      if (k.x > v.box_width - r + slack) add(fmt("through the right wall", i, k.x, v.box_width - r));
+      if (k.x < r - slack) add(mismatch("through the left wall", i, k.x, r));
+      if (k.x > v.box_width - r + slack) add(mismatch("through the right wall", i, k.x, v.box_width - r));
     }
     if (!v.periodic_z) {
-      if (k.z > v.box_height - r + slack) add(fmt("through the top wall", i, k.z, v.box_height - r));
+      if (k.z > v.box_height - r + slack) add(mismatch("through the top wall", i, k.z, v.box_height - r));
       if (v.base != nullptr) {
         const double zb = v.base->z(t) + r;
-        if (k.z < zb - slack * 10) add(fmt("below the base", i, k.z, zb));
+        if (k.z < zb - slack * 10) add(mismatch("below the base", i, k.z, zb));
       }
     }
     if (v.barriers != nullptr) {
       for (const BarrierGeom& b : *v.barriers) {
         const double d = barrier_distance(b, k.x, k.z);
-        if (d < r - slack) add(fmt("overlaps a barrier", i, d, r));
+        if (d < r - slack) add(mismatch("overlaps a barrier", i, d, r));
       }
     }
     // Grid membership: the centre lies in its cell (within tolerance).
     const std::uint32_t cell = grid.cell_of(i);
     if (cell == CellGrid::kNone) {
-      add(fmt("not in any cell", i, 0, 0));
+      add(mismatch("not in any cell", i, 0, 0));
       continue;
     }
     const std::uint32_t col = grid.column(cell), row = grid.row(cell);
@@ -89,14 +88,14 @@ std::vector<std::string> check_invariants(const EngineView& v, double tol) {
     if (v.periodic_x && col == 0 && xw > v.box_width - cs) xw -= v.box_width;
     if (v.periodic_x && col + 1 == grid.nx() && xw < cs) xw += v.box_width;
     if (xw < grid.left(col) - cs || xw > grid.right(col) + cs) {
-      add(fmt("centre outside its cell column", i, xw, grid.left(col)));
+      add(mismatch("centre outside its cell column", i, xw, grid.left(col)));
     }
     double zw = k.z;
     if (v.periodic_z) zw -= v.box_height * std::floor(zw / v.box_height);
     if (v.periodic_z && row == 0 && zw > v.box_height - cs) zw -= v.box_height;
     if (v.periodic_z && row + 1 == grid.nz() && zw < cs) zw += v.box_height;
     if (zw < grid.bottom(row) - cs || zw > grid.top(row) + cs) {
-      add(fmt("centre outside its cell row", i, zw, grid.bottom(row)));
+      add(mismatch("centre outside its cell row", i, zw, grid.bottom(row)));
     }
   }
 
@@ -105,13 +104,13 @@ std::vector<std::string> check_invariants(const EngineView& v, double tol) {
   for (std::uint32_t c = 0; c < grid.cell_count(); ++c) {
     for (std::uint32_t i = grid.head(c); i != CellGrid::kNone; i = grid.next(i)) {
       if (i >= n || grid.cell_of(i) != c) {
-        add(fmt("cell list inconsistent", i, c, 0));
+        add(mismatch("cell list inconsistent", i, c, 0));
         break;
       }
       if (++listed > n) break;
     }
   }
-  if (listed != n) add(fmt("cell lists hold a different number of disks", 0, listed, n));
+  if (listed != n) add(mismatch("cell lists hold a different number of disks", 0, listed, n));
 
   // Overlaps between disks in neighbouring cells.
   for (std::uint32_t i = 0; i < n; ++i) {

@@ -77,10 +77,9 @@
 #include <cstdint>
 #include <limits>
 
-namespace gran {
+#include "core/util/never.h"
 
-/// "No event": +infinity, larger than every finite time.
-inline constexpr double kNever = std::numeric_limits<double>::infinity();
+namespace gran {
 
 /// Time to the contact of two disks moving relative to each other in a straight
 /// line: dr = r2 - r1, dv = v2 - v1, contact = (sigma1 + sigma2)/2. kNever

@@ -67,12 +67,6 @@ namespace gran {
 
 namespace {
 
-std::string join_issues(const std::vector<ConfigIssue>& issues) {
-  std::string s = "invalid configuration:";
-  for (const ConfigIssue& i : issues) s += "\n  " + to_string(i);
-  return s;
-}
-
 // Uniform in [0, 1) from the top 53 bits.
 inline double uniform01(std::mt19937_64& rng) {
   return static_cast<double>(rng() >> 11) * 0x1.0p-53;
@@ -114,9 +108,6 @@ constexpr double kCellHysteresis = 0.25e-9;
 constexpr double kCellSpacingFactor = 0.5;
 
 }  // namespace
-
-ConfigError::ConfigError(std::vector<ConfigIssue> issues)
-    : std::runtime_error(join_issues(issues)), issues_(std::move(issues)) {}
 
 struct Simulation::Impl {
   SimConfig cfg;
@@ -522,7 +513,6 @@ void Simulation::Impl::predict(std::uint32_t i) {
   const std::uint32_t cell = grid.cell_of(i);
   const std::uint32_t col = grid.column(cell), row = grid.row(cell);
   Event best;
-  best.i = i;
   auto consider = [&](double dt, EventKind kind, std::uint32_t j, std::uint32_t counter) {
     const double te = t_now + dt;
     if (te < best.time) {
@@ -1009,7 +999,6 @@ void Simulation::Impl::load(std::istream& in) {
     }
     grid.insert(i, static_cast<std::uint32_t>(cell));
     Event& e = ev[i];
-    e.i = i;
     e.time = r.f64();
     e.j = static_cast<std::uint32_t>(r.u64());
     e.counter = static_cast<std::uint32_t>(r.u64());
@@ -1144,6 +1133,7 @@ Simulation::Simulation(const SimConfig& config, SamplingDef sampling)
   impl_->queue.reset(static_cast<std::uint32_t>(std::max(config.total_count(), 0)));
   impl_->init(config, sampling);
 }
+Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Simulation::~Simulation() = default;
 Simulation::Simulation(Simulation&&) noexcept = default;
 Simulation& Simulation::operator=(Simulation&&) noexcept = default;
@@ -1265,10 +1255,9 @@ std::vector<std::string> Simulation::check_invariants() const {
 void Simulation::save(std::ostream& out) const { impl_->save(out); }
 
 Simulation Simulation::load(std::istream& in) {
-  Simulation s(SimConfig{}, SamplingDef{});  // replaced below
-  s.impl_ = std::make_unique<Impl>();
-  s.impl_->load(in);
-  return s;
+  auto impl = std::make_unique<Impl>();
+  impl->load(in);
+  return Simulation(std::move(impl));
 }
 
 }  // namespace gran

@@ -29,16 +29,6 @@
 
 namespace gran {
 
-/// Thrown when a configuration cannot be run; issues() names every problem.
-class ConfigError : public std::runtime_error {
- public:
-  explicit ConfigError(std::vector<ConfigIssue> issues);
-  const std::vector<ConfigIssue>& issues() const { return issues_; }
-
- private:
-  std::vector<ConfigIssue> issues_;
-};
-
 /// Thrown when the simulated time stops advancing (e.g. inelastic collapse).
 class StalledError : public std::runtime_error {
  public:
@@ -106,6 +96,7 @@ class Simulation {
 
  private:
   struct Impl;
+  explicit Simulation(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
 

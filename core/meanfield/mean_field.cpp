@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 
 #include "core/meanfield/cvode_integrator.h"
+#include "core/util/format.h"
 
 namespace gran {
 namespace {
@@ -41,19 +42,6 @@ inline Dual sqrt(Dual a) {
 }
 inline double value(double x) { return x; }
 inline double value(Dual x) { return x.v; }
-
-std::string fmt(double x) {
-  std::ostringstream os;
-  os.precision(12);
-  os << x;
-  return os.str();
-}
-
-std::string issues_message(const std::vector<ConfigIssue>& issues) {
-  std::string msg = "invalid mean-field parameters:";
-  for (const auto& i : issues) msg += " " + i.field + " = " + i.value + ": " + i.allowed + ";";
-  return msg;
-}
 
 }  // namespace
 
@@ -91,7 +79,7 @@ double MeanFieldParams::control_parameter() const {
 std::vector<ConfigIssue> MeanFieldParams::validate() const {
   std::vector<ConfigIssue> out;
   auto bad = [&](std::string field, double v, std::string allowed) {
-    out.push_back({std::move(field), fmt(v), std::move(allowed)});
+    out.push_back({std::move(field), shortest(v), std::move(allowed)});
   };
   auto finite_pos = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (species.empty()) out.push_back({"species", "[]", "at least one species"});
@@ -150,7 +138,7 @@ std::vector<ConfigIssue> MeanFieldParams::validate() const {
       if (shaped && std::fabs(sum - species[mu].count) > 1e-9 * species[mu].count)
         bad("initial.n", sum,
             "rows summing to species." + std::to_string(mu) + ".count = " +
-                fmt(species[mu].count) + " for each species");
+                shortest(species[mu].count) + " for each species");
     }
   }
   if (fixed_temperatures && initial.T.empty())
@@ -166,7 +154,7 @@ std::vector<ConfigIssue> MeanFieldParams::validate() const {
   // meaningless or never ends.
   auto range = [&](const std::string& field, double v, double lo, double hi) {
     if (std::isfinite(v) && v > 0.0 && (v < lo || v > hi))
-      bad(field, v, "in [" + fmt(lo) + ", " + fmt(hi) + "]");
+      bad(field, v, "in [" + shortest(lo) + ", " + shortest(hi) + "]");
   };
   for (size_t i = 0; i < species.size(); ++i) {
     const std::string p = "species." + std::to_string(i);
@@ -188,7 +176,7 @@ std::vector<ConfigIssue> MeanFieldParams::validate() const {
 
 MeanFieldModel::MeanFieldModel(const MeanFieldParams& params) : params_(params) {
   const auto issues = params_.validate();
-  if (!issues.empty()) throw std::invalid_argument(issues_message(issues));
+  if (!issues.empty()) throw ConfigError(issues, "mean-field parameters");
   S_ = static_cast<int>(params_.species.size());
   K_ = params_.compartments;
   eta_ = params_.eta_value();

@@ -11,16 +11,10 @@
 #include <thread>
 
 #include "core/util/parallel.h"
+#include "core/util/format.h"
 
 namespace gran {
 namespace {
-
-std::string fmt(double x) {
-  std::ostringstream os;
-  os.precision(12);
-  os << x;
-  return os.str();
-}
 
 std::pair<double, double> lead_eigenvalue(const PhaseSweep& sweep, double x, double R) {
   MeanFieldModel model(sweep.at(x, R));
@@ -43,7 +37,7 @@ const char* to_string(SweepAxis axis) {
 std::vector<ConfigIssue> PhaseSweep::validate() const {
   std::vector<ConfigIssue> out = base.validate();
   auto bad = [&](const char* f, double v, const char* allowed) {
-    out.push_back({f, fmt(v), allowed});
+    out.push_back({f, shortest(v), allowed});
   };
   if (base.species.size() != 2)
     out.push_back({"species", std::to_string(base.species.size()) + " species",
@@ -107,11 +101,7 @@ GridPoint classify_point(const PhaseSweep& sweep, double x, double R) {
 
 PhaseDiagram compute_phase_diagram(const PhaseSweep& sweep) {
   const auto issues = sweep.validate();
-  if (!issues.empty()) {
-    std::string msg = "invalid phase sweep:";
-    for (const auto& i : issues) msg += " " + i.field + " = " + i.value + ": " + i.allowed + ";";
-    throw std::invalid_argument(msg);
-  }
+  if (!issues.empty()) throw ConfigError(issues, "phase sweep");
   const auto t0 = std::chrono::steady_clock::now();
   PhaseDiagram d;
   d.sweep = sweep;

@@ -30,58 +30,6 @@ namespace {
 
 using nlohmann::json;
 
-/// The query of one analysis call: unknown keys and bad values are ApiError
-/// 400 naming the parameter, with what is allowed.
-class Query {
- public:
-  Query(const httplib::Request& req, std::initializer_list<const char*> allowed) : req_(req) {
-    check_query(req, allowed);
-  }
-  bool has(const char* name) const { return req_.has_param(name); }
-  std::string text(const char* name, const std::string& fallback) const {
-    return has(name) ? req_.get_param_value(name) : fallback;
-  }
-  /// A finite number satisfying `ok`, else 400 "name = "v": allowed <what>".
-  template <class Ok>
-  double real(const char* name, double fallback, Ok ok, const std::string& what) const {
-    if (!has(name)) return fallback;
-    const std::string v = req_.get_param_value(name);
-    double x = 0.0;
-    const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-    if (ec != std::errc() || end != v.data() + v.size() || !std::isfinite(x) || !ok(x)) {
-      throw ApiError(400, std::string(name) + " = \"" + v + "\": allowed " + what, name);
-    }
-    return x;
-  }
-  std::int64_t integer(const char* name, std::int64_t fallback, std::int64_t lo,
-                       std::int64_t hi) const {
-    if (!has(name)) return fallback;
-    const std::string v = req_.get_param_value(name);
-    std::int64_t x = 0;
-    const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-    if (ec != std::errc() || end != v.data() + v.size() || x < lo || x > hi) {
-      throw ApiError(400,
-                     std::string(name) + " = \"" + v + "\": allowed an integer from " +
-                         std::to_string(lo) + " to " + std::to_string(hi),
-                     name);
-    }
-    return x;
-  }
-  std::string choice(const char* name, const std::string& fallback,
-                     std::initializer_list<const char*> options) const {
-    const std::string v = text(name, fallback);
-    std::string list;
-    for (const char* o : options) {
-      if (v == o) return v;
-      list += (list.empty() ? "" : ", ") + std::string(o);
-    }
-    throw ApiError(400, std::string(name) + " = \"" + v + "\": allowed " + list, name);
-  }
-
- private:
-  const httplib::Request& req_;
-};
-
 /// Windows with a full compartment the energy analysis needs.
 constexpr std::size_t kMinEnergyWindows = 8;
 

@@ -5,8 +5,6 @@
 
 #include <httplib.h>
 
-#include "server/io/api_errors.h"
-
 namespace gran {
 
 namespace {
@@ -43,6 +41,38 @@ void check_query(const httplib::Request& req, std::initializer_list<const char*>
                               (list.empty() ? "none" : list), key);
     }
   }
+}
+
+std::int64_t parse_integer(const std::string& name, const std::string& text, std::int64_t lo,
+                           std::int64_t hi) {
+  std::int64_t v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi) {
+    throw ApiError(400, name + " = \"" + text + "\": allowed an integer from " +
+                            std::to_string(lo) + " to " + std::to_string(hi), name);
+  }
+  return v;
+}
+
+Query::Query(const httplib::Request& req, std::initializer_list<const char*> allowed)
+    : req_(req) {
+  check_query(req, allowed);
+}
+
+std::int64_t Query::integer(const char* name, std::int64_t fallback, std::int64_t lo,
+                            std::int64_t hi) const {
+  return has(name) ? parse_integer(name, req_.get_param_value(name), lo, hi) : fallback;
+}
+
+std::string Query::choice(const char* name, const std::string& fallback,
+                          std::initializer_list<const char*> options) const {
+  const std::string v = text(name, fallback);
+  std::string list;
+  for (const char* o : options) {
+    if (v == o) return v;
+    list += (list.empty() ? "" : ", ") + std::string(o);
+  }
+  throw ApiError(400, std::string(name) + " = \"" + v + "\": allowed " + list, name);
 }
 
 }  // namespace gran

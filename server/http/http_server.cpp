@@ -56,7 +56,9 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::uint64_t kMaxRowsPerResponse = 100000;
+constexpr std::int64_t kMaxRowsPerResponse = 100000;
+/// The largest sample index a query may name (since, Last-Event-ID).
+constexpr std::int64_t kMaxIndex = INT64_MAX;
 constexpr std::uint64_t kRowsPerStreamWrite = 512;
 constexpr auto kStreamPoll = std::chrono::milliseconds(250);
 constexpr auto kStreamKeepalive = std::chrono::seconds(15);
@@ -65,23 +67,6 @@ constexpr auto kRenderTimeout = std::chrono::seconds(30);
 void send_error(httplib::Response& res) {
   const auto [status, body] = current_exception_to_error();
   send_json(res, status, body);
-}
-
-std::uint64_t parse_uint(const std::string& name, const std::string& text, std::uint64_t lo,
-                         std::uint64_t hi) {
-  std::uint64_t v = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi) {
-    throw ApiError(400, name + " = \"" + text + "\": allowed an integer from " +
-                            std::to_string(lo) + " to " + std::to_string(hi), name);
-  }
-  return v;
-}
-
-std::uint64_t query_uint(const httplib::Request& req, const char* name, std::uint64_t fallback,
-                         std::uint64_t lo, std::uint64_t hi) {
-  if (!req.has_param(name)) return fallback;
-  return parse_uint(name, req.get_param_value(name), lo, hi);
 }
 
 /// A body that must be empty or an empty JSON object.
@@ -349,15 +334,11 @@ void HttpServer::Impl::install_routes() {
 
   route("GET", sid + "/occupation", [this](const httplib::Request& req,
                                            httplib::Response& res) {
-    check_query(req, {"since", "limit", "format"});
+    const Query q(req, {"since", "limit", "format"});
     auto session = sessions->get(req.matches[1]);
-    const std::uint64_t since = query_uint(req, "since", 0, 0, UINT64_MAX / 2);
-    const std::uint64_t limit =
-        query_uint(req, "limit", kMaxRowsPerResponse, 1, kMaxRowsPerResponse);
-    const std::string format = req.has_param("format") ? req.get_param_value("format") : "json";
-    if (format != "json" && format != "csv") {
-      throw ApiError(400, "format = \"" + format + "\": allowed json, csv", "format");
-    }
+    const std::uint64_t since = q.integer("since", 0, 0, kMaxIndex);
+    const std::uint64_t limit = q.integer("limit", kMaxRowsPerResponse, 1, kMaxRowsPerResponse);
+    const std::string format = q.choice("format", "json", {"json", "csv"});
     std::vector<double> rows;
     SeriesLayout layout;
     const std::uint64_t next = session->copy_rows(since, limit, rows, &layout);
@@ -385,7 +366,7 @@ void HttpServer::Impl::install_routes() {
     json changes = json::array();
     for (const LiveChange& c : session->changes_since(since)) {
       if (c.seq > next) break;
-      changes.push_back({{"seq", c.seq}, {"t", c.t}, {"cycle", c.cycle}, {"set", c.set}});
+      changes.push_back(live_change_json(c));
     }
     out += "],\"next\":" + std::to_string(next) +
            ",\"total\":" + std::to_string(session->sample_count()) +
@@ -395,12 +376,12 @@ void HttpServer::Impl::install_routes() {
   });
 
   route("GET", sid + "/stream", [this](const httplib::Request& req, httplib::Response& res) {
-    check_query(req, {"since"});
+    const Query q(req, {"since"});
     auto session = sessions->get(req.matches[1]);
-    std::uint64_t from = query_uint(req, "since", 0, 0, UINT64_MAX / 2);
+    std::uint64_t from = q.integer("since", 0, 0, kMaxIndex);
     if (req.has_header("Last-Event-ID")) {
       const std::string last = req.get_header_value("Last-Event-ID");
-      if (!last.empty()) from = parse_uint("Last-Event-ID", last, 0, UINT64_MAX / 2) + 1;
+      if (!last.empty()) from = parse_integer("Last-Event-ID", last, 0, kMaxIndex) + 1;
     }
     stream(session, from, res);
   });
@@ -419,10 +400,10 @@ void HttpServer::Impl::install_routes() {
 
   route("GET", sid + "/snapshot.png", [this](const httplib::Request& req,
                                              httplib::Response& res) {
-    check_query(req, {"width", "height"});
+    const Query q(req, {"width", "height"});
     auto session = sessions->get(req.matches[1]);
-    const int width = static_cast<int>(query_uint(req, "width", 800, 1, kMaxRenderSize));
-    const int height = static_cast<int>(query_uint(req, "height", 600, 1, kMaxRenderSize));
+    const int width = static_cast<int>(q.integer("width", 800, 1, kMaxRenderSize));
+    const int height = static_cast<int>(q.integer("height", 600, 1, kMaxRenderSize));
     Snapshot snap = session->snapshot();
     auto png = renderer->submit(std::move(snap), width, height);
     if (!png) throw ApiError(503, "the renderer is busy; retry shortly");
@@ -435,16 +416,9 @@ void HttpServer::Impl::install_routes() {
   });
 
   route("GET", sid + "/state", [this](const httplib::Request& req, httplib::Response& res) {
-    check_query(req, {"samples"});
+    const Query q(req, {"samples"});
     auto session = sessions->get(req.matches[1]);
-    bool with_samples = true;
-    if (req.has_param("samples")) {
-      const std::string v = req.get_param_value("samples");
-      if (v != "true" && v != "false") {
-        throw ApiError(400, "samples = \"" + v + "\": allowed true, false", "samples");
-      }
-      with_samples = v == "true";
-    }
+    const bool with_samples = q.choice("samples", "true", {"true", "false"}) == "true";
     send_json(res, 200, session->state_document(with_samples));
   });
 
@@ -501,7 +475,7 @@ void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint
             for (std::size_t i = c.changes; i < changes.size(); ++i) {
               const LiveChange& ch = changes[i];
               c.out += "event: change\ndata: " +
-                       json({{"seq", ch.seq}, {"t", ch.t}, {"cycle", ch.cycle}, {"set", ch.set}})
+                       live_change_json(ch)
                            .dump() +
                        "\n\n";
             }

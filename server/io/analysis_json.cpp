@@ -10,10 +10,6 @@ using nlohmann::json;
 const char* const kVelocityLawText =
     "f(u) = A / (exp(beta |u|^lambda) + exp(-beta |u|^lambda)), u = v_x / v_rms";
 
-json json_number(double x) {
-  return std::isfinite(x) ? json(x) : json();
-}
-
 json json_numbers(const std::vector<double>& v) {
   json a = json::array();
   for (double x : v) a.push_back(json_number(x));

@@ -17,12 +17,11 @@
 #include "core/analysis/residence.h"
 #include "core/analysis/spectrum.h"
 #include "core/analysis/velocity_fit.h"
+#include "server/io/json_reader.h"
 
 namespace gran {
 
-/// JSON number, or null for NaN and infinities (JSON has neither).
-nlohmann::json json_number(double x);
-/// An array of json_number().
+/// An array of json_number() (server/io/json_reader.h).
 nlohmann::json json_numbers(const std::vector<double>& v);
 
 /// Which signal of a two-compartment series is analysed.

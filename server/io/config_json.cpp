@@ -28,11 +28,7 @@ SpeciesDef read_species(const json& j, const std::string& path) {
 void throw_if_invalid(const SimConfig& config) {
   const std::vector<ConfigIssue> issues = config.validate();
   if (issues.empty()) return;
-  std::string message;
-  for (const ConfigIssue& issue : issues) {
-    message += (message.empty() ? "" : "; ") + to_string(issue);
-  }
-  throw FieldError(issues.front().field, message);
+  throw FieldError(issues.front().field, join_issues(issues));
 }
 
 SimConfig sim_config_from_json(const json& doc) {

@@ -3,6 +3,7 @@
 // and what is allowed.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <initializer_list>
 #include <set>
@@ -27,6 +28,13 @@ class FieldError : public std::runtime_error {
  private:
   std::string field_;
 };
+
+/// A JSON number, or null for NaN and infinities (JSON has neither): the one
+/// way every body and file of granserve writes a double that may not be finite.
+template <class Json = nlohmann::json>
+Json json_number(double x) {
+  return std::isfinite(x) ? Json(x) : Json(nullptr);
+}
 
 /// JSON nested deeper than this is refused when parsed: the deepest document
 /// granserve reads (a saved session state) nests 6 levels, and the recursive

@@ -174,7 +174,6 @@ class MeanFieldEngine final : public SessionEngine {
 
 }  // namespace
 
-bool meanfield_engine_available() { return true; }
 
 std::unique_ptr<SessionEngine> make_meanfield_engine(const EngineSpec& spec) {
   MeanFieldParams params = meanfield_session_params(spec.config);

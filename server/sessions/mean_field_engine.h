@@ -12,7 +12,6 @@
 
 namespace gran {
 
-bool meanfield_engine_available();
 /// A session's config document (no "model" key needed) to the model's
 /// parameters; throws FieldError naming the key.
 MeanFieldParams meanfield_session_params(const nlohmann::json& config);

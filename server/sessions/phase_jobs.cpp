@@ -2,6 +2,7 @@
 // server/sessions/phase_jobs.h): <resolv.h>, which httplib pulls in, defines a macro
 // _res, a name Eigen's headers use.
 #include "core/meanfield/phase_diagram.h"
+#include "core/util/parallel.h"
 #include "server/io/mean_field_json.h"
 
 #include "server/sessions/phase_jobs.h"
@@ -100,7 +101,7 @@ PhaseSweep server_sweep(const json& doc) {
     }
   }
   // One thread unless the body asks: the sessions share the cores.
-  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int cores = thread_count(0);
   if (!doc["sweep"].contains("threads")) {
     sweep.threads = 1;
   } else if (sweep.threads > cores) {

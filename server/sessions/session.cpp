@@ -8,6 +8,7 @@
 #include <time.h>
 
 #include "server/io/api_errors.h"
+#include "core/util/never.h"
 #include "server/io/base64.h"
 #include "server/io/json_reader.h"
 
@@ -18,7 +19,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 /// At most this many cycles per chunk, so that a run without events (an
 /// empty box) still returns to the worker loop.
 constexpr double kMaxChunkCycles = 50.0;
@@ -47,7 +47,6 @@ void leaf_paths(const json& doc, const std::string& prefix, std::vector<std::str
   }
 }
 
-json nullable(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 SessionState parse_state(const std::string& s) {
   for (SessionState st : {SessionState::kIdle, SessionState::kRunning, SessionState::kPaused,
@@ -59,6 +58,10 @@ SessionState parse_state(const std::string& s) {
 }
 
 }  // namespace
+
+json live_change_json(const LiveChange& c) {
+  return {{"seq", c.seq}, {"t", c.t}, {"cycle", c.cycle}, {"set", c.set}};
+}
 
 const char* to_string(SessionState state) {
   switch (state) {
@@ -220,7 +223,7 @@ void Session::worker_main() {
                                   std::fabs(now - target_cycle_) <=
                                       1e-8 * std::max(1.0, std::fabs(target_cycle_));
       start_cycle_ = at_last_target ? target_cycle_ : now;
-      target_cycle_ = requested_cycles_ ? start_cycle_ + *requested_cycles_ : kInf;
+      target_cycle_ = requested_cycles_ ? start_cycle_ + *requested_cycles_ : kNever;
       target_pending = false;
     }
     const double target = target_cycle_;
@@ -310,7 +313,7 @@ json Session::status_locked() const {
   const double done =
       started ? std::max(0.0, snap_cycle(cycle_ - start_cycle_, spec_.sample_every, cycle_)) : 0.0;
   progress["done_cycles"] = done;
-  progress["target_cycle"] = started ? nullable(target_cycle_) : json();
+  progress["target_cycle"] = started ? json_number(target_cycle_) : json();
   progress["fraction"] = requested_cycles_ && *requested_cycles_ > 0.0
                              ? json(std::min(1.0, done / *requested_cycles_))
                              : json();
@@ -349,7 +352,7 @@ json Session::describe() const {
   d["live_keys"] = live_keys_;
   json changes = json::array();
   for (const LiveChange& c : changes_) {
-    changes.push_back({{"seq", c.seq}, {"t", c.t}, {"cycle", c.cycle}, {"set", c.set}});
+    changes.push_back(live_change_json(c));
   }
   d["changes"] = changes;
   return d;
@@ -588,7 +591,7 @@ json Session::state_document(bool with_samples) {
       {"run",
        {{"requested_cycles", requested_cycles_ ? json(*requested_cycles_) : json()},
         {"start_cycle", start_cycle_},
-        {"target_cycle", nullable(target_cycle_)},
+        {"target_cycle", json_number(target_cycle_)},
         {"wall_seconds", run_wall_seconds_},
         {"cpu_seconds", cpu_seconds_}}},
       {"t", t_},
@@ -598,7 +601,7 @@ json Session::state_document(bool with_samples) {
   };
   json changes = json::array();
   for (const LiveChange& c : changes_) {
-    changes.push_back({{"seq", c.seq}, {"t", c.t}, {"cycle", c.cycle}, {"set", c.set}});
+    changes.push_back(live_change_json(c));
   }
   doc["changes"] = changes;
   if (with_samples) {
@@ -606,7 +609,7 @@ json Session::state_document(bool with_samples) {
     rows_.copy(0, rows_.size(), flat);
     json rows = json::array();
     rows.get_ref<json::array_t&>().reserve(flat.size());
-    for (double x : flat) rows.push_back(std::isfinite(x) ? json(x) : json());
+    for (double x : flat) rows.push_back(json_number(x));
     doc["series"] = {{"width", rows_.width()}, {"columns", layout_.columns()}, {"rows", rows}};
   }
   return doc;
@@ -651,7 +654,7 @@ std::unique_ptr<Session> Session::restore(std::string id, const json& doc) {
       r.number("start_cycle", start_cycle);
       if (const json* tc = r.get("target_cycle")) {
         if (tc->is_null()) {
-          target_cycle = kInf;
+          target_cycle = kNever;
         } else if (tc->is_number()) {
           target_cycle = tc->get<double>();
         } else {

@@ -62,6 +62,9 @@ struct LiveChange {
   nlohmann::json set;  ///< the live keys' new values
 };
 
+/// {"seq", "t", "cycle", "set"}: a change as every body and file shows it.
+nlohmann::json live_change_json(const LiveChange& change);
+
 class Session {
  public:
   /// Takes ownership of a fresh engine; starts the worker thread.

@@ -30,7 +30,6 @@ json profiles_json(const Profiles& p) {
   return {{"z", p.z}, {"density", p.density}, {"temperature", p.temperature}};
 }
 
-json nan_as_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 json observables_json(const Observables& o, const SimConfig& config) {
   json hist_vx = json::array(), hist_vz = json::array();
@@ -62,7 +61,7 @@ json observables_json(const Observables& o, const SimConfig& config) {
         {"initial", o.energy_initial},
         {"now", o.energy_now}}},
       {"temperature", o.temperature},
-      {"pressure", nan_as_null(o.pressure)},
+      {"pressure", json_number(o.pressure)},
       {"wall_flux",
        {{"left", o.wall_flux.left},
         {"right", o.wall_flux.right},
@@ -344,7 +343,6 @@ EnergyWindows SessionEngine::energy_windows() const {
   return w;
 }
 
-bool meanfield_sessions_available() { return meanfield_engine_available(); }
 
 std::unique_ptr<SessionEngine> make_engine(const EngineSpec& spec) {
   if (!(spec.sample_every >= kMinSampleEvery) || !(spec.sample_every <= kMaxSampleEvery)) {

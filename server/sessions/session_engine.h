@@ -118,7 +118,4 @@ void check_config(const EngineSpec& spec);
 /// (live values included). Throws std::runtime_error when `saved` is damaged.
 std::unique_ptr<SessionEngine> load_engine(const EngineSpec& spec, const std::string& saved);
 
-/// Whether the mean-field model can be used by sessions in this build.
-bool meanfield_sessions_available();
-
 }  // namespace gran

@@ -17,7 +17,7 @@ std::vector<std::pair<double, std::uint32_t>> drain(Q& q) {
   while (!q.empty()) {
     const std::uint32_t s = q.top();
     out.emplace_back(q.top_time(), s);
-    q.update(s, kNoEventTime);
+    q.update(s, kNever);
   }
   return out;
 }
@@ -65,10 +65,10 @@ void update_moves_a_slot() {
   q.update(2, 0.5);  // earlier: 2 becomes the top
   EXPECT_EQ(q.top(), 2u);
   EXPECT_DOUBLE_EQ(q.top_time(), 0.5);
-  q.update(2, kNoEventTime);  // parked: never pops
-  q.update(1, kNoEventTime);
+  q.update(2, kNever);  // parked: never pops
+  q.update(1, kNever);
   EXPECT_EQ(q.top(), 0u);
-  q.update(0, kNoEventTime);
+  q.update(0, kNever);
   EXPECT_TRUE(q.empty());
   EXPECT_TRUE(q.check());
 }
@@ -161,7 +161,7 @@ TEST(EventQueue, CalendarJumpsOverEmptyYears) {
   for (std::uint32_t s = 0; s < 19; ++s) {
     ASSERT_EQ(c.top(), s);
     ASSERT_EQ(c.top_time(), 1e6 + s);
-    c.update(s, kNoEventTime);
+    c.update(s, kNever);
   }
   EXPECT_EQ(c.top(), 19u);
   EXPECT_TRUE(c.check());

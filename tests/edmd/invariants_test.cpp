@@ -34,7 +34,6 @@ struct Planted {
     events.assign(2, Event{});
     for (std::uint32_t i = 0; i < 2; ++i) {
       events[i].time = 0.5;
-      events[i].i = i;
       queue.update(i, 0.5);
     }
   }

@@ -22,6 +22,7 @@
 #include "core/analysis/recorded_run.h"
 #include "core/analysis/residence.h"
 #include "server/io/config_json.h"
+#include "server/io/json_reader.h"
 #include "server/io/presets.h"
 
 namespace gran {
@@ -82,13 +83,6 @@ struct StudyRun {
   double wall = 0.0, cycles = 0.0;
   std::uint64_t events = 0;
 };
-
-std::string fmt(double v, int digits = 3) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
 
 class RunCache {
  public:
@@ -323,7 +317,7 @@ ojson candidate_json(const DriveCandidate& c) {
           {"changed_numbers", c.changed_numbers},
           {"seeds", c.seeds},
           {"score", c.score},
-          {"light_full_vx_rms", std::isfinite(c.light_full_vx_rms) ? ojson(c.light_full_vx_rms) : ojson()},
+          {"light_full_vx_rms", json_number<ojson>(c.light_full_vx_rms)},
           {"items", items}};
 }
 
@@ -543,10 +537,10 @@ DriveStudyResult run_drive_study(const DriveStudyOptions& in) {
   ojson fits = ojson::object(), points = ojson::object();
   for (std::size_t i = 0; i < opt.families.size() && i < res.fit_a.size(); ++i) {
     const std::string name = family_name({opt.families[i].waveform, opt.families[i].law});
-    fits[name] = std::isfinite(res.fit_a[i]) ? ojson(res.fit_a[i]) : ojson();
+    fits[name] = json_number<ojson>(res.fit_a[i]);
     ojson list = ojson::array();
     for (const auto& [sc, v] : res.fit_a_points[i]) {
-      list.push_back({{"scale", sc}, {"light_full_vx_rms", std::isfinite(v) ? ojson(v) : ojson()}});
+      list.push_back({{"scale", sc}, {"light_full_vx_rms", json_number<ojson>(v)}});
     }
     points[name] = list;
   }
@@ -584,8 +578,8 @@ std::string drive_study_markdown(const DriveStudyResult& res, const DriveStudyOp
   for (std::uint64_t s : opt.validation_seeds) vseeds += (vseeds.empty() ? "" : ", ") + std::to_string(s);
   md << "# The drive study\n\n";
   md << "Scorecard of core/analysis/scorecard.h on seeds " << seeds << "; panels, snapshot and reference "
-     << fmt(opt.panel_cycles, 6) << " cycles, distribu " << fmt(opt.distribu_cycles, 6)
-     << " cycles per seed; " << res.runs << " runs in " << fmt(res.wall_seconds, 4)
+     << significant(opt.panel_cycles, 6) << " cycles, distribu " << significant(opt.distribu_cycles, 6)
+     << " cycles per seed; " << res.runs << " runs in " << significant(res.wall_seconds, 4)
      << " s wall. Items: 1 panels4 A,B symmetric; 2 C switching, light first; 3 D localized; "
         "4 panels4-freq broken, C switching; 5 panels4dp no clean oscillation; 6 snapshot "
         "clustered; 7 distribu plateaus and double-peaked centre of mass; 8 residence ~6e3 T, "
@@ -596,17 +590,17 @@ std::string drive_study_markdown(const DriveStudyResult& res, const DriveStudyOp
   for (std::size_t i = 0; i < res.candidates.size(); ++i) {
     const DriveCandidate& c = res.candidates[i];
     md << "| " << (static_cast<int>(i) == res.winner ? "**" + c.name + "** (chosen)" : c.name)
-       << " | " << to_string(c.waveform) << " | " << to_string(c.law) << " | " << fmt(c.scale, 4)
+       << " | " << to_string(c.waveform) << " | " << to_string(c.law) << " | " << significant(c.scale, 4)
        << " | " << reading(c) << " | "
        << c.changed_numbers << " | " << c.score << " | `" << pass_string(c) << "` | "
-       << fmt(c.light_full_vx_rms) << " |\n";
+       << significant(c.light_full_vx_rms) << " |\n";
   }
   md << "\nFit (a), the scale at which distribu's light v_x^rms in the full compartment is "
         "38.29 cm/s: ";
   for (std::size_t i = 0; i < opt.families.size() && i < res.fit_a.size(); ++i) {
     md << (i ? "; " : "") << family_name({opt.families[i].waveform, opt.families[i].law}) << " "
-       << fmt(res.fit_a[i], 4) << " (from";
-    for (const auto& [sc, v] : res.fit_a_points[i]) md << " " << fmt(sc, 4) << ": " << fmt(v, 3);
+       << significant(res.fit_a[i], 4) << " (from";
+    for (const auto& [sc, v] : res.fit_a_points[i]) md << " " << significant(sc, 4) << ": " << significant(v, 3);
     md << " cm/s)";
   }
   md << ".\n\n";
@@ -614,7 +608,7 @@ std::string drive_study_markdown(const DriveStudyResult& res, const DriveStudyOp
     const DriveCandidate& w = res.candidates[res.winner];
     md << "## The chosen drive, item by item\n\n" << w.name << ": waveform "
        << to_string(w.waveform) << ", base law " << to_string(w.law)
-       << ", scale " << fmt(w.scale, 4) << ", distribu A = " << reading(w) << ", score " << w.score
+       << ", scale " << significant(w.scale, 4) << ", distribu A = " << reading(w) << ", score " << w.score
        << "/12 on seeds " << seeds;
     if (!opt.validation_seeds.empty())
       md << "; " << res.validation.score << "/12 on the validation seeds " << vseeds;
@@ -638,8 +632,8 @@ std::string drive_study_markdown(const DriveStudyResult& res, const DriveStudyOp
         "light v_x^rms full (cm/s) |\n| --- | --- | --- | --- | --- | --- | --- |\n";
   for (const DriveCandidate& c : res.scan) {
     md << "| " << to_string(c.waveform) << " | " << to_string(c.law) << " | " << reading(c) << " | "
-       << fmt(c.scale, 4) << " | "
-       << c.score << " | `" << pass_string(c) << "` | " << fmt(c.light_full_vx_rms) << " |\n";
+       << significant(c.scale, 4) << " | "
+       << c.score << " | `" << pass_string(c) << "` | " << significant(c.light_full_vx_rms) << " |\n";
   }
   return md.str();
 }

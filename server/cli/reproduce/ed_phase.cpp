@@ -162,7 +162,7 @@ FigureOut figure_ed_phase(const EdPhaseResult& res, const std::filesystem::path&
   f.height = 650;
   PlotPanel a;
   a.title = "event-driven, " + std::to_string(res.options.seeds.size()) + " seeds per point, " +
-            repro_fmt(res.options.cycles, 3) + " cycles";
+            significant(res.options.cycles, 3) + " cycles";
   a.xlabel = "m_2 / m_1";
   a.ylabel = "R";
   a.logy = true;
@@ -191,23 +191,23 @@ std::string ed_phase_markdown(const EdPhaseResult& res) {
   md << "## ed-phase1: the event-driven regime map (beyond the paper)\n\n";
   if (res.options.reuse.empty()) {
     md << res.points.size() << " points (" << res.runs << " runs of "
-       << repro_fmt(res.options.cycles, 3) << " cycles, preset " << res.options.preset
-       << " with m2 and Lx varied), " << repro_fmt(res.wall_seconds, 4) << " s wall.\n\n";
+       << significant(res.options.cycles, 3) << " cycles, preset " << res.options.preset
+       << " with m2 and Lx varied), " << significant(res.wall_seconds, 4) << " s wall.\n\n";
   } else {
     md << res.points.size() << " points of " << res.options.reuse.string()
        << " (an earlier run, redrawn; the mean field recomputed).\n\n";
   }
   md << "| m2/m1 \\ Lx/sigma (R) |";
-  for (double w : res.options.widths_sigma) md << " " << repro_fmt(w, 3) << " |";
+  for (double w : res.options.widths_sigma) md << " " << significant(w, 3) << " |";
   md << "\n| --- |";
   for (std::size_t k = 0; k < res.options.widths_sigma.size(); ++k) md << " --- |";
   md << "\n";
   for (double ratio : res.options.mass_ratios) {
-    md << "| " << repro_fmt(ratio, 3) << " |";
+    md << "| " << significant(ratio, 3) << " |";
     for (double w : res.options.widths_sigma) {
       for (const EdPhasePoint& p : res.points) {
         if (p.mass_ratio != ratio || p.width_sigma != w) continue;
-        md << " " << p.label << " (" << repro_fmt(p.R, 3) << ") |";
+        md << " " << p.label << " (" << significant(p.R, 3) << ") |";
       }
     }
     md << "\n";
@@ -218,9 +218,9 @@ std::string ed_phase_markdown(const EdPhaseResult& res) {
   for (double ratio : res.options.mass_ratios) {
     std::string at;
     for (const EdPhasePoint& p : res.points)
-      if (p.mass_ratio == ratio && p.label == "switching") at += (at.empty() ? "" : ", ") + repro_fmt(p.R, 3);
+      if (p.mass_ratio == ratio && p.label == "switching") at += (at.empty() ? "" : ", ") + significant(p.R, 3);
     if (!at.empty()) {
-      md << (any ? "; " : "") << "m2/m1 = " << repro_fmt(ratio, 3) << ": R = " << at;
+      md << (any ? "; " : "") << "m2/m1 = " << significant(ratio, 3) << ": R = " << at;
       any = true;
     }
   }

@@ -44,8 +44,8 @@ void run_pool(std::vector<std::function<void()>>& tasks, int jobs) {
 }
 
 std::string run_line(const EdResult& r) {
-  return repro_fmt(r.cycles_done, 6) + " cycles, seed " + std::to_string(r.seed) + ", " +
-         repro_fmt(static_cast<double>(r.events), 3) + " events, " + repro_fmt(r.wall, 3) + " s";
+  return significant(r.cycles_done, 6) + " cycles, seed " + std::to_string(r.seed) + ", " +
+         significant(static_cast<double>(r.events), 3) + " events, " + significant(r.wall, 3) + " s";
 }
 
 // The scorecard on the paper panels of this reproduction (every seed run),
@@ -294,7 +294,7 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
     tasks.push_back([&, k] {
       res.phases[k] = run_phase(phases[k], store, opt, 1);
       log(phases[k] + ": " + std::to_string(res.phases[k].runs) + " runs, " +
-          repro_fmt(res.phases[k].wall) + " s" +
+          significant(res.phases[k].wall) + " s" +
           (res.phases[k].error.empty() ? "" : " ERROR " + res.phases[k].error));
     });
   }
@@ -314,15 +314,15 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
     for (const EdResult& r : res.ed) {
       if (!std::isfinite(r.R) || r.spec.reference || r.config.species.size() != 2) continue;
       const double ratio = r.config.species[1].mass / r.config.species[0].mass;
-      const std::string key = repro_fmt(r.R, 4) + "/" + repro_fmt(ratio, 3);
+      const std::string key = significant(r.R, 4) + "/" + significant(ratio, 3);
       if (!seen.insert(key).second) continue;
       MfSpec s;
       s.figure = "regime-axis";
       s.stem = "axis";
       s.preset = "mft_solut-B";
       // The mean-field convention's counts (mft_solut: 70/20), the run's mass ratio.
-      s.sets = {"R_MF=" + repro_fmt(r.R, 6), "species.1.mass=" + repro_fmt(ratio, 6)};
-      s.variant = "m2/m1 = " + repro_fmt(ratio, 3);
+      s.sets = {"R_MF=" + significant(r.R, 6), "species.1.mass=" + significant(ratio, 6)};
+      s.variant = "m2/m1 = " + significant(ratio, 3);
       s.R = r.R;
       s.mass_ratio = ratio;
       s.write_series = false;

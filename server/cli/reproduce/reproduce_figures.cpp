@@ -66,7 +66,7 @@ PlotPanel occupation_panel(const EdResult& r, const std::string& title) {
 }
 
 std::string panel_title(const EdResult& r) {
-  std::string t = r.spec.stem + ": R = " + repro_fmt(r.R, 3);
+  std::string t = r.spec.stem + ": R = " + significant(r.R, 3);
   if (r.regime_ok) t += ", " + std::string(to_string(r.regime.regime));
   return t;
 }
@@ -99,10 +99,10 @@ FigureOut figure_occupation(const std::string& stem, const std::string& title,
 FigureOut figure_distribu(const EdResult& r, const fs::path& dir) {
   Figure f;
   const double sigma = r.config.mean_diameter();  // as for R
-  f.title = "distribu (Lx = " + repro_fmt(r.config.box.width / sigma, 3) +
-            " sigma, A = " + repro_fmt(r.config.drive.amplitude / sigma, 3) + " sigma, " +
+  f.title = "distribu (Lx = " + significant(r.config.box.width / sigma, 3) +
+            " sigma, A = " + significant(r.config.drive.amplitude / sigma, 3) + " sigma, " +
             to_string(r.config.drive.waveform) + ", drive.scale " +
-            repro_fmt(r.config.drive.scale, 3) + ")";
+            significant(r.config.drive.scale, 3) + ")";
   f.cols = 2;
   f.width = 1400;
   f.height = 520;
@@ -141,7 +141,7 @@ FigureOut figure_residence(const EdResult& r, const fs::path& dir) {
   f.height = 520;
   PlotPanel h;
   h.title = std::to_string(d.residence.times.size()) + " complete times, ML mean " +
-            repro_fmt(d.residence.fit.mean, 3) + " T (paper: about 6e3 T)";
+            significant(d.residence.fit.mean, 3) + " T (paper: about 6e3 T)";
   h.xlabel = "tau / T";
   h.ylabel = "count";
   if (d.residence.times.size() >= 2) {
@@ -159,7 +159,7 @@ FigureOut figure_residence(const EdResult& r, const fs::path& dir) {
     bars.style = PlotStyle::kBoxes;
     h.series.push_back(bars);
     h.series.push_back(line("exponential fit", x, ye, "#000000", 2));
-    h.commands.push_back("set boxwidth " + repro_fmt(0.9 * w, 6));
+    h.commands.push_back("set boxwidth " + significant(0.9 * w, 6));
     h.yrange = std::make_pair(0.0, std::max(*std::max_element(y.begin(), y.end()),
                                             *std::max_element(ye.begin(), ye.end())) * 1.15);
   }
@@ -208,7 +208,7 @@ FigureOut figure_velocities(const EdResult& r, const fs::path& dir) {
         y.push_back(s.distribution.density[i]);
       }
       p.series.push_back(points(std::string(name[side][mu]) + " (v^{rms} " +
-                                    repro_fmt(s.v_rms, 3) + " cm/s)",
+                                    significant(s.v_rms, 3) + " cm/s)",
                                 x, y, col[mu], pt[side][mu]));
     }
   }
@@ -282,13 +282,13 @@ FigureOut figure_profiles(const EdResult& r, const EdResult* ref, const fs::path
       T.series.push_back(line(std::string(sp[mu]) + ", reference", rxt, ryt, col[mu], 2));
     }
   }
-  const std::string barrier = "set arrow from " + repro_fmt(h, 6) +
-                              ", graph 0 to " + repro_fmt(h, 6) +
+  const std::string barrier = "set arrow from " + significant(h, 6) +
+                              ", graph 0 to " + significant(h, 6) +
                               ", graph 1 nohead dt 3 lc rgb '#777777'";
   n.commands.push_back(barrier);
   T.commands.push_back(barrier);
   n.xrange = T.xrange = std::make_pair(std::min(0.0, p.z.front()), p.z.back());
-  n.commands.push_back("set label 'barrier top' at " + repro_fmt(h, 6) + ", graph 0.95 offset 0.5,0");
+  n.commands.push_back("set label 'barrier top' at " + significant(h, 6) + ", graph 0.95 offset 0.5,0");
   f.panels.push_back(n);
   f.panels.push_back(T);
   return draw(f, dir, "fig_profiles");
@@ -340,7 +340,7 @@ FigureOut figure_mean_field(const std::vector<const MfResult*>& runs, const fs::
   f.height = 420 * std::max(1, f.rows) + 60;
   for (const MfResult* m : runs) {
     PlotPanel p;
-    p.title = m->spec.stem + ": R_{MF} = " + repro_fmt(m->R_MF, 3) + ", " + m->regime;
+    p.title = m->spec.stem + ": R_{MF} = " + significant(m->R_MF, 3) + ", " + m->regime;
     p.xlabel = "t / tau_s";
     p.ylabel = "n_{left}";
     if (m->species >= 2 && !m->rows.empty()) {

@@ -12,7 +12,6 @@ namespace gran {
 
 namespace {
 
-std::string fmt(double v, int digits = 3) { return repro_fmt(v, digits); }
 
 /// Labels (core/analysis/regime.h strings) that count as agreeing with the paper.
 std::set<std::string> expected_labels(const std::string& preset) {
@@ -31,15 +30,15 @@ std::string regime_cell(const EdResult& r) {
   if (!r.error.empty() && !r.regime_ok) return "error: " + r.error;
   if (!r.regime_ok) return "n/a (" + r.regime_error + ")";
   std::string s = std::string("**") + to_string(r.regime.regime) + "** (conf " +
-                  fmt(r.regime.confidence, 2) + "; mean x " + fmt(r.regime.mean, 2) + ", std " +
-                  fmt(r.regime.std_dev, 2) + ", decided " + fmt(r.regime.decided_fraction, 2) +
+                  significant(r.regime.confidence, 2) + "; mean x " + significant(r.regime.mean, 2) + ", std " +
+                  significant(r.regime.std_dev, 2) + ", decided " + significant(r.regime.decided_fraction, 2) +
                   ", switches " + std::to_string(r.regime.switches) + "; heavy moves/1e3 cycles " +
-                  fmt(r.heavy_moves, 3) + ")";
+                  significant(r.heavy_moves, 3) + ")";
   const LightFirst& lead = r.features.lead;
   if (r.features_ok && lead.switches > 0)
     s += "; light crossed 1/2 first at " + std::to_string(lead.light_first) + " of " +
          std::to_string(lead.switches) + " heavy switches, median lead " +
-         fmt(lead.median_lead, 3) + " cycles";
+         significant(lead.median_lead, 3) + " cycles";
   if (r.heavy_moves < 1.0 && std::fabs(r.regime.mean) < 0.8)
     s += " **frozen: heavy grains no longer cross**";
   if (!r.error.empty()) s += "; " + r.error;
@@ -56,19 +55,19 @@ std::string temps_cell(const EdResult& r) {
   std::string s;
   for (std::size_t mu = 0; mu < r.temperature.size(); ++mu) {
     if (mu) s += " / ";
-    s += fmt(r.temperature[mu], 3);
+    s += significant(r.temperature[mu], 3);
   }
   s += " erg; v_x^rms ";
   for (std::size_t mu = 0; mu < r.vx_rms.size(); ++mu) {
     if (mu) s += " / ";
-    s += fmt(r.vx_rms[mu], 3);
+    s += significant(r.vx_rms[mu], 3);
   }
   return s + " cm/s";
 }
 
 std::string run_cell(const EdResult& r) {
-  return fmt(r.cycles_done, 6) + " cycles, seed " + std::to_string(r.seed) + ", " +
-         fmt(static_cast<double>(r.events), 3) + " events, " + fmt(r.wall, 3) + " s";
+  return significant(r.cycles_done, 6) + " cycles, seed " + std::to_string(r.seed) + ", " +
+         significant(static_cast<double>(r.events), 3) + " events, " + significant(r.wall, 3) + " s";
 }
 
 std::string drive_cell(const SimConfig& c) {
@@ -98,16 +97,16 @@ const EdResult* find_run(const ReproductionResults& res, const std::string& stem
 void velocity_row(std::ostringstream& md, const std::string& what, const std::string& paper,
                   const VelocityStats& v) {
   md << "| " << what << " | " << paper << " | ";
-  md << (std::isfinite(v.v_rms) ? "v_rms " + fmt(v.v_rms, 4) + " cm/s" : std::string("too few samples"));
+  md << (std::isfinite(v.v_rms) ? "v_rms " + significant(v.v_rms, 4) + " cm/s" : std::string("too few samples"));
   if (v.fitted)
-    md << ", A " << fmt(v.fit.law.A) << ", beta " << fmt(v.fit.law.beta) << ", lambda "
-       << fmt(v.fit.law.lambda);
+    md << ", A " << significant(v.fit.law.A) << ", beta " << significant(v.fit.law.beta) << ", lambda "
+       << significant(v.fit.law.lambda);
   md << " |\n";
 }
 
 void distribu_section(std::ostringstream& md, const ReproductionResults& res, const EdResult& r) {
   md << "## distribu and its analyses (figresidence, figpdv, figprofili, figdeltaE)\n\n";
-  md << "Run: " << run_cell(r) << ", R = " << fmt(r.R, 3) << "; " << drive_cell(r.config) << ". "
+  md << "Run: " << run_cell(r) << ", R = " << significant(r.R, 3) << "; " << drive_cell(r.config) << ". "
      << temps_cell(r) << ".";
   if (!r.error.empty()) md << " **" << r.error << "**";
   md << "\n\n";
@@ -124,25 +123,25 @@ void distribu_section(std::ostringstream& md, const ReproductionResults& res, co
      << regime_cell(r) << " |\n";
   md << "| mean residence time (80 % of heavy) | about 6e3 T, exponential | ";
   if (std::isfinite(rs.fit.mean))
-    md << fmt(rs.fit.mean, 3) << " T (95 % CI " << fmt(rs.fit.ci_lo, 3) << " - "
-       << fmt(rs.fit.ci_hi, 3) << "), " << rs.fit.complete << " complete intervals, median "
-       << fmt(rs.median, 3) << ", cv " << fmt(rs.fit.cv, 2) << " (1 for exponential), chi-square p "
-       << fmt(rs.gof_p, 2);
+    md << significant(rs.fit.mean, 3) << " T (95 % CI " << significant(rs.fit.ci_lo, 3) << " - "
+       << significant(rs.fit.ci_hi, 3) << "), " << rs.fit.complete << " complete intervals, median "
+       << significant(rs.median, 3) << ", cv " << significant(rs.fit.cv, 2) << " (1 for exponential), chi-square p "
+       << significant(rs.gof_p, 2);
   else
     md << "no complete residence interval";
   md << " |\n";
   md << "| spectrum of hardened N2 | no peak, close to the synthetic dichotomic signal | ";
   if (d.spectrum.ok)
-    md << "mean ln(P/P_synthetic) over the 32 lowest bins " << fmt(d.spectrum.mean_log_ratio_low_f, 2)
-       << "; peak ratio " << fmt(r.regime_ok ? r.regime.peak_ratio : kReproNaN, 2);
+    md << "mean ln(P/P_synthetic) over the 32 lowest bins " << significant(d.spectrum.mean_log_ratio_low_f, 2)
+       << "; peak ratio " << significant(r.regime_ok ? r.regime.peak_ratio : kReproNaN, 2);
   else
     md << "not computable (" << d.spectrum.why << ")";
   md << " |\n";
   md << "| centre-of-mass x histogram | double-peaked | "
      << (d.com_ok ? (d.com_shape.double_peaked ? "double-peaked" : "not double-peaked")
                   : std::string("n/a"))
-     << " (peaks " << fmt(d.com_shape.peak_left) << ", " << fmt(d.com_shape.peak_right)
-     << ", middle " << fmt(d.com_shape.middle) << ") |\n";
+     << " (peaks " << significant(d.com_shape.peak_left) << ", " << significant(d.com_shape.peak_right)
+     << ", middle " << significant(d.com_shape.middle) << ") |\n";
   const VelocityMeasures& v = d.velocities;
   velocity_row(md, "full, light", "v_rms 38.29 cm/s", v.side[kFull][0]);
   velocity_row(md, "full, heavy", "v_rms 22.12 cm/s", v.side[kFull][1]);
@@ -157,23 +156,23 @@ void distribu_section(std::ostringstream& md, const ReproductionResults& res, co
           r.config.barrier.height);
       auto yn = [](bool b) { return std::string(b ? "yes" : "no"); };
       md << "| T2 > T1 near the base (z < h/2, density-weighted) | yes | "
-         << yn(c.heavy_hotter_near_base()) << " (" << fmt(c.temperature_base[1]) << " vs "
-         << fmt(c.temperature_base[0]) << " erg) |\n";
+         << yn(c.heavy_hotter_near_base()) << " (" << significant(c.temperature_base[1]) << " vs "
+         << significant(c.temperature_base[0]) << " erg) |\n";
       md << "| light hotter high up (z > h) | yes | " << yn(c.light_hotter_high_up()) << " ("
-         << fmt(c.temperature_above[0]) << " vs " << fmt(c.temperature_above[1])
-         << " erg; first bin with T1 > T2 at z = " << fmt(c.temperature_crossover_z)
-         << " cm; decay lengths " << fmt(c.decay_length[0]) << " / " << fmt(c.decay_length[1])
+         << significant(c.temperature_above[0]) << " vs " << significant(c.temperature_above[1])
+         << " erg; first bin with T1 > T2 at z = " << significant(c.temperature_crossover_z)
+         << " cm; decay lengths " << significant(c.decay_length[0]) << " / " << significant(c.decay_length[1])
          << " cm) |\n";
       md << "| density peak of light above heavy | yes | " << yn(c.light_peak_above_heavy())
-         << " (light at z = " << fmt(c.density_peak_z[0]) << " cm, heavy at "
-         << fmt(c.density_peak_z[1]) << " cm) |\n";
-      md << "| above the barrier mostly light | yes | light fraction " << fmt(c.light_fraction_above)
+         << " (light at z = " << significant(c.density_peak_z[0]) << " cm, heavy at "
+         << significant(c.density_peak_z[1]) << " cm) |\n";
+      md << "| above the barrier mostly light | yes | light fraction " << significant(c.light_fraction_above)
          << " |\n";
       if (!c.density_ratio_above.empty())
         md << "| reference (1 compartment) lower n(z), T(z) high up | yes | "
            << yn(c.reference_lower_high_up()) << " (full/reference above h: n "
-           << fmt(c.density_ratio_above[0]) << " / " << fmt(c.density_ratio_above[1]) << ", T "
-           << fmt(c.temperature_ratio_above[0]) << " / " << fmt(c.temperature_ratio_above[1])
+           << significant(c.density_ratio_above[0]) << " / " << significant(c.density_ratio_above[1]) << ", T "
+           << significant(c.temperature_ratio_above[0]) << " / " << significant(c.temperature_ratio_above[1])
            << "; reference " << run_cell(*ref) << ") |\n";
     } catch (const std::exception& e) {
       md << "| profiles | | " << e.what() << " |\n";
@@ -183,7 +182,7 @@ void distribu_section(std::ostringstream& md, const ReproductionResults& res, co
   md << "| dK1 > 0 (light gain), larger at small N~ | yes | dK1 > 0 in " << e.positive << " of "
      << e.qualifying << " N~ bins with at least 10 windows (eq. f21 as printed; "
      << e.positive_per_collision << " in the per-collision derivation), rank correlation with N~ "
-     << fmt(e.spearman, 2) << " |\n\n";
+     << significant(e.spearman, 2) << " |\n\n";
 }
 
 }  // namespace
@@ -192,8 +191,8 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
   std::ostringstream md;
   md << "# Reproduction report\n\n";
   md << "Generated by `gransim reproduce`";
-  if (opt.cycles) md << " --cycles " << fmt(*opt.cycles, 8);
-  if (opt.drive_scale) md << " --drive-scale " << fmt(*opt.drive_scale, 6);
+  if (opt.cycles) md << " --cycles " << significant(*opt.cycles, 8);
+  if (opt.drive_scale) md << " --drive-scale " << significant(*opt.drive_scale, 6);
   if (!opt.base_law.empty()) md << " --base-law " << opt.base_law;
   if (opt.printed) md << " --printed";
   md << " (" << res.jobs
@@ -235,7 +234,7 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
     for (const EdResult& r : res.ed) {
       if (r.spec.figure != fig || r.spec.reference) continue;
       md << "| " << r.spec.stem << (r.spec.variant.empty() ? "" : " (" + r.spec.variant + ")")
-         << " | " << fmt(r.R, 3) << " | "
+         << " | " << significant(r.R, 3) << " | "
          << (r.spec.variant.empty() ? r.paper : "(not a paper panel)") << " | " << regime_cell(r)
          << " | " << verdict(r) << " | " << temps_cell(r) << " | " << run_cell(r) << " |\n";
     }
@@ -277,14 +276,14 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
       }
       for (const MfResult& m : res.mf) {
         if (m.spec.figure != "mft_solut") continue;
-        md << "| " << m.spec.stem << " | " << fmt(m.R_MF) << " | " << m.paper << " | ";
+        md << "| " << m.spec.stem << " | " << significant(m.R_MF) << " | " << m.paper << " | ";
         if (!m.error.empty()) {
           md << "error: " << m.error << " | |\n";
           continue;
         }
         md << "**" << m.regime << "**" << (m.converged ? "" : " (not converged)");
         if (m.regime == "oscillating")
-          md << ", period " << fmt(m.period, 4) << " tau_s, amplitude " << fmt(m.amplitude, 3);
+          md << ", period " << significant(m.period, 4) << " tau_s, amplitude " << significant(m.amplitude, 3);
         md << " | "
            << (want.count(m.spec.stem) && want.at(m.spec.stem) == m.regime ? "agrees" : "differs");
         if (m.spec.stem == "mft_solut-C" && std::isfinite(pB) && std::isfinite(pC))
@@ -297,7 +296,7 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
       for (const PhaseResult& p : res.phases) {
         if (p.name != f) continue;
         md << "## " << f << " (mean field, " << p.nx << " x " << p.ny << " grid, " << p.runs
-           << " runs, " << fmt(p.wall) << " s)\n\n";
+           << " runs, " << significant(p.wall) << " s)\n\n";
         figure_line(md, res, f, f);
         md << "Paper: " << p.paper << "\n\n";
         if (!p.error.empty()) md << "error: " << p.error << "\n\n";
@@ -325,11 +324,11 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
         mfl[{std::round(m.spec.R * 1000) / 1000, ratio}] =
             m.error.empty()
                 ? m.regime +
-                      (m.regime == "oscillating" ? " (period " + fmt(m.period, 3) + " tau_s)" : "")
+                      (m.regime == "oscillating" ? " (period " + significant(m.period, 3) + " tau_s)" : "")
                 : "error: " + m.error;
       }
       for (const auto& [key, s] : edl)
-        md << "| " << fmt(key.first, 4) << " | " << fmt(key.second, 3) << " | " << s << " | "
+        md << "| " << significant(key.first, 4) << " | " << significant(key.second, 3) << " | " << s << " | "
            << (mfl.count(key) ? mfl[key] : "") << " |\n";
       md << "\n";
     }
@@ -341,7 +340,7 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
       if (std::find(res.single_panels.begin(), res.single_panels.end(), r.spec.stem) ==
           res.single_panels.end())
         continue;
-      md << "| " << r.spec.stem << " | " << fmt(r.R, 3) << " | " << r.paper << " | "
+      md << "| " << r.spec.stem << " | " << significant(r.R, 3) << " | " << r.paper << " | "
          << regime_cell(r) << " | " << verdict(r) << " | " << temps_cell(r) << " | " << run_cell(r)
          << " |\n";
     }
@@ -349,21 +348,21 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
       if (std::find(res.single_panels.begin(), res.single_panels.end(), m.spec.stem) ==
           res.single_panels.end())
         continue;
-      md << "| " << m.spec.stem << " | R_MF " << fmt(m.R_MF) << " | " << m.paper << " | **"
+      md << "| " << m.spec.stem << " | R_MF " << significant(m.R_MF) << " | " << m.paper << " | **"
          << m.regime << "**"
-         << (m.regime == "oscillating" ? ", period " + fmt(m.period, 4) + " tau_s" : "")
-         << (m.error.empty() ? "" : " error: " + m.error) << " | | | " << fmt(m.wall) << " s |\n";
+         << (m.regime == "oscillating" ? ", period " + significant(m.period, 4) + " tau_s" : "")
+         << (m.error.empty() ? "" : " error: " + m.error) << " | | | " << significant(m.wall) << " s |\n";
     }
     md << "\n";
   }
   const ReproduceSummary& sum = res.summary;
   md << "## Timing\n\n"
-     << sum.runs << " runs (" << sum.failed << " failed) in " << fmt(sum.wall_seconds, 4)
-     << " s wall on " << res.jobs << " jobs; event-driven: " << fmt(sum.ed_cycles, 4)
-     << " cycles, " << fmt(static_cast<double>(sum.ed_events), 4) << " events, "
-     << fmt(sum.ed_cycles / std::max(sum.wall_seconds, 1e-9), 4) << " cycles/s and "
-     << fmt(sum.ed_events / std::max(sum.wall_seconds, 1e-9), 4) << " events/s overall ("
-     << fmt(sum.ed_events / std::max(sum.ed_cpu_seconds, 1e-9), 4)
+     << sum.runs << " runs (" << sum.failed << " failed) in " << significant(sum.wall_seconds, 4)
+     << " s wall on " << res.jobs << " jobs; event-driven: " << significant(sum.ed_cycles, 4)
+     << " cycles, " << significant(static_cast<double>(sum.ed_events), 4) << " events, "
+     << significant(sum.ed_cycles / std::max(sum.wall_seconds, 1e-9), 4) << " cycles/s and "
+     << significant(sum.ed_events / std::max(sum.wall_seconds, 1e-9), 4) << " events/s overall ("
+     << significant(sum.ed_events / std::max(sum.ed_cpu_seconds, 1e-9), 4)
      << " events/s per run thread).\n";
   return md.str();
 }

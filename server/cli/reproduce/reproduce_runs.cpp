@@ -28,7 +28,6 @@ namespace {
 using ojson = nlohmann::ordered_json;
 namespace fs = std::filesystem;
 
-ojson num(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
 
 /// The disks and the barrier at the end of a run (or at a window), drawn by
 /// gnuplot as DIR/STEM.png beside its script: the species in the page's
@@ -158,7 +157,7 @@ SpectrumComparison compare_spectrum(const HardenedSignal& h, double n2, double t
 }
 
 ojson velocity_json(const VelocityStats& v) {
-  ojson j{{"v_rms", num(v.v_rms)}, {"samples", v.samples}};
+  ojson j{{"v_rms", json_number<ojson>(v.v_rms)}, {"samples", v.samples}};
   if (v.fitted) {
     const VelocityFit& f = v.fit;
     j["fit"] = {{"A", f.law.A},     {"beta", f.law.beta},     {"lambda", f.law.lambda},
@@ -260,9 +259,9 @@ ojson distribu_json(const DistribuResult& d) {
     const KTBin& b = d.energy.bins[k];
     dk.push_back({{"N_light_full", b.light},
                   {"windows", b.samples},
-                  {"dK1", num(b.balance.dK1)},
-                  {"dK2", num(b.balance.dK2)},
-                  {"dK1_per_collision_erg", num(d.energy.dK1_per_collision[k])}});
+                  {"dK1", json_number<ojson>(b.balance.dK1)},
+                  {"dK2", json_number<ojson>(b.balance.dK2)},
+                  {"dK1_per_collision_erg", json_number<ojson>(d.energy.dK1_per_collision[k])}});
   }
   return {{"com_x",
            {{"peak_left", d.com_shape.peak_left},
@@ -273,16 +272,16 @@ ojson distribu_json(const DistribuResult& d) {
            {{"threshold", 0.8},
             {"clock", "cycles"},
             {"complete", r.fit.complete},
-            {"mean", num(r.fit.mean)},
-            {"ci95", {num(r.fit.ci_lo), num(r.fit.ci_hi)}},
-            {"median", num(r.median)},
-            {"cv", num(r.fit.cv)},
-            {"chi2_p", num(r.gof_p)},
+            {"mean", json_number<ojson>(r.fit.mean)},
+            {"ci95", {json_number<ojson>(r.fit.ci_lo), json_number<ojson>(r.fit.ci_hi)}},
+            {"median", json_number<ojson>(r.median)},
+            {"cv", json_number<ojson>(r.fit.cv)},
+            {"chi2_p", json_number<ojson>(r.gof_p)},
             {"chi2_bins", r.gof_bins}}},
           {"spectrum",
            d.spectrum.ok ? ojson{{"segment", d.spectrum.hardened.segment},
                                  {"segments", d.spectrum.hardened.segments},
-                                 {"mean_log_ratio_low_f", num(d.spectrum.mean_log_ratio_low_f)}}
+                                 {"mean_log_ratio_low_f", json_number<ojson>(d.spectrum.mean_log_ratio_low_f)}}
                          : ojson{{"error", d.spectrum.why}}},
           {"velocity", v},
           {"profiles_full",
@@ -295,13 +294,6 @@ ojson distribu_json(const DistribuResult& d) {
 }
 
 }  // namespace
-
-std::string repro_fmt(double v, int digits) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
 
 void repro_write_text(const fs::path& path, const std::string& text) {
   std::ofstream f(path);
@@ -417,16 +409,16 @@ EdResult run_ed(const EdSpec& spec, const PresetStore& store, const ReproduceOpt
           {"cycles", r.cycles_done},
           {"events", r.events},
           {"wall_seconds", r.wall},
-          {"R", num(r.R)},
+          {"R", json_number<ojson>(r.R)},
           {"drive", ojson::parse(drive_json(r.config).dump())},
           {"temperature_erg", r.temperature},
           {"vx_rms_cm_s", r.vx_rms},
-          {"left_fraction_mean", {num(r.light_left_mean), num(r.heavy_left_mean)}},
-          {"left_count_changes_per_1000_cycles", {num(r.light_moves), num(r.heavy_moves)}},
+          {"left_fraction_mean", {json_number<ojson>(r.light_left_mean), json_number<ojson>(r.heavy_left_mean)}},
+          {"left_count_changes_per_1000_cycles", {json_number<ojson>(r.light_moves), json_number<ojson>(r.heavy_moves)}},
           {"light_first",
            {{"heavy_switches", r.features.lead.switches},
             {"light_crossed_first", r.features.lead.light_first},
-            {"median_lead_cycles", num(r.features.lead.median_lead)}}},
+            {"median_lead_cycles", json_number<ojson>(r.features.lead.median_lead)}}},
           {"error", r.error.empty() ? ojson(nullptr) : ojson(r.error)}};
   if (r.regime_ok) {
     j["regime"] = {
@@ -559,10 +551,10 @@ PhaseResult run_phase(const std::string& name, const PresetStore& store,
     const std::string xn = r.mass_ratio_axis ? "m2/m1" : "N2/N";
     if (osc_x.empty()) {
       r.statements.push_back("no oscillating grid point for " + xn + " in [" +
-                             repro_fmt(d.xs.front()) + ", " + repro_fmt(d.xs.back()) + "]");
+                             significant(d.xs.front()) + ", " + significant(d.xs.back()) + "]");
     } else {
-      r.statements.push_back("oscillating band for " + xn + " in [" + repro_fmt(osc_x.front()) +
-                             ", " + repro_fmt(osc_x.back()) + "] (" +
+      r.statements.push_back("oscillating band for " + xn + " in [" + significant(osc_x.front()) +
+                             ", " + significant(osc_x.back()) + "] (" +
                              std::to_string(osc_x.size()) + " of " +
                              std::to_string(d.xs.size()) + " columns)");
     }
@@ -572,14 +564,14 @@ PhaseResult run_phase(const std::string& name, const PresetStore& store,
                                        : "differs: oscillation already at the smallest mass ratio");
       const bool band3 = !osc_x.empty() && osc_x.front() <= 4.0 && osc_x.back() >= 6.0;
       r.verdicts.push_back(band3 ? "agrees: oscillatory band from m2/m1 ~ " +
-                                       repro_fmt(osc_x.front(), 2)
+                                       significant(osc_x.front(), 2)
                                  : "differs: no band reaching from m2/m1 <~ 4 to >= 6");
     } else {
       const bool island =
           !osc_x.empty() && osc_x.front() > d.xs.front() && osc_x.back() < d.xs.back();
       r.verdicts.push_back(island ? "agrees: island of oscillation inside (" +
-                                        repro_fmt(d.xs.front(), 2) + ", " +
-                                        repro_fmt(d.xs.back(), 2) + ")"
+                                        significant(d.xs.front(), 2) + ", " +
+                                        significant(d.xs.back(), 2) + ")"
                                   : "differs: oscillation not confined to an island");
     }
   } catch (const std::exception& e) {

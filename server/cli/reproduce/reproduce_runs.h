@@ -19,6 +19,7 @@
 #include "core/analysis/residence.h"
 #include "core/analysis/scorecard.h"
 #include "core/analysis/spectrum.h"
+#include "core/util/format.h"
 #include "server/io/presets.h"
 #include "server/cli/reproduce/reproduce.h"
 
@@ -138,8 +139,7 @@ struct PhaseResult {
 PhaseResult run_phase(const std::string& name, const PresetStore& store,
                       const ReproduceOptions& opt, int threads);
 
-/// "%.*g" with "n/a" for NaN and infinities.
-std::string repro_fmt(double v, int digits = 3);
+
 
 /// Writes `text` to `path`; throws std::runtime_error naming the path.
 void repro_write_text(const std::filesystem::path& path, const std::string& text);
