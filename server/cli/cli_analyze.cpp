@@ -37,7 +37,7 @@ const char* kUsage =
     "input: residence, spectrum, regime read gransim run/meanfield NDJSON or CSV\n"
     "  (t,left_1,left_2,right_1,right_2); velocity-fit reads one v_x a line, a\n"
     "  JSON histogram {\"lo\":..,\"hi\":..,\"counts\":[..]}, or a gransim run file\n"
-    "  (its summary's histograms.vx). FILE '-' is stdin.\n"
+    "  (its summary's observables.vx). FILE '-' is stdin.\n"
     "\n"
     "options:\n"
     "  --input FILE        the input (required)\n"

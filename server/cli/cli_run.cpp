@@ -24,6 +24,7 @@
 #include "core/edmd/simulation.h"
 #include "server/cli/cli.h"
 #include "server/io/config_json.h"
+#include "server/io/observables_json.h"
 
 namespace gran {
 
@@ -63,15 +64,6 @@ std::uint64_t parse_count(const std::string& flag, const std::string& text) {
   return v;
 }
 
-json histogram_json(const Histogram& h) {
-  return {{"lo", h.lo}, {"hi", h.hi}, {"counts", h.counts}, {"underflow", h.underflow},
-          {"overflow", h.overflow}};
-}
-
-json profiles_json(const Profiles& p) {
-  return {{"z", p.z}, {"density", p.density}, {"temperature", p.temperature}};
-}
-
 json sample_json(const OccupationSample& s) {
   json comps = json::array();
   for (std::size_t c = 0; c < s.counts.size(); ++c) {
@@ -85,7 +77,6 @@ json sample_json(const OccupationSample& s) {
 }
 
 json summary_json(const Simulation& sim, std::uint64_t events, double cycles, double wall) {
-  const Observables o = sim.observables();
   json j;
   j["events"] = events;
   j["cycles"] = cycles;
@@ -95,44 +86,8 @@ json summary_json(const Simulation& sim, std::uint64_t events, double cycles, do
   j["wall_seconds"] = wall;
   j["events_per_second"] = wall > 0 ? events / wall : 0.0;
   j["drive"] = drive_json(sim.config());
-  json by_kind = json::object();
-  for (const auto& [name, n] : o.events_by_kind) by_kind[name] = n;
-  j["collisions"] = {{"disk_disk", o.collisions},
-                     {"disk_disk_note", "[compartment][species a][species b], a <= b filled"},
-                     {"base", o.base_collisions},
-                     {"events_by_kind", by_kind},
-                     {"stale_dropped", o.stale_events}};
-  j["energy_budget"] = {{"injected", o.energy_injected},
-                        {"dissipated", o.energy_dissipated},
-                        {"change", o.energy_now - o.energy_initial},
-                        {"initial", o.energy_initial},
-                        {"now", o.energy_now}};
-  j["temperature"] = o.temperature;
-  j["pressure"] = std::isnan(o.pressure) ? json(nullptr) : json(o.pressure);
-  j["wall_flux"] = {{"left", o.wall_flux.left},
-                    {"right", o.wall_flux.right},
-                    {"top", o.wall_flux.top},
-                    {"base", o.wall_flux.base}};
-  json prof = profiles_json(o.profiles);
-  json by_comp = json::array();
-  for (const Profiles& p : o.profiles_by_compartment) by_comp.push_back(profiles_json(p));
-  prof["by_compartment"] = by_comp;
-  prof["samples"] = o.samples;
-  j["profiles"] = prof;
-  json vx = json::array(), vz = json::array();
-  for (std::size_t c = 0; c < o.vx.size(); ++c) {
-    json ax = json::array(), az = json::array();
-    for (std::size_t a = 0; a < o.vx[c].size(); ++a) {
-      ax.push_back(histogram_json(o.vx[c][a]));
-      az.push_back(histogram_json(o.vz[c][a]));
-    }
-    vx.push_back(ax);
-    vz.push_back(az);
-  }
-  j["histograms"] = {{"vx", vx},
-                     {"vz", vz},
-                     {"center_of_mass_x", histogram_json(o.center_of_mass_x)},
-                     {"note", "vx, vz: [compartment][species]; regular looks (samples)"}};
+  // The session API's schema (GET /api/sessions/{id}/observables), one codec.
+  j["observables"] = observables_json(sim.observables(), sim.config());
   return json{{"summary", j}};
 }
 

@@ -18,6 +18,7 @@
 #include "core/analysis/occupation_series.h"
 #include "core/analysis/profiles.h"
 #include "server/io/analysis_json.h"
+#include "server/io/observables_json.h"
 #include "server/io/api_errors.h"
 #include "server/http/http_query.h"
 #include "server/sessions/sample_series.h"
@@ -121,28 +122,6 @@ json analyse(const std::string& analysis, Fn fn) {
 
 json base(const Session& session, const std::string& analysis) {
   return {{"id", session.id()}, {"analysis", analysis}};
-}
-
-Histogram histogram_of(const json& j) {
-  Histogram h;
-  h.lo = j.at("lo").get<double>();
-  h.hi = j.at("hi").get<double>();
-  h.counts = j.at("counts").get<std::vector<double>>();
-  h.underflow = j.value("underflow", 0.0);
-  h.overflow = j.value("overflow", 0.0);
-  return h;
-}
-
-Profiles profiles_of(const json& j) {
-  Profiles p;
-  p.z = j.at("z").get<std::vector<double>>();
-  p.density = j.at("density").get<std::vector<std::vector<double>>>();
-  p.temperature = j.at("temperature").get<std::vector<std::vector<double>>>();
-  return p;
-}
-
-json profiles_to_json(const Profiles& p) {
-  return {{"z", p.z}, {"density", p.density}, {"temperature", p.temperature}};
 }
 
 /// The observables of an edmd session with time averages, else 409.
@@ -268,7 +247,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
                     {"species", m + 1},
                     {"name", m < names.size() ? names[m] : ""}};
         try {
-          const Histogram h = histogram_of(vx[c][m]);
+          const Histogram h = histogram_from_json(vx[c][m]);
           one.update(velocity_fit_json(rescale_histogram(h, h.underflow + h.overflow), min_count));
         } catch (const std::invalid_argument& e) {
           one["error"] = e.what();  // e.g. an empty compartment: reported, not fatal
@@ -311,20 +290,20 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
     require_samples(*session, s, 1, "profiles");
     const json obs = edmd_observables(*session, "profiles");
     const int full = full_compartment(s);
-    const Profiles full_p = profiles_of(obs.at("profiles_by_compartment").at(full));
+    const Profiles full_p = profiles_from_json(obs.at("profiles_by_compartment").at(full));
     json j = base(*session, "profiles");
     j["full_compartment"] = full + 1;
     j["above"] = above;
     j["species"] = obs["species"];
-    j["full"] = profiles_to_json(full_p);
+    j["full"] = profiles_json(full_p);
     j["box"] = obs["profiles"];
     j["note"] =
         "time averages since t = 0: density in grains per cm^2, temperature <m v^2/2> in erg, "
         "per z bin; full = the compartment holding most heavy grains on average";
     Profiles ref_p;
     if (reference) {
-      ref_p = profiles_of(edmd_observables(*reference, "profiles reference").at("profiles"));
-      j["reference"] = {{"id", reference->id()}, {"profiles", profiles_to_json(ref_p)}};
+      ref_p = profiles_from_json(edmd_observables(*reference, "profiles reference").at("profiles"));
+      j["reference"] = {{"id", reference->id()}, {"profiles", profiles_json(ref_p)}};
     } else {
       j["reference"] = nullptr;
     }

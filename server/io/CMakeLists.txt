@@ -9,6 +9,7 @@ add_library(gran_io STATIC
   mean_field_json.cpp
   analysis_json.cpp
   timeseries_io.cpp
+  observables_json.cpp
   presets.cpp
   atomic_file.cpp
   base64.cpp

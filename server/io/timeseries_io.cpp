@@ -319,17 +319,25 @@ VelocityInput read_velocity_input(std::istream& in, const std::string& name) {
       }
       if (j.is_object() && j.contains("summary")) {
         const nlohmann::json& sum = j["summary"];
-        if (!sum.is_object() || !sum.contains("histograms") || !sum["histograms"].is_object() ||
-            !sum["histograms"].contains("vx"))
-          throw SeriesReadError(name, at, "the summary has no histograms.vx");
-        const nlohmann::json& vx = sum["histograms"]["vx"];
+        // summary.observables.vx since the one Observables codec; files of
+        // an older gransim hold summary.histograms.vx.
+        const char* parent = nullptr;
+        for (const char* p : {"observables", "histograms"}) {
+          if (!parent && sum.is_object() && sum.contains(p) && sum[p].is_object() &&
+              sum[p].contains("vx")) {
+            parent = p;
+          }
+        }
+        if (!parent) throw SeriesReadError(name, at, "the summary has no observables.vx");
+        const std::string key = "summary." + std::string(parent) + ".vx";
+        const nlohmann::json& vx = sum[parent]["vx"];
         if (!vx.is_array() || vx.empty())
-          throw SeriesReadError(name, at, "summary.histograms.vx must be a non-empty array");
+          throw SeriesReadError(name, at, key + " must be a non-empty array");
         v.kind = VelocityInput::Kind::kRun;
         for (std::size_t a = 0; a < vx.size(); ++a) {
           if (!vx[a].is_array())
             throw SeriesReadError(name, at,
-                                  "summary.histograms.vx[" + std::to_string(a) +
+                                  key + "[" + std::to_string(a) +
                                       "] must be an array (one histogram per species)");
           v.vx.emplace_back();
           v.vx_outside.emplace_back();
@@ -337,7 +345,7 @@ VelocityInput read_velocity_input(std::istream& in, const std::string& name) {
             double outside = 0.0;
             v.vx.back().push_back(json_histogram(
                 vx[a][m],
-                "summary.histograms.vx[" + std::to_string(a) + "][" + std::to_string(m) + "]", name,
+                key + "[" + std::to_string(a) + "][" + std::to_string(m) + "]", name,
                 at, outside));
             v.vx_outside.back().push_back(outside);
           }

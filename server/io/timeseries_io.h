@@ -19,7 +19,8 @@
 //     {"lo": .., "hi": .., "counts": [..], "underflow": .., "overflow": ..}
 //   (underflow and overflow optional: counts outside [lo, hi)), or a whole
 //   gransim run NDJSON file, whose final {"summary": ..} line holds
-//   histograms.vx[compartment][species] in that form.
+//   observables.vx[compartment][species] in that form (histograms.vx in
+//   files of a gransim older than the one Observables codec).
 #pragma once
 
 #include <istream>
@@ -55,7 +56,7 @@ struct VelocityInput {
   std::vector<double> samples;  ///< kSamples
   Histogram histogram;          ///< kHistogram
   double outside = 0.0;         ///< kHistogram: underflow + overflow
-  /// kRun: summary.histograms.vx[compartment][species] and their outside counts.
+  /// kRun: summary.observables.vx[compartment][species] and their outside counts.
   std::vector<std::vector<Histogram>> vx;
   std::vector<std::vector<double>> vx_outside;
 };

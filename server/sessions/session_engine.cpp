@@ -13,6 +13,7 @@
 #include "server/io/api_errors.h"
 #include "server/io/config_json.h"
 #include "server/io/json_reader.h"
+#include "server/io/observables_json.h"
 #include "server/sessions/mean_field_engine.h"
 
 namespace gran {
@@ -20,62 +21,6 @@ namespace gran {
 using nlohmann::json;
 
 namespace {
-
-json histogram_json(const Histogram& h) {
-  return {{"lo", h.lo}, {"hi", h.hi}, {"counts", h.counts}, {"underflow", h.underflow},
-          {"overflow", h.overflow}};
-}
-
-json profiles_json(const Profiles& p) {
-  return {{"z", p.z}, {"density", p.density}, {"temperature", p.temperature}};
-}
-
-
-json observables_json(const Observables& o, const SimConfig& config) {
-  json hist_vx = json::array(), hist_vz = json::array();
-  for (const auto& per_species : o.vx) {
-    json row = json::array();
-    for (const Histogram& h : per_species) row.push_back(histogram_json(h));
-    hist_vx.push_back(row);
-  }
-  for (const auto& per_species : o.vz) {
-    json row = json::array();
-    for (const Histogram& h : per_species) row.push_back(histogram_json(h));
-    hist_vz.push_back(row);
-  }
-  json by_compartment = json::array();
-  for (const Profiles& p : o.profiles_by_compartment) by_compartment.push_back(profiles_json(p));
-  json kinds = json::object();
-  for (const auto& [name, count] : o.events_by_kind) kinds[name] = count;
-  json species = json::array();
-  for (const SpeciesDef& s : config.species) species.push_back(s.name);
-  return {
-      {"species", species},
-      {"duration", o.duration},
-      {"samples", o.samples},
-      {"collisions", o.collisions},
-      {"base_collisions", o.base_collisions},
-      {"energy",
-       {{"injected", o.energy_injected},
-        {"dissipated", o.energy_dissipated},
-        {"initial", o.energy_initial},
-        {"now", o.energy_now}}},
-      {"temperature", o.temperature},
-      {"pressure", json_number(o.pressure)},
-      {"wall_flux",
-       {{"left", o.wall_flux.left},
-        {"right", o.wall_flux.right},
-        {"top", o.wall_flux.top},
-        {"base", o.wall_flux.base}}},
-      {"profiles", profiles_json(o.profiles)},
-      {"profiles_by_compartment", by_compartment},
-      {"vx", hist_vx},
-      {"vz", hist_vz},
-      {"center_of_mass_x", histogram_json(o.center_of_mass_x)},
-      {"events_by_kind", kinds},
-      {"stale_events", o.stale_events},
-  };
-}
 
 SamplingDef sampling_for(double sample_every) {
   SamplingDef s;

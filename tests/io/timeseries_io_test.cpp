@@ -2,6 +2,8 @@
 // velocity inputs; malformed input names the line and the problem.
 #include "server/io/timeseries_io.h"
 
+#include "server/io/observables_json.h"
+
 #include <sstream>
 #include <string>
 
@@ -136,6 +138,38 @@ TEST(TimeseriesIo, ReadsVelocityHistogramsFromARunSummary) {
     ADD_FAILURE() << "no error";
   } catch (const SeriesReadError& e) {
     EXPECT_EQ(e.line(), 2);  // the last line should have been the summary
+  }
+}
+
+// The summary of today's gransim run holds the histograms under
+// "observables", the session API's schema (server/io/observables_json.h).
+TEST(TimeseriesIo, ReadsVelocityHistogramsFromTheObservablesOfARunSummary) {
+  Histogram empty;
+  empty.lo = -1.0;
+  empty.hi = 1.0;
+  empty.counts = {0.0, 0.0};
+  Observables o;
+  o.vx.assign(2, std::vector<Histogram>(2, empty));
+  o.vx[1][0].lo = -2.0;
+  o.vx[1][0].hi = 2.0;
+  o.vx[1][0].counts = {5.0, 6.0, 7.0};
+  o.vx[0][1].overflow = 2.0;
+  const nlohmann::json summary = {
+      {"summary", {{"events", 3}, {"observables", observables_json(o, SimConfig{})}}}};
+  std::istringstream in("{\"t\": 0}\n" + summary.dump() + "\n");
+  const VelocityInput v = read_velocity_input(in, "run");
+  ASSERT_EQ(v.kind, VelocityInput::Kind::kRun);
+  ASSERT_EQ(v.vx.size(), 2u);
+  EXPECT_EQ(v.vx[1][0].counts, (std::vector<double>{5.0, 6.0, 7.0}));
+  EXPECT_DOUBLE_EQ(v.vx[1][0].lo, -2.0);
+  EXPECT_DOUBLE_EQ(v.vx_outside[0][1], 2.0);
+  // Neither key: the message names the one gransim writes now.
+  std::istringstream none("{\"t\": 0}\n{\"summary\": {\"events\": 3}}\n");
+  try {
+    read_velocity_input(none, "run");
+    ADD_FAILURE() << "no error";
+  } catch (const SeriesReadError& e) {
+    EXPECT_NE(std::string(e.what()).find("observables.vx"), std::string::npos) << e.what();
   }
 }
 
