@@ -1,6 +1,7 @@
 # gran_http: the REST API and the static frontend over cpp-httplib; granserve.
 add_library(gran_http STATIC
   http_server.cpp
+  api_errors.cpp
   analysis_routes.cpp
   phase_routes.cpp
   http_query.cpp

@@ -19,7 +19,7 @@
 #include "core/analysis/profiles.h"
 #include "server/io/analysis_json.h"
 #include "server/io/observables_json.h"
-#include "server/io/api_errors.h"
+#include "server/http/api_errors.h"
 #include "server/http/http_query.h"
 #include "server/sessions/sample_series.h"
 #include "server/sessions/session.h"
@@ -114,6 +114,8 @@ json analyse(const std::string& analysis, Fn fn) {
   try {
     return fn();
   } catch (const ApiError&) {
+    throw;
+  } catch (const DomainError&) {
     throw;
   } catch (const std::exception& e) {
     throw ApiError(409, analysis + ": the session's data cannot be analysed: " + e.what());
@@ -275,7 +277,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
       const std::string rid = q.text("reference", "");
       try {
         reference = mgr->get(rid);
-      } catch (const ApiError&) {
+      } catch (const DomainError&) {
         throw ApiError(400, "reference = \"" + rid + "\": no such session", "reference");
       }
       if (reference->layout().compartments != 1 || reference->model() != SessionModel::kEdmd) {

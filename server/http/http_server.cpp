@@ -20,7 +20,7 @@
 
 #include "core/analysis/control_parameter.h"
 #include "server/http/routes.h"
-#include "server/io/api_errors.h"
+#include "server/http/api_errors.h"
 #include "server/io/config_json.h"
 #include "server/http/connection_guard.h"
 #include "server/http/http_query.h"

@@ -5,7 +5,8 @@
 
 #include "server/http/http_query.h"
 #include "server/http/routes.h"
-#include "server/io/api_errors.h"
+#include "server/http/api_errors.h"
+#include "server/io/json_reader.h"
 
 namespace gran {
 

@@ -20,7 +20,7 @@
 
 #include <httplib.h>
 
-#include "server/io/api_errors.h"
+#include "server/http/api_errors.h"
 
 namespace gran {
 

@@ -4,7 +4,6 @@
 add_library(gran_io STATIC
   json_reader.cpp
   json_path.cpp
-  api_errors.cpp
   config_json.cpp
   mean_field_json.cpp
   analysis_json.cpp

@@ -1,5 +1,7 @@
 #include "server/io/json_reader.h"
 
+#include "server/io/errors.h"
+
 #include <cmath>
 
 namespace gran {
@@ -140,6 +142,22 @@ void ObjectReader::finish() const {
       throw FieldError(join_path(path_, it.key()), "unknown key (allowed here: " + allowed + ")");
     }
   }
+}
+
+nlohmann::json parse_json_object(const std::string& body) {
+  using nlohmann::json;
+  if (body.find_first_not_of(" \t\r\n") == std::string::npos) return json::object();
+  json doc;
+  try {
+    doc = parse_json_text(body, "request body");
+  } catch (const FieldError& e) {
+    throw DomainError(ErrorKind::kBadInput, e.what());
+  }
+  if (!doc.is_object()) {
+    throw DomainError(ErrorKind::kBadInput,
+                      "request body must be a JSON object, got " + show_json(doc));
+  }
+  return doc;
 }
 
 }  // namespace gran

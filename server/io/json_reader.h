@@ -42,6 +42,10 @@ Json json_number(double x) {
 /// hostile input.
 inline constexpr int kMaxJsonDepth = 64;
 
+/// Parses a request body that must be a JSON object (an empty body is {}).
+/// Throws DomainError kBadInput saying where the JSON is broken.
+nlohmann::json parse_json_object(const std::string& body);
+
 /// Parses untrusted JSON text. Throws FieldError("", what + ": ...") saying
 /// why: not valid JSON (with the parser's position), a number a double cannot
 /// hold (1e999, a 400-digit integer), or nesting deeper than kMaxJsonDepth.

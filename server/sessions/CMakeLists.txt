@@ -1,5 +1,5 @@
 # gran_sessions: what granserve holds between requests. No HTTP: errors are
-# domain errors (server/io/api_errors.h) that server/http maps to statuses.
+# domain errors (server/io/errors.h) that server/http maps to statuses.
 add_library(gran_sessions STATIC
   sample_series.cpp
   session_engine.cpp

@@ -15,7 +15,7 @@
 #include <string>
 #include <utility>
 
-#include "server/io/api_errors.h"
+#include "server/io/errors.h"
 #include "server/io/json_reader.h"
 
 namespace gran {
@@ -47,15 +47,13 @@ json resolve_document(const PresetStore& presets, const json& body, std::string&
   json doc;
   if (!preset.empty()) {
     if (!presets.contains(preset)) {
-      throw ApiError(400,
-                     "preset = \"" + preset + "\": no such preset; GET /api/presets lists them",
+      throw DomainError(ErrorKind::kBadInput, "preset = \"" + preset + "\": no such preset; GET /api/presets lists them",
                      "preset");
     }
     doc = presets.load(preset);
     const std::string model = doc.value("model", "");
     if (model != "meanfield") {
-      throw ApiError(400,
-                     "preset = \"" + preset +
+      throw DomainError(ErrorKind::kBadInput, "preset = \"" + preset +
                          "\": a phase diagram needs a mean-field preset "
                          "(phase1, phase2, or mft_solut-* with a config.sweep); this one is \"" +
                          model + "\"",
@@ -76,7 +74,7 @@ json resolve_document(const PresetStore& presets, const json& body, std::string&
   return doc;
 }
 
-/// The sweep of `doc` within the server's bounds; ApiError 400 naming the
+/// The sweep of `doc` within the server's bounds; DomainError 400 naming the
 /// config key.
 PhaseSweep server_sweep(const json& doc) {
   PhaseSweep sweep;
@@ -85,16 +83,14 @@ PhaseSweep server_sweep(const json& doc) {
   } catch (const FieldError& e) {
     // The grid's range is gransim phase's; the server's bound is lower.
     const bool grid = e.field() == "sweep.nx" || e.field() == "sweep.ny";
-    throw ApiError(400,
-                   "config." + std::string(e.what()) +
+    throw DomainError(ErrorKind::kBadInput, "config." + std::string(e.what()) +
                        (grid ? " (on the server at most " + std::to_string(kMaxPhaseGrid) + ")"
                              : ""),
                    "config" + (e.field().empty() ? "" : "." + e.field()));
   }
   for (const auto& [name, n] : {std::pair{"nx", sweep.nx}, std::pair{"ny", sweep.ny}}) {
     if (n > kMaxPhaseGrid) {
-      throw ApiError(400,
-                     std::string("config.sweep.") + name + " = " + std::to_string(n) +
+      throw DomainError(ErrorKind::kBadInput, std::string("config.sweep.") + name + " = " + std::to_string(n) +
                          ": allowed at most " + std::to_string(kMaxPhaseGrid) +
                          " on the server (gransim phase takes up to 1024)",
                      std::string("config.sweep.") + name);
@@ -105,8 +101,7 @@ PhaseSweep server_sweep(const json& doc) {
   if (!doc["sweep"].contains("threads")) {
     sweep.threads = 1;
   } else if (sweep.threads > cores) {
-    throw ApiError(400,
-                   "config.sweep.threads = " + std::to_string(sweep.threads) +
+    throw DomainError(ErrorKind::kBadInput, "config.sweep.threads = " + std::to_string(sweep.threads) +
                        ": allowed 0 (all cores) to " + std::to_string(cores),
                    "config.sweep.threads");
   }
@@ -131,13 +126,13 @@ PhaseJobs::~PhaseJobs() {
 }
 
 json PhaseJobs::create(const json& body) {
-  if (!body.is_object()) throw ApiError(400, "expected a JSON object");
+  if (!body.is_object()) throw DomainError(ErrorKind::kBadInput, "expected a JSON object");
   auto job = std::make_shared<Job>();
   job->doc = resolve_document(presets_, body, job->preset);
   job->sweep = server_sweep(job->doc);
   std::lock_guard lock(mu_);
   if (static_cast<int>(jobs_.size()) >= max_jobs_) {
-    throw ApiError(429, "too many phase-diagram jobs: " + std::to_string(max_jobs_) +
+    throw DomainError(ErrorKind::kTooMany, "too many phase-diagram jobs: " + std::to_string(max_jobs_) +
                             " are kept; DELETE /api/phase-diagrams/{id} one that is done");
   }
   job->number = next_number_++;
@@ -158,7 +153,7 @@ std::shared_ptr<PhaseJobs::Job> PhaseJobs::find_locked(const std::string& id) co
       if (auto it = jobs_.find(n); it != jobs_.end()) return it->second;
     }
   }
-  throw ApiError(404, "no phase diagram \"" + id + "\"; GET /api/phase-diagrams lists them", "id");
+  throw DomainError(ErrorKind::kNotFound, "no phase diagram \"" + id + "\"; GET /api/phase-diagrams lists them", "id");
 }
 
 json PhaseJobs::get(const std::string& id) const {

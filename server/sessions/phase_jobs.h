@@ -37,14 +37,14 @@ class PhaseJobs {
   PhaseJobs(const PhaseJobs&) = delete;
   PhaseJobs& operator=(const PhaseJobs&) = delete;
 
-  /// Validates `body` and queues the job; returns its status. ApiError 400
+  /// Validates `body` and queues the job; returns its status. DomainError 400
   /// naming the field, 429 when max_jobs jobs are kept.
   nlohmann::json create(const nlohmann::json& body);
-  /// The job's status (with "result" once done); ApiError 404.
+  /// The job's status (with "result" once done); DomainError 404.
   nlohmann::json get(const std::string& id) const;
   /// Every job's status, without results.
   nlohmann::json list() const;
-  /// Forgets the job, cancelling it if it runs; ApiError 404.
+  /// Forgets the job, cancelling it if it runs; DomainError 404.
   void remove(const std::string& id);
 
   int max_jobs() const { return max_jobs_; }

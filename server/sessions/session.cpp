@@ -7,7 +7,7 @@
 
 #include <time.h>
 
-#include "server/io/api_errors.h"
+#include "server/io/errors.h"
 #include "core/util/never.h"
 #include "server/io/base64.h"
 #include "server/io/json_reader.h"
@@ -174,7 +174,7 @@ auto Session::on_worker(Fn fn) -> decltype(fn(std::declval<SessionEngine&>())) {
   std::future<R> result = task->get_future();
   {
     std::lock_guard lock(mu_);
-    if (closing_) throw ApiError(404, "session " + id_ + " was deleted");
+    if (closing_) throw DomainError(ErrorKind::kNotFound, "session " + id_ + " was deleted");
     // The queue holds the only reference: if the worker quits without
     // running it, destroying it breaks the promise and get() below throws.
     tasks_.push_back([task = std::move(task)] { (*task)(); });
@@ -183,7 +183,7 @@ auto Session::on_worker(Fn fn) -> decltype(fn(std::declval<SessionEngine&>())) {
   try {
     return result.get();
   } catch (const std::future_error&) {
-    throw ApiError(404, "session " + id_ + " was deleted");
+    throw DomainError(ErrorKind::kNotFound, "session " + id_ + " was deleted");
   }
 }
 
@@ -360,15 +360,15 @@ json Session::describe() const {
 
 void Session::run(std::optional<double> cycles) {
   std::lock_guard lock(mu_);
-  if (closing_) throw ApiError(404, "session " + id_ + " was deleted");
+  if (closing_) throw DomainError(ErrorKind::kNotFound, "session " + id_ + " was deleted");
   if (state_ == SessionState::kRunning) {
-    throw ApiError(409, "session " + id_ + " is already running; pause it first");
+    throw DomainError(ErrorKind::kConflict, "session " + id_ + " is already running; pause it first");
   }
   if (state_ == SessionState::kFailed) {
-    throw ApiError(409, "session " + id_ + " failed (" + error_ + "); reset it first");
+    throw DomainError(ErrorKind::kConflict, "session " + id_ + " failed (" + error_ + "); reset it first");
   }
   if (rows_.size() >= max_samples_) {
-    throw ApiError(409, "session " + id_ + " holds " + std::to_string(rows_.size()) +
+    throw DomainError(ErrorKind::kConflict, "session " + id_ + " holds " + std::to_string(rows_.size()) +
                             " samples, its limit (--max-samples " +
                             std::to_string(max_samples_) +
                             "); download its series and reset it, or sample less often "
@@ -395,7 +395,7 @@ void Session::run(std::optional<double> cycles) {
 void Session::pause() {
   std::unique_lock lock(mu_);
   if (state_ != SessionState::kRunning) {
-    throw ApiError(409, std::string("session ") + id_ + " is " + to_string(state_) +
+    throw DomainError(ErrorKind::kConflict, std::string("session ") + id_ + " is " + to_string(state_) +
                             ", not running: nothing to pause");
   }
   state_ = SessionState::kPaused;
@@ -411,7 +411,7 @@ void Session::reset() {
   EngineSpec base;
   {
     std::lock_guard lock(mu_);
-    if (closing_) throw ApiError(404, "session " + id_ + " was deleted");
+    if (closing_) throw DomainError(ErrorKind::kNotFound, "session " + id_ + " was deleted");
     state_ = SessionState::kIdle;  // the worker stops after its chunk
     base = spec_;
   }
@@ -439,12 +439,12 @@ void Session::reset() {
 }
 
 json Session::patch_config(const json& patch) {
-  if (!patch.is_object()) throw ApiError(400, "config patch must be a JSON object");
+  if (!patch.is_object()) throw DomainError(ErrorKind::kBadInput, "config patch must be a JSON object");
   std::vector<std::string> leaves;
   leaf_paths(patch, "", leaves);
   for (const std::string& leaf : leaves) {
     if (leaf == "model" || leaf.rfind("model.", 0) == 0) {
-      throw ApiError(400, "model: a session's model cannot change; create a new session", "model");
+      throw DomainError(ErrorKind::kBadInput, "model: a session's model cannot change; create a new session", "model");
     }
   }
   // An empty patch changes nothing, before or after the first run.
@@ -453,7 +453,7 @@ json Session::patch_config(const json& patch) {
   EngineSpec base;
   {
     std::lock_guard lock(mu_);
-    if (closing_) throw ApiError(404, "session " + id_ + " was deleted");
+    if (closing_) throw DomainError(ErrorKind::kNotFound, "session " + id_ + " was deleted");
     base = spec_;
     // What is wrong with the patch itself (unknown key, type, range) is a
     // 400 whatever the session's state; only a valid change of a key that
@@ -464,15 +464,14 @@ json Session::patch_config(const json& patch) {
     fresh = fresh_locked();
     if (!fresh) {
       if (state_ == SessionState::kFailed) {
-        throw ApiError(409, "session " + id_ + " failed (" + error_ + "); reset it first");
+        throw DomainError(ErrorKind::kConflict, "session " + id_ + " failed (" + error_ + "); reset it first");
       }
       const std::set<std::string> live(live_keys_.begin(), live_keys_.end());
       for (const std::string& leaf : leaves) {
         if (!live.count(leaf)) {
           std::string allowed;
           for (const std::string& k : live_keys_) allowed += (allowed.empty() ? "" : ", ") + k;
-          throw ApiError(409,
-                         leaf + " can only change before the first run (reset the session "
+          throw DomainError(ErrorKind::kConflict, leaf + " can only change before the first run (reset the session "
                                 "first); while it runs the live keys are " + allowed,
                          leaf);
         }
@@ -548,7 +547,7 @@ void Session::wait_for_news(std::uint64_t known_samples, std::uint64_t known_ver
 Snapshot Session::snapshot() {
   return on_worker([this](SessionEngine& engine) {
     if (!engine.has_snapshot()) {
-      throw ApiError(409, std::string("session ") + id_ + " is a " + to_string(engine.model()) +
+      throw DomainError(ErrorKind::kConflict, std::string("session ") + id_ + " is a " + to_string(engine.model()) +
                               " session: it has no particles to draw");
     }
     return engine.snapshot();
@@ -741,7 +740,7 @@ std::unique_ptr<Session> Session::restore(std::string id, const json& doc) {
     session->start_worker(std::move(engine));
     return session;
   } catch (const FieldError& e) {
-    throw ApiError(400, e.what(), e.field());
+    throw DomainError(ErrorKind::kBadInput, e.what(), e.field());
   }
 }
 

@@ -70,7 +70,7 @@ class Session {
   /// Takes ownership of a fresh engine; starts the worker thread.
   Session(std::string id, std::string preset, EngineSpec spec,
           std::unique_ptr<SessionEngine> engine);
-  /// Rebuilds a session from state_document(); throws ApiError 400 naming
+  /// Rebuilds a session from state_document(); throws DomainError 400 naming
   /// the bad field. A session that was running comes back paused.
   static std::unique_ptr<Session> restore(std::string id, const nlohmann::json& doc);
   /// Stops and joins the worker.
@@ -89,9 +89,9 @@ class Session {
   nlohmann::json describe() const;
 
   /// Runs `cycles` more cycles; without cycles resumes a paused run that had
-  /// cycles left, else runs until paused. ApiError 409 when running or failed.
+  /// cycles left, else runs until paused. DomainError 409 when running or failed.
   void run(std::optional<double> cycles);
-  /// ApiError 409 unless running.
+  /// DomainError 409 unless running.
   void pause();
   /// Back to t = 0 with the current config (live changes included) and the
   /// same seed; clears the series.
@@ -119,7 +119,7 @@ class Session {
   bool closed() const;
 
   // Copies out of the engine, made on the worker thread.
-  /// ApiError 409 for models without particles.
+  /// DomainError 409 for models without particles.
   Snapshot snapshot();
   nlohmann::json observables();
   /// The engine's energy windows (EnergyWindows; `unavailable` says why a
@@ -134,7 +134,7 @@ class Session {
   /// Equal fingerprints mean nothing to save again.
   std::string fingerprint() const;
 
-  /// Stops the worker; later calls that need it throw ApiError 404.
+  /// Stops the worker; later calls that need it throw DomainError 404.
   void close();
 
   /// The most samples the session keeps (--max-samples): a run that reaches

@@ -10,7 +10,7 @@
 #include "core/analysis/control_parameter.h"
 #include "core/util/format.h"
 #include "core/edmd/simulation.h"
-#include "server/io/api_errors.h"
+#include "server/io/errors.h"
 #include "server/io/config_json.h"
 #include "server/io/json_reader.h"
 #include "server/io/observables_json.h"
@@ -291,8 +291,7 @@ EnergyWindows SessionEngine::energy_windows() const {
 
 std::unique_ptr<SessionEngine> make_engine(const EngineSpec& spec) {
   if (!(spec.sample_every >= kMinSampleEvery) || !(spec.sample_every <= kMaxSampleEvery)) {
-    throw ApiError(400,
-                   "sample_every = " + shortest(spec.sample_every) + ": allowed a number in [" +
+    throw DomainError(ErrorKind::kBadInput, "sample_every = " + shortest(spec.sample_every) + ": allowed a number in [" +
                        shortest(kMinSampleEvery) + ", " + shortest(kMaxSampleEvery) +
                        "] (cycles, or tau_s for the mean field: at most " +
                        shortest(1.0 / kMinSampleEvery) + " samples per unit)",

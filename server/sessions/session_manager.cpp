@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "core/edmd/simulation.h"
-#include "server/io/api_errors.h"
+#include "server/io/errors.h"
 #include "server/io/atomic_file.h"
 #include "server/io/json_reader.h"
 
@@ -64,7 +64,7 @@ std::string SessionManager::next_id_locked() {
 
 void SessionManager::reserve_slot_locked() const {
   if (static_cast<int>(sessions_.size()) + pending_ >= max_sessions_) {
-    throw ApiError(429, "at most " + std::to_string(max_sessions_) +
+    throw DomainError(ErrorKind::kTooMany, "at most " + std::to_string(max_sessions_) +
                             " sessions (--max-sessions); delete one first");
   }
 }
@@ -137,8 +137,7 @@ void check_disks(const json& config, long long max_disks, const std::string& fie
     }
   }
   if (total > max_disks) {
-    throw ApiError(400,
-                   field + ".species: " + std::to_string(total) + " disks in all; allowed at most " +
+    throw DomainError(ErrorKind::kBadInput, field + ".species: " + std::to_string(total) + " disks in all; allowed at most " +
                        std::to_string(max_disks) + " (--max-disks)",
                    field + ".species");
   }
@@ -147,7 +146,7 @@ void check_disks(const json& config, long long max_disks, const std::string& fie
 }  // namespace
 
 std::shared_ptr<Session> SessionManager::create(const json& body) {
-  if (!body.is_object()) throw ApiError(400, "expected a JSON object");
+  if (!body.is_object()) throw DomainError(ErrorKind::kBadInput, "expected a JSON object");
   std::string id;
   {
     std::lock_guard lock(mu_);
@@ -161,7 +160,7 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
       if (body.size() != 1) {
         for (auto it = body.begin(); it != body.end(); ++it) {
           if (it.key() != "state") {
-            throw ApiError(400, it.key() + ": not allowed beside \"state\" (a saved session "
+            throw DomainError(ErrorKind::kBadInput, it.key() + ": not allowed beside \"state\" (a saved session "
                                            "brings its own config)", it.key());
           }
         }
@@ -180,10 +179,10 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
       } catch (const FieldError& e) {
         // Keys inside the merged document are the config's keys.
         const std::string field = "config" + (e.field().empty() ? "" : "." + e.field());
-        throw ApiError(400, "config." + std::string(e.what()), field);
+        throw DomainError(ErrorKind::kBadInput, "config." + std::string(e.what()), field);
       } catch (const ConfigError& e) {
         const std::string field = e.issues().empty() ? "config" : "config." + e.issues()[0].field;
-        throw ApiError(400, std::string("config: ") + e.what(), field);
+        throw DomainError(ErrorKind::kBadInput, std::string("config: ") + e.what(), field);
       }
       spec.config = engine->config();
       session = std::make_shared<Session>(id, preset, spec, std::move(engine));
@@ -216,7 +215,7 @@ std::shared_ptr<Session> SessionManager::get(const std::string& id) const {
   std::lock_guard lock(mu_);
   auto it = sessions_.find(session_number(id));
   if (it == sessions_.end() || it->second->id() != id) {
-    throw ApiError(404, "no session \"" + id + "\"", "id");
+    throw DomainError(ErrorKind::kNotFound, "no session \"" + id + "\"", "id");
   }
   return it->second;
 }
@@ -234,7 +233,7 @@ void SessionManager::remove(const std::string& id) {
     std::lock_guard lock(mu_);
     auto it = sessions_.find(session_number(id));
     if (it == sessions_.end() || it->second->id() != id) {
-      throw ApiError(404, "no session \"" + id + "\"", "id");
+      throw DomainError(ErrorKind::kNotFound, "no session \"" + id + "\"", "id");
     }
     session = std::move(it->second);
     sessions_.erase(it);
@@ -258,7 +257,7 @@ void SessionManager::pause_all() {
   for (const auto& s : list()) {
     try {
       if (s->state() == SessionState::kRunning) s->pause();
-    } catch (const ApiError&) {
+    } catch (const DomainError&) {
       // finished in the meantime
     }
   }
@@ -324,8 +323,8 @@ bool SessionManager::save_locked(const std::shared_ptr<Session>& session, std::o
     write_file_atomically(file, text);
     saved_fingerprint_[session->id()] = print;
     return true;
-  } catch (const ApiError& e) {
-    if (e.status() == 404) return true;  // closed while being saved: it was deleted
+  } catch (const DomainError& e) {
+    if (e.kind() == ErrorKind::kNotFound) return true;  // closed while being saved: deleted
     log << "granserve: cannot save session " << session->id() << " to " << file.string() << ": "
         << e.what() << " (the last saved copy is kept)\n";
   } catch (const std::exception& e) {

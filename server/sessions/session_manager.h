@@ -38,14 +38,14 @@ class SessionManager {
   SessionManager& operator=(const SessionManager&) = delete;
 
   /// POST /api/sessions: {"model", "preset", "config", "seed", "sample_every"}
-  /// or {"state": state_document()}. Throws ApiError 400 naming the key,
+  /// or {"state": state_document()}. Throws DomainError 400 naming the key,
   /// 429 when max_sessions sessions exist.
   std::shared_ptr<Session> create(const nlohmann::json& body);
-  /// Throws ApiError 404.
+  /// Throws DomainError 404.
   std::shared_ptr<Session> get(const std::string& id) const;
   /// Sorted by creation.
   std::vector<std::shared_ptr<Session>> list() const;
-  /// Closes and forgets; throws ApiError 404.
+  /// Closes and forgets; throws DomainError 404.
   void remove(const std::string& id);
   std::size_t size() const;
   int max_sessions() const { return max_sessions_; }

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/edmd/simulation.h"
-#include "server/io/api_errors.h"
+#include "server/io/errors.h"
 #include "server/io/config_json.h"
 #include "server/io/json_reader.h"
 #include "server/io/mean_field_json.h"
@@ -20,7 +20,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   nlohmann::json doc;
   try {
     doc = gran::parse_json_object(text);
-  } catch (const gran::ApiError&) {
+  } catch (const gran::DomainError&) {
     return 0;
   }
   // A preset-like base with the body merged over it, as POST /api/sessions.

@@ -8,7 +8,7 @@
 
 #include <httplib.h>
 
-#include "server/io/api_errors.h"
+#include "server/http/api_errors.h"
 #include "server/http/http_query.h"
 #include "server/http/request_screen.h"
 

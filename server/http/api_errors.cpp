@@ -1,8 +1,8 @@
-#include "server/io/api_errors.h"
+#include "server/http/api_errors.h"
 
 #include <exception>
 
-#include "core/edmd/simulation.h"
+#include "core/edmd/config.h"
 #include "server/io/json_reader.h"
 
 namespace gran {
@@ -15,18 +15,15 @@ json error_body(int status, const std::string& message, const std::string& field
   return {{"error", err}};
 }
 
-json parse_json_object(const std::string& body) {
-  if (body.find_first_not_of(" \t\r\n") == std::string::npos) return json::object();
-  json doc;
-  try {
-    doc = parse_json_text(body, "request body");
-  } catch (const FieldError& e) {
-    throw ApiError(400, e.what());
+int http_status(ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::kBadInput: return 400;
+    case ErrorKind::kNotFound: return 404;
+    case ErrorKind::kConflict: return 409;
+    case ErrorKind::kTooMany: return 429;
+    case ErrorKind::kUnavailable: return 503;
   }
-  if (!doc.is_object()) {
-    throw ApiError(400, "request body must be a JSON object, got " + show_json(doc));
-  }
-  return doc;
+  return 500;
 }
 
 std::pair<int, json> current_exception_to_error() {
@@ -34,6 +31,9 @@ std::pair<int, json> current_exception_to_error() {
     throw;
   } catch (const ApiError& e) {
     return {e.status(), error_body(e.status(), e.what(), e.field())};
+  } catch (const DomainError& e) {
+    const int status = http_status(e.kind());
+    return {status, error_body(status, e.what(), e.field())};
   } catch (const FieldError& e) {
     return {400, error_body(400, e.what(), e.field())};
   } catch (const ConfigError& e) {
