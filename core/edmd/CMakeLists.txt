@@ -10,6 +10,8 @@ add_library(gran_edmd STATIC
   invariants.cpp
   state_io.cpp
   simulation.cpp
+  initial_state.cpp
+  simulation_state.cpp
 )
 target_link_libraries(gran_edmd PUBLIC gran_util Eigen3::Eigen PRIVATE gran_warnings)
 gran_layer(gran_edmd core/edmd ALLOW core/util FORBID ${GRAN_CORE_FORBID})

@@ -86,9 +86,41 @@ class CellGrid {
   std::uint32_t head(std::uint32_t cell) const { return head_[cell]; }
   std::uint32_t next(std::uint32_t i) const { return next_[i]; }
 
+  /// The neighbour walk of the engine (prediction, placement, invariants)
+  /// visits the 3 x 3 cells around a disk's, rows -1..1 outer, columns -1..1
+  /// inner, each cell's list in order (the order decides ties between equal
+  /// event times, so it is part of the engine's bits):
+  ///   for (int dr = -1; dr <= 1; ++dr) {
+  ///     int rr, wrap_z;
+  ///     if (!neighbour_row(row, dr, rr, wrap_z)) continue;
+  ///     for (int dc = -1; dc <= 1; ++dc) {
+  ///       int cc, wrap_x;
+  ///       if (!neighbour_column(col, dc, cc, wrap_x)) continue;
+  ///       for (j = head(cell_index(cc, rr)); j != kNone; j = next(j)) ...
+  /// Callers write the loops themselves: a callback per cell or per disk
+  /// cost the engine 8-20 % (docs/architecture.md). These two decide which
+  /// cells exist: false off the edge of a closed box; in a periodic one the
+  /// index wraps and wrap = -1 (reached across the low edge: a disk listed
+  /// there lies, seen from here, one box length below) or +1, else 0.
+  bool neighbour_row(std::uint32_t row, int dr, int& rr, int& wrap) const {
+    return wrap_index(static_cast<int>(row) + dr, nz_, periodic_z_, rr, wrap);
+  }
+  bool neighbour_column(std::uint32_t col, int dc, int& cc, int& wrap) const {
+    return wrap_index(static_cast<int>(col) + dc, nx_, periodic_x_, cc, wrap);
+  }
+
   std::size_t memory_bytes() const;
 
  private:
+  static bool wrap_index(int k, std::uint32_t n, bool periodic, int& out, int& wrap) {
+    wrap = 0;
+    out = k;
+    if (k >= 0 && k < static_cast<int>(n)) return true;
+    if (!periodic) return false;
+    wrap = k < 0 ? -1 : 1;
+    out = k - wrap * static_cast<int>(n);
+    return true;
+  }
   static std::uint32_t clamp_index(double u, std::uint32_t n) {
     if (!(u > 0.0)) return 0;
     if (u >= static_cast<double>(n)) return n - 1;

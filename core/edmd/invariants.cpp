@@ -117,36 +117,26 @@ std::vector<std::string> check_invariants(const EngineView& v, double tol) {
     const Kinematics a = sys.state_at(i, t);
     const std::uint32_t cell = grid.cell_of(i);
     if (cell == CellGrid::kNone) continue;
-    const int col = static_cast<int>(grid.column(cell)), row = static_cast<int>(grid.row(cell));
     for (int dr = -1; dr <= 1; ++dr) {
-      int r = row + dr;
-      if (r < 0 || r >= static_cast<int>(grid.nz())) {
-        if (!v.periodic_z) continue;
-        r = (r + grid.nz()) % grid.nz();
-      }
+      int rr = 0, wrap_z = 0;
+      if (!grid.neighbour_row(grid.row(cell), dr, rr, wrap_z)) continue;
       for (int dc = -1; dc <= 1; ++dc) {
-        int c = col + dc;
-        if (c < 0 || c >= static_cast<int>(grid.nx())) {
-          if (!v.periodic_x) continue;
-          c = (c + grid.nx()) % grid.nx();
-        }
-        for (std::uint32_t j = grid.head(grid.cell_index(c, r)); j != CellGrid::kNone;
+        int cc = 0, wrap_x = 0;
+        if (!grid.neighbour_column(grid.column(cell), dc, cc, wrap_x)) continue;
+        for (std::uint32_t j = grid.head(grid.cell_index(cc, rr)); j != CellGrid::kNone;
              j = grid.next(j)) {
-          if (j <= i) continue;
-          const Kinematics b = sys.state_at(j, t);
-          double dx = b.x - a.x, dz = b.z - a.z;
-          if (v.periodic_x) dx -= v.box_width * std::round(dx / v.box_width);
-          if (v.periodic_z) dz -= v.box_height * std::round(dz / v.box_height);
-          const double contact = sys.radius(i) + sys.radius(j);
-          const double d = std::sqrt(dx * dx + dz * dz);
-          if (d < contact * (1.0 - tol)) {
-            std::ostringstream s;
-            s.precision(17);
-            s << "disks " << i << " and " << j << " overlap: distance " << d << " < contact "
-              << contact;
-            add(s.str());
-          }
+        if (j <= i) continue;
+        const Kinematics b = sys.state_at(j, t);
+        double dx = b.x - a.x, dz = b.z - a.z;
+        if (v.periodic_x) dx -= v.box_width * std::round(dx / v.box_width);
+        if (v.periodic_z) dz -= v.box_height * std::round(dz / v.box_height);
+        const double contact = sys.radius(i) + sys.radius(j);
+        const double d = std::sqrt(dx * dx + dz * dz);
+        if (d < contact * (1.0 - tol)) {
+          add("disks " + std::to_string(i) + " and " + std::to_string(j) + " overlap: distance " +
+              shortest(d) + " < contact " + shortest(contact));
         }
+      }
       }
     }
   }

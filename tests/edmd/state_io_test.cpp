@@ -23,6 +23,23 @@ SimConfig vibrated() {
   return c;
 }
 
+// state_hash() walks the same list of fields as save() and load()
+// (core/edmd/simulation_state.cpp): the loaded engine hashes as the saved one
+// at once, samples and observers included, and a change to any of them is
+// seen.
+TEST(StateIo, LoadedEngineHashesAsTheSavedOne) {
+  Simulation a(vibrated());
+  a.advance(120 / 47.0);
+  std::stringstream saved;
+  a.save(saved);
+  const Simulation b = Simulation::load(saved);
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+  // Draining the samples changes the state, and so the hash.
+  const std::uint64_t before = a.state_hash();
+  ASSERT_FALSE(a.take_samples().empty());
+  EXPECT_NE(a.state_hash(), before);
+}
+
 TEST(StateIo, RestoredRunContinuesBitIdentically) {
   Simulation a(vibrated());
   a.advance(150 / 47.0);

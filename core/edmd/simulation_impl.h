@@ -1,0 +1,153 @@
+// The state of the event-driven engine (Simulation's pImpl), shared by the
+// files that implement it: simulation.cpp, initial_state.cpp and
+// simulation_state.cpp. Private to core/edmd; include simulation.h instead.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <vector>
+
+#include "core/edmd/cell_grid.h"
+#include "core/edmd/drive.h"
+#include "core/edmd/event_queue.h"
+#include "core/edmd/invariants.h"
+#include "core/edmd/observers.h"
+#include "core/edmd/predict.h"
+#include "core/edmd/simulation.h"
+#include "core/edmd/system.h"
+#include "core/util/never.h"
+
+namespace gran {
+
+inline constexpr double kCellSlack = 1.0 + 1e-9;
+// Cell-crossing hysteresis, as a fraction of the largest diameter: a disk
+// changes cell only once its centre is this far beyond the boundary, so a
+// disk sitting on a boundary (resting on the base at row 0's top, say)
+// cannot cross back and forth at one instant when the crossing times round
+// to the current time. Two disks each this far outside their cells stay
+// within the cells' slack (1e-9 diameter): no contact is ever missed.
+inline constexpr double kCellHysteresis = 0.25e-9;
+inline constexpr double kCellSpacingFactor = 0.5;
+
+
+struct Simulation::Impl {
+  SimConfig cfg;
+  SamplingDef sampling;
+
+  System sys;
+  CellGrid grid;
+  EventQueue queue;
+  std::vector<Event> ev;      // ev[i]: disk i's earliest event
+  std::vector<double> base_vb;  // base velocity of disk i's predicted base contact
+
+  BaseMotion base;
+  bool has_base = true;  // false when periodic in z
+  std::vector<BarrierGeom> barriers;
+  std::vector<std::uint16_t> col_bar_lo, col_bar_hi;  // barrier range per column
+  std::uint32_t barrier_rows = 0;                     // rows r < this may touch a barrier
+  double r_max = 0.0;
+  double cross_eps = 0.0;  // cell-crossing hysteresis, cm
+  double v0 = 1.0;
+  double v_elastic_base = 0.0;
+
+  double t_now = 0.0;
+  std::uint64_t n_events = 0;
+  double t_prev_check = 0.0;
+
+  // Drive: cycle(t) = cyc_ref + nu (t - t_ref).
+  double cyc_ref = 0.0, t_ref = 0.0, nu = 0.0;
+  bool pending_drive = false;
+  double pending_amplitude = 0.0, pending_frequency = 0.0, t_change = kNever;
+
+  // Sampling clocks, in seconds (dt mode) or cycles.
+  double next_sample_clock = 0.0;
+  double next_look_clock = 0.0;
+  std::uint64_t sample_k = 0, look_k = 0;
+  std::vector<OccupationSample> samples;
+
+  Observers obs;
+
+  // Stall detection.
+  std::uint64_t stall_window = 1000000;
+  std::uint64_t stall_count = 0;
+  double stall_t = 0.0;
+
+  // ------------------------------------------------------------- set-up
+  void init(const SimConfig& c, const SamplingDef& s);
+  void build_geometry();
+  void build_grid();
+  void place_initial();
+  void setup_observers();
+  void predict_all();
+
+  double clock_of(double t) const { return sampling.dt > 0.0 ? t : cycle_of(t); }
+  double time_of_clock(double c) const {
+    if (sampling.dt > 0.0) return c;
+    return nu > 0.0 ? t_ref + (c - cyc_ref) / nu : kNever;
+  }
+  double cycle_of(double t) const { return cyc_ref + nu * (t - t_ref); }
+  double sample_interval() const { return sampling.dt > 0.0 ? sampling.dt : sampling.every_cycles; }
+  void set_sample_clocks() {
+    const double iv = sample_interval();
+    next_sample_clock = (sample_k + 1) * iv;
+    next_look_clock = sampling.averages_per_sample > 0
+                          ? (look_k + 1) * iv / sampling.averages_per_sample
+                          : kNever;
+  }
+
+  // --------------------------------------------------------- event loop
+  void predict(std::uint32_t i);
+  void process(std::uint32_t i);
+  bool on_disk_disk(std::uint32_t i, const Event& e);
+  bool on_cell_crossing(std::uint32_t i, const Event& e);
+  bool on_side_wall(std::uint32_t i, const Event& e);
+  bool on_top_wall(std::uint32_t i, const Event& e);
+  bool on_base(std::uint32_t i, const Event& e);
+  bool on_barrier(std::uint32_t i, const Event& e);
+  StopReason advance(double t_end, std::uint64_t max_events);
+  void take_sample(double t);
+  void apply_drive_change();
+  double next_mean_crossing(double t) const;
+
+  std::uint32_t cell_for(double x, double z) const {
+    return grid.cell_index(grid.column_of(x), grid.row_of(z));
+  }
+  double energy_at(double t) const {
+    double e = 0.0;
+    for (std::uint32_t i = 0; i < sys.size(); ++i) {
+      const Kinematics k = sys.state_at(i, t);
+      e += sys.mass(i) * (0.5 * (k.vx * k.vx + k.vz * k.vz) + sys.g * k.z);
+    }
+    return e;
+  }
+  double kinetic_at(double t) const {
+    double e = 0.0;
+    for (std::uint32_t i = 0; i < sys.size(); ++i) e += sys.kinetic(i, t);
+    return e;
+  }
+  EngineView view() const {
+    EngineView v;
+    v.sys = &sys;
+    v.grid = &grid;
+    v.queue = &queue;
+    v.events = &ev;
+    v.base = has_base ? &base : nullptr;
+    v.barriers = &barriers;
+    v.t_now = t_now;
+    v.t_previous_check = t_prev_check;
+    v.box_width = cfg.box.width;
+    v.box_height = cfg.box.height;
+    v.periodic_x = cfg.box.periodic_x;
+    v.periodic_z = cfg.box.periodic_z;
+    return v;
+  }
+  // simulation_state.cpp: the dynamic state, one list of fields.
+  template <class Visitor>
+  void visit_state(Visitor& v);
+  void save(std::ostream& out) const;
+  void load(std::istream& in);
+  void validate_loaded() const;
+  std::uint64_t hash() const;
+};
+
+}  // namespace gran
