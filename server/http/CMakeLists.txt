@@ -4,6 +4,8 @@ add_library(gran_http STATIC
   api_errors.cpp
   analysis_routes.cpp
   phase_routes.cpp
+  meta_routes.cpp
+  session_routes.cpp
   http_query.cpp
   request_screen.cpp
   connection_guard.cpp

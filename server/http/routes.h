@@ -1,12 +1,16 @@
 // The route table of granserve (docs/api.md): HttpServer owns it, and each
 // resource's file adds its routes through an AddRoute. A handler throws what
 // goes wrong; the table turns it into the JSON error body (api_errors.h).
-//   http_server.cpp      health, openapi, presets, sessions, stream, snapshot
+//   http_server.cpp      the table, the listener, the static files, the SSE stream
+//   meta_routes.cpp      /api/health, /api/openapi.json, /api/presets
+//   session_routes.cpp   /api/sessions and /api/sessions/{id}/...
 //   analysis_routes.cpp  /api/sessions/{id}/analysis/...
 //   phase_routes.cpp     /api/phase-diagrams
 #pragma once
 
+#include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include <httplib.h>
@@ -16,6 +20,9 @@ namespace gran {
 
 class SessionManager;
 class PhaseJobs;
+class PresetStore;
+class RenderWorker;
+class Session;
 
 using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
 /// Adds one route (method, regex pattern, handler) to the server's table.
@@ -25,6 +32,19 @@ using AddRoute =
 /// Sets the status and `body` as application/json (invalid UTF-8 quoted from
 /// a request is replaced, never thrown on).
 void send_json(httplib::Response& res, int status, const nlohmann::json& body);
+
+/// GET /api/health, /api/openapi.json, /api/presets, /api/presets/{name}.
+void install_meta_routes(const AddRoute& route, const PresetStore& presets);
+
+/// What the session routes use; all must outlive the routes.
+struct SessionRoutes {
+  SessionManager& sessions;
+  RenderWorker& renderer;
+  /// Serves GET .../stream from sample `from` on (HttpServer holds the
+  /// connection and bounds the open streams).
+  std::function<void(const std::shared_ptr<Session>&, std::uint64_t, httplib::Response&)> stream;
+};
+void install_session_routes(const AddRoute& route, SessionRoutes context);
 
 /// The analyses of a session. Each handler copies the session's samples
 /// (under the session's lock) or its observables (one copy made by the worker
