@@ -5,6 +5,8 @@ add_library(gran_sessions STATIC
   session_engine.cpp
   mean_field_engine.cpp
   session.cpp
+  session_document.cpp
+  row_store.cpp
   session_manager.cpp
   phase_jobs.cpp
 )

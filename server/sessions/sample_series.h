@@ -13,6 +13,8 @@
 // runs shows in the series exactly where it happened.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -53,5 +55,13 @@ void append_sample_csv(std::string& out, const SeriesLayout& layout, std::uint64
 
 /// Appends a number in its shortest round-trip form; NaN and infinities as null.
 void append_number(std::string& out, double x);
+
+/// `cycles` on the sampling grid (every `every` cycles) when it is within
+/// round-off of it (a chunk ends a hair, 1e-9 of the clock `at`, past a
+/// sample), as at every sample; else `cycles` unchanged.
+inline double snap_cycle(double cycles, double every, double at) {
+  const double snapped = std::round(cycles / every) * every;
+  return std::fabs(cycles - snapped) <= 1e-8 * std::max(1.0, std::fabs(at)) ? snapped : cycles;
+}
 
 }  // namespace gran

@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/edmd/snapshot.h"
+#include "server/sessions/row_store.h"
 #include "server/sessions/sample_series.h"
 #include "server/sessions/session_engine.h"
 
@@ -34,24 +35,9 @@ namespace gran {
 enum class SessionState { kIdle, kRunning, kPaused, kFinished, kFailed };
 const char* to_string(SessionState state);
 
-/// Every sample ever taken, in blocks so that appending never moves old rows.
-class RowStore {
- public:
-  explicit RowStore(int width = 1) : width_(width) {}
-  int width() const { return width_; }
-  std::uint64_t size() const { return size_; }
-  void clear(int width);
-  /// Appends whole rows (`values.size()` a multiple of width()).
-  void append(const std::vector<double>& values);
-  /// Copies rows [first, last) to `out` (appended).
-  void copy(std::uint64_t first, std::uint64_t last, std::vector<double>& out) const;
-
- private:
-  static constexpr std::uint64_t kBlockRows = 4096;
-  int width_;
-  std::uint64_t size_ = 0;
-  std::vector<std::vector<double>> blocks_;
-};
+/// The "format" and version of a saved session document (state_document()).
+inline constexpr const char* kStateFormat = "granserve-session";
+inline constexpr int kStateVersion = 1;
 
 /// A change of live keys while the session had run: where it lands in the
 /// series (the first sample taken under it) and what it set.
@@ -149,6 +135,8 @@ class Session {
   /// Runs `fn(engine)` on the worker thread and returns its result.
   template <class Fn>
   auto on_worker(Fn fn) -> decltype(fn(std::declval<SessionEngine&>()));
+  /// The engine's save(), run on the worker (session_document.cpp).
+  std::string save_engine();
   void refresh_cache_locked(const SessionEngine& engine);
   nlohmann::json status_locked() const;
   bool fresh_locked() const;
