@@ -1,6 +1,6 @@
 // The JSON forms of the analyses of core/ (residence, spectrum, regime,
 // velocity fit), shared by `gransim analyze` (server/cli/cli_analyze.cpp) and the
-// REST API (server/http/analysis_api.cpp) so that both print the same fields.
+// REST API (server/http/analysis_routes.cpp) so that both print the same fields.
 // docs/analysis.md documents every field.
 #pragma once
 

@@ -1,4 +1,4 @@
-// In-process tests of the analysis routes (server/http/analysis_api.h,
+// In-process tests of the analysis routes (server/http/analysis_routes.cpp,
 // docs/api.md): every analysis on a short real session of the `snapshot`
 // preset (90 disks, clustered), and the errors: 404 unknown session, 400 bad
 // parameter naming it, 409 too few samples or data that cannot be analysed.

@@ -640,7 +640,7 @@ TEST(HttpApi, OpenApiDocumentNamesEveryRoute) {
     EXPECT_TRUE(paths[path].contains(method)) << method << " " << path;
   }
   // No documented route that does not exist; the 6 analyses are checked in
-  // tests/analysis_api_test.cpp, the 2 phase-diagram paths in
+  // tests/http/analysis_api_test.cpp, the 2 phase-diagram paths in
   // tests/phase_api_test.cpp.
   EXPECT_EQ(paths.size(), 15u + 6u + 2u);
 }
