@@ -335,3 +335,43 @@ test('each preset says on the page what it reproduces, claim by claim', { timeou
       await browser.close();
     }
   });
+
+// The start screen describes one run: the session pane's title names the
+// session, its preset and its R, and the form starts on that preset (the
+// user's own pick in the form wins until a session is picked in the table).
+test('the start screen shows the session preset and R, and the form starts on it',
+  { timeout: 120000 }, async (t) => {
+    const call = apiCaller(server.base);
+    const s1 = await call('GET', '/api/sessions/s1');
+    if (s1.status === 404) {
+      t.skip('no default session s1 (deleted by an earlier test)');
+      return;
+    }
+    const preset = s1.body.preset;
+    const R = s1.body.derived.R;
+    const browser = await launchBrowser({ width: 1024, height: 900 });
+    try {
+      const page = await browser.context.newPage();
+      await page.goto(`${server.base}/`);
+      await page.waitForFunction(() => window.granserve?.sessionId === 's1');
+      await page.waitForFunction((p) => document.getElementById('preset').value === p, preset);
+      const title = await page.textContent('#session-title');
+      assert.match(title, /^Session s1 · /);
+      assert.ok(title.includes(preset), `title "${title}" names the preset ${preset}`);
+      // R as the page prints it (3 significant digits), from the API's derived R.
+      const shown = Number(/R = ([0-9.]+)/.exec(title)?.[1]);
+      assert.ok(Math.abs(shown - R) <= 0.005 * R, `title "${title}" shows R = ${R}`);
+      // The form describes the same preset: its R is the session's.
+      assert.equal(Number(await page.textContent('#cp-value')), shown);
+      // The user's pick stays; a click on the session in the table brings its preset back.
+      await page.selectOption('#preset', 'panels4-D');
+      await page.click('#sessions tr[data-id="s1"]');
+      await page.waitForFunction((p) => document.getElementById('preset').value === p, preset);
+      if (s1.body.samples > 0) await page.waitForFunction(() => window.granserve.points > 0);
+      await page.evaluate(() => window.scrollTo(0, 0));
+      mkdirSync(artifacts, { recursive: true });
+      await page.screenshot({ path: join(artifacts, 'frontend-start-1024.png') });
+    } finally {
+      await browser.close();
+    }
+  });

@@ -49,6 +49,7 @@ const state = {
   live: {},             // live values after the last change, flat keys
   nextIndex: 0,         // index of the next sample expected
   selection: 0,         // bumped by each selectSession(); older loads stop
+  presetChosen: false,  // the user picked a preset in the form since the last table click
   info: null,           // last GET /api/sessions/{id}
 };
 
@@ -376,7 +377,10 @@ async function refreshSessions() {
       td.textContent = c ?? '';
       tr.append(td);
     }
-    tr.addEventListener('click', () => guarded(() => selectSession(s.id)));
+    tr.addEventListener('click', () => guarded(() => {
+      state.presetChosen = false;  // a session picked in the table brings its preset
+      return selectSession(s.id);
+    }));
     tbody.append(tr);
   }
   $('no-sessions').hidden = state.sessions.length > 0;
@@ -413,7 +417,14 @@ async function selectSession(id, created) {
     compartments: config.compartments ?? 2,
     xLabel: model === 'meanfield' ? 't / τ_s' : 't / T (cycles)',
   });
-  $('session-title').textContent = `Session ${id}`;
+  showSessionTitle();
+  // The form starts on the session's own preset (unless it is being edited),
+  // so the two panes never describe two different runs.
+  if (info.preset && info.preset !== $('preset').value && !state.presetChosen && !formEdited() &&
+      state.presets?.some((p) => p.name === info.preset)) {
+    $('preset').value = info.preset;
+    choosePreset(info.preset);
+  }
   document.dispatchEvent(new CustomEvent('granserve:session', { detail: { id, model } }));
   $('meanfield-view').hidden = model !== 'meanfield';
   $('snapshot-box').hidden = model === 'meanfield';
@@ -638,6 +649,28 @@ function buildLiveControls() {
   box.hidden = false;
 }
 
+/** "Session s1 · snapshot · R = 130": the session's id, preset and its
+ *  control parameter now (live changes included). */
+function showSessionTitle() {
+  const cur = state.current;
+  if (!cur) return;
+  const parts = [`Session ${cur.id}`];
+  parts.push(cur.preset ? cur.preset : 'custom config');
+  const d = cur.derived ?? {};
+  if (cur.model === 'meanfield') {
+    const r = d.R_MF ?? cur.config?.R_MF;
+    if (r !== undefined && r !== null) parts.push(`R_MF = ${fmt(r)}`);
+  } else if (d.R !== undefined && d.R !== null) {
+    parts.push(`R = ${fmt(d.R)}`);
+  }
+  $('session-title').textContent = parts.join(' · ');
+}
+
+/** Whether the form differs from the preset it was loaded from. */
+function formEdited() {
+  return JSON.stringify(state.edited ?? null) !== JSON.stringify(state.preset ?? null);
+}
+
 function showLiveR(path, value) {
   const { model, config } = state.current;
   const cfg = structuredClone(config);
@@ -657,6 +690,7 @@ async function patchLive(path, value) {
   else setPath(cur.config, path, value);
   // The stream's "change" event puts the marker where the engine applied it.
   showLiveR();
+  showSessionTitle();
 }
 
 // ------------------------------------------------------------------ main ----
@@ -670,7 +704,10 @@ async function main() {
     get sessionId() { return state.current?.id ?? null; },
   };
 
-  $('preset').addEventListener('change', () => choosePreset($('preset').value));
+  $('preset').addEventListener('change', () => {
+    state.presetChosen = true;  // the user's pick wins over the session's preset
+    choosePreset($('preset').value);
+  });
   $('params').addEventListener('input', () => {
     readForm();
     updateHints();
