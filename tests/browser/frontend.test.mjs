@@ -120,6 +120,31 @@ test('the page runs a preset session: chart points from the stream and a live sn
       });
       assert.ok(sample.points >= before, `chart points ${sample.points}`);
       assert.match(sample.legend, /N1 left/);
+      // The paper's view by default: the left compartment only, no dashes.
+      assert.doesNotMatch(sample.legend, /right/);
+
+      // The share of each species on the left: one curve per species in [0, 1].
+      await page.selectOption('#chart-view', 'fraction');
+      await page.waitForFunction(() => document.getElementById('chart').dataset.view === 'fraction');
+      const shares = await page.evaluate(() => [...document.querySelectorAll('#chart .u-legend .u-value')]
+        .slice(1).map((e) => e.textContent));
+      assert.match(await page.textContent('#chart'), /N2 left \/ N2/);
+      for (const v of shares) assert.ok(Number(v) >= 0 && Number(v) <= 1, `share ${v}`);
+      // Both compartments: the right one dashed, in the legend too.
+      await page.selectOption('#chart-view', 'both');
+      await page.waitForFunction(() => document.getElementById('chart').dataset.view === 'both');
+      const dashes = await page.evaluate(() => [...document.querySelectorAll('#chart .u-legend .u-marker')]
+        .map((m) => m.style.borderStyle || m.style.border));
+      assert.ok(dashes.some((d) => /dashed/.test(d)) && dashes.some((d) => /solid/.test(d)),
+        `legend markers ${dashes.join(' | ')}`);
+      // The last 100 cycles of the 400 run: the x axis starts at the latest
+      // point - 100, not at 0.
+      await page.selectOption('#chart-window', '100');
+      await page.selectOption('#chart-view', 'left');
+      await page.waitForFunction(() => {
+        const r = window.granserve.chartRange;
+        return r && r.last > 150 && Math.abs(r.min - (r.last - 100)) < 1e-6;
+      });
 
       // Downloads point at the session's data.
       assert.match(await page.getAttribute('#dl-csv', 'href'), new RegExp(`/api/sessions/${id}/occupation.*format=csv`));

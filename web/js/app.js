@@ -702,8 +702,14 @@ async function main() {
     get points() { return chart.points; },
     get snapshotsLoaded() { return snapshot.loaded; },
     get sessionId() { return state.current?.id ?? null; },
+    get chartRange() {
+      const x = chart.plot?.scales?.x;
+      return x ? { min: x.min, max: x.max, last: chart.raw.x.at(-1) ?? null } : null;
+    },
   };
 
+  $('chart-view').addEventListener('change', () => chart.setView($('chart-view').value));
+  $('chart-window').addEventListener('change', () => chart.setWindow($('chart-window').value));
   $('preset').addEventListener('change', () => {
     state.presetChosen = true;  // the user's pick wins over the session's preset
     choosePreset($('preset').value);

@@ -1,5 +1,7 @@
-// The live occupation chart: N_mu(t) of each species in the leftmost and the
-// rightmost compartment, drawn with uPlot. Points arrive one by one from the
+// The live occupation chart, drawn with uPlot: by default the paper's view,
+// N_mu(t) of each species in the left compartment; on request also the
+// rightmost compartment (dashed) or each species' share on the left, over
+// all the run or its last N cycles. Points arrive one by one from the
 // stream; the chart redraws at most once per animation frame.
 import uPlot from '../node_modules/uplot/dist/uPlot.esm.js';
 
@@ -8,63 +10,135 @@ import uPlot from '../node_modules/uplot/dist/uPlot.esm.js';
 const SPECIES_COLOURS = ['#1f4080', '#111111', '#e69f00', '#56b4e9', '#009e73', '#f0e442',
   '#0072b2', '#d55e00', '#cc79a7'];
 
+/** What the chart shows; `left` is the paper's view. */
+export const CHART_VIEWS = {
+  left: 'N1, N2 in the left compartment (the paper\'s view)',
+  both: 'N1, N2 in the left (solid) and right (dashed) compartments',
+  fraction: 'share of each species in the left compartment',
+};
+
 export class OccupationChart {
   /** `el`: the container; `xLabel`: the time axis' label. */
   constructor(el) {
     this.el = el;
     this.plot = null;
+    this.view = 'left';
+    this.window = 0;  // cycles (or τ_s) shown up to the latest point; 0: all
     this.reset({ species: ['light', 'heavy'], compartments: 2, xLabel: 't / T (cycles)' });
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(el);
   }
 
-  /** Clears the data and sets up one series per species and compartment shown. */
+  /** Clears the data; keeps the view and the window. */
   reset({ species, compartments, xLabel }) {
     this.species = species.length ? species : ['light', 'heavy'];
     this.compartments = Math.max(1, compartments || 2);
-    this.shown = this.compartments > 1 ? [0, this.compartments - 1] : [0];
     this.xLabel = xLabel;
-    this.data = [[]];
-    for (let k = 0; k < this.shown.length * this.species.length; k++) this.data.push([]);
+    // Every sample is kept raw (x, left and right counts per species); the
+    // series drawn are derived from it for the current view.
+    this.raw = { x: [], left: this.species.map(() => []), right: this.species.map(() => []) };
     this.markers = [];
     this.pending = false;
     this.build();
   }
 
+  /** One of CHART_VIEWS' keys. */
+  setView(view) {
+    if (!(view in CHART_VIEWS) || view === this.view) return;
+    this.view = view;
+    this.build();
+  }
+
+  /** Shows the last `span` units of x (0: everything). */
+  setWindow(span) {
+    this.window = Number(span) > 0 ? Number(span) : 0;
+    this.schedule();
+  }
+
+  /** The series of the view: [{label, species, side, dash}]. */
+  layout() {
+    const view = this.compartments > 1 ? this.view : 'left';
+    const left = this.compartments === 2 ? 'left' : '#1';
+    const out = [];
+    this.species.forEach((name, s) => {
+      if (view === 'fraction') {
+        out.push({ label: `N${s + 1} left / N${s + 1}`, s, side: 'fraction' });
+        return;
+      }
+      out.push({ label: `N${s + 1} ${left}`, s, side: 'left' });
+    });
+    if (view === 'both') {
+      const right = this.compartments === 2 ? 'right' : `#${this.compartments}`;
+      this.species.forEach((name, s) => out.push({ label: `N${s + 1} ${right}`, s, side: 'right', dash: [6, 4] }));
+    }
+    return out;
+  }
+
+  value(entry, i) {
+    const l = this.raw.left[entry.s][i], r = this.raw.right[entry.s][i];
+    if (entry.side === 'left') return l;
+    if (entry.side === 'right') return r;
+    // The share of species s on the left, of those in the two shown
+    // compartments (all of them when there are two).
+    if (l == null || r == null) return null;
+    return l + r > 0 ? l / (l + r) : null;
+  }
+
   build() {
     if (this.plot) this.plot.destroy();
+    this.series = this.layout();
+    this.data = [this.raw.x.slice()];
+    for (const e of this.series) {
+      this.data.push(this.raw.x.map((_, i) => this.value(e, i)));
+    }
+    const fraction = this.series[0]?.side === 'fraction';
     const series = [{ label: this.xLabel, value: (u, v) => (v == null ? '–' : v.toFixed(1)) }];
-    const names = this.compartments === 2 ? ['left', 'right'] : this.shown.map((c) => `#${c + 1}`);
-    this.shown.forEach((c, ci) => {
-      this.species.forEach((name, s) => {
-        series.push({
-          label: `N${s + 1} ${names[ci]}`,
-          stroke: SPECIES_COLOURS[s % SPECIES_COLOURS.length],
-          width: 1.5,
-          dash: ci === 0 ? undefined : [6, 4],
-          points: { show: false },
-          value: (u, v) => (v == null ? '–' : Number(v.toPrecision(4)).toString()),
-        });
+    for (const e of this.series) {
+      series.push({
+        label: e.label,
+        stroke: SPECIES_COLOURS[e.s % SPECIES_COLOURS.length],
+        width: 1.5,
+        dash: e.dash,
+        points: { show: false },
+        value: (u, v) => (v == null ? '–' : Number(v.toPrecision(fraction ? 3 : 4)).toString()),
       });
-    });
+    }
+    const dashed = this.series.map((e) => (e.dash ? 'dashed' : 'solid'));
     const opts = {
       width: this.width(),
       height: this.height(),
       series,
-      scales: { x: { time: false } },
+      scales: {
+        x: { time: false, range: (u, lo, hi) => this.xRange(lo, hi) },
+        ...(fraction ? { y: { range: [0, 1] } } : {}),
+      },
       axes: [
         { label: this.xLabel, grid: { stroke: '#eceff3' } },
-        { label: 'number of grains', grid: { stroke: '#eceff3' } },
+        { label: fraction ? 'fraction in the left compartment' : 'number of grains',
+          grid: { stroke: '#eceff3' } },
       ],
-      legend: { live: true },
+      // The legend's marker shows the line's dash (solid left, dashed right).
+      legend: { live: true, markers: { dash: (u, i) => (i > 0 ? dashed[i - 1] : 'solid') } },
       cursor: { drag: { x: true, y: false } },
       hooks: { draw: [(u) => this.drawMarkers(u)] },
     };
     this.plot = new uPlot(opts, this.data, this.el);
+    this.el.dataset.view = this.view;
     this.empty = document.createElement('div');
     this.empty.className = 'chart-empty';
     this.empty.textContent = 'No samples yet: run the session.';
+    this.empty.hidden = this.points > 0;
     this.el.querySelector('.u-over')?.append(this.empty);
+    if (this.points > 0) this.schedule();  // the legend shows the latest values
+  }
+
+  /** The x range: the last `window` units up to the latest point, or all. */
+  xRange(lo, hi) {
+    if (this.window > 0 && this.points > 0) {
+      const last = this.raw.x[this.points - 1];
+      return [Math.max(this.raw.x[0], last - this.window), Math.max(last, this.raw.x[0] + 1e-9)];
+    }
+    return lo === hi ? [lo, lo + 1] : [lo, hi];
   }
 
   width() {
@@ -81,19 +155,20 @@ export class OccupationChart {
 
   /** Number of points received since the last reset(). */
   get points() {
-    return this.data[0].length;
+    return this.raw.x.length;
   }
 
   /** Appends one time point: `x` and counts[compartment][species]. */
   push(x, counts) {
-    this.data[0].push(x);
-    let k = 1;
-    for (const c of this.shown) {
-      for (let s = 0; s < this.species.length; s++) {
-        const v = counts[c]?.[s];
-        this.data[k++].push(v ?? null);
-      }
+    const i = this.raw.x.length;
+    this.raw.x.push(x);
+    const last = this.compartments - 1;
+    for (let s = 0; s < this.species.length; s++) {
+      this.raw.left[s].push(counts[0]?.[s] ?? null);
+      this.raw.right[s].push(counts[last]?.[s] ?? null);
     }
+    this.data[0].push(x);
+    this.series.forEach((e, k) => this.data[k + 1].push(this.value(e, i)));
     this.el.dataset.points = String(this.points);
     if (this.empty) this.empty.hidden = true;
     this.schedule();
