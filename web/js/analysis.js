@@ -66,6 +66,15 @@ const linear = { x: { time: false } };
 // Log axes: 1e-3 rather than uPlot's rounded 0 for small ticks.
 const logTicks = (u, splits) => splits.map((v) => (v == null ? '' : (v >= 0.01 && v < 1e4
   ? String(Number(v.toPrecision(2))) : v.toExponential(0))));
+// Linear axes with a true minus sign (U+2212), wide enough that a "−1,000"
+// never hides under the axis title.
+const signedTicks = (u, splits) => splits.map((v) => (v == null ? ''
+  : (v < 0 ? '\u2212' : '') + Math.abs(v).toLocaleString('en-US', { maximumSignificantDigits: 4 })));
+const signedAxis = (label) => ({
+  label,
+  values: signedTicks,
+  size: (u, values) => 24 + 8 * Math.max(3, ...(values ?? []).map((t) => String(t).length)),
+});
 const line = (label, stroke, extra = {}) => ({ label, stroke, width: 1.5, points: { show: false },
   spanGaps: true, ...extra });
 
@@ -113,7 +122,7 @@ function plotSpectrum(s) {
   draw('spectrum', {
     scales: { x: { time: false, distr: 3 }, y: { distr: 3 } },
     series: [{ label: 'f' }, ...curves.map(([series]) => series)],
-    axes: [{ label: `f (per ${s.clock === 'cycle' ? 'cycle' : 's'})` },
+    axes: [{ label: `f (per ${s.clock === 'cycle' ? 'cycle' : 's'})`, values: logTicks },
       { label: 'PSD', values: logTicks }],
   }, [keep.map((k) => s.f[k]), ...curves.map(([, a]) => pick(a))]);
   note('spectrum', `Welch, ${s.segments} segments of ${s.segment} samples, ${s.window}; ` +
@@ -180,7 +189,7 @@ function plotEnergy(e) {
   draw('energy', {
     scales: linear,
     series: [{ label: 'N~' }, dots('dK1 (light)', COLOURS.light), dots('dK2 (heavy)', COLOURS.heavy)],
-    axes: [{ label: 'N~ (light grains in the full compartment)' }, { label: 'dK (cm²/s²)' }],
+    axes: [{ label: 'N~ (light grains in the full compartment)' }, signedAxis('dK (cm²/s²)')],
   }, [bins.map((b) => b.N_light_full), bins.map((b) => b.dK1), bins.map((b) => b.dK2)]);
   note('energy', `${e.windows.full} windows of ${fmt(e.window_cycles)} cycles ` +
     `(${e.windows.split} split evenly), printed convention of eq. f21`, 'plotted');
