@@ -47,7 +47,9 @@ int main(int argc, char** argv) {
     });
     server.listen();
     // listen() also returns when the server failed; wake the waiter then.
-    pthread_kill(waiter.native_handle(), SIGTERM);
+    // The waiter blocks SIGTERM and takes it with sigwait(): this wakes it,
+    // it does not terminate it.
+    pthread_kill(waiter.native_handle(), SIGTERM);  // NOLINT(bugprone-bad-signal-to-kill-thread)
     waiter.join();
     // Save every session to --data-dir (restored at the next start).
     const gran::SessionManager::SaveCount saved = server.save_sessions();

@@ -66,7 +66,7 @@ std::int64_t Query::integer(const char* name, std::int64_t fallback, std::int64_
 
 std::string Query::choice(const char* name, const std::string& fallback,
                           std::initializer_list<const char*> options) const {
-  const std::string v = text(name, fallback);
+  std::string v = text(name, fallback);
   std::string list;
   for (const char* o : options) {
     if (v == o) return v;

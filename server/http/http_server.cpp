@@ -136,7 +136,7 @@ void HttpServer::Impl::register_routes() {
     for (const auto& [m, h] : methods) allow += (allow.empty() ? "" : ", ") + m;
     if (methods.count("GET")) allow += ", HEAD";
     allow += ", OPTIONS";
-    auto wrap = [this](Handler h) {
+    auto wrap = [this](const Handler& h) {
       return [h, this](const httplib::Request& req, httplib::Response& res) {
         guard->handling();
         try {
@@ -211,7 +211,7 @@ void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint
   }
   guard->streaming();  // an open stream has no deadline
   struct Cursor {
-    std::uint64_t next;
+    std::uint64_t next = 0;
     std::uint64_t version = UINT64_MAX;
     std::size_t changes = 0;
     bool started = false;
@@ -361,7 +361,7 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   http.set_exception_handler(
       [](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
         try {
-          std::rethrow_exception(ep);
+          std::rethrow_exception(std::move(ep));
         } catch (...) {
           send_error(res);
         }

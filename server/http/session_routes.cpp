@@ -150,7 +150,7 @@ void install_session_routes(const AddRoute& route, SessionRoutes context) {
         append_sample_csv(out, layout, since + i, rows.data() + i * width);
       }
       res.status = 200;
-      res.set_content(std::move(out), "text/csv");
+      res.set_content(out, "text/csv");  // httplib 0.11 copies (no && overload)
       return;
     }
     out += "{\"id\":" + json(session->id()).dump() + ",\"model\":\"" +
@@ -169,7 +169,7 @@ void install_session_routes(const AddRoute& route, SessionRoutes context) {
            ",\"total\":" + std::to_string(session->sample_count()) +
            ",\"changes\":" + changes.dump() + "}";
     res.status = 200;
-    res.set_content(std::move(out), "application/json");
+    res.set_content(out, "application/json");
   });
 
   route("GET", sid + "/stream", [ctx](const httplib::Request& req, httplib::Response& res) {

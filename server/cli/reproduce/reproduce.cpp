@@ -199,7 +199,7 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
   std::vector<MfSpec> mf;
   auto cyc = [&](const std::string& fig) { return opt.cycles ? *opt.cycles : default_cycles(fig); };
   // A paper panel: once per seed of --seeds (the first keeps the plain stem).
-  auto add_ed = [&](EdSpec s) {
+  auto add_ed = [&](const EdSpec& s) {
     if (opt.seeds.empty()) {
       ed.push_back(s);
       return;
