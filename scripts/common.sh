@@ -52,7 +52,9 @@ gran_build() {
   gran_install_packages "${GRAN_PACKAGES[@]}"
   gran_install_web
   gran_log "configuring in $GRAN_BUILD"
-  cmake -S "$GRAN_ROOT" -B "$GRAN_BUILD" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+  # GRAN_WERROR=ON (CI) makes compiler warnings errors.
+  cmake -S "$GRAN_ROOT" -B "$GRAN_BUILD" -DCMAKE_BUILD_TYPE=Release \
+    -DGRAN_WERROR="${GRAN_WERROR:-OFF}" "$@" >/dev/null
   gran_log "building with $GRAN_JOBS jobs"
   cmake --build "$GRAN_BUILD" -j "$GRAN_JOBS"
 }
