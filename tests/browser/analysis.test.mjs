@@ -260,3 +260,47 @@ test('a locked session gets words, not an empty histogram', { timeout: 120000 },
     await browser.close();
   }
 });
+
+// Layout at 1024 px: the phase-diagram canvas stays inside its panel, and a
+// mean-field session shows only the analyses that apply to it (no particle
+// boxes saying "not for the mean-field model").
+test('at 1024 px the phase canvas fits its panel; mean-field sessions hide particle analyses',
+  { timeout: 180000 }, async () => {
+    const created = await call('POST', '/api/sessions', { preset: 'mft_solut-C' });
+    assert.equal(created.status, 201, JSON.stringify(created.body));
+    const id = created.body.id;
+    assert.equal((await call('POST', `/api/sessions/${id}/run`, { cycles: 100 })).status, 200);
+    const browser = await launchBrowser({ width: 1024, height: 1000 });
+    try {
+      const page = await browser.context.newPage();
+      await page.goto(`${server.base}/`);
+      await page.waitForSelector(`#sessions tr[data-id="${id}"]`);
+      await page.click(`#sessions tr[data-id="${id}"]`);
+      await page.waitForFunction((sid) => window.granserve?.sessionId === sid, id);
+      for (const box of ['velocity', 'density', 'temperature', 'energy']) {
+        assert.equal(await page.isVisible(`#an-${box}`), false, `${box} is hidden`);
+      }
+      for (const box of ['residence', 'spectrum']) {
+        assert.equal(await page.isVisible(`#an-${box}`), true, `${box} is shown`);
+      }
+
+      await page.selectOption('#preset', 'phase1');
+      await page.waitForSelector('#phase-view', { state: 'visible' });
+      await page.fill('#pd-nx', '4');
+      await page.fill('#pd-ny', '4');
+      await page.click('#pd-compute');
+      await page.waitForFunction(() => document.getElementById('phase-view').dataset.state === 'drawn',
+        null, { timeout: 90000 });
+      const box = await page.evaluate(() => {
+        const c = document.getElementById('pd-canvas').getBoundingClientRect();
+        const p = document.getElementById('phase-view').getBoundingClientRect();
+        return { canvasRight: c.right, panelRight: p.right, canvasLeft: c.left, panelLeft: p.left };
+      });
+      assert.ok(box.canvasLeft >= box.panelLeft - 0.5 && box.canvasRight <= box.panelRight + 0.5,
+        `canvas ${box.canvasLeft}..${box.canvasRight} inside panel ${box.panelLeft}..${box.panelRight}`);
+      mkdirSync(artifacts, { recursive: true });
+      await page.screenshot({ path: join(artifacts, 'layout-1024.png'), fullPage: true });
+    } finally {
+      await browser.close();
+    }
+  });

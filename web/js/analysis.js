@@ -211,10 +211,7 @@ export async function refresh() {
   $('an-status').textContent = 'analysing…';
   const jobs = ANALYSES.map(async (a) => {
     const boxes = [a.id, ...(a.also ?? [])];
-    if (a.edmd && cur.model === 'meanfield') {
-      for (const b of boxes) note(b, 'Not for the mean-field model (no particles).');
-      return;
-    }
+    if (a.edmd && cur.model === 'meanfield') return;  // hidden by select()
     const q = a.withThreshold ? `?threshold=${enc(threshold)}` : '';
     try {
       const body = await getJson(`/api/sessions/${enc(cur.id)}/analysis/${a.path}${q}`);
@@ -240,9 +237,13 @@ function select(detail) {
     plots[id].destroy();
     delete plots[id];
   }
+  // The mean-field model has no particles: the boxes of particle analyses
+  // are hidden, not shown empty.
+  const particleBoxes = new Set(ANALYSES.filter((a) => a.edmd).flatMap((a) => [a.id, ...(a.also ?? [])]));
   for (const el of document.querySelectorAll('#analysis-view .an-box')) {
     el.dataset.state = 'empty';
     el.querySelector('.an-note').textContent = 'Press “Analyse”.';
+    el.hidden = current?.model === 'meanfield' && particleBoxes.has(el.id.replace(/^an-/, ''));
   }
   $('an-status').textContent = '';
 }

@@ -161,7 +161,10 @@ function showProgress(s) {
   const p = s.progress ?? {};
   const gridRuns = p.grid_runs ?? 0;
   const frac = Number.isFinite(p.grid_fraction) ? p.grid_fraction : 0;
-  $('pd-progress').value = frac;
+  // The grid's share while it runs; then the bisection, whose length is not
+  // known in advance: an indeterminate bar, not a full one.
+  if (s.state === 'running' && frac >= 1) $('pd-progress').removeAttribute('value');
+  else $('pd-progress').value = s.state === 'done' ? 1 : frac;
   let text = `job ${s.id}: ${s.state}`;
   if (s.state === 'running') {
     text += frac < 1
@@ -258,7 +261,8 @@ function draw(result) {
     throw new Error('the result has no x or R_MF grid');
   }
   const canvas = $('pd-canvas');
-  const cssW = Math.max(360, Math.min(760, canvas.parentElement.clientWidth || 640));
+  // As wide as its panel (never wider: at 1024 px the panel is ~450 px).
+  const cssW = Math.max(240, Math.min(760, canvas.parentElement.clientWidth || 640));
   const cssH = Math.round(cssW * 0.62);
   const dpr = window.devicePixelRatio || 1;
   canvas.style.width = `${cssW}px`;
