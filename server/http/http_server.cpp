@@ -111,7 +111,7 @@ struct HttpServer::Impl {
   bool dispatch(const httplib::Request& req, httplib::Response& res) const;
   int max_streams() const { return std::max(0, options.threads - 2); }
 
-  void stream(const std::shared_ptr<Session>& session, std::uint64_t from,
+  void stream(const std::shared_ptr<Session>& session, std::uint64_t from, std::uint64_t every,
               httplib::Response& res);
 };
 
@@ -193,14 +193,16 @@ void HttpServer::Impl::install_routes() {
   install_meta_routes(add, *presets);
   SessionRoutes context{*sessions, *renderer,
                         [this](const std::shared_ptr<Session>& session, std::uint64_t from,
-                               httplib::Response& res) { stream(session, from, res); }};
+                               std::uint64_t every, httplib::Response& res) {
+                          stream(session, from, every, res);
+                        }};
   install_session_routes(add, context);
   install_analysis_routes(add, *sessions);
   install_phase_routes(add, *phases);
 }
 
 void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint64_t from,
-                              httplib::Response& res) {
+                              std::uint64_t every, httplib::Response& res) {
   if (streams.fetch_add(1) >= max_streams()) {
     streams.fetch_sub(1);
     // A refused stream frees its connection (and thread) at once, instead of
@@ -225,7 +227,7 @@ void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint
   res.set_header("X-Accel-Buffering", "no");
   res.set_chunked_content_provider(
       "text/event-stream",
-      [this, session, cursor](std::size_t, httplib::DataSink& sink) {
+      [this, session, cursor, every](std::size_t, httplib::DataSink& sink) {
         Cursor& c = *cursor;
         if (stopping || session->closed()) {
           sink.done();
@@ -258,6 +260,7 @@ void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint
           c.next = session->copy_rows(first, kRowsPerStreamWrite, c.rows, &layout);
           const std::size_t width = static_cast<std::size_t>(layout.width());
           for (std::uint64_t i = 0; i < c.rows.size() / width; ++i) {
+            if ((first + i) % every != 0) continue;
             append_sse_sample(c.out, layout, first + i, c.rows.data() + i * width);
           }
         };

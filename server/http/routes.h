@@ -40,9 +40,12 @@ void install_meta_routes(const AddRoute& route, const PresetStore& presets);
 struct SessionRoutes {
   SessionManager& sessions;
   RenderWorker& renderer;
-  /// Serves GET .../stream from sample `from` on (HttpServer holds the
-  /// connection and bounds the open streams).
-  std::function<void(const std::shared_ptr<Session>&, std::uint64_t, httplib::Response&)> stream;
+  /// Serves GET .../stream from sample `from` on, the samples whose index
+  /// is a multiple of `every` (HttpServer holds the connection and bounds
+  /// the open streams).
+  std::function<void(const std::shared_ptr<Session>&, std::uint64_t from, std::uint64_t every,
+                     httplib::Response&)>
+      stream;
 };
 void install_session_routes(const AddRoute& route, SessionRoutes context);
 

@@ -33,6 +33,8 @@ constexpr std::int64_t kMaxRowsPerResponse = 100000;
 /// The largest sample index a query may name (since, Last-Event-ID).
 constexpr std::int64_t kMaxIndex = INT64_MAX;
 constexpr auto kRenderTimeout = std::chrono::seconds(30);
+/// The largest decimation of a series or stream (?every=).
+constexpr std::int64_t kMaxEvery = 1000000;
 
 /// A body that must be empty or an empty JSON object.
 void expect_empty_body(const httplib::Request& req) {
@@ -131,11 +133,14 @@ void install_session_routes(const AddRoute& route, SessionRoutes context) {
 
   route("GET", sid + "/occupation", [ctx](const httplib::Request& req,
                                            httplib::Response& res) {
-    const Query q(req, {"since", "limit", "format"});
+    const Query q(req, {"since", "limit", "format", "every"});
     auto session = ctx->sessions.get(req.matches[1]);
     const std::uint64_t since = q.integer("since", 0, 0, kMaxIndex);
     const std::uint64_t limit = q.integer("limit", kMaxRowsPerResponse, 1, kMaxRowsPerResponse);
     const std::string format = q.choice("format", "json", {"json", "csv"});
+    // Decimation: only the samples whose index is a multiple of `every` (the
+    // `limit` samples from `since` are scanned; `next` is the first not scanned).
+    const std::uint64_t every = q.integer("every", 1, 1, kMaxEvery);
     std::vector<double> rows;
     SeriesLayout layout;
     const std::uint64_t next = session->copy_rows(since, limit, rows, &layout);
@@ -147,6 +152,7 @@ void install_session_routes(const AddRoute& route, SessionRoutes context) {
     if (format == "csv") {
       out += csv_header(layout);
       for (std::uint64_t i = 0; i < n; ++i) {
+        if ((since + i) % every != 0) continue;
         append_sample_csv(out, layout, since + i, rows.data() + i * width);
       }
       res.status = 200;
@@ -156,8 +162,11 @@ void install_session_routes(const AddRoute& route, SessionRoutes context) {
     out += "{\"id\":" + json(session->id()).dump() + ",\"model\":\"" +
            to_string(layout.model) + "\",\"species\":" + json(layout.species).dump() +
            ",\"samples\":[";
+    bool first = true;
     for (std::uint64_t i = 0; i < n; ++i) {
-      if (i) out += ',';
+      if ((since + i) % every != 0) continue;
+      if (!first) out += ',';
+      first = false;
       append_sample_json(out, layout, since + i, rows.data() + i * width);
     }
     json changes = json::array();
@@ -173,14 +182,15 @@ void install_session_routes(const AddRoute& route, SessionRoutes context) {
   });
 
   route("GET", sid + "/stream", [ctx](const httplib::Request& req, httplib::Response& res) {
-    const Query q(req, {"since"});
+    const Query q(req, {"since", "every"});
     auto session = ctx->sessions.get(req.matches[1]);
     std::uint64_t from = q.integer("since", 0, 0, kMaxIndex);
+    const std::uint64_t every = q.integer("every", 1, 1, kMaxEvery);
     if (req.has_header("Last-Event-ID")) {
       const std::string last = req.get_header_value("Last-Event-ID");
       if (!last.empty()) from = parse_integer("Last-Event-ID", last, 0, kMaxIndex) + 1;
     }
-    ctx->stream(session, from, res);
+    ctx->stream(session, from, every, res);
   });
 
   route("GET", sid + "/observables", [ctx](const httplib::Request& req,

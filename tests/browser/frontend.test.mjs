@@ -400,3 +400,39 @@ test('the start screen shows the session preset and R, and the form starts on it
       await browser.close();
     }
   });
+
+// A long run does not swamp the page: the chart holds at most ~40000 points
+// (the history decimated by ?every=, the live stream coarsened as it grows),
+// while the API keeps every sample.
+test('a long run keeps the chart bounded by decimation', { timeout: 240000 }, async () => {
+  const call = apiCaller(server.base);
+  const created = await call('POST', '/api/sessions', { preset: 'panels4-C', sample_every: 0.25 });
+  assert.equal(created.status, 201, JSON.stringify(created.body));
+  const id = created.body.id;
+  const browser = await launchBrowser({ width: 1400, height: 950 });
+  try {
+    const page = await browser.context.newPage();
+    const streams = [];
+    page.on('request', (r) => {
+      if (/\/stream/.test(r.url())) streams.push(new URL(r.url()).searchParams.get('every'));
+    });
+    await page.goto(`${server.base}/`);
+    await page.waitForSelector(`#sessions tr[data-id="${id}"]`);
+    await page.click(`#sessions tr[data-id="${id}"]`);
+    await page.waitForFunction((sid) => window.granserve?.sessionId === sid, id);
+    // 12500 cycles at 4 samples per cycle: 50000 samples.
+    assert.equal((await call('POST', `/api/sessions/${id}/run`, { cycles: 12500 })).status, 200);
+    for (let i = 0; i < 1200; i++) {
+      if ((await call('GET', `/api/sessions/${id}`)).body.state !== 'running') break;
+      await new Promise((r) => setTimeout(r, 100));
+    }
+    const total = (await call('GET', `/api/sessions/${id}`)).body.samples;
+    assert.equal(total, 50000);
+    await page.waitForFunction(() => window.granserve.chartRange?.last >= 12400, null, { timeout: 60000 });
+    const points = await page.evaluate(() => window.granserve.points);
+    assert.ok(points <= 40001 && points >= 10000, `chart points ${points} of ${total} samples`);
+    assert.ok(streams.some((e) => Number(e) >= 2), `stream strides ${streams.join(',')}`);
+  } finally {
+    await browser.close();
+  }
+});

@@ -3,6 +3,8 @@
 // block the simulation or the server.
 #include "tests/support/api_test_support.h"
 
+#include <algorithm>
+
 namespace {
 
 using namespace gran_test;
@@ -28,6 +30,40 @@ TEST(HttpStream, DeliversSamplesInOrderFromSince) {
     // The stream carries exactly what /occupation returns.
     EXPECT_EQ(json::parse(samples[i].data), occ[i]);
   }
+}
+
+// ?every=k decimates a series for a chart: the samples whose index is a
+// multiple of k, the same in /occupation (JSON and CSV) and the stream;
+// `next` still counts the samples scanned, so paging is unchanged.
+TEST(HttpStream, EveryKeepsTheSamplesWhoseIndexIsAMultiple) {
+  ServerGuard g;
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 30}}).status, 200);
+  wait_until_stopped(g, "s1");
+  const json all = get(g, "/api/sessions/s1/occupation").body;
+  ASSERT_EQ(all["samples"].size(), 30u);
+  const json dec = get(g, "/api/sessions/s1/occupation?since=3&every=4").body;
+  EXPECT_EQ(dec["next"], 30);
+  ASSERT_EQ(dec["samples"].size(), 7u);  // 4, 8, ..., 28
+  for (std::size_t k = 0; k < dec["samples"].size(); ++k) {
+    EXPECT_EQ(dec["samples"][k], all["samples"][4 * (k + 1)]);
+  }
+  // Paging: a limit scans that many samples, whatever `every` keeps of them.
+  const json page = get(g, "/api/sessions/s1/occupation?since=0&limit=10&every=4").body;
+  EXPECT_EQ(page["next"], 10);
+  EXPECT_EQ(page["samples"].size(), 3u);  // 0, 4, 8
+  const std::string csv = get(g, "/api/sessions/s1/occupation?every=10&format=csv").text;
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 3) << csv;  // header, 0, 10, 20
+  const auto events = read_stream(g, "/api/sessions/s1/stream?since=1&every=5",
+                                  [](const auto& ev) { return count_samples(ev) >= 5; });
+  const auto samples = samples_of(events);
+  ASSERT_EQ(samples.size(), 5u);  // 5, 10, 15, 20, 25
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    EXPECT_EQ(samples[k].id, std::to_string(5 * (k + 1)));
+    EXPECT_EQ(json::parse(samples[k].data), all["samples"][5 * (k + 1)]);
+  }
+  expect_error(get(g, "/api/sessions/s1/occupation?every=0"), 400, "every");
+  expect_error(get(g, "/api/sessions/s1/occupation?every=abc"), 400, "every");
+  expect_error(get(g, "/api/sessions/s1/stream?every=2000000"), 400, "every");
 }
 
 TEST(HttpStream, ResumesAfterLastEventId) {

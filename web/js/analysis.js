@@ -96,13 +96,16 @@ function plotResidence(r) {
   const n = h.counts.length;
   const w = n ? (h.hi - h.lo) / n : 0;
   const x = h.counts.map((_, i) => h.lo + (i + 0.5) * w);
+  // The mean-field clock is t / τ_s; the engine's is cycles or seconds.
+  const unit = current?.model === 'meanfield' ? 'τ_s' : (r.clock === 'cycle' ? 'cycles' : 's');
   draw('residence', {
-    scales: linear,
-    series: [{ label: `residence time (${r.clock === 'cycle' ? 'cycles' : 's'})` },
+    // The whole histogram range, so the first and last bars are not cut in half.
+    scales: { x: { time: false, range: () => [h.lo, h.hi] } },
+    series: [{ label: `residence time (${unit})` },
       { label: 'residence times', stroke: COLOURS.heavy, fill: 'rgba(17,17,17,0.25)',
         paths: uPlot.paths.bars({ size: [0.9] }), points: { show: false } },
       line('exponential fit', COLOURS.fit)],
-    axes: [{ label: `residence time (${r.clock === 'cycle' ? 'cycles' : 's'})` },
+    axes: [{ label: `residence time (${unit})` },
       { label: 'count' }],
   }, [x, h.counts, h.expected ?? x.map(() => null)]);
   note('residence', `${r.times.length} complete times, ${r.switches} switches; ML mean ` +

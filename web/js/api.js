@@ -59,8 +59,8 @@ export const api = {
   reset: (id) => request('POST', `/api/sessions/${enc(id)}/reset`),
   remove: (id) => request('DELETE', `/api/sessions/${enc(id)}`),
   patchConfig: (id, patch) => request('PATCH', `/api/sessions/${enc(id)}/config`, patch),
-  occupation: (id, since = 0) =>
-    request('GET', `/api/sessions/${enc(id)}/occupation?since=${since}`),
+  occupation: (id, since = 0, every = 1) =>
+    request('GET', `/api/sessions/${enc(id)}/occupation?since=${since}&every=${every}`),
   observables: (id) => request('GET', `/api/sessions/${enc(id)}/observables`),
   phaseCreate: (body) => request('POST', '/api/phase-diagrams', body),
   phaseJob: (id) => request('GET', `/api/phase-diagrams/${enc(id)}`),

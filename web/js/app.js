@@ -449,6 +449,16 @@ function addSample(sample, index) {
   if (index !== undefined && index < state.nextIndex) return;  // already shown
   chart.push(xOf(sample), sampleCounts(sample));
   state.nextIndex = (index ?? state.nextIndex) + 1;
+  if (chart.points > 2 * CHART_POINTS && state.stream) coarsen();
+}
+
+/** Halves the chart's resolution and reopens the stream at twice the stride. */
+function coarsen() {
+  state.every *= 2;
+  chart.keepEvery(2);
+  const { id } = state.current;
+  closeStream();
+  openStream(id);
 }
 
 /** A live parameter change {seq, t, cycle, set} as a marker on the chart. */
@@ -477,10 +487,23 @@ function flatten(obj, prefix = '', out = {}) {
   return out;
 }
 
+// The chart holds at most about this many points: the history is fetched
+// decimated (?every=k, k a power of two), and when the live points pass the
+// bound the chart drops every other point and the stream is reopened with
+// twice the stride. The downloads and the analyses use every sample.
+const CHART_POINTS = 20000;
+
+function strideFor(samples) {
+  let k = 1;
+  while (samples / k > CHART_POINTS) k *= 2;
+  return k;
+}
+
 async function loadHistory(id, current = () => true) {
   let since = 0;
+  state.every = strideFor(state.info?.samples ?? 0);
   for (;;) {
-    const r = await api.occupation(id, since);
+    const r = await api.occupation(id, since, state.every);
     if (!current()) return;  // another session was selected meanwhile
     const samples = r?.samples ?? [];
     samples.forEach((s, k) => addSample(s, s.seq ?? since + k));
@@ -494,7 +517,7 @@ async function loadHistory(id, current = () => true) {
 function openStream(id) {
   // Samples already shown are skipped with ?since; on a reconnect the
   // browser sends Last-Event-ID (the last sample's seq), which wins.
-  const es = new EventSource(`${urls.stream(id)}?since=${state.nextIndex}`);
+  const es = new EventSource(`${urls.stream(id)}?since=${state.nextIndex}&every=${state.every ?? 1}`);
   state.stream = es;
   const onSample = (e) => {
     if (state.stream !== es) return;

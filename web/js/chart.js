@@ -174,6 +174,15 @@ export class OccupationChart {
     this.schedule();
   }
 
+  /** Keeps every k-th point (the first one included) and redraws. */
+  keepEvery(k) {
+    const keep = (a) => a.filter((_, i) => i % k === 0);
+    this.raw.x = keep(this.raw.x);
+    this.raw.left = this.raw.left.map(keep);
+    this.raw.right = this.raw.right.map(keep);
+    this.build();
+  }
+
   /** A vertical line where the session's parameters changed. */
   mark(x, label) {
     this.markers.push({ x, label });

@@ -261,8 +261,15 @@ function draw(result) {
     throw new Error('the result has no x or R_MF grid');
   }
   const canvas = $('pd-canvas');
-  // As wide as its panel (never wider: at 1024 px the panel is ~450 px).
-  const cssW = Math.max(240, Math.min(760, canvas.parentElement.clientWidth || 640));
+  // As wide as the phase panel's content box (never wider: at 1024 px the
+  // panel is ~500 px); style.css also caps it at 100 % of its container.
+  const panel = $('phase-view');
+  const cs = panel ? getComputedStyle(panel) : null;
+  const inset = cs ? ['paddingLeft', 'paddingRight', 'borderLeftWidth', 'borderRightWidth']
+    .reduce((sum, k) => sum + (parseFloat(cs[k]) || 0), 0) : 0;
+  const outer = panel ? panel.getBoundingClientRect().width : 0;
+  const room = outer > 0 ? Math.floor(outer - inset) - 2 : 640;
+  const cssW = Math.max(240, Math.min(760, room));
   const cssH = Math.round(cssW * 0.62);
   const dpr = window.devicePixelRatio || 1;
   canvas.style.width = `${cssW}px`;
