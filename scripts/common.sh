@@ -33,13 +33,14 @@ gran_install_packages() {
 }
 
 # The browser frontend and its test: Node.js with npm (either may come from
-# outside dpkg, so look for the commands first), Debian's chromium, and the
-# npm packages of web/package-lock.json (uPlot, playwright-core), installed
-# with npm ci when web/node_modules is missing or older than the lock file.
+# outside dpkg, so look for the commands first), Debian's chromium for the
+# browser tests (gran_install_web browser), and the npm packages of
+# web/package-lock.json (uPlot, playwright-core), installed with npm ci when
+# web/node_modules is missing or older than the lock file.
 gran_install_web() {
   command -v node >/dev/null 2>&1 || gran_install_packages nodejs
   command -v npm >/dev/null 2>&1 || gran_install_packages npm
-  gran_install_packages chromium
+  if [ "${1:-}" = browser ]; then gran_install_packages chromium; fi
   local web="$GRAN_ROOT/web"
   if [ ! -f "$web/node_modules/.package-lock.json" ] ||
     [ "$web/package-lock.json" -nt "$web/node_modules/.package-lock.json" ]; then
@@ -48,13 +49,19 @@ gran_install_web() {
   fi
 }
 
+# gran_build [TARGET...]: configure and build the targets (default: all of
+# them, tests and benchmarks included). scripts/start builds granserve only.
 gran_build() {
   gran_install_packages "${GRAN_PACKAGES[@]}"
-  gran_install_web
+  if [ "$#" -eq 0 ]; then gran_install_web browser; else gran_install_web; fi
   gran_log "configuring in $GRAN_BUILD"
   # GRAN_WERROR=ON (CI) makes compiler warnings errors.
   cmake -S "$GRAN_ROOT" -B "$GRAN_BUILD" -DCMAKE_BUILD_TYPE=Release \
-    -DGRAN_WERROR="${GRAN_WERROR:-OFF}" "$@" >/dev/null
-  gran_log "building with $GRAN_JOBS jobs"
-  cmake --build "$GRAN_BUILD" -j "$GRAN_JOBS"
+    -DGRAN_WERROR="${GRAN_WERROR:-OFF}" >/dev/null
+  gran_log "building ${*:-every target} with $GRAN_JOBS jobs"
+  if [ "$#" -eq 0 ]; then
+    cmake --build "$GRAN_BUILD" -j "$GRAN_JOBS"
+  else
+    cmake --build "$GRAN_BUILD" -j "$GRAN_JOBS" --target "$@"
+  fi
 }
