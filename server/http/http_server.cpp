@@ -299,7 +299,8 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   s.renderer = std::make_unique<RenderWorker>();
   s.phases = std::make_unique<PhaseJobs>(*s.presets);
 
-  s.sessions->set_limits(static_cast<std::uint64_t>(s.options.max_samples), s.options.max_disks);
+  s.sessions->set_limits(static_cast<std::uint64_t>(s.options.max_samples), s.options.max_disks,
+                         static_cast<std::uint64_t>(s.options.max_series_mib) << 20);
   const int restored = s.sessions->restore_all(std::cerr);
   if (restored > 0) {
     std::cerr << "granserve: restored " << restored << " session(s) from "

@@ -10,7 +10,8 @@ const char* server_usage() {
   return "usage: granserve [--host 127.0.0.1] [--port 8080] [--web-root DIR] [--presets DIR]\n"
          "                 [--data-dir DIR] [--threads N] [--max-sessions N]\n"
          "                 [--max-body-mib N] [--default-session PRESET|none]\n"
-         "                 [--save-interval SECONDS] [--max-samples N] [--max-disks N]\n";
+         "                 [--save-interval SECONDS] [--max-samples N] [--max-disks N]\n"
+         "                 [--max-series-mib N]\n";
 }
 
 namespace {
@@ -64,6 +65,8 @@ ServerOptions parse_server_options(const std::vector<std::string>& args, bool& h
       o.max_samples = parse_int(flag, value, 1000, 1'000'000'000);
     } else if (flag == "--max-disks") {
       o.max_disks = parse_int(flag, value, 1, 100'000'000);
+    } else if (flag == "--max-series-mib") {
+      o.max_series_mib = parse_int(flag, value, 1, 1 << 20);
     } else {
       throw UsageError{"unknown flag: " + flag};
     }

@@ -29,6 +29,9 @@ struct ServerOptions {
   long long max_samples = 2'000'000;
   /// Disks one event-driven session may have (about 130 bytes each).
   long long max_disks = 1'000'000;
+  /// MiB the series of every session take together (runs pause beyond it):
+  /// with --max-samples it bounds the server's largest allocation.
+  int max_series_mib = 4096;
 };
 
 /// The usage text, listing every flag.

@@ -5,7 +5,15 @@
 
 namespace gran {
 
+void RowStore::set_budget(std::shared_ptr<SeriesBudget> budget) {
+  const auto held = static_cast<std::int64_t>(blocks_.size()) * block_bytes();
+  if (budget_) budget_->add(-held);
+  budget_ = std::move(budget);
+  if (budget_) budget_->add(held);
+}
+
 void RowStore::clear(int width) {
+  if (budget_) budget_->add(-static_cast<std::int64_t>(blocks_.size()) * block_bytes());
   width_ = std::max(width, 1);
   size_ = 0;
   blocks_.clear();
@@ -18,6 +26,7 @@ void RowStore::append(const std::vector<double>& values) {
     if (size_ % kBlockRows == 0) {
       blocks_.emplace_back();
       blocks_.back().reserve(kBlockRows * w);
+      if (budget_) budget_->add(block_bytes());
     }
     blocks_.back().insert(blocks_.back().end(), values.begin() + r * w,
                           values.begin() + (r + 1) * w);
@@ -36,7 +45,5 @@ void RowStore::copy(std::uint64_t first, std::uint64_t last, std::vector<double>
     first += n;
   }
 }
-
-// --- Session ----------------------------------------------------------------
 
 }  // namespace gran

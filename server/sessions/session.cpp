@@ -231,7 +231,8 @@ void Session::worker_main() {
       // a hair short of the target has not yet taken the sample due there.
       state_ = SessionState::kFinished;
       ++version_;
-    } else if (state_ == SessionState::kRunning && rows_.size() >= max_samples_) {
+    } else if (state_ == SessionState::kRunning &&
+               (rows_.size() >= max_samples_ || budget_exceeded_locked())) {
       state_ = SessionState::kPaused;
       ++version_;
     }
@@ -281,6 +282,9 @@ json Session::status_locked() const {
       {"sample_limit", max_samples_ == UINT64_MAX ? json() : json(max_samples_)},
       {"limit", rows_.size() >= max_samples_
                     ? json("the sample limit (--max-samples) is reached: the run paused")
+                    : budget_exceeded_locked()
+                    ? json("the server's series memory (--max-series-mib) is used up: runs pause; "
+                           "delete or reset sessions to free it")
                     : json()},
       {"progress", progress},
       {"error", error_.empty() ? json() : json(error_)},
@@ -322,6 +326,12 @@ void Session::run(std::optional<double> cycles) {
                             std::to_string(max_samples_) +
                             "); download its series and reset it, or sample less often "
                             "(sample_every) in a new session");
+  }
+  if (budget_exceeded_locked()) {
+    throw DomainError(ErrorKind::kConflict,
+                      "the server's series memory is used up (--max-series-mib " +
+                          std::to_string(series_budget_->max() >> 20) + "): delete or reset sessions "
+                          "(download their series first) before running one");
   }
   if (cycles) {
     requested_cycles_ = *cycles;
@@ -514,6 +524,16 @@ EnergyWindows Session::energy_windows() {
 void Session::set_sample_limit(std::uint64_t max_samples) {
   std::lock_guard lock(mu_);
   max_samples_ = max_samples;
+}
+
+void Session::set_series_budget(std::shared_ptr<SeriesBudget> budget) {
+  std::lock_guard lock(mu_);
+  series_budget_ = budget;
+  rows_.set_budget(std::move(budget));
+}
+
+bool Session::budget_exceeded_locked() const {
+  return series_budget_ && series_budget_->exceeded();
 }
 
 std::string Session::save_engine() {

@@ -127,6 +127,9 @@ class Session {
   /// it pauses (at most one chunk, kMaxSamplesPerChunk samples, past it),
   /// `limit` in the status says so, and run() answers 409.
   void set_sample_limit(std::uint64_t max_samples);
+  /// Counts this session's series in the server's `budget` (--max-series-mib):
+  /// a run pauses when the budget is used up, and a run cannot start then.
+  void set_series_budget(std::shared_ptr<SeriesBudget> budget);
 
  private:
   Session(std::string id, std::string preset, EngineSpec spec);
@@ -161,6 +164,8 @@ class Session {
   double start_cycle_ = 0.0;
   double target_cycle_ = 0.0;  // +inf: until paused
   RowStore rows_;
+  std::shared_ptr<SeriesBudget> series_budget_;  // the server's, or null
+  bool budget_exceeded_locked() const;
   SeriesLayout layout_;
   std::vector<LiveChange> changes_;
   // Cached from the engine after each chunk (read without the engine).

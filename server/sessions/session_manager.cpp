@@ -118,10 +118,14 @@ EngineSpec resolve_spec(const PresetStore& presets, const json& body, std::strin
 
 }  // namespace
 
-void SessionManager::set_limits(std::uint64_t max_samples, long long max_disks) {
+void SessionManager::set_limits(std::uint64_t max_samples, long long max_disks,
+                                std::uint64_t max_series_bytes) {
   std::lock_guard lock(mu_);
   max_samples_ = max_samples;
   max_disks_ = max_disks;
+  // Sessions made before (the default one) move to the new budget.
+  series_budget_ = std::make_shared<SeriesBudget>(max_series_bytes);
+  for (auto& [n, s] : sessions_) s->set_series_budget(series_budget_);
 }
 
 namespace {
@@ -191,6 +195,7 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
       std::lock_guard lock(mu_);
       --pending_;
       session->set_sample_limit(max_samples_);
+      session->set_series_budget(series_budget_);
       sessions_[session_number(id)] = session;
     }
     if (!data_dir_.empty()) {
@@ -295,6 +300,7 @@ int SessionManager::restore_all(std::ostream& log) {
       std::lock_guard lock(mu_);
       const std::string print = session->fingerprint();
       session->set_sample_limit(max_samples_);
+      session->set_series_budget(series_budget_);
       sessions_[session_number(id)] = std::move(session);
       next_number_ = std::max(next_number_, session_number(id) + 1);
       saved_fingerprint_[id] = print;

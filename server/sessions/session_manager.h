@@ -52,7 +52,11 @@ class SessionManager {
 
   /// Bounds on what one session may hold (--max-samples, --max-disks); new
   /// and restored sessions get them. A creation with more disks is a 400.
-  void set_limits(std::uint64_t max_samples, long long max_disks);
+  /// Per session: samples and disks; for all sessions together: the bytes
+  /// of their series (a run pauses when they are used up).
+  void set_limits(std::uint64_t max_samples, long long max_disks, std::uint64_t max_series_bytes);
+  /// The bytes the series of every session hold now.
+  std::int64_t series_bytes() const { return series_budget_->used(); }
 
   /// Loads data_dir/sessions/*.json; an unreadable file is reported to `log`
   /// and renamed *.json.unreadable (never deleted). Returns how many came back.
@@ -88,6 +92,7 @@ class SessionManager {
   int pending_ = 0;  // creations in progress (slots reserved)
   std::uint64_t max_samples_ = UINT64_MAX;
   long long max_disks_ = 1LL << 62;
+  std::shared_ptr<SeriesBudget> series_budget_ = std::make_shared<SeriesBudget>(UINT64_MAX >> 1);
   // Persistence: file writes and removals are serialized by persist_mu_, and
   // a session is written only while it is still listed, so a save racing a
   // DELETE never brings the deleted session back.

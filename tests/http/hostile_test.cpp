@@ -129,6 +129,39 @@ TEST(Hostile, SessionsAreBoundedInSamplesAndDisks) {
   EXPECT_NE(big.text.find("--max-disks"), std::string::npos) << big.text;
 }
 
+// Class 8, the whole server: the series of all sessions together are
+// bounded by --max-series-mib. Session a holds one block of samples; b runs
+// without a limit until the two fill 1 MiB (far below --max-samples), then
+// pauses with the reason; a run is refused while the memory is used up, and
+// deleting b frees its share.
+TEST(Hostile, TheSeriesOfAllSessionsAreBoundedTogether) {
+  gran::ServerOptions o = test_options();
+  o.max_series_mib = 1;
+  o.default_session = "";
+  ServerGuard g(o);
+  // mft_solut-B at 100 samples per tau_s: 11 doubles a sample, so a block of
+  // 4096 samples takes 360 kB and 1 MiB is reached at the third block.
+  const std::string a = create(g, {{"preset", "mft_solut-B"}, {"sample_every", 0.01}});
+  const std::string b = create(g, {{"preset", "mft_solut-B"}, {"sample_every", 0.01}});
+  ASSERT_EQ(post(g, "/api/sessions/" + a + "/run", json{{"cycles", 20}}).status, 200);
+  EXPECT_EQ(wait_until_stopped(g, a)["state"], "finished");
+  ASSERT_EQ(post(g, "/api/sessions/" + b + "/run", json::object()).status, 200);
+  const json sb = wait_until_stopped(g, b);
+  EXPECT_EQ(sb["state"], "paused");
+  // b stopped once the blocks of a and b passed 1 MiB: within one chunk
+  // (<= 20000 samples) of its second block, far below --max-samples (2e6).
+  EXPECT_GT(sb["samples"].get<long long>(), 4096);
+  EXPECT_LE(sb["samples"].get<long long>(), 2 * 4096 + 20000);
+  EXPECT_NE(sb["limit"].get<std::string>().find("--max-series-mib"), std::string::npos) << sb;
+  const Reply refused = post(g, "/api/sessions/" + a + "/run", json{{"cycles", 1}});
+  expect_error(refused, 409);
+  EXPECT_NE(refused.text.find("--max-series-mib"), std::string::npos) << refused.text;
+  // Deleting b frees its blocks: a runs again.
+  ASSERT_EQ(del(g, "/api/sessions/" + b).status, 204);
+  const Reply again = post(g, "/api/sessions/" + a + "/run", json{{"cycles", 1}});
+  EXPECT_EQ(again.status, 200) << again.text;
+}
+
 // Class 5: physical parameters without a sane range (1e308 Hz or 1e-300 Hz,
 // where no cycle ever completes, were accepted).
 TEST(Hostile, PhysicalParametersHaveRanges) {
