@@ -307,7 +307,16 @@ std::string render_snapshot_png(const Snapshot& snapshot, int width, int height)
 
 }  // namespace gran
 
+// gcc says __SANITIZE_ADDRESS__, clang __has_feature(address_sanitizer).
 #if defined(__SANITIZE_ADDRESS__)
+#define GRAN_RENDERER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define GRAN_RENDERER_ASAN 1
+#endif
+#endif
+
+#if defined(GRAN_RENDERER_ASAN)
 // Mesa's OSMesa keeps a little bookkeeping per context after
 // OSMesaDestroyContext (about 170 bytes, measured with renderer_test under
 // ASan), and llvmpipe keeps its compiled shaders. Neither grows with the
