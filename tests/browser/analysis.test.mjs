@@ -81,6 +81,34 @@ test('the page plots the analyses of a session', { timeout: 180000 }, async (t) 
     const shot = join(artifacts, 'analysis.png');
     await page.screenshot({ path: shot, fullPage: true });
     t.diagnostic(`screenshot: ${shot}`);
+
+    // Every plot at 1024 and 1920 px: inside its box, and its tick labels
+    // (read from uPlot, which draws them on the canvas) readable: no log
+    // decade labelled "0", negative values with a true minus sign.
+    for (const width of [1024, 1920]) {
+      await page.setViewportSize({ width, height: 1400 });
+      await page.waitForTimeout(300);  // the ResizeObserver resizes the plots
+      const boxes = await page.evaluate(() => window.granserveAnalysis.plotted().map((id) => {
+        const box = document.getElementById(`an-${id}`).getBoundingClientRect();
+        const c = document.querySelector(`#an-${id} canvas`).getBoundingClientRect();
+        return { id, inside: c.left >= box.left - 1 && c.right <= box.right + 1, c: c.right, b: box.right };
+      }));
+      for (const b of boxes) assert.ok(b.inside, `${width} px: ${b.id} canvas ends at ${b.c}, its box at ${b.b}`);
+      const ticks = await page.evaluate(() => Object.fromEntries(window.granserveAnalysis.plotted()
+        .map((id) => [id, window.granserveAnalysis.ticks(id)])));
+      const freq = ticks.spectrum[0].filter((v) => v !== '');
+      assert.ok(freq.length >= 2, `spectrum f ticks ${freq}`);
+      for (const v of freq) assert.ok(Number(v) > 0, `${width} px: spectrum f tick "${v}"`);
+      // The decades below this run's range (a long run reaches 1e-4 per
+      // cycle) are labelled by the same formatter: never "0".
+      assert.deepEqual(await page.evaluate(() => window.granserveAnalysis.logTicks([1e-4, 1e-3, 0.01, 0.1, 1])),
+        ['1e-4', '1e-3', '0.01', '0.1', '1']);
+      const dK = ticks.energy[1].filter((v) => v !== '');
+      assert.ok(dK.length >= 2, `dK ticks ${dK}`);
+      for (const v of dK) assert.ok(!v.startsWith('-'), `${width} px: dK tick "${v}" uses a hyphen`);
+      assert.ok(dK.some((v) => v.startsWith('\u2212')), `${width} px: dK ticks ${dK} (dK < 0 here)`);
+      await page.screenshot({ path: join(artifacts, `analysis-${width}.png`), fullPage: true });
+    }
     assert.deepEqual(problems, []);
   } finally {
     await browser.close();

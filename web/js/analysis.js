@@ -253,6 +253,13 @@ function select(detail) {
 
 function init() {
   if (!$('analysis-view')) return;
+  // For the browser tests: the tick labels uPlot drew on each plot's canvas
+  // ([axis][tick], x first), which the DOM does not hold.
+  window.granserveAnalysis = {
+    ticks: (id) => plots[id]?.axes.map((a) => (a._values ?? []).map((v) => String(v))) ?? null,
+    plotted: () => Object.keys(plots),
+    logTicks: (values) => logTicks(null, values),
+  };
   $('an-refresh').addEventListener('click', () => refresh());
   document.addEventListener('granserve:session', (e) => select(e.detail));
   new ResizeObserver(() => {
