@@ -428,6 +428,14 @@ test('a long run keeps the chart bounded by decimation', { timeout: 240000 }, as
     }
     const total = (await call('GET', `/api/sessions/${id}`)).body.samples;
     assert.equal(total, 50000);
+    // The page says how much the server keeps: 50,000 samples, 2.5 % of --max-samples.
+    await page.waitForFunction(() => /^50,000 samples \(2\.5 % of the limit\)$/
+      .test(document.getElementById('st-series').textContent));
+    // An unlimited run: the progress bar is indeterminate (no value), not stuck at 0.
+    assert.equal((await call('POST', `/api/sessions/${id}/run`, {})).status, 200);
+    await page.waitForFunction(() => !document.getElementById('st-progress').hasAttribute('value'),
+      null, { timeout: 10000 });
+    assert.equal((await call('POST', `/api/sessions/${id}/pause`, {})).status, 200);
     await page.waitForFunction(() => window.granserve.chartRange?.last >= 12400, null, { timeout: 60000 });
     const points = await page.evaluate(() => window.granserve.points);
     assert.ok(points <= 40001 && points >= 10000, `chart points ${points} of ${total} samples`);

@@ -586,13 +586,30 @@ function showStatus(info) {
   $('st-eps').textContent = fmt(info.events_per_second ?? info.events_per_s, 3);
   const p = info.progress;
   const frac = typeof p === 'number' ? p : p?.fraction ?? (p?.done && p?.total ? p.done / p.total : 0);
-  $('st-progress').value = Number.isFinite(frac) ? frac : 0;
   const running = st === 'running';
+  // A run without a cycle count has no fraction (null): an indeterminate bar.
+  const unlimited = p !== null && typeof p === 'object' && p.fraction === null;
+  if (running && unlimited) $('st-progress').removeAttribute('value');
+  else $('st-progress').value = Number.isFinite(frac) ? frac : 0;
+  showSeriesSize(info);
   $('run').disabled = running;
   $('pause').disabled = !running;
   $('reset').disabled = false;
   $('delete').disabled = false;
   snapshot.setRunning(running);
+}
+
+/** "12 345 samples (0.6 % of the limit)": what the server keeps of the run. */
+function showSeriesSize(info) {
+  const n = info.samples;
+  if (!Number.isFinite(n)) return;
+  const lim = info.sample_limit;
+  let text = `${n.toLocaleString('en-US')} sample${n === 1 ? '' : 's'}`;
+  if (Number.isFinite(lim) && lim > 0) text += ` (${fmt(100 * n / lim, 2)} % of the limit)`;
+  const el = $('st-series');
+  el.textContent = text;
+  el.classList.toggle('limit', Boolean(info.limit));
+  el.title = info.limit ?? 'samples kept by the server for this session, and its limit (--max-samples)';
 }
 
 function forgetCurrent() {
