@@ -63,6 +63,16 @@ json residence_json(const OccupationSeries& series, const SeriesPick& pick, doub
       cens["last"] = {{"side", to_string(iv.back().side)}, {"duration", iv.back().duration()}};
   }
   j["censored"] = cens;
+  // Every stay on one side, in time order (the page marks them on its chart):
+  // [start, end] on the analysis' clock; the first and the last are censored.
+  json stays = json::array();
+  for (const ResidenceInterval& r : iv) {
+    stays.push_back({{"start", r.start},
+                     {"end", r.end},
+                     {"side", to_string(r.side)},
+                     {"censored", r.censored_start || r.censored_end}});
+  }
+  j["intervals"] = stays;
   j["histogram"] = {
       {"lo", hist.lo},
       {"hi", hist.hi},

@@ -68,6 +68,11 @@ test('the page plots the analyses of a session', { timeout: 180000 }, async (t) 
       assert.equal(state, 'plotted', `${box}: ${text}`);
       assert.ok(await page.$(`#an-${box} canvas`), `${box}: no canvas`);
     }
+    // The residence analysis' stays are marked on the occupation chart.
+    const stays = (await call('GET', `/api/sessions/${id}/analysis/residence?threshold=0.6`)).body.intervals;
+    assert.ok(stays.length >= 2, `panels4-B at 0.6 switches in 200 cycles: ${stays.length} stays`);
+    await page.waitForFunction((n) => document.getElementById('chart').dataset.stays === String(n),
+      stays.length);
     // 200 cycles make 10 energy windows of 20 cycles: dK against N~ is plotted.
     await page.waitForFunction(() => document.getElementById('an-energy').dataset.state !== 'empty');
     const energyNote = await page.textContent('#an-energy .an-note');

@@ -48,6 +48,22 @@ TEST(AnalysisApi, EveryAnalysisAnswersOnAShortRun) {
   EXPECT_TRUE(r.body["times"].is_array());
   EXPECT_EQ(r.body["histogram"]["counts"].size(), 20u);
   EXPECT_EQ(r.body["fit"]["complete"].get<int>(), static_cast<int>(r.body["times"].size()));
+  // The stays themselves: switches + 1 of them, in order, alternating sides,
+  // and the uncensored ones last exactly the complete times.
+  const json& stays = r.body["intervals"];
+  ASSERT_EQ(stays.size(), r.body["switches"].get<std::size_t>() + (stays.empty() ? 0 : 1));
+  std::vector<double> complete;
+  for (std::size_t k = 0; k < stays.size(); ++k) {
+    EXPECT_LT(stays[k]["start"].get<double>(), stays[k]["end"].get<double>());
+    if (k > 0) {
+      EXPECT_EQ(stays[k]["start"], stays[k - 1]["end"]);
+      EXPECT_NE(stays[k]["side"], stays[k - 1]["side"]);
+    }
+    if (!stays[k]["censored"].get<bool>()) {
+      complete.push_back(stays[k]["end"].get<double>() - stays[k]["start"].get<double>());
+    }
+  }
+  EXPECT_EQ(json(complete), r.body["times"]);
 
   r = get(g, path(id, "spectrum", "threshold=0.55"));
   ASSERT_EQ(r.status, 200) << r.text;

@@ -79,6 +79,9 @@ const line = (label, stroke, extra = {}) => ({ label, stroke, width: 1.5, points
   spanGaps: true, ...extra });
 
 function plotResidence(r) {
+  // The stays, for the occupation chart (app.js marks them on its time axis).
+  document.dispatchEvent(new CustomEvent('granserve:residence',
+    { detail: { id: current?.id, clock: r.clock, intervals: r.intervals ?? [] } }));
   if (r.times.length === 0) {
     // No histogram of nothing: say what is missing and what would give it.
     note('residence', `No complete residence time yet: ${r.switches} switch` +

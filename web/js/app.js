@@ -749,6 +749,13 @@ async function main() {
   };
 
   $('chart-view').addEventListener('change', () => chart.setView($('chart-view').value));
+  // The residence analysis' stays on the chart's time axis, when the clocks
+  // agree (cycles for the engine; the mean-field series' time is its clock).
+  document.addEventListener('granserve:residence', (e) => {
+    const cur = state.current;
+    if (!cur || e.detail.id !== cur.id) return;
+    if (cur.model === 'meanfield' || e.detail.clock === 'cycle') chart.setStays(e.detail.intervals);
+  });
   $('chart-window').addEventListener('change', () => chart.setWindow($('chart-window').value));
   $('preset').addEventListener('change', () => {
     state.presetChosen = true;  // the user's pick wins over the session's preset

@@ -38,8 +38,18 @@ export class OccupationChart {
     // series drawn are derived from it for the current view.
     this.raw = { x: [], left: this.species.map(() => []), right: this.species.map(() => []) };
     this.markers = [];
+    this.stays = [];
+    this.el.dataset.stays = '0';
     this.pending = false;
     this.build();
+  }
+
+  /** The residence intervals of the analysis ({start, end, side}), drawn as
+   *  a strip along the top of the plot: which side the heavy grains held. */
+  setStays(stays) {
+    this.stays = stays ?? [];
+    this.el.dataset.stays = String(this.stays.length);
+    this.schedule();
   }
 
   /** One of CHART_VIEWS' keys. */
@@ -203,6 +213,7 @@ export class OccupationChart {
   }
 
   drawMarkers(u) {
+    this.drawStays(u);
     if (!this.markers.length) return;
     const ctx = u.ctx;
     ctx.save();
@@ -218,6 +229,22 @@ export class OccupationChart {
       ctx.lineTo(px, u.bbox.top + u.bbox.height);
       ctx.stroke();
       if (m.label) ctx.fillText(m.label, px + 4, u.bbox.top + 12 * devicePixelRatio);
+    }
+    ctx.restore();
+  }
+
+  drawStays(u) {
+    if (!this.stays?.length) return;
+    const ctx = u.ctx;
+    const h = Math.round(6 * devicePixelRatio);
+    const left = u.bbox.left, right = u.bbox.left + u.bbox.width;
+    ctx.save();
+    for (const s of this.stays) {
+      const a = Math.max(left, u.valToPos(s.start, 'x', true));
+      const b = Math.min(right, u.valToPos(s.end, 'x', true));
+      if (!(b > a)) continue;
+      ctx.fillStyle = s.side === 'left' ? 'rgba(31,64,128,0.55)' : 'rgba(120,120,120,0.45)';
+      ctx.fillRect(a, u.bbox.top, b - a, h);
     }
     ctx.restore();
   }
