@@ -2,24 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
 #include "core/analysis/residence.h"
+#include "core/util/format.h"
 
 namespace gran {
 
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string num(double v, int digits = 3) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
 
 // The samples from index `from` on.
 OccupationSeries tail(const OccupationSeries& s, std::size_t from) {
@@ -49,7 +42,7 @@ std::string seeds_text(const std::vector<PanelFeatures>& seeds) {
   std::string s;
   for (const PanelFeatures& f : seeds) {
     if (!s.empty()) s += ", ";
-    s += num(f.mean, 2) + "/" + num(f.decided, 2) + "/" + std::to_string(f.switches);
+    s += significant(f.mean, 2) + "/" + significant(f.decided, 2) + "/" + std::to_string(f.switches);
   }
   return s;
 }
@@ -284,10 +277,10 @@ std::vector<ScoreItem> score(const ScorecardInput& in, const ScoreRules& rules) 
     const bool two_peaks = in.centre_of_mass.double_peaked;
     add(7, "distribu: plateaus of thousands of cycles, double-peaked centre of mass",
         plateaus && two_peaks,
-        std::to_string(n) + " complete residence times, median " + num(r.median) +
+        std::to_string(n) + " complete residence times, median " + significant(r.median) +
             " cycles; centre of mass " + (two_peaks ? "double-peaked" : "not double-peaked") +
-            " (peaks " + num(in.centre_of_mass.peak_left) + ", " +
-            num(in.centre_of_mass.peak_right) + ", middle " + num(in.centre_of_mass.middle) + ")" +
+            " (peaks " + significant(in.centre_of_mass.peak_left) + ", " +
+            significant(in.centre_of_mass.peak_right) + ", middle " + significant(in.centre_of_mass.middle) + ")" +
             seeds);
   }
   {
@@ -298,9 +291,9 @@ std::vector<ScoreItem> score(const ScorecardInput& in, const ScoreRules& rules) 
     const bool expo = static_cast<int>(r.times.size()) >= rules.exponential_times_min &&
                       std::isfinite(r.gof_p) && r.gof_p >= rules.exponential_p_min;
     add(8, "distribu: mean residence ~6e3 T (factor 2), exponential", mean_ok && expo,
-        "mean " + num(r.fit.mean) + " cycles (95 % CI " + num(r.fit.ci_lo) + " - " +
-            num(r.fit.ci_hi) + ", " + std::to_string(r.fit.complete) + " times), cv " +
-            num(r.fit.cv, 2) + ", chi-square p " + num(r.gof_p, 2) + " on " +
+        "mean " + significant(r.fit.mean) + " cycles (95 % CI " + significant(r.fit.ci_lo) + " - " +
+            significant(r.fit.ci_hi) + ", " + std::to_string(r.fit.complete) + " times), cv " +
+            significant(r.fit.cv, 2) + ", chi-square p " + significant(r.gof_p, 2) + " on " +
             std::to_string(r.gof_bins) + " bins" + seeds);
   }
   const PaperVelocities paper;
@@ -314,8 +307,8 @@ std::vector<ScoreItem> score(const ScorecardInput& in, const ScoreRules& rules) 
         const double v = in.velocities.side[s][mu].v_rms;
         ok = ok && within(v, paper.rms[s][mu], rules.rms_tolerance);
         if (!t.empty()) t += ", ";
-        t += std::string(side[s]) + " " + sp[mu] + " " + num(v) + " (paper " +
-             num(paper.rms[s][mu], 4) + ")";
+        t += std::string(side[s]) + " " + sp[mu] + " " + significant(v) + " (paper " +
+             significant(paper.rms[s][mu], 4) + ")";
       }
     }
     add(9, "figpdv: the four v_x^rms within 25 %", ok, t + " cm/s" + seeds);
@@ -334,8 +327,8 @@ std::vector<ScoreItem> score(const ScorecardInput& in, const ScoreRules& rules) 
       ok = ok && within(f.A, p.A, rules.fit_tolerance) &&
            within(f.beta, p.beta, rules.fit_tolerance) &&
            within(f.lambda, p.lambda, rules.fit_tolerance);
-      t += std::string(name) + " A " + num(f.A) + ", beta " + num(f.beta) + ", lambda " +
-           num(f.lambda) + " (paper " + num(p.A) + ", " + num(p.beta) + ", " + num(p.lambda) + ")";
+      t += std::string(name) + " A " + significant(f.A) + ", beta " + significant(f.beta) + ", lambda " +
+           significant(f.lambda) + " (paper " + significant(p.A) + ", " + significant(p.beta) + ", " + significant(p.lambda) + ")";
     };
     triple("full", in.velocities.full_both, paper.full_both);
     triple("empty light", in.velocities.side[kEmpty][0], paper.empty[0]);
@@ -357,17 +350,17 @@ std::vector<ScoreItem> score(const ScorecardInput& in, const ScoreRules& rules) 
         "reference lower high up",
         base && high && peak && ref,
         !have ? std::string("no full-compartment profiles")
-              : "near the base T1/T2 " + num(at(p.temperature_base, 0)) + "/" +
-                    num(at(p.temperature_base, 1)) + " erg (" + yn(base) + "); above h " +
-                    num(at(p.temperature_above, 0)) + "/" + num(at(p.temperature_above, 1)) +
+              : "near the base T1/T2 " + significant(at(p.temperature_base, 0)) + "/" +
+                    significant(at(p.temperature_base, 1)) + " erg (" + yn(base) + "); above h " +
+                    significant(at(p.temperature_above, 0)) + "/" + significant(at(p.temperature_above, 1)) +
                     " erg (" + yn(high) + "; first bin with T1 > T2 at z " +
-                    num(p.temperature_crossover_z) + " cm); peaks at z " +
-                    num(at(p.density_peak_z, 0)) + "/" + num(at(p.density_peak_z, 1)) + " cm (" +
+                    significant(p.temperature_crossover_z) + " cm); peaks at z " +
+                    significant(at(p.density_peak_z, 0)) + "/" + significant(at(p.density_peak_z, 1)) + " cm (" +
                     yn(peak) + "); full/reference above h: n " +
-                    num(at(p.density_ratio_above, 0)) + "/" + num(at(p.density_ratio_above, 1)) +
-                    ", T " + num(at(p.temperature_ratio_above, 0)) + "/" +
-                    num(at(p.temperature_ratio_above, 1)) + " (" + yn(ref) +
-                    "); light share above h " + num(p.light_fraction_above, 2) + seeds);
+                    significant(at(p.density_ratio_above, 0)) + "/" + significant(at(p.density_ratio_above, 1)) +
+                    ", T " + significant(at(p.temperature_ratio_above, 0)) + "/" +
+                    significant(at(p.temperature_ratio_above, 1)) + " (" + yn(ref) +
+                    "); light share above h " + significant(p.light_fraction_above, 2) + seeds);
   }
   {
     const EnergyClaims& e = in.energy;
@@ -375,7 +368,7 @@ std::vector<ScoreItem> score(const ScorecardInput& in, const ScoreRules& rules) 
         e.light_gains() && e.gain_grows_as_light_count_falls(),
         "dK1 > 0 in " + std::to_string(e.positive) + " of " + std::to_string(e.qualifying) +
             " N~ bins (eq. f21 as printed; " + std::to_string(e.positive_per_collision) +
-            " in the per-collision derivation), rank correlation with N~ " + num(e.spearman, 2) +
+            " in the per-collision derivation), rank correlation with N~ " + significant(e.spearman, 2) +
             seeds);
   }
   return items;
