@@ -16,6 +16,9 @@
 
 namespace gran {
 
+/// The species' colours in every figure: light, heavy, then two more.
+inline constexpr const char* kSpeciesColours[] = {"#1f5fbf", "#c0392b", "#2ca02c", "#9467bd"};
+
 /// kCircles: filled discs of radius yerr in axis units (a snapshot of the disks).
 enum class PlotStyle { kLines, kPoints, kLinesPoints, kSteps, kBoxes, kErrorBars, kCircles };
 

@@ -13,8 +13,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kLightColour = "#1f5fbf";
-constexpr const char* kHeavyColour = "#c0392b";
+constexpr const char* kLightColour = kSpeciesColours[0];
+constexpr const char* kHeavyColour = kSpeciesColours[1];
 constexpr std::size_t kMaxLinePoints = 6000;
 
 FigureOut draw(const Figure& f, const fs::path& dir, const std::string& stem) {

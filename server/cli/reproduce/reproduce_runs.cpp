@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -30,10 +31,9 @@ namespace fs = std::filesystem;
 
 
 /// The disks and the barrier at the end of a run (or at a window), drawn by
-/// gnuplot as DIR/STEM.png beside its script: the species in the page's
+/// gnuplot as DIR/STEM.png beside its script: the species in the figures'
 /// colours, the base at its current height.
 void write_snapshot(const fs::path& dir, const std::string& stem, const Snapshot& snap) {
-  static const char* const kSpeciesColour[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
   PlotPanel panel;
   panel.title = "t = " + std::to_string(snap.t) + " s";
   panel.xlabel = "x (cm)";
@@ -46,7 +46,7 @@ void write_snapshot(const fs::path& dir, const std::string& stem, const Snapshot
     PlotSeries disks;
     disks.title = snap.species_names[k];
     disks.style = PlotStyle::kCircles;
-    disks.color = kSpeciesColour[k % 4];
+    disks.color = kSpeciesColours[k % std::size(kSpeciesColours)];
     for (const DiskView& d : snap.disks) {
       if (d.species != k) continue;
       disks.x.push_back(d.x);
