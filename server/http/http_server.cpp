@@ -18,18 +18,14 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
-#include "core/analysis/control_parameter.h"
 #include "server/http/routes.h"
 #include "server/http/api_errors.h"
-#include "server/io/config_json.h"
 #include "server/http/connection_guard.h"
 #include "server/http/http_query.h"
-#include "server/io/json_reader.h"
 #include "server/sessions/phase_jobs.h"
 #include "server/io/presets.h"
 #include "server/http/request_screen.h"
 #include "server/render/render_worker.h"
-#include "server/render/renderer.h"
 #include "server/sessions/sample_series.h"
 #include "server/sessions/session.h"
 #include "server/sessions/session_manager.h"

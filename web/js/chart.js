@@ -10,12 +10,9 @@ import uPlot from '../node_modules/uplot/dist/uPlot.esm.js';
 const SPECIES_COLOURS = ['#1f4080', '#111111', '#e69f00', '#56b4e9', '#009e73', '#f0e442',
   '#0072b2', '#d55e00', '#cc79a7'];
 
-/** What the chart shows; `left` is the paper's view. */
-export const CHART_VIEWS = {
-  left: 'N1, N2 in the left compartment (the paper\'s view)',
-  both: 'N1, N2 in the left (solid) and right (dashed) compartments',
-  fraction: 'share of each species in the left compartment',
-};
+/** What the chart can show (index.html's #chart-view): the left compartment
+ *  (the paper's view), left and right, or each species' share on the left. */
+const CHART_VIEWS = new Set(['left', 'both', 'fraction']);
 
 export class OccupationChart {
   /** `el`: the container; `xLabel`: the time axis' label. */
@@ -52,9 +49,9 @@ export class OccupationChart {
     this.schedule();
   }
 
-  /** One of CHART_VIEWS' keys. */
+  /** One of CHART_VIEWS. */
   setView(view) {
-    if (!(view in CHART_VIEWS) || view === this.view) return;
+    if (!CHART_VIEWS.has(view) || view === this.view) return;
     this.view = view;
     this.build();
   }
