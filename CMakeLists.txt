@@ -46,6 +46,20 @@ find_library(GRAN_FFTW3_THREADS fftw3_threads)
 gran_require(GRAN_FFTW3_THREADS "FFTW3 threads" libfftw3-dev)
 pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
 gran_require(OSMESA_FOUND "OSMesa" libosmesa6-dev)
+# Optional: the encoder of GET /api/sessions/{id}/movie (Debian's libavcodec
+# and its siblings). Without it everything builds and that route answers 501
+# naming the package; GRAN_MOVIE=OFF builds without it even when installed.
+option(GRAN_MOVIE "Encode movies with libavcodec when pkg-config finds it" ON)
+set(GRAN_HAVE_LIBAV OFF)
+if(GRAN_MOVIE)
+  pkg_check_modules(LIBAV QUIET IMPORTED_TARGET libavcodec libavformat libswscale libavutil)
+  if(LIBAV_FOUND)
+    set(GRAN_HAVE_LIBAV ON)
+  else()
+    message(STATUS "libavcodec not found: movies answer 501 (install libavcodec-dev "
+                   "libavformat-dev libswscale-dev libavutil-dev for them)")
+  endif()
+endif()
 if(GRAN_BUILD_TESTS)
   find_package(GTest QUIET)
   gran_require(GTest_FOUND "GoogleTest" libgtest-dev)

@@ -1,10 +1,10 @@
 # The physics, one library per folder (docs/architecture.md). None links
-# httplib, JSON or OpenGL; cmake/layers.cmake fails the build of a folder
+# httplib, JSON, OpenGL or libav; cmake/layers.cmake fails the build of a folder
 # that includes a header from a floor above it:
 #   util  <-  edmd  <-  meanfield, analysis
 # (meanfield reads edmd's SimConfig mixture; analysis reads its sample and
 # observable types and drives a Simulation in recorded_run).
-set(GRAN_CORE_FORBID "nlohmann/" "httplib\\.h" "^GL/" "png\\.h")
+set(GRAN_CORE_FORBID "nlohmann/" "httplib\\.h" "^GL/" "png\\.h" "^libav" "^libsw")
 add_subdirectory(util)
 add_subdirectory(edmd)
 add_subdirectory(meanfield)

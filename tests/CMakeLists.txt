@@ -39,6 +39,16 @@ foreach(t config_json json_path presets mean_field_json timeseries_io)
 endforeach()
 # server/render
 gran_add_test(renderer_test render/renderer_test.cpp LIBS gran_render)
+# Movies are checked by decoding them with libav (tests/support/movie_decode.h);
+# built without libav, the tests check the 501 path instead.
+if(GRAN_HAVE_LIBAV)
+  add_library(gran_test_movie STATIC support/movie_decode.cpp)
+  target_link_libraries(gran_test_movie PUBLIC PkgConfig::LIBAV PRIVATE gran_warnings)
+  target_include_directories(gran_test_movie PUBLIC "${GRAN_SOURCE_DIR}")
+  target_compile_definitions(gran_test_movie PUBLIC GRAN_HAVE_LIBAV=1)
+  set(GRAN_TEST_MOVIE gran_test_movie)
+endif()
+gran_add_test(movie_encoder_test render/movie_encoder_test.cpp LIBS gran_render ${GRAN_TEST_MOVIE})
 # server/http (the sessions are tested through it, as clients use them)
 foreach(t http_server http_api http_stream analysis_api phase_api hostile session_persistence)
   gran_add_test(${t}_test http/${t}_test.cpp LIBS gran_http)
