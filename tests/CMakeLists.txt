@@ -49,10 +49,14 @@ if(GRAN_HAVE_LIBAV)
   set(GRAN_TEST_MOVIE gran_test_movie)
 endif()
 gran_add_test(movie_encoder_test render/movie_encoder_test.cpp LIBS gran_render ${GRAN_TEST_MOVIE})
+# server/sessions: the checkpoint store alone; the sessions themselves are
+# tested through server/http, as clients use them.
+gran_add_test(checkpoints_test sessions/checkpoints_test.cpp LIBS gran_sessions)
 # server/http (the sessions are tested through it, as clients use them)
 foreach(t http_server http_api http_stream analysis_api phase_api hostile session_persistence)
   gran_add_test(${t}_test http/${t}_test.cpp LIBS gran_http)
 endforeach()
+gran_add_test(movie_api_test http/movie_api_test.cpp LIBS gran_http ${GRAN_TEST_MOVIE})
 # server/cli
 foreach(t cli_model reproduce plots)
   gran_add_test(${t}_test cli/${t}_test.cpp LIBS gran_cli)

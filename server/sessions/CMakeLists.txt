@@ -6,6 +6,8 @@ add_library(gran_sessions STATIC
   mean_field_engine.cpp
   session.cpp
   session_document.cpp
+  checkpoints.cpp
+  replay.cpp
   row_store.cpp
   session_manager.cpp
   phase_jobs.cpp

@@ -11,6 +11,7 @@
 #include "core/util/never.h"
 #include "server/io/base64.h"
 #include "server/io/json_reader.h"
+#include "server/sessions/replay.h"
 
 namespace gran {
 
@@ -145,11 +146,13 @@ auto Session::on_worker(Fn fn) -> decltype(fn(std::declval<SessionEngine&>())) {
 void Session::worker_main() {
   std::vector<double> scratch;
   bool target_pending = false;
+  bool was_running = false;  // the last chunk was of the run still going on
   std::unique_lock lock(mu_);
   for (;;) {
     work_cv_.wait(lock, [&] {
       return closing_ || !tasks_.empty() || state_ == SessionState::kRunning;
     });
+    if (state_ != SessionState::kRunning) was_running = false;
     if (closing_) {
       // Calls still queued get their answer now: destroying a task that
       // never ran breaks its promise, and on_worker turns that into a 404.
@@ -183,8 +186,13 @@ void Session::worker_main() {
     }
     const double target = target_cycle_;
     const std::uint64_t budget = budget_;
+    // A checkpoint where a run starts (or resumes), and every
+    // kCheckpointSeconds of running (checkpoints.h).
+    const bool checkpoint_due = !was_running || checkpoint_wall_ >= kCheckpointSeconds;
+    was_running = true;
     in_chunk_ = true;
     lock.unlock();
+    if (checkpoint_due) take_checkpoint(*engine_);
 
     scratch.clear();
     std::string failure;
@@ -213,6 +221,7 @@ void Session::worker_main() {
     cycle_ = engine_->cycle();
     events_ = engine_->events();
     run_wall_seconds_ += wall;
+    checkpoint_wall_ += wall;
     cpu_seconds_ += cpu;
     if (wall > 1e-6 && done_events > 0) {
       const double rate = static_cast<double>(done_events) / wall;
@@ -308,7 +317,18 @@ json Session::describe() const {
     changes.push_back(live_change_json(c));
   }
   d["changes"] = changes;
+  d["checkpoints"] = checkpoints_json_locked();
   return d;
+}
+
+json Session::checkpoints_json_locked() const {
+  if (spec_.model != SessionModel::kEdmd) return nullptr;
+  const auto& list = checkpoints_.list();
+  return {{"count", list.size()},
+          {"bytes", checkpoints_.bytes()},
+          {"first_cycle", list.empty() ? json() : json(snap_cycle(list.front()->cycle,
+                                                                  spec_.sample_every,
+                                                                  list.front()->cycle))}};
 }
 
 void Session::run(std::optional<double> cycles) {
@@ -378,21 +398,25 @@ void Session::reset() {
     EngineSpec spec = base;
     spec.config = engine.config();
     std::unique_ptr<SessionEngine> fresh = make_engine(spec);
-    std::lock_guard lock(mu_);
-    engine_ = std::move(fresh);
-    spec_.config = spec.config;
-    layout_ = engine_->layout();
-    rows_.clear(layout_.width());
-    changes_.clear();
-    state_ = SessionState::kIdle;
-    error_.clear();
-    requested_cycles_.reset();
-    start_cycle_ = 0.0;
-    target_cycle_ = 0.0;
-    run_wall_seconds_ = 0.0;
-    cpu_seconds_ = 0.0;
-    events_per_second_ = 0.0;
-    ++version_;
+    {
+      std::lock_guard lock(mu_);
+      engine_ = std::move(fresh);
+      spec_.config = spec.config;
+      layout_ = engine_->layout();
+      rows_.clear(layout_.width());
+      changes_.clear();
+      checkpoints_.clear();
+      state_ = SessionState::kIdle;
+      error_.clear();
+      requested_cycles_.reset();
+      start_cycle_ = 0.0;
+      target_cycle_ = 0.0;
+      run_wall_seconds_ = 0.0;
+      cpu_seconds_ = 0.0;
+      events_per_second_ = 0.0;
+      ++version_;
+    }
+    take_checkpoint(*engine_);
     return 0;
   });
 }
@@ -448,14 +472,19 @@ json Session::patch_config(const json& patch) {
       spec_.config = engine_->config();
       layout_ = engine_->layout();
       rows_.clear(layout_.width());
+      checkpoints_.clear();  // of the engine replaced; the first run takes one
       return 0;
     });
   } else {
     on_worker([this, patch](SessionEngine& engine) {
       json set = engine.apply_live(patch);
-      std::lock_guard lock(mu_);
-      changes_.push_back({rows_.size(), engine.time(), engine.cycle(), std::move(set)});
-      ++version_;
+      {
+        std::lock_guard lock(mu_);
+        changes_.push_back({rows_.size(), engine.time(), engine.cycle(), std::move(set)});
+        ++version_;
+      }
+      // A replay that passes this cycle reloads from here (replay.h).
+      take_checkpoint(engine);
       return 0;
     });
   }
@@ -538,6 +567,56 @@ bool Session::budget_exceeded_locked() const {
 
 std::string Session::save_engine() {
   return on_worker([](SessionEngine& engine) { return engine.save(); });
+}
+
+void Session::take_checkpoint(const SessionEngine& engine) {
+  if (!engine.has_snapshot()) return;  // nothing to replay
+  auto checkpoint = std::make_shared<Checkpoint>();
+  {
+    std::lock_guard lock(mu_);
+    checkpoint_wall_ = 0.0;
+    const Checkpoint* newest = checkpoints_.newest();
+    if (newest && newest->events == engine.events() && newest->changes == changes_.size()) return;
+    // A state too large for the budget stays so: its number of disks is fixed.
+    if (checkpoints_.too_large() > 0) return;
+    checkpoint->changes = changes_.size();
+    checkpoint->spec = spec_;
+  }
+  checkpoint->cycle = engine.cycle();
+  checkpoint->t = engine.time();
+  checkpoint->events = engine.events();
+  checkpoint->spec.config = engine.config();
+  checkpoint->saved = engine.save();
+  std::lock_guard lock(mu_);
+  checkpoints_.add(std::move(checkpoint));
+}
+
+RunRecord Session::run_record() const {
+  std::lock_guard lock(mu_);
+  if (spec_.model != SessionModel::kEdmd) {
+    throw DomainError(ErrorKind::kConflict, "session " + id_ + " is a " + to_string(spec_.model) +
+                                                " session: it has no particles to draw");
+  }
+  const auto& list = checkpoints_.list();
+  if (list.empty()) {
+    if (checkpoints_.too_large() > 0) {
+      throw DomainError(ErrorKind::kConflict,
+                        "session " + id_ + " cannot be replayed: one saved state of it takes " +
+                            std::to_string(checkpoints_.too_large() >> 20) +
+                            " MiB, more than the replay budget of " +
+                            std::to_string(checkpoints_.max_bytes() >> 20) + " MiB per session");
+    }
+    throw DomainError(ErrorKind::kConflict,
+                      "session " + id_ + " has no stored run to replay yet: run it first");
+  }
+  RunRecord record;
+  record.session_id = id_;
+  record.preset = preset_;
+  record.checkpoints = list;
+  record.changes = changes_;
+  record.first_cycle = snap_cycle(list.front()->cycle, spec_.sample_every, list.front()->cycle);
+  record.last_cycle = std::max(record.first_cycle, snap_cycle(cycle_, spec_.sample_every, cycle_));
+  return record;
 }
 
 }  // namespace gran

@@ -9,6 +9,9 @@
 // which takes at most one chunk of work (about kChunkSeconds). The time
 // series and the status are read under the session's mutex, never waiting for
 // the engine: a slow reader never slows the simulation.
+//
+// The worker also keeps checkpoints of the run (server/sessions/checkpoints.h),
+// from which a fresh engine replays it (run_record(), server/sessions/replay.h).
 #pragma once
 
 #include <chrono>
@@ -26,6 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/edmd/snapshot.h"
+#include "server/sessions/checkpoints.h"
 #include "server/sessions/row_store.h"
 #include "server/sessions/sample_series.h"
 #include "server/sessions/session_engine.h"
@@ -36,8 +40,15 @@ enum class SessionState { kIdle, kRunning, kPaused, kFinished, kFailed };
 const char* to_string(SessionState state);
 
 /// The "format" and version of a saved session document (state_document()).
+/// Version 2 added the checkpoints; version 1 documents restore as before.
 inline constexpr const char* kStateFormat = "granserve-session";
-inline constexpr int kStateVersion = 1;
+inline constexpr int kStateVersion = 2;
+/// What a saved document keeps of the checkpoints: thinned as the store
+/// thins, to at most this many and this many bytes (before base64).
+inline constexpr std::size_t kDocumentCheckpoints = 32;
+inline constexpr std::size_t kDocumentCheckpointBytes = std::size_t{16} << 20;
+
+struct RunRecord;
 
 /// A change of live keys while the session had run: where it lands in the
 /// series (the first sample taken under it) and what it set.
@@ -112,8 +123,15 @@ class Session {
   /// session has none).
   EnergyWindows energy_windows();
   /// Everything to rebuild the session: config, engine state (base64), the
-  /// series (unless with_samples is false), live changes, run progress.
+  /// series (unless with_samples is false), live changes, run progress, and
+  /// checkpoints (thinned to kDocumentCheckpoints, kDocumentCheckpointBytes).
   nlohmann::json state_document(bool with_samples = true);
+
+  /// A copy of what a replay of the stored run needs (server/sessions/replay.h):
+  /// the checkpoints, the live changes and the cycles they cover. DomainError
+  /// 409 for models without particles, and when no checkpoint is kept (the
+  /// session has never run, or one state of it exceeds the checkpoint budget).
+  RunRecord run_record() const;
 
   /// What a state_document() now would differ by from an earlier one: the
   /// version, the events, the samples, the live changes and the config.
@@ -140,6 +158,10 @@ class Session {
   auto on_worker(Fn fn) -> decltype(fn(std::declval<SessionEngine&>()));
   /// The engine's save(), run on the worker (session_document.cpp).
   std::string save_engine();
+  /// On the worker thread, without mu_: keeps the engine's state as a
+  /// checkpoint, unless the newest checkpoint is that state already.
+  void take_checkpoint(const SessionEngine& engine);
+  nlohmann::json checkpoints_json_locked() const;
   void refresh_cache_locked(const SessionEngine& engine);
   nlohmann::json status_locked() const;
   bool fresh_locked() const;
@@ -168,6 +190,8 @@ class Session {
   bool budget_exceeded_locked() const;
   SeriesLayout layout_;
   std::vector<LiveChange> changes_;
+  CheckpointStore checkpoints_;
+  double checkpoint_wall_ = 0.0;  // worker seconds spent running since the last checkpoint
   // Cached from the engine after each chunk (read without the engine).
   double t_ = 0.0, cycle_ = 0.0;
   std::uint64_t events_ = 0;

@@ -6,6 +6,7 @@
 #include <set>
 #include <string>
 
+#include "core/util/format.h"
 #include "core/util/never.h"
 #include "server/io/base64.h"
 #include "server/io/errors.h"
@@ -25,6 +26,69 @@ SessionState parse_state(const std::string& s) {
   }
   throw FieldError("state.state", "got \"" + s +
                                       "\": allowed idle, running, paused, finished, failed");
+}
+
+/// The checkpoints of a document, each loaded once to check it (a damaged
+/// one is refused here, not when a movie needs it).
+std::vector<std::shared_ptr<const Checkpoint>> read_checkpoints(const json& list,
+                                                                const EngineSpec& session,
+                                                                std::size_t changes,
+                                                                double last_cycle) {
+  if (!list.is_array()) throw FieldError("state.checkpoints", "expected a list");
+  if (session.model != SessionModel::kEdmd && !list.empty()) {
+    throw FieldError("state.checkpoints", "only edmd sessions have checkpoints");
+  }
+  if (list.size() > kMaxCheckpoints) {
+    throw FieldError("state.checkpoints", "got " + std::to_string(list.size()) +
+                                              ": allowed at most " + std::to_string(kMaxCheckpoints));
+  }
+  std::vector<std::shared_ptr<const Checkpoint>> out;
+  for (const json& item : list) {
+    ObjectReader r(item, "state.checkpoints");
+    auto c = std::make_shared<Checkpoint>();
+    r.number("cycle", c->cycle);
+    r.number("t", c->t);
+    r.unsigned_integer("events", c->events);
+    std::uint64_t included = 0;
+    r.unsigned_integer("changes", included);
+    if (included > changes) {
+      throw FieldError("state.checkpoints.changes",
+                       "got " + std::to_string(included) + ": the document has " +
+                           std::to_string(changes) + " live changes");
+    }
+    c->changes = static_cast<std::size_t>(included);
+    const json* config = r.get("config");
+    if (!config || !config->is_object()) throw FieldError("state.checkpoints.config", "expected an object");
+    c->spec = session;
+    c->spec.config = *config;
+    std::string text;
+    r.string("engine", text);
+    r.finish();
+    try {
+      c->saved = base64_decode(text);
+    } catch (const std::invalid_argument& e) {
+      throw FieldError("state.checkpoints.engine", e.what());
+    }
+    try {
+      const std::unique_ptr<SessionEngine> engine = load_engine(c->spec, c->saved);
+      if (engine->cycle() != c->cycle || engine->events() != c->events) {
+        throw std::runtime_error("its cycle or events differ from the state's");
+      }
+    } catch (const FieldError& e) {
+      throw FieldError("state.checkpoints.config" + (e.field().empty() ? "" : "." + e.field()), e.what());
+    } catch (const std::exception& e) {
+      throw FieldError("state.checkpoints.engine", std::string("cannot be loaded: ") + e.what());
+    }
+    if (!out.empty() && c->cycle < out.back()->cycle) {
+      throw FieldError("state.checkpoints.cycle", "the checkpoints must come in the order of their cycles");
+    }
+    if (c->cycle > last_cycle) {
+      throw FieldError("state.checkpoints.cycle", "got " + shortest(c->cycle) +
+                                                      ": after the state's own cycle " + shortest(last_cycle));
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
 }
 
 }  // namespace
@@ -65,6 +129,16 @@ json Session::state_document(bool with_samples) {
     changes.push_back(live_change_json(c));
   }
   doc["changes"] = changes;
+  json checkpoints = json::array();
+  for (const auto& c : thinned(checkpoints_.list(), kDocumentCheckpointBytes, kDocumentCheckpoints)) {
+    checkpoints.push_back({{"cycle", c->cycle},
+                           {"t", c->t},
+                           {"events", c->events},
+                           {"changes", c->changes},
+                           {"config", c->spec.config},
+                           {"engine", base64_encode(c->saved)}});
+  }
+  doc["checkpoints"] = checkpoints;
   if (with_samples) {
     std::vector<double> flat;
     rows_.copy(0, rows_.size(), flat);
@@ -86,7 +160,7 @@ std::unique_ptr<Session> Session::restore(std::string id, const json& doc) {
       throw FieldError("state.format", "got \"" + format + "\": allowed \"" + kStateFormat + "\"");
     }
     int version = 0;
-    in.integer("version", version, kStateVersion, kStateVersion);
+    in.integer("version", version, 1, kStateVersion);
     const int model = in.choice("model", {"edmd", "meanfield"});
     if (model < 0) throw FieldError("state.model", "missing: allowed \"edmd\", \"meanfield\"");
     std::string preset;
@@ -185,6 +259,10 @@ std::unique_ptr<Session> Session::restore(std::string id, const json& doc) {
         changes.push_back(std::move(lc));
       }
     }
+    std::vector<std::shared_ptr<const Checkpoint>> checkpoints;
+    if (const json* list = in.get("checkpoints")) {
+      checkpoints = read_checkpoints(*list, spec, changes.size(), engine->cycle());
+    }
     in.finish();
 
     std::unique_ptr<Session> session(new Session(std::move(id), preset, spec));
@@ -192,6 +270,21 @@ std::unique_ptr<Session> Session::restore(std::string id, const json& doc) {
     session->rows_.clear(layout.width());
     session->rows_.append(flat);
     session->changes_ = std::move(changes);
+    for (auto& c : checkpoints) session->checkpoints_.add(std::move(c));
+    // The restored state itself, unless it is the newest checkpoint already.
+    const Checkpoint* newest = session->checkpoints_.newest();
+    if (engine->has_snapshot() &&
+        !(newest && newest->events == engine->events() && newest->changes == session->changes_.size())) {
+      auto here = std::make_shared<Checkpoint>();
+      here->cycle = engine->cycle();
+      here->t = engine->time();
+      here->events = engine->events();
+      here->changes = session->changes_.size();
+      here->spec = spec;
+      here->spec.config = engine->config();
+      here->saved = std::move(saved);
+      session->checkpoints_.add(std::move(here));
+    }
     session->state_ = state == SessionState::kRunning ? SessionState::kPaused : state;
     session->error_ = error;
     session->requested_cycles_ = requested;

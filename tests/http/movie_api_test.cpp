@@ -1,0 +1,225 @@
+// Replays of a stored run (server/sessions/replay.h) and GET
+// /api/sessions/{id}/movie. The replays are driven in-process through the
+// server's own sessions, so that a replayed state can be compared with the
+// session's at the same cycle.
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "server/io/errors.h"
+#include "server/sessions/replay.h"
+#include "server/sessions/session.h"
+#include "server/sessions/session_manager.h"
+#include "tests/support/api_test_support.h"
+
+namespace {
+
+using namespace gran_test;
+
+/// The largest difference of the disks' positions (cm) of two snapshots of
+/// the same disks; +inf when they do not match in number or species.
+double max_position_difference(const gran::Snapshot& a, const gran::Snapshot& b) {
+  if (a.disks.size() != b.disks.size()) return INFINITY;
+  double d = 0.0;
+  for (std::size_t i = 0; i < a.disks.size(); ++i) {
+    if (a.disks[i].species != b.disks[i].species) return INFINITY;
+    d = std::max({d, std::fabs(a.disks[i].x - b.disks[i].x), std::fabs(a.disks[i].z - b.disks[i].z)});
+  }
+  return d;
+}
+
+/// Runs session `id` for `cycles` more cycles and waits until it stops.
+void run_cycles(const ServerGuard& g, const std::string& id, double cycles) {
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", cycles}}).status, 200);
+  EXPECT_EQ(wait_until_stopped(g, id)["state"], "finished");
+}
+
+/// Expects the same state seen at nearly the same moment. A run stops a
+/// hair (1e-9 of the target cycle) past its target, and once more for each
+/// chunk that the event budget cut within that hair; the session's budget
+/// adapts to its speed, the replay's is fixed, so the two may stop a few
+/// hairs apart: 1e-8 s bounds that here (one hair at cycle 50 and 30 Hz is
+/// 1.7e-9 s). From the same state they then differ only in where each disk
+/// has got to: positions are continuous (a collision changes velocities
+/// only), so by at most v_max |dt|, with v_max = 1e3 cm/s above any speed
+/// in this box (a fall from its top, 41 cm, reaches 284 cm/s), plus 1e-12 cm
+/// of round-off. When the replay serves the session's own checkpoint the
+/// two are equal to the bit. A different state (a live change missed, the
+/// wrong checkpoint) is off by 0.1 s in t or a millimetre in position.
+void expect_same_state(const gran::Snapshot& replayed, const gran::Snapshot& own) {
+  const double dt = std::fabs(replayed.t - own.t);
+  EXPECT_LE(dt, 1e-8) << "replayed t " << replayed.t << ", the session's " << own.t;
+  EXPECT_LE(max_position_difference(replayed, own), 1e3 * dt + 1e-12);
+}
+
+TEST(Replay, AReplayedStateEqualsTheSessionsOwnAtThatCycle) {
+  ServerGuard g;
+  const std::string id = create(g, json{{"preset", "snapshot"}, {"seed", 3}});
+  run_cycles(g, id, 30);
+  auto session = g.server().sessions().get(id);
+  const gran::Snapshot own30 = session->snapshot();
+  // A live change, then more of the run under it.
+  ASSERT_EQ(patch(g, "/api/sessions/" + id + "/config", json{{"drive", {{"frequency", 30.0}}}}).status,
+            200);
+  run_cycles(g, id, 20);
+  const gran::Snapshot own50 = session->snapshot();
+
+  const gran::RunRecord record = session->run_record();
+  EXPECT_EQ(record.first_cycle, 0.0);
+  EXPECT_EQ(record.last_cycle, 50.0);
+  // The start of the first run, and right after the live change (the second
+  // run starts from that very state: not taken twice).
+  ASSERT_EQ(record.checkpoints.size(), 2u);
+  EXPECT_EQ(record.checkpoints[1]->changes, 1u);
+
+  gran::Replay replay(record, {});
+  for (double c = 0; c < 30; c += 10) replay.at(c);
+  // Cycle 30 is served by the checkpoint of the live change, taken there.
+  const gran::Snapshot at30 = replay.at(30);
+  EXPECT_EQ(at30.t, own30.t);
+  EXPECT_EQ(max_position_difference(at30, own30), 0.0);
+  replay.at(40);
+  expect_same_state(replay.at(50), own50);
+  EXPECT_EQ(replay.loads(), 2);  // from cycle 0, then from the live change
+  EXPECT_EQ(replay.changes_applied(), 0);
+  // The session itself was not disturbed: it is still at cycle 50.
+  EXPECT_EQ(get(g, "/api/sessions/" + id).body["cycle"], 50.0);
+}
+
+TEST(Replay, ALiveChangeWithoutItsCheckpointIsAppliedOnTheWay) {
+  ServerGuard g;
+  const std::string id = create(g, json{{"preset", "snapshot"}, {"seed", 4}});
+  run_cycles(g, id, 20);
+  ASSERT_EQ(patch(g, "/api/sessions/" + id + "/config", json{{"drive", {{"frequency", 30.0}}}}).status,
+            200);
+  run_cycles(g, id, 10);
+  auto session = g.server().sessions().get(id);
+  const gran::Snapshot own = session->snapshot();
+  gran::RunRecord record = session->run_record();
+  ASSERT_EQ(record.checkpoints.size(), 2u);
+  record.checkpoints.pop_back();  // as if thinned away
+  gran::Replay replay(record, {});
+  const gran::Snapshot at30 = replay.at(30);
+  EXPECT_EQ(replay.changes_applied(), 1);
+  // The change lands within 1e-8 cycles of where it did in the session (both
+  // stop a hair past cycle 20), 1e-9 s at 47 Hz, so the clock at cycle 30
+  // agrees to that; without it, t would be 10/47 - 10/30 = 0.12 s off. (The
+  // positions themselves drift apart: the run is chaotic.)
+  EXPECT_NEAR(at30.t, own.t, 1e-6);
+}
+
+TEST(Replay, RangesOutsideTheStoredRunAreRefused) {
+  ServerGuard g;
+  const std::string id = create(g, json{{"preset", "snapshot"}});
+  auto session = g.server().sessions().get(id);
+  try {
+    session->run_record();
+    ADD_FAILURE() << "a session that never ran has nothing to replay";
+  } catch (const gran::DomainError& e) {
+    EXPECT_EQ(e.kind(), gran::ErrorKind::kConflict);
+  }
+  run_cycles(g, id, 5);
+  const gran::RunRecord record = session->run_record();
+  EXPECT_NO_THROW(gran::check_replay_range(record, 0, 5));
+  EXPECT_NO_THROW(gran::check_replay_range(record, 2, 2));
+  for (const auto& [from, to, field] : std::vector<std::tuple<double, double, std::string>>{
+           {-1, 5, "from"}, {0, 6, "to"}, {3, 2, "to"}}) {
+    try {
+      gran::check_replay_range(record, from, to);
+      ADD_FAILURE() << from << ".." << to;
+    } catch (const gran::DomainError& e) {
+      EXPECT_EQ(e.field(), field);
+      if (from > to) {
+        EXPECT_EQ(e.kind(), gran::ErrorKind::kBadInput);
+      } else {  // the message says which cycles there are
+        EXPECT_EQ(e.kind(), gran::ErrorKind::kConflict);
+        EXPECT_NE(std::string(e.what()).find("cycles 0 to 5"), std::string::npos) << e.what();
+      }
+    }
+  }
+}
+
+TEST(Replay, ResetStartsTheRecordAgain) {
+  ServerGuard g;
+  const std::string id = create(g, json{{"preset", "snapshot"}});
+  run_cycles(g, id, 5);
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/reset", json::object()).status, 200);
+  auto session = g.server().sessions().get(id);
+  const gran::RunRecord record = session->run_record();
+  ASSERT_EQ(record.checkpoints.size(), 1u);  // t = 0 of the reset engine
+  EXPECT_EQ(record.checkpoints[0]->events, 0u);
+  EXPECT_EQ(record.last_cycle, 0.0);
+}
+
+TEST(Replay, TheMeanFieldHasNothingToReplay) {
+  ServerGuard g;
+  const std::string id = create(g, json{{"preset", "mft_solut-B"}});
+  run_cycles(g, id, 2);
+  try {
+    g.server().sessions().get(id)->run_record();
+    ADD_FAILURE() << "replayed a mean-field session";
+  } catch (const gran::DomainError& e) {
+    EXPECT_EQ(e.kind(), gran::ErrorKind::kConflict);
+  }
+  EXPECT_TRUE(get(g, "/api/sessions/" + id).body["checkpoints"].is_null());
+}
+
+TEST(Replay, CheckpointsComeBackWithARestoredSession) {
+  ServerGuard g;
+  const std::string id = create(g, json{{"preset", "snapshot"}, {"seed", 6}});
+  run_cycles(g, id, 10);
+  ASSERT_EQ(patch(g, "/api/sessions/" + id + "/config", json{{"drive", {{"amplitude", 0.25}}}}).status,
+            200);
+  run_cycles(g, id, 10);
+  const gran::Snapshot own = g.server().sessions().get(id)->snapshot();
+  const Reply state = get(g, "/api/sessions/" + id + "/state?samples=false");
+  ASSERT_EQ(state.status, 200);
+  EXPECT_EQ(state.body["version"], 2);
+  ASSERT_EQ(state.body["checkpoints"].size(), 2u);
+  const Reply restored = post(g, "/api/sessions", json{{"state", state.body}});
+  ASSERT_EQ(restored.status, 201) << restored.text.substr(0, 300);
+  auto copy = g.server().sessions().get(restored.body["id"]);
+  const gran::RunRecord record = copy->run_record();
+  EXPECT_EQ(record.first_cycle, 0.0);
+  EXPECT_EQ(record.last_cycle, 20.0);
+  ASSERT_EQ(record.checkpoints.size(), 3u);  // the two saved, and the restored state
+  gran::Replay replay(record, {});
+  replay.at(5);
+  expect_same_state(replay.at(20), own);
+
+  // A damaged checkpoint is refused when the document is read.
+  json bad = state.body;
+  bad["checkpoints"][0]["engine"] = "AAAA";
+  expect_error(post(g, "/api/sessions", json{{"state", bad}}), 400, "state.checkpoints.engine");
+  bad = state.body;
+  bad["checkpoints"][1]["changes"] = 7;
+  expect_error(post(g, "/api/sessions", json{{"state", bad}}), 400, "state.checkpoints.changes");
+  bad = state.body;
+  std::swap(bad["checkpoints"][0], bad["checkpoints"][1]);
+  expect_error(post(g, "/api/sessions", json{{"state", bad}}), 400, "state.checkpoints.cycle");
+  // A version 1 document (no checkpoints) still restores.
+  json v1 = state.body;
+  v1["version"] = 1;
+  v1.erase("checkpoints");
+  EXPECT_EQ(post(g, "/api/sessions", json{{"state", v1}}).status, 201);
+}
+
+TEST(Replay, AStopFlagCancelsAReplay) {
+  ServerGuard g;
+  const std::string id = create(g, json{{"preset", "snapshot"}});
+  run_cycles(g, id, 200);
+  bool stop = false;
+  gran::Replay replay(g.server().sessions().get(id)->run_record(), [&] { return stop; });
+  replay.at(1);
+  stop = true;
+  try {
+    replay.at(200);
+    ADD_FAILURE() << "not cancelled";
+  } catch (const gran::DomainError& e) {
+    EXPECT_EQ(e.kind(), gran::ErrorKind::kUnavailable);
+  }
+}
+
+}  // namespace
