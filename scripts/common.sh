@@ -7,10 +7,12 @@ GRAN_BUILD="${GRAN_BUILD:-$GRAN_ROOT/build}"
 GRAN_JOBS="${GRAN_JOBS:-$(nproc)}"
 
 # Debian packages the build and the tests need (gnuplot-nox draws the figures
-# of gransim reproduce; without it the scripts are written, not the PNGs).
+# of gransim reproduce; without it the scripts are written, not the PNGs;
+# FreeType, fontconfig and DejaVu draw the snapshots' captions).
 GRAN_PACKAGES=(build-essential cmake pkg-config libeigen3-dev libsundials-dev
   libcpp-httplib-dev nlohmann-json3-dev libosmesa6-dev libpng-dev libgtest-dev
-  libbenchmark-dev gnuplot-nox libfftw3-dev)
+  libbenchmark-dev gnuplot-nox libfftw3-dev libfreetype-dev libfontconfig-dev
+  fonts-dejavu-core)
 
 gran_log() { printf '\033[1m[granserve]\033[0m %s\n' "$*" >&2; }
 

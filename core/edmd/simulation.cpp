@@ -614,6 +614,7 @@ Snapshot Simulation::snapshot() const {
   const Impl& m = *impl_;
   Snapshot s;
   s.t = m.t_now;
+  s.cycle = cycle();
   s.box_width = m.cfg.box.width;
   s.box_height = m.cfg.box.height;
   s.base_z = m.has_base ? m.base.z(m.t_now) : 0.0;

@@ -25,6 +25,7 @@ struct BarrierView {
 
 struct Snapshot {
   double t = 0.0;           ///< s
+  double cycle = 0.0;       ///< driving periods since t = 0 (0 without a drive)
   double box_width = 0.0;   ///< cm
   double box_height = 0.0;  ///< cm
   double base_z = 0.0;      ///< current height of the vibrated base, cm

@@ -207,19 +207,28 @@ void install_session_routes(const AddRoute& route, SessionRoutes context) {
 
   route("GET", sid + "/snapshot.png", [ctx](const httplib::Request& req,
                                              httplib::Response& res) {
-    const Query q(req, {"width", "height"});
+    const Query q(req, {"width", "height", "caption"});
     auto session = ctx->sessions.get(req.matches[1]);
     const int width = static_cast<int>(q.integer("width", 800, 1, kMaxRenderSize));
-    const int height = static_cast<int>(q.integer("height", 600, 1, kMaxRenderSize));
+    const bool captioned = q.choice("caption", "0", {"0", "1"}) == "1";
+    const int height = static_cast<int>(
+        q.integer("height", 600, captioned ? kMinCaptionedHeight : 1, kMaxRenderSize));
     Snapshot snap = session->snapshot();
-    auto png = ctx->renderer.submit(std::move(snap), width, height);
+    std::string caption = captioned ? snapshot_caption(snap, session->preset()) : "";
+    auto png = ctx->renderer.submit(std::move(snap), width, height, std::move(caption));
     if (!png) throw ApiError(503, "the renderer is busy; retry shortly");
     if (png->wait_for(kRenderTimeout) != std::future_status::ready) {
       throw ApiError(503, "rendering took longer than 30 s");
     }
+    std::string bytes;
+    try {
+      bytes = png->get();
+    } catch (const CaptionUnavailable& e) {
+      throw ApiError(501, e.what());
+    }
     res.set_header("Cache-Control", "no-store");
     res.status = 200;
-    res.set_content(png->get(), "image/png");
+    res.set_content(std::move(bytes), "image/png");
   });
 
   route("GET", sid + "/state", [ctx](const httplib::Request& req, httplib::Response& res) {

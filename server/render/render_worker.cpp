@@ -17,10 +17,10 @@ RenderWorker::~RenderWorker() {
 }
 
 std::optional<std::future<std::string>> RenderWorker::submit(Snapshot snapshot, int width,
-                                                             int height) {
+                                                             int height, std::string caption) {
   std::lock_guard lock(mu_);
   if (stopping_ || jobs_.size() >= max_queued_) return std::nullopt;
-  jobs_.push_back({std::move(snapshot), width, height, {}});
+  jobs_.push_back({std::move(snapshot), width, height, std::move(caption), {}});
   std::future<std::string> png = jobs_.back().png.get_future();
   cv_.notify_one();
   return png;
@@ -35,7 +35,7 @@ void RenderWorker::main() {
     jobs_.pop_front();
     lock.unlock();
     try {
-      job.png.set_value(render_snapshot_png(job.snapshot, job.width, job.height));
+      job.png.set_value(render_snapshot_png(job.snapshot, job.width, job.height, job.caption));
     } catch (...) {
       job.png.set_exception(std::current_exception());
     }

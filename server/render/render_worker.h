@@ -23,13 +23,16 @@ class RenderWorker {
   RenderWorker(const RenderWorker&) = delete;
   RenderWorker& operator=(const RenderWorker&) = delete;
 
-  /// The PNG bytes, later; std::nullopt when max_queued jobs already wait.
-  std::optional<std::future<std::string>> submit(Snapshot snapshot, int width, int height);
+  /// The PNG bytes (render_snapshot_png()), later; std::nullopt when
+  /// max_queued jobs already wait.
+  std::optional<std::future<std::string>> submit(Snapshot snapshot, int width, int height,
+                                                 std::string caption = "");
 
  private:
   struct Job {
     Snapshot snapshot;
     int width = 0, height = 0;
+    std::string caption;
     std::promise<std::string> png;
   };
   void main();

@@ -228,27 +228,34 @@ class ThreadContext {
   OSMesaContext ctx_ = nullptr;
 };
 
-std::string encode_png(const std::vector<unsigned char>& rgba_bottom_up, int width, int height) {
-  // RGB, top row first, as PNG stores it.
-  std::vector<unsigned char> rgb(static_cast<size_t>(width) * height * 3);
+/// RGB rows, top row first, from OpenGL's RGBA rows, bottom row first.
+RgbImage to_rgb_top_down(const std::vector<unsigned char>& rgba_bottom_up, int width, int height) {
+  RgbImage image;
+  image.width = width;
+  image.height = height;
+  image.rgb.resize(static_cast<size_t>(width) * height * 3);
   for (int y = 0; y < height; ++y) {
     const unsigned char* src = &rgba_bottom_up[static_cast<size_t>(height - 1 - y) * width * 4];
-    unsigned char* dst = &rgb[static_cast<size_t>(y) * width * 3];
+    std::uint8_t* dst = &image.rgb[static_cast<size_t>(y) * width * 3];
     for (int x = 0; x < width; ++x) {
       dst[3 * x + 0] = src[4 * x + 0];
       dst[3 * x + 1] = src[4 * x + 1];
       dst[3 * x + 2] = src[4 * x + 2];
     }
   }
+  return image;
+}
+
+std::string encode_png(const RgbImage& rgb) {
   png_image image{};
   image.version = PNG_IMAGE_VERSION;
-  image.width = static_cast<png_uint_32>(width);
-  image.height = static_cast<png_uint_32>(height);
+  image.width = static_cast<png_uint_32>(rgb.width);
+  image.height = static_cast<png_uint_32>(rgb.height);
   image.format = PNG_FORMAT_RGB;
   image.flags = PNG_IMAGE_FLAG_FAST;
   png_alloc_size_t size = PNG_IMAGE_PNG_SIZE_MAX(image);
   std::string out(size, '\0');
-  if (!png_image_write_to_memory(&image, out.data(), &size, 0, rgb.data(), 0, nullptr)) {
+  if (!png_image_write_to_memory(&image, out.data(), &size, 0, rgb.rgb.data(), 0, nullptr)) {
     const std::string why = image.message;
     png_image_free(&image);
     throw std::runtime_error("renderer: libpng failed: " + why);
@@ -257,10 +264,17 @@ std::string encode_png(const std::vector<unsigned char>& rgba_bottom_up, int wid
   return out;
 }
 
+/// Rows of the picture the box is fitted into: all but the caption band.
+int scene_height(int height, bool captioned) {
+  return captioned ? height - caption_band_height(height) : height;
+}
+
 }  // namespace
 
-PixelMap snapshot_pixel_map(const Snapshot& snapshot, int width, int height) {
-  const View v = make_view(snapshot, width, height);
+PixelMap snapshot_pixel_map(const Snapshot& snapshot, int width, int height, bool captioned) {
+  // The scene's rows are the bottom ones in OpenGL's frame, so only its
+  // height changes: image y = height - (v.y0 + scale z) as without a band.
+  const View v = make_view(snapshot, width, scene_height(height, captioned));
   PixelMap m;
   m.scale = v.scale;
   m.x0 = v.x0;
@@ -275,11 +289,18 @@ Rgb species_colour(std::uint16_t species) {
   return kExtraSpecies[(species - 2) % std::size(kExtraSpecies)];
 }
 
-std::string render_snapshot_png(const Snapshot& snapshot, int width, int height) {
+RgbImage render_snapshot_rgb(const Snapshot& snapshot, int width, int height,
+                             const std::string& caption) {
   if (width < 1 || width > kMaxRenderSize || height < 1 || height > kMaxRenderSize) {
     throw std::invalid_argument("width and height must be in 1.." +
                                 std::to_string(kMaxRenderSize) + " pixels, got " +
                                 std::to_string(width) + "x" + std::to_string(height));
+  }
+  const bool captioned = !caption.empty();
+  if (captioned && height < kMinCaptionedHeight) {
+    throw std::invalid_argument("a picture with a caption must be at least " +
+                                std::to_string(kMinCaptionedHeight) + " pixels high, got " +
+                                std::to_string(height));
   }
   thread_local ThreadContext context;
   context.bind(width, height);
@@ -295,14 +316,27 @@ std::string render_snapshot_png(const Snapshot& snapshot, int width, int height)
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   glClearColor(kBackground[0], kBackground[1], kBackground[2], 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
-  draw_scene(snapshot, make_view(snapshot, width, height));
+  draw_scene(snapshot, make_view(snapshot, width, scene_height(height, captioned)));
   glFinish();
   if (const GLenum err = glGetError(); err != GL_NO_ERROR) {
     throw std::runtime_error("renderer: OpenGL error " + std::to_string(err));
   }
-  std::string png = encode_png(context.pixels(), width, height);
+  RgbImage image = to_rgb_top_down(context.pixels(), width, height);
   context.trim();
-  return png;
+  if (captioned) {
+    // The scene is fitted below the band; clearing it also takes away the
+    // half-pixel feather of the lid that may reach across.
+    const int band = caption_band_height(height);
+    std::fill(image.rgb.begin(), image.rgb.begin() + static_cast<std::ptrdiff_t>(band) * width * 3,
+              std::uint8_t{255});
+    draw_caption(image, band, caption);
+  }
+  return image;
+}
+
+std::string render_snapshot_png(const Snapshot& snapshot, int width, int height,
+                                const std::string& caption) {
+  return encode_png(render_snapshot_rgb(snapshot, width, height, caption));
 }
 
 }  // namespace gran
@@ -320,9 +354,10 @@ std::string render_snapshot_png(const Snapshot& snapshot, int width, int height)
 // Mesa's OSMesa keeps a little bookkeeping per context after
 // OSMesaDestroyContext (about 170 bytes, measured with renderer_test under
 // ASan), and llvmpipe keeps its compiled shaders. Neither grows with the
-// number of pictures: contexts live as long as their thread. LeakSanitizer
+// number of pictures: contexts live as long as their thread. fontconfig keeps
+// its font cache for the life of the process (captions look the font up once). LeakSanitizer
 // reads this hook from any executable that links the renderer.
 extern "C" const char* __lsan_default_suppressions() {
-  return "leak:libOSMesa.so\nleak:libLLVM\nleak:libgallium\n";
+  return "leak:libOSMesa.so\nleak:libLLVM\nleak:libgallium\nleak:libfontconfig\n";
 }
 #endif

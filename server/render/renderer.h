@@ -14,6 +14,7 @@
 #include <string>
 
 #include "core/edmd/snapshot.h"
+#include "server/render/caption.h"
 
 namespace gran {
 
@@ -38,14 +39,26 @@ struct PixelMap {
   double y(double world_z) const { return y0 - scale * world_z; }
 };
 
-/// The mapping render_snapshot_png() uses for this snapshot and size.
-PixelMap snapshot_pixel_map(const Snapshot& snapshot, int width, int height);
+/// The mapping render_snapshot_png() uses for this snapshot and size; with
+/// `captioned`, the box fits below the caption band.
+PixelMap snapshot_pixel_map(const Snapshot& snapshot, int width, int height,
+                            bool captioned = false);
 
-/// Renders `snapshot` to a width x height RGB PNG and returns its bytes.
+/// Renders `snapshot` to a width x height picture. A non-empty `caption`
+/// (UTF-8, e.g. snapshot_caption()) is written in a band at the top
+/// (caption_band_height()) and the box is fitted below it.
 /// Throws std::invalid_argument naming the size when width or height is
-/// outside 1..kMaxRenderSize, std::runtime_error when OSMesa or libpng fails.
+/// outside 1..kMaxRenderSize, or the height is below kMinCaptionedHeight
+/// with a caption; CaptionUnavailable when there is no font;
+/// std::runtime_error when OSMesa fails.
 /// Thread-safe: each calling thread gets its own OSMesa context (kept for
 /// its next calls, destroyed when the thread ends).
-std::string render_snapshot_png(const Snapshot& snapshot, int width, int height);
+RgbImage render_snapshot_rgb(const Snapshot& snapshot, int width, int height,
+                             const std::string& caption = "");
+
+/// render_snapshot_rgb() encoded as a PNG; returns its bytes. Throws as
+/// render_snapshot_rgb() does, and std::runtime_error when libpng fails.
+std::string render_snapshot_png(const Snapshot& snapshot, int width, int height,
+                                const std::string& caption = "");
 
 }  // namespace gran

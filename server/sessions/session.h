@@ -65,6 +65,7 @@ class Session {
   Session& operator=(const Session&) = delete;
 
   const std::string& id() const { return id_; }
+  const std::string& preset() const { return preset_; }
   SessionModel model() const { return spec_.model; }
   SessionState state() const;
 

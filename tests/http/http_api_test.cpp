@@ -539,6 +539,13 @@ TEST(HttpApi, SnapshotIsAPngOfTheRequestedSize) {
   expect_error(get(g, "/api/sessions/s1/snapshot.png?width=abc"), 400, "width");
   // "_" is a cache-buster and always allowed.
   EXPECT_EQ(get(g, "/api/sessions/s1/snapshot.png?width=16&height=16&_=123").status, 200);
+  // A caption is 0 or 1 and needs room for its band.
+  r = get(g, "/api/sessions/s1/snapshot.png?width=320&height=240&caption=1");
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(png_size(r.text), std::make_pair(320, 240));
+  EXPECT_NE(r.text, get(g, "/api/sessions/s1/snapshot.png?width=320&height=240&caption=0").text);
+  expect_error(get(g, "/api/sessions/s1/snapshot.png?caption=yes"), 400, "caption");
+  expect_error(get(g, "/api/sessions/s1/snapshot.png?height=40&caption=1"), 400, "height");
 }
 
 TEST(HttpApi, StateRoundTripContinuesBitIdentically) {

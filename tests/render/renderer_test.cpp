@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -226,6 +227,85 @@ TEST(Renderer, DrawsAnEmptyBox) {
   const Image img = decode(render_snapshot_png(s, 64, 48));
   EXPECT_EQ(img.width, 64);
   EXPECT_EQ(img.height, 48);
+}
+
+// --- Captions -----------------------------------------------------------
+
+/// Rows [y0, y1) hold a pixel darker than `level` (0..255) in every channel.
+bool has_ink(const Image& img, int y0, int y1, int level = 128) {
+  for (int y = std::max(0, y0); y < std::min(y1, img.height); ++y) {
+    for (int x = 0; x < img.width; ++x) {
+      const unsigned char* p = &img.rgb[(static_cast<size_t>(y) * img.width + x) * 3];
+      if (p[0] < level && p[1] < level && p[2] < level) return true;
+    }
+  }
+  return false;
+}
+
+TEST(Caption, NamesTimeCyclePresetAndTheLeftCompartmentPerSpecies) {
+  Snapshot s = known_snapshot();
+  s.t = 1.5;
+  s.cycle = 70.5;
+  // known_snapshot(): light and heavy at x = 8 and 14 (left of the barrier
+  // at 20), a heavy and a third-species disk at 28 and 34 (right).
+  EXPECT_EQ(snapshot_caption(s, "panels4-C"),
+            "t = 1.5 s \u00b7 cycle 70.50 \u00b7 panels4-C \u00b7 left: light 1, heavy 1, third 0");
+  s.barriers.clear();
+  EXPECT_EQ(snapshot_caption(s, ""), "t = 1.5 s \u00b7 cycle 70.50 \u00b7 N: light 1, heavy 2, third 1");
+}
+
+TEST(Caption, IsDrawnInTheBandAboveTheBoxWhichMovesDownBelowIt) {
+  const Snapshot s = known_snapshot();
+  const int w = 800, h = 600;
+  const int band = caption_band_height(h);
+  EXPECT_EQ(band, 33);  // 5.5 % of 600, rounded
+  const Image plain = decode(render_snapshot_png(s, w, h));
+  const Image stamped = decode(render_snapshot_png(s, w, h, snapshot_caption(s, "test")));
+  // Without a caption the top rows are margin: white. With one, the text.
+  EXPECT_FALSE(has_ink(plain, 0, band));
+  EXPECT_TRUE(has_ink(stamped, 0, band));
+  // The box is fitted below the band (the lid moves down, by half the band
+  // when the width limits the scale as here), and the disks sit where the
+  // captioned map says.
+  const PixelMap m = snapshot_pixel_map(s, w, h, true);
+  const PixelMap m0 = snapshot_pixel_map(s, w, h);
+  EXPECT_GT(m.y(s.box_height), band);
+  EXPECT_GT(m.y(s.box_height), m0.y(s.box_height) + 0.4 * band);
+  const DiskView& heavy = s.disks[1];
+  expect_colour(stamped.at(m.x(heavy.x), m.y(heavy.z)), species_colour(1), "captioned heavy disk");
+  expect_colour(stamped.at(m.x(s.disks[0].x), m.y(s.disks[0].z)), kWhite, "captioned light centre");
+  // Another text draws other pixels.
+  const Image other = decode(render_snapshot_png(s, w, h, "something else"));
+  EXPECT_NE(std::vector<unsigned char>(other.rgb.begin(), other.rgb.begin() + band * w * 3),
+            std::vector<unsigned char>(stamped.rgb.begin(), stamped.rgb.begin() + band * w * 3));
+}
+
+TEST(Caption, ALineTooLongForThePictureShrinksAndStaysInTheBand) {
+  const Snapshot s = known_snapshot();
+  const int w = 160, h = 120;
+  const int band = caption_band_height(h);  // 16 px: the smallest band
+  const std::string longer(400, 'W');
+  const Image img = decode(render_snapshot_png(s, w, h, longer));
+  EXPECT_TRUE(has_ink(img, 0, band));
+  // Nothing of the text below the band: the rows just under it are the
+  // view's top margin, white as without a caption.
+  const PixelMap m = snapshot_pixel_map(s, w, h, true);
+  EXPECT_FALSE(has_ink(img, band, static_cast<int>(m.y(s.box_height)) - 3));
+}
+
+TEST(Caption, MalformedUtf8AndEmptyTextDoNotBreakTheRenderer) {
+  const Snapshot s = known_snapshot();
+  // Truncated and stray continuation bytes read as U+FFFD.
+  const Image img = decode(render_snapshot_png(s, 200, 100, std::string("t \xe2\x82 \x80\xff x", 9)));
+  EXPECT_EQ(img.width, 200);
+  // An empty caption is no caption: the same picture as without.
+  EXPECT_EQ(render_snapshot_png(s, 200, 100, ""), render_snapshot_png(s, 200, 100));
+}
+
+TEST(Caption, NeedsAPictureTallEnoughForItsBand) {
+  const Snapshot s = known_snapshot();
+  EXPECT_THROW(render_snapshot_png(s, 200, kMinCaptionedHeight - 1, "x"), std::invalid_argument);
+  EXPECT_NO_THROW(render_snapshot_png(s, 200, kMinCaptionedHeight, "x"));
 }
 
 }  // namespace

@@ -74,5 +74,6 @@ export const urls = {
   json: (id) => `/api/sessions/${enc(id)}/occupation?since=0`,
   state: (id) => `/api/sessions/${enc(id)}/state`,
   observables: (id) => `/api/sessions/${enc(id)}/observables`,
-  snapshot: (id, w, h) => `/api/sessions/${enc(id)}/snapshot.png?width=${w}&height=${h}`,
+  snapshot: (id, w, h, caption = false) =>
+    `/api/sessions/${enc(id)}/snapshot.png?width=${w}&height=${h}${caption ? '&caption=1' : ''}`,
 };

@@ -635,7 +635,9 @@ function setDownloads(id, model) {
   $('dl-obs').href = urls.observables(id);
   $('dl-obs').download = `granserve-${id}-observables.json`;
   $('dl-png').hidden = model === 'meanfield';
-  $('dl-png').href = urls.snapshot(id, 1600, 1200);
+  // Downloads carry their stamp (t, cycle, preset, who is left); the live
+  // picture on the page does not need one.
+  $('dl-png').href = urls.snapshot(id, 1600, 1200, true);
   $('dl-png').download = `granserve-${id}-snapshot.png`;
 }
 
