@@ -46,6 +46,10 @@ find_library(GRAN_FFTW3_THREADS fftw3_threads)
 gran_require(GRAN_FFTW3_THREADS "FFTW3 threads" libfftw3-dev)
 pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
 gran_require(OSMESA_FOUND "OSMesa" libosmesa6-dev)
+pkg_check_modules(FREETYPE QUIET IMPORTED_TARGET freetype2)
+gran_require(FREETYPE_FOUND "FreeType" libfreetype-dev)
+pkg_check_modules(FONTCONFIG QUIET IMPORTED_TARGET fontconfig)
+gran_require(FONTCONFIG_FOUND "fontconfig" libfontconfig-dev)
 # Optional: the encoder of GET /api/sessions/{id}/movie (Debian's libavcodec
 # and its siblings). Without it everything builds and that route answers 501
 # naming the package; GRAN_MOVIE=OFF builds without it even when installed.
