@@ -194,6 +194,7 @@ void HttpServer::Impl::install_routes() {
                         }};
   install_session_routes(add, context);
   install_analysis_routes(add, *sessions);
+  install_movie_routes(add, MovieRoutes{sessions.get(), [this] { return stopping.load(); }});
   install_phase_routes(add, *phases);
 }
 

@@ -5,6 +5,7 @@
 //   meta_routes.cpp      /api/health, /api/openapi.json, /api/presets
 //   session_routes.cpp   /api/sessions and /api/sessions/{id}/...
 //   analysis_routes.cpp  /api/sessions/{id}/analysis/...
+//   movie_routes.cpp     /api/sessions/{id}/movie
 //   phase_routes.cpp     /api/phase-diagrams
 #pragma once
 
@@ -55,6 +56,16 @@ void install_session_routes(const AddRoute& route, SessionRoutes context);
 /// on, nor holds up, the simulation's worker thread. `sessions` must outlive
 /// the routes.
 void install_analysis_routes(const AddRoute& route, SessionManager& sessions);
+
+/// What the movie route uses; `sessions` must outlive the routes.
+struct MovieRoutes {
+  SessionManager* sessions = nullptr;
+  /// True once the server stops: a movie in progress is abandoned (503).
+  std::function<bool()> stopping;
+};
+/// GET /api/sessions/{id}/movie: one movie at a time per server, made on a
+/// thread of its own (movie_routes.cpp).
+void install_movie_routes(const AddRoute& route, MovieRoutes context);
 
 /// POST/GET /api/phase-diagrams and GET/DELETE /api/phase-diagrams/{id};
 /// `jobs` must outlive the routes.

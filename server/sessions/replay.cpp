@@ -29,16 +29,20 @@ std::string covered(const RunRecord& r) {
 }  // namespace
 
 void check_replay_range(const RunRecord& record, double from, double to) {
+  const auto inside = [&](double c) {
+    return c >= record.first_cycle - slack(record.first_cycle) &&
+           c <= record.last_cycle + slack(record.last_cycle);
+  };
+  if (!inside(from)) {
+    throw DomainError(ErrorKind::kConflict, "from = " + shortest(from) + ": " + covered(record), "from");
+  }
+  if (!inside(to)) {
+    throw DomainError(ErrorKind::kConflict, "to = " + shortest(to) + ": " + covered(record), "to");
+  }
   if (to < from) {
     throw DomainError(ErrorKind::kBadInput,
                       "to = " + shortest(to) + ": allowed a cycle not below from = " + shortest(from),
                       "to");
-  }
-  if (from < record.first_cycle - slack(record.first_cycle)) {
-    throw DomainError(ErrorKind::kConflict, "from = " + shortest(from) + ": " + covered(record), "from");
-  }
-  if (to > record.last_cycle + slack(record.last_cycle)) {
-    throw DomainError(ErrorKind::kConflict, "to = " + shortest(to) + ": " + covered(record), "to");
   }
 }
 

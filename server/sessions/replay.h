@@ -40,9 +40,9 @@ struct RunRecord {
   double last_cycle = 0.0;   ///< the session's cycle when copied (as its status shows it)
 };
 
-/// Checks that [from, to] lies within what `record` covers; DomainError
-/// kConflict naming the field and the cycles there are, kBadInput when to <
-/// from.
+/// Checks that from and to lie within what `record` covers (DomainError
+/// kConflict naming the field and the cycles there are) and that to is not
+/// below from (kBadInput).
 void check_replay_range(const RunRecord& record, double from, double to);
 
 class Replay {

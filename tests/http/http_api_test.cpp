@@ -639,6 +639,7 @@ TEST(HttpApi, OpenApiDocumentNamesEveryRoute) {
       {"/api/sessions/{id}/stream", "get"},
       {"/api/sessions/{id}/observables", "get"},
       {"/api/sessions/{id}/snapshot.png", "get"},
+      {"/api/sessions/{id}/movie", "get"},
       {"/api/sessions/{id}/state", "get"},
       {"/api/openapi.json", "get"},
   };
@@ -649,7 +650,7 @@ TEST(HttpApi, OpenApiDocumentNamesEveryRoute) {
   // No documented route that does not exist; the 6 analyses are checked in
   // tests/http/analysis_api_test.cpp, the 2 phase-diagram paths in
   // tests/phase_api_test.cpp.
-  EXPECT_EQ(paths.size(), 15u + 6u + 2u);
+  EXPECT_EQ(paths.size(), 16u + 6u + 2u);
 }
 
 TEST(HttpApi, MalformedInputNeverCrashes) {

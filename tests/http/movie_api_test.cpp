@@ -1,10 +1,14 @@
 // Replays of a stored run (server/sessions/replay.h) and GET
 // /api/sessions/{id}/movie. The replays are driven in-process through the
 // server's own sessions, so that a replayed state can be compared with the
-// session's at the same cycle.
+// session's at the same cycle; the movies are decoded back with libav
+// (tests/support/movie_decode.h), or, in a build without it, answer 501.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <future>
 #include <string>
+#include <thread>
 #include <tuple>
 #include <vector>
 
@@ -13,6 +17,9 @@
 #include "server/sessions/session.h"
 #include "server/sessions/session_manager.h"
 #include "tests/support/api_test_support.h"
+#ifdef GRAN_HAVE_LIBAV
+#include "tests/support/movie_decode.h"
+#endif
 
 namespace {
 
@@ -221,5 +228,153 @@ TEST(Replay, AStopFlagCancelsAReplay) {
     EXPECT_EQ(e.kind(), gran::ErrorKind::kUnavailable);
   }
 }
+
+// --- GET /api/sessions/{id}/movie ---------------------------------------
+
+std::string movie_path(const std::string& id, const std::string& query) {
+  return "/api/sessions/" + id + "/movie" + (query.empty() ? "" : "?" + query);
+}
+
+TEST(MovieApi, BadParametersAreRefusedByName) {
+  ServerGuard g;
+  run_cycles(g, "s1", 20);
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"from=-1", "from"},          {"from=abc", "from"},
+      {"to=x", "to"},               {"to=5&from=8", "to"},
+      {"fps=0", "fps"},             {"fps=61", "fps"},
+      {"fps=2.5", "fps"},           {"every=0", "every"},
+      {"every=1e-4", "every"},      {"every=nan", "every"},
+      {"every=0.001", "every"},  // 20001 frames: more than 3000
+      {"width=33", "width"},        {"width=8", "width"},
+      {"width=1922", "width"},      {"height=31&caption=0", "height"},
+      {"height=32", "height"},  // a caption needs 64
+      {"caption=2", "caption"},     {"format=avi", "format"},
+      {"speed=2", "speed"},
+  };
+  for (const auto& [query, field] : bad) {
+    SCOPED_TRACE(query);
+    const Reply r = get(g, movie_path("s1", query));
+    expect_error(r, 400, field);
+    if (!r.body.is_object()) continue;
+    const std::string message = r.body["error"]["message"];
+    // Each names the parameter, the value given and what is allowed.
+    EXPECT_NE(message.find(field), std::string::npos) << message;
+    EXPECT_NE(message.find("allowed"), std::string::npos) << message;
+  }
+  expect_error(get(g, movie_path("s9", "")), 404);
+}
+
+TEST(MovieApi, WhatCannotBeReplayedIs409) {
+  ServerGuard g;
+  // Never run: nothing stored yet.
+  expect_error(get(g, movie_path("s1", "")), 409);
+  run_cycles(g, "s1", 10);
+  const Reply after = get(g, movie_path("s1", "from=5&to=11"));
+  expect_error(after, 409, "to");
+  EXPECT_NE(after.text.find("covers cycles 0 to 10"), std::string::npos) << after.text;
+  expect_error(get(g, movie_path("s1", "from=10.5")), 409, "from");  // to defaults to 10
+  // The mean field has no particles, as for snapshot.png.
+  const std::string mf = create(g, json{{"preset", "mft_solut-B"}});
+  run_cycles(g, mf, 2);
+  expect_error(get(g, movie_path(mf, "")), 409);
+}
+
+#ifdef GRAN_HAVE_LIBAV
+
+TEST(MovieApi, AnMp4OfTheFramesAsked) {
+  ServerGuard g;
+  const std::string id = create(g, json{{"preset", "snapshot"}, {"seed", 8}});
+  run_cycles(g, id, 20);
+  const Reply r = get(g, movie_path(id, "from=5&to=15&every=2&width=96&height=64"));
+  ASSERT_EQ(r.status, 200) << r.text.substr(0, 300);
+  EXPECT_EQ(r.headers.find("Content-Type")->second, "video/mp4");
+  EXPECT_EQ(r.headers.find("Content-Disposition")->second,
+            "attachment; filename=\"" + id + "-cycles-5-15.mp4\"");
+  EXPECT_EQ(r.headers.find("X-Movie-Frames")->second, "6");  // 5, 7, ..., 15
+  ASSERT_GT(r.text.size(), 8u);
+  EXPECT_EQ(r.text.substr(4, 4), "ftyp");
+  const gran_test::DecodedMovie movie = gran_test::decode_movie(r.text);
+  ASSERT_EQ(movie.error, "");
+  EXPECT_EQ(movie.codec, "h264");
+  EXPECT_EQ(movie.width, 96);
+  EXPECT_EQ(movie.height, 64);
+  EXPECT_DOUBLE_EQ(movie.fps, 25.0);
+  EXPECT_EQ(movie.frames.size(), 6u);
+}
+
+TEST(MovieApi, AWebmOfTheWholeRunByDefault) {
+  ServerGuard g;
+  run_cycles(g, "s1", 12);
+  const Reply r = get(g, movie_path("s1", "format=webm&fps=10&width=48&height=32&caption=0"));
+  ASSERT_EQ(r.status, 200) << r.text.substr(0, 300);
+  EXPECT_EQ(r.headers.find("Content-Type")->second, "video/webm");
+  EXPECT_EQ(r.headers.find("Content-Disposition")->second,
+            "attachment; filename=\"s1-cycles-0-12.webm\"");
+  ASSERT_GT(r.text.size(), 4u);
+  EXPECT_EQ(r.text.substr(0, 4), std::string("\x1A\x45\xDF\xA3"));  // EBML
+  const gran_test::DecodedMovie movie = gran_test::decode_movie(r.text);
+  ASSERT_EQ(movie.error, "");
+  EXPECT_EQ(movie.codec, "vp9");
+  EXPECT_EQ(movie.width, 48);
+  EXPECT_EQ(movie.height, 32);
+  EXPECT_DOUBLE_EQ(movie.fps, 10.0);
+  EXPECT_EQ(movie.frames.size(), 13u);  // cycles 0 to 12, one apart
+}
+
+TEST(MovieApi, TheSizeFollowsTheBoxWhenNotGiven) {
+  ServerGuard g;
+  run_cycles(g, "s1", 1);
+  // The snapshot box is 17 x 41.2 cm: taller than wide.
+  const Reply r = get(g, movie_path("s1", "height=200&caption=0"));
+  ASSERT_EQ(r.status, 200) << r.text.substr(0, 300);
+  const gran_test::DecodedMovie movie = gran_test::decode_movie(r.text);
+  EXPECT_EQ(movie.height, 200);
+  // 17 / (41.2 + 4 % of it for the base's band) of 200 is 79.4: even, 80.
+  EXPECT_EQ(movie.width, 80);
+  EXPECT_EQ(r.headers.find("X-Movie-Size")->second, "80x200");
+}
+
+TEST(MovieApi, OneMovieAtATimeAndAStopCancelsIt) {
+  ServerGuard g;
+  run_cycles(g, "s1", 299);
+  // 2991 frames: about 6 s of work in a release build, 5 times that with
+  // the sanitizers.
+  auto long_movie = std::async(std::launch::async, [&] {
+    return get(g, movie_path("s1", "every=0.1&width=160&height=120&caption=0"));
+  });
+  // The long one takes the slot within milliseconds of its request.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const Reply busy = get(g, movie_path("s1", "from=0&to=0&width=32&height=32&caption=0"));
+  expect_error(busy, 503);
+  const auto retry = busy.headers.find("Retry-After");
+  ASSERT_NE(retry, busy.headers.end());
+  EXPECT_GT(std::stoi(retry->second), 0);
+  // The session itself answers meanwhile, and can run.
+  EXPECT_EQ(get(g, "/api/sessions/s1").status, 200);
+  ASSERT_EQ(long_movie.wait_for(std::chrono::seconds(0)), std::future_status::timeout)
+      << "the long movie ended already: the test would prove nothing";
+  // Stopping the server cancels it between two frames.
+  const auto t0 = std::chrono::steady_clock::now();
+  g.stop();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Between two frames, or two replay chunks (at most 2e5 events), of ms
+  // each; without the stop flag, the rest of the movie: seconds more.
+  EXPECT_LT(seconds, 2.0);
+  ASSERT_EQ(long_movie.wait_for(std::chrono::seconds(10)), std::future_status::ready);
+  const int status = long_movie.get().status;
+  EXPECT_NE(status, 200);  // 503 "cancelled", or no answer at all once stopped
+}
+
+#else  // built without libav
+
+TEST(MovieApi, WithoutLibavTheMovieIs501NamingThePackage) {
+  ServerGuard g;
+  run_cycles(g, "s1", 2);
+  const Reply r = get(g, movie_path("s1", ""));
+  expect_error(r, 501);
+  EXPECT_NE(r.text.find("libavcodec-dev"), std::string::npos) << r.text;
+}
+
+#endif
 
 }  // namespace
