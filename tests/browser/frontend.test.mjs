@@ -151,6 +151,19 @@ test('the page runs a preset session: chart points from the stream and a live sn
       const csv = await page.evaluate(async (href) => (await fetch(href)).text(),
         await page.getAttribute('#dl-csv', 'href'));
       assert.ok(csv.split('\n').length >= 3, `CSV download: ${csv.slice(0, 200)}`);
+      // The movie of the whole run (made small here: a few frames); a build
+      // without libavcodec (-DGRAN_MOVIE=OFF) answers 501 naming the package.
+      const movie = await page.getAttribute('#dl-movie', 'href');
+      assert.match(movie, new RegExp(`/api/sessions/${id}/movie\\?caption=1$`));
+      const mp4 = await page.evaluate(async (href) => {
+        const res = await fetch(`${href}&every=100&width=96&height=64`);
+        return { status: res.status, type: res.headers.get('Content-Type'), text: res.ok ? '' : await res.text() };
+      }, movie);
+      if (mp4.status === 501) {
+        assert.match(mp4.text, /libavcodec-dev/);
+      } else {
+        assert.deepEqual(mp4, { status: 200, type: 'video/mp4', text: '' });
+      }
 
       mkdirSync(artifacts, { recursive: true });
       const shot = join(artifacts, 'frontend.png');

@@ -76,4 +76,6 @@ export const urls = {
   observables: (id) => `/api/sessions/${enc(id)}/observables`,
   snapshot: (id, w, h, caption = false) =>
     `/api/sessions/${enc(id)}/snapshot.png?width=${w}&height=${h}${caption ? '&caption=1' : ''}`,
+  // The whole stored run (the server's default range), captioned.
+  movie: (id) => `/api/sessions/${enc(id)}/movie?caption=1`,
 };

@@ -639,6 +639,9 @@ function setDownloads(id, model) {
   // picture on the page does not need one.
   $('dl-png').href = urls.snapshot(id, 1600, 1200, true);
   $('dl-png').download = `granserve-${id}-snapshot.png`;
+  // The server names the file (s1-cycles-0-250.mp4): the range is its own.
+  $('dl-movie').hidden = model === 'meanfield';
+  $('dl-movie').href = urls.movie(id);
 }
 
 // -------------------------------------------------- live parameter sliders --
