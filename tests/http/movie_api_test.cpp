@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <future>
+#include <optional>
 #include <string>
 #include <thread>
 #include <tuple>
@@ -43,6 +44,24 @@ void run_cycles(const ServerGuard& g, const std::string& id, double cycles) {
   EXPECT_EQ(wait_until_stopped(g, id)["state"], "finished");
 }
 
+/// A change of live keys, which must be taken.
+void live_change(const ServerGuard& g, const std::string& id, const json& keys) {
+  const Reply r = patch(g, "/api/sessions/" + id + "/config", keys);
+  ASSERT_EQ(r.status, 200) << r.text;
+}
+
+/// The DomainError `call` throws; none (and a failure) when it throws none.
+template <class Call>
+std::optional<gran::DomainError> domain_error(Call call) {
+  try {
+    call();
+  } catch (const gran::DomainError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no DomainError";
+  return std::nullopt;
+}
+
 /// Expects the same state seen at nearly the same moment. A run stops a
 /// hair (1e-9 of the target cycle) past its target, and once more for each
 /// chunk that the event budget cut within that hair; the session's budget
@@ -68,8 +87,7 @@ TEST(Replay, AReplayedStateEqualsTheSessionsOwnAtThatCycle) {
   auto session = g.server().sessions().get(id);
   const gran::Snapshot own30 = session->snapshot();
   // A live change, then more of the run under it.
-  ASSERT_EQ(patch(g, "/api/sessions/" + id + "/config", json{{"drive", {{"frequency", 30.0}}}}).status,
-            200);
+  live_change(g, id, json{{"drive", {{"frequency", 30.0}}}});
   run_cycles(g, id, 20);
   const gran::Snapshot own50 = session->snapshot();
 
@@ -99,8 +117,7 @@ TEST(Replay, ALiveChangeWithoutItsCheckpointIsAppliedOnTheWay) {
   ServerGuard g;
   const std::string id = create(g, json{{"preset", "snapshot"}, {"seed", 4}});
   run_cycles(g, id, 20);
-  ASSERT_EQ(patch(g, "/api/sessions/" + id + "/config", json{{"drive", {{"frequency", 30.0}}}}).status,
-            200);
+  live_change(g, id, json{{"drive", {{"frequency", 30.0}}}});
   run_cycles(g, id, 10);
   auto session = g.server().sessions().get(id);
   const gran::Snapshot own = session->snapshot();
@@ -121,29 +138,25 @@ TEST(Replay, RangesOutsideTheStoredRunAreRefused) {
   ServerGuard g;
   const std::string id = create(g, json{{"preset", "snapshot"}});
   auto session = g.server().sessions().get(id);
-  try {
-    session->run_record();
-    ADD_FAILURE() << "a session that never ran has nothing to replay";
-  } catch (const gran::DomainError& e) {
-    EXPECT_EQ(e.kind(), gran::ErrorKind::kConflict);
-  }
+  // A session that never ran has nothing to replay.
+  const auto never = domain_error([&] { session->run_record(); });
+  ASSERT_TRUE(never);
+  EXPECT_EQ(never->kind(), gran::ErrorKind::kConflict);
   run_cycles(g, id, 5);
   const gran::RunRecord record = session->run_record();
   EXPECT_NO_THROW(gran::check_replay_range(record, 0, 5));
   EXPECT_NO_THROW(gran::check_replay_range(record, 2, 2));
   for (const auto& [from, to, field] : std::vector<std::tuple<double, double, std::string>>{
            {-1, 5, "from"}, {0, 6, "to"}, {3, 2, "to"}}) {
-    try {
-      gran::check_replay_range(record, from, to);
-      ADD_FAILURE() << from << ".." << to;
-    } catch (const gran::DomainError& e) {
-      EXPECT_EQ(e.field(), field);
-      if (from > to) {
-        EXPECT_EQ(e.kind(), gran::ErrorKind::kBadInput);
-      } else {  // the message says which cycles there are
-        EXPECT_EQ(e.kind(), gran::ErrorKind::kConflict);
-        EXPECT_NE(std::string(e.what()).find("cycles 0 to 5"), std::string::npos) << e.what();
-      }
+    SCOPED_TRACE(std::to_string(from) + " to " + std::to_string(to));
+    const auto e = domain_error([&] { gran::check_replay_range(record, from, to); });
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->field(), field);
+    if (from > to) {
+      EXPECT_EQ(e->kind(), gran::ErrorKind::kBadInput);
+    } else {  // the message says which cycles there are
+      EXPECT_EQ(e->kind(), gran::ErrorKind::kConflict);
+      EXPECT_NE(std::string(e->what()).find("cycles 0 to 5"), std::string::npos) << e->what();
     }
   }
 }
@@ -164,12 +177,9 @@ TEST(Replay, TheMeanFieldHasNothingToReplay) {
   ServerGuard g;
   const std::string id = create(g, json{{"preset", "mft_solut-B"}});
   run_cycles(g, id, 2);
-  try {
-    g.server().sessions().get(id)->run_record();
-    ADD_FAILURE() << "replayed a mean-field session";
-  } catch (const gran::DomainError& e) {
-    EXPECT_EQ(e.kind(), gran::ErrorKind::kConflict);
-  }
+  const auto e = domain_error([&] { g.server().sessions().get(id)->run_record(); });
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->kind(), gran::ErrorKind::kConflict);
   EXPECT_TRUE(get(g, "/api/sessions/" + id).body["checkpoints"].is_null());
 }
 
@@ -177,8 +187,7 @@ TEST(Replay, CheckpointsComeBackWithARestoredSession) {
   ServerGuard g;
   const std::string id = create(g, json{{"preset", "snapshot"}, {"seed", 6}});
   run_cycles(g, id, 10);
-  ASSERT_EQ(patch(g, "/api/sessions/" + id + "/config", json{{"drive", {{"amplitude", 0.25}}}}).status,
-            200);
+  live_change(g, id, json{{"drive", {{"amplitude", 0.25}}}});
   run_cycles(g, id, 10);
   const gran::Snapshot own = g.server().sessions().get(id)->snapshot();
   const Reply state = get(g, "/api/sessions/" + id + "/state?samples=false");
@@ -221,12 +230,9 @@ TEST(Replay, AStopFlagCancelsAReplay) {
   gran::Replay replay(g.server().sessions().get(id)->run_record(), [&] { return stop; });
   replay.at(1);
   stop = true;
-  try {
-    replay.at(200);
-    ADD_FAILURE() << "not cancelled";
-  } catch (const gran::DomainError& e) {
-    EXPECT_EQ(e.kind(), gran::ErrorKind::kUnavailable);
-  }
+  const auto e = domain_error([&] { replay.at(200); });
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->kind(), gran::ErrorKind::kUnavailable);
 }
 
 // --- GET /api/sessions/{id}/movie ---------------------------------------
@@ -240,11 +246,10 @@ TEST(MovieApi, BadParametersAreRefusedByName) {
   run_cycles(g, "s1", 20);
   const std::vector<std::pair<std::string, std::string>> bad = {
       {"from=-1", "from"},          {"from=abc", "from"},
-      {"to=x", "to"},               {"to=5&from=8", "to"},
+      {"to=x", "to"},
       {"fps=0", "fps"},             {"fps=61", "fps"},
       {"fps=2.5", "fps"},           {"every=0", "every"},
       {"every=1e-4", "every"},      {"every=nan", "every"},
-      {"every=0.001", "every"},  // 20001 frames: more than 3000
       {"width=33", "width"},        {"width=8", "width"},
       {"width=1922", "width"},      {"height=31&caption=0", "height"},
       {"height=32", "height"},  // a caption needs 64
@@ -264,6 +269,10 @@ TEST(MovieApi, BadParametersAreRefusedByName) {
   expect_error(get(g, movie_path("s9", "")), 404);
 }
 
+#ifdef GRAN_HAVE_LIBAV
+
+// What depends on the stored run is checked once an encoder is known to be
+// there (without one, every well-formed request is a 501).
 TEST(MovieApi, WhatCannotBeReplayedIs409) {
   ServerGuard g;
   // Never run: nothing stored yet.
@@ -277,9 +286,12 @@ TEST(MovieApi, WhatCannotBeReplayedIs409) {
   const std::string mf = create(g, json{{"preset", "mft_solut-B"}});
   run_cycles(g, mf, 2);
   expect_error(get(g, movie_path(mf, "")), 409);
+  // Within the run, but backwards, or too many frames: 400s.
+  expect_error(get(g, movie_path("s1", "from=8&to=5")), 400, "to");
+  const Reply many = get(g, movie_path("s1", "every=0.001"));  // 10001 frames
+  expect_error(many, 400, "every");
+  EXPECT_NE(many.text.find("at most 3000"), std::string::npos) << many.text;
 }
-
-#ifdef GRAN_HAVE_LIBAV
 
 TEST(MovieApi, AnMp4OfTheFramesAsked) {
   ServerGuard g;
