@@ -1,6 +1,7 @@
 #include "core/analysis/velocity_fit.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -243,6 +244,85 @@ LawMoments velocity_law_moments(double beta, double lambda) {
   }
   // Both sides of the real line: factor 2.
   return {2.0 * n0 * h / 3.0, 2.0 * n2 * h / 3.0};
+}
+
+namespace {
+
+/// The sum of the histograms (same bins).
+Histogram sum_of(const std::vector<Histogram>& hs) {
+  Histogram total = hs.front();
+  for (std::size_t k = 1; k < hs.size(); ++k) {
+    if (hs[k].counts.size() != total.counts.size()) {
+      throw std::invalid_argument("blocked_fit_errors: blocks have different bins");
+    }
+    for (std::size_t b = 0; b < total.counts.size(); ++b) total.counts[b] += hs[k].counts[b];
+    total.underflow += hs[k].underflow;
+    total.overflow += hs[k].overflow;
+  }
+  return total;
+}
+
+/// Jackknife errors of (A, beta, lambda) over the blocks.
+BlockLevel jackknife(const std::vector<Histogram>& blocks, double looks, const VelocityLaw& initial,
+                     double min_count) {
+  const std::size_t k = blocks.size();
+  const Histogram total = sum_of(blocks);
+  std::vector<std::array<double, 3>> theta(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    Histogram rest = total;
+    for (std::size_t b = 0; b < rest.counts.size(); ++b) rest.counts[b] -= blocks[i].counts[b];
+    rest.underflow -= blocks[i].underflow;
+    rest.overflow -= blocks[i].overflow;
+    const VelocityFit f = fit_velocity_law(rescale_histogram(rest, rest.underflow + rest.overflow),
+                                           initial, min_count);
+    theta[i] = {f.law.A, f.law.beta, f.law.lambda};
+  }
+  double err[3] = {};
+  for (int p = 0; p < 3; ++p) {
+    double mean = 0.0;
+    for (const auto& t : theta) mean += t[p];
+    mean /= static_cast<double>(k);
+    double ss = 0.0;
+    for (const auto& t : theta) ss += (t[p] - mean) * (t[p] - mean);
+    err[p] = std::sqrt((static_cast<double>(k) - 1.0) / static_cast<double>(k) * ss);
+  }
+  return {static_cast<int>(k), looks, err[0], err[1], err[2]};
+}
+
+}  // namespace
+
+BlockedErrors blocked_fit_errors(const std::vector<Histogram>& blocks, double looks_per_block,
+                                 const VelocityLaw& initial, double min_count) {
+  if (blocks.size() < static_cast<std::size_t>(kMinJackknifeBlocks)) {
+    throw std::invalid_argument("blocked errors need at least " +
+                                std::to_string(kMinJackknifeBlocks) + " time blocks, got " +
+                                std::to_string(blocks.size()));
+  }
+  BlockedErrors out;
+  std::vector<Histogram> level = blocks;
+  double looks = looks_per_block;
+  while (level.size() >= static_cast<std::size_t>(kMinJackknifeBlocks)) {
+    out.levels.push_back(jackknife(level, looks, initial, min_count));
+    // Merge neighbours; an odd last block is left out of the next level.
+    std::vector<Histogram> merged;
+    for (std::size_t i = 0; i + 1 < level.size(); i += 2) merged.push_back(sum_of({level[i], level[i + 1]}));
+    level = std::move(merged);
+    looks *= 2.0;
+  }
+  const BlockLevel& last = out.levels.back();
+  out.A_err = last.A_err;
+  out.beta_err = last.beta_err;
+  out.lambda_err = last.lambda_err;
+  if (out.levels.size() >= 2) {
+    // The finer level may not lie significantly below the coarser one: by
+    // more than two standard deviations of the coarser error estimate.
+    const BlockLevel& finer = out.levels[out.levels.size() - 2];
+    const double rel = 1.0 / std::sqrt(2.0 * (last.blocks - 1.0));
+    auto agrees = [&](double fine, double coarse) { return fine >= coarse * (1.0 - 2.0 * rel); };
+    out.plateau = agrees(finer.A_err, last.A_err) && agrees(finer.beta_err, last.beta_err) &&
+                  agrees(finer.lambda_err, last.lambda_err);
+  }
+  return out;
 }
 
 }  // namespace gran

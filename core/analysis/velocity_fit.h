@@ -82,6 +82,50 @@ struct VelocityFit {
 VelocityFit fit_velocity_law(const RescaledDistribution& dist, const VelocityLaw& initial = {},
                              double min_count = 5.0);
 
+/// Errors of the fit that respect the correlation between looks: a
+/// block jackknife. The run's v_x histogram is cut into K consecutive time
+/// blocks of equal length (Observables::vx_blocks); the fit is repeated K
+/// times on the sum of all blocks but one (each rescaled by its own v_rms,
+/// which is part of the estimator), and
+///   err^2 = (K - 1)/K sum_i (theta_i - mean theta)^2.
+/// Looks close in time see the same grains in nearly the same state, and a
+/// compartment stays full or empty for thousands of cycles, so the Poisson
+/// errors of fit_velocity_law() are too small; blocks longer than the
+/// correlation time are independent and the jackknife is then right.
+/// Blocking (Flyvbjerg and Petersen, J. Chem. Phys. 91, 461, 1989): the
+/// estimate is repeated with adjacent blocks merged pairwise while at least
+/// kMinJackknifeBlocks remain. It grows with the block length until the
+/// blocks outlast the correlations, then stays (the plateau). The error
+/// reported is that of the longest blocks; `plateau` says whether the two
+/// longest levels agree within the statistical uncertainty of an error from
+/// K blocks, 1/sqrt(2 (K - 1)) relative. Without a plateau the reported error
+/// is a lower bound: the run is too short for its correlation time.
+inline constexpr int kMinJackknifeBlocks = 8;
+
+struct BlockLevel {
+  int blocks = 0;
+  double looks_per_block = 0.0;
+  double A_err = 0.0;
+  double beta_err = 0.0;
+  double lambda_err = 0.0;
+};
+
+struct BlockedErrors {
+  std::vector<BlockLevel> levels;  ///< shortest blocks first
+  double A_err = 0.0;              ///< of the longest blocks (levels.back())
+  double beta_err = 0.0;
+  double lambda_err = 0.0;
+  bool plateau = false;
+};
+
+/// The block jackknife of fit_velocity_law(min_count, from `initial`) over
+/// `blocks` (each a histogram of v_x over one time block of
+/// `looks_per_block` looks, oldest first). Throws std::invalid_argument when
+/// fewer than kMinJackknifeBlocks blocks are given or a leave-one-out fit
+/// has too few bins.
+BlockedErrors blocked_fit_errors(const std::vector<Histogram>& blocks, double looks_per_block,
+                                 const VelocityLaw& initial = {}, double min_count = 5.0);
+
 struct LawMoments {
   double norm = 0.0;    ///< int 1/(2 cosh(beta |u|^lambda)) du over the real line
   double second = 0.0;  ///< int u^2/(2 cosh(beta |u|^lambda)) du

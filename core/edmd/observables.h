@@ -62,6 +62,12 @@ struct Observables {
   std::vector<Profiles> profiles_by_compartment;
   std::vector<std::vector<Histogram>> vx;  ///< [compartment][species]
   std::vector<std::vector<Histogram>> vz;  ///< [compartment][species]
+  /// vx_blocks[compartment][species][block]: the v_x histogram of each
+  /// complete time block of vx_block_looks looks, oldest first (observers.h,
+  /// kVelocityBlocks); the looks after the last complete block are in vx
+  /// only. Empty when the state came from a build without blocks.
+  std::vector<std::vector<std::vector<Histogram>>> vx_blocks;
+  std::uint64_t vx_block_looks = 0;
   Histogram center_of_mass_x;
   /// Processed events by kind name (disk_disk, base, cell_up, ...), and the
   /// stale (invalidated) queue entries that were dropped.

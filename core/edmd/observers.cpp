@@ -1,5 +1,6 @@
 #include "core/edmd/observers.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -123,6 +124,28 @@ void Observers::look(const System& sys, double t) {
       hist_com[b] += 1.0;
     }
   }
+  if (vx_block_looks > 0 && samples % vx_block_looks == 0) mark_vx_block();
+}
+
+void Observers::mark_vx_block() {
+  const std::size_t hists = static_cast<std::size_t>(lay.compartments) * lay.species;
+  for (std::size_t h = 0; h < hists; ++h) {
+    vx_marks.insert(vx_marks.end(), hist_vx.begin() + h * lay.v_bins,
+                    hist_vx.begin() + (h + 1) * lay.v_bins);
+    vx_marks.push_back(hist_v_out[h * 4 + 0]);
+    vx_marks.push_back(hist_v_out[h * 4 + 1]);
+  }
+  const std::size_t size = vx_mark_size();
+  if (vx_marks.size() / size < 2 * kVelocityBlocks) return;
+  // Keep the marks at multiples of twice the block length: marks 2, 4, ...
+  // (1-based), which are the ends of the merged blocks.
+  std::size_t kept = 0;
+  for (std::size_t m = 1; m < 2 * kVelocityBlocks; m += 2, ++kept) {
+    std::copy(vx_marks.begin() + m * size, vx_marks.begin() + (m + 1) * size,
+              vx_marks.begin() + kept * size);
+  }
+  vx_marks.resize(kept * size);
+  vx_block_looks *= 2;
 }
 
 Observables Observers::result(double t_now, double energy_now) const {
@@ -194,6 +217,34 @@ Observables Observers::result(double t_now, double energy_now) const {
       hx.overflow = hist_v_out[hs * 4 + 1];
       hz.underflow = hist_v_out[hs * 4 + 2];
       hz.overflow = hist_v_out[hs * 4 + 3];
+    }
+  }
+  // v_x blocks: differences of consecutive marks (the first from zero).
+  const std::size_t size = vx_mark_size();
+  const std::size_t marks = size > 0 ? vx_marks.size() / size : 0;
+  o.vx_block_looks = vx_block_looks;
+  o.vx_blocks.assign(k, std::vector<std::vector<Histogram>>(s));
+  for (std::size_t m = 0; m < marks; ++m) {
+    for (std::size_t c = 0; c < k; ++c) {
+      for (std::size_t a = 0; a < s; ++a) {
+        const std::size_t at = m * size + (c * s + a) * (lay.v_bins + 2);
+        const std::size_t before = at - size;  // valid when m > 0
+        Histogram h;
+        h.lo = -lay.v_max;
+        h.hi = lay.v_max;
+        h.counts.resize(lay.v_bins);
+        for (std::uint32_t b = 0; b < lay.v_bins + 2; ++b) {
+          const double v = vx_marks[at + b] - (m > 0 ? vx_marks[before + b] : 0.0);
+          if (b < lay.v_bins) {
+            h.counts[b] = v;
+          } else if (b == lay.v_bins) {
+            h.underflow = v;
+          } else {
+            h.overflow = v;
+          }
+        }
+        o.vx_blocks[c][a].push_back(std::move(h));
+      }
     }
   }
   o.center_of_mass_x.lo = 0.0;

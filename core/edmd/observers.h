@@ -40,6 +40,16 @@ struct ObserverLayout {
 
 inline constexpr int kEventKinds = static_cast<int>(EventKind::kCellUp) + 1;
 
+/// Time blocks of the v_x histograms, for errors that respect the
+/// correlation between looks (core/analysis/velocity_fit.h,
+/// blocked_fit_errors): the observers keep the cumulative v_x histograms at
+/// the end of every block of `vx_block_looks` looks. When 2 kVelocityBlocks
+/// marks exist, every other one is dropped and the block length doubles
+/// (adjacent blocks merge), so a run of any length has between
+/// kVelocityBlocks and 2 kVelocityBlocks - 1 complete blocks of equal length
+/// once it has 2 kVelocityBlocks looks, at a fixed memory cost.
+inline constexpr std::uint32_t kVelocityBlocks = 16;
+
 struct Observers {
   ObserverLayout lay;
 
@@ -68,6 +78,16 @@ struct Observers {
   std::vector<double> hist_v_out;   ///< [comp][species][4]: vx under, over, vz under, over
   std::vector<double> hist_com;     ///< [bin]
   double com_under = 0.0, com_over = 0.0;
+  /// Looks per v_x block (a power of two; 0: no blocks, e.g. a state saved
+  /// by a build without them).
+  std::uint64_t vx_block_looks = 1;
+  /// Cumulative v_x histograms at the end of each complete block:
+  /// [mark][comp][species][bin, then underflow, overflow], flattened.
+  std::vector<double> vx_marks;
+  /// Numbers in one mark: compartments * species * (v_bins + 2).
+  std::size_t vx_mark_size() const {
+    return static_cast<std::size_t>(lay.compartments) * lay.species * (lay.v_bins + 2);
+  }
 
   /// Sizes every array for `layout`, zeroes every tally.
   void setup(const ObserverLayout& layout);
@@ -105,6 +125,10 @@ struct Observers {
 
   /// The accumulated observables at time t_now, with the current total energy.
   Observables result(double t_now, double energy_now) const;
+
+ private:
+  /// Appends the current v_x histograms as a mark, merging blocks when full.
+  void mark_vx_block();
 };
 
 }  // namespace gran

@@ -23,8 +23,9 @@ namespace gran {
 
 namespace {
 
-// 2: the config gained restitution.base_law and drive.scale (1 still reads).
-constexpr int kStateVersion = 2;
+// 2: the config gained restitution.base_law and drive.scale; 3: the
+// observers' v_x blocks (1 and 2 still read, without blocks).
+constexpr int kStateVersion = 3;
 
 /// Writes each field to the state file.
 struct Saving {

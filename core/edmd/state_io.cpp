@@ -242,6 +242,9 @@ void write_observers(StateWriter& w, const Observers& o) {
   write_vec(w, o.hist_v_out);
   w.line();
   write_vec(w, o.hist_com);
+  w.line();
+  w.u64(o.vx_block_looks);
+  write_vec(w, o.vx_marks);
 }
 
 void read_observers(StateReader& r, Observers& o) {
@@ -275,6 +278,26 @@ void read_observers(StateReader& r, Observers& o) {
   read_vec(r, o.hist_vz, "hist_vz");
   read_vec(r, o.hist_v_out, "hist_v_out");
   read_vec(r, o.hist_com, "hist_com");
+  if (r.version() < 3) {  // saved before the v_x blocks: none
+    o.vx_block_looks = 0;
+    o.vx_marks.clear();
+    return;
+  }
+  o.vx_block_looks = r.u64();
+  const std::uint64_t n = r.u64();
+  const std::size_t size = o.vx_mark_size();
+  const bool power_of_two = o.vx_block_looks > 0 && (o.vx_block_looks & (o.vx_block_looks - 1)) == 0;
+  // Every complete block has its mark, and there are fewer than twice
+  // kVelocityBlocks of them.
+  const std::uint64_t marks = size > 0 && n % size == 0 ? n / size : UINT64_MAX;
+  if (!power_of_two || marks >= 2 * kVelocityBlocks ||
+      marks != o.samples / o.vx_block_looks) {
+    throw StateError("state file: v_x blocks (" + std::to_string(o.vx_block_looks) +
+                     " looks per block, " + std::to_string(n) + " numbers) do not fit " +
+                     std::to_string(o.samples) + " looks");
+  }
+  o.vx_marks.resize(n);
+  for (double& x : o.vx_marks) x = r.f64();
 }
 
 }  // namespace gran

@@ -202,8 +202,9 @@ nlohmann::json run_regime(const Args& a) {
   return regime_json(c.series, pick_of(c), o);
 }
 
-nlohmann::json velocity_json(const RescaledDistribution& d, const Args& a) {
-  return velocity_fit_json(d, a.real("min-count", 5.0));
+nlohmann::json velocity_json(const RescaledDistribution& d, const Args& a,
+                             const std::vector<Histogram>& blocks = {}, double looks = 0.0) {
+  return velocity_fit_json(d, a.real("min-count", 5.0), blocks, looks);
 }
 
 nlohmann::json run_velocity_fit(const Args& a) {
@@ -229,7 +230,8 @@ nlohmann::json run_velocity_fit(const Args& a) {
         one["species"] = m;
         try {
           one.update(velocity_json(
-              rescale_histogram(in.vx[c - 1][m - 1], in.vx_outside[c - 1][m - 1]), a));
+              rescale_histogram(in.vx[c - 1][m - 1], in.vx_outside[c - 1][m - 1]), a,
+              in.vx_blocks[c - 1][m - 1], in.vx_block_looks));
         } catch (const std::invalid_argument& e) {
           one["error"] = e.what();  // e.g. an empty compartment: reported, not fatal
         }

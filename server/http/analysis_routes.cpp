@@ -250,7 +250,10 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
                     {"name", m < names.size() ? names[m] : ""}};
         try {
           const Histogram h = histogram_from_json(vx[c][m]);
-          one.update(velocity_fit_json(rescale_histogram(h, h.underflow + h.overflow), min_count));
+          double looks = 0.0;
+          const std::vector<Histogram> blocks = vx_blocks_from_json(obs, c, m, looks);
+          one.update(velocity_fit_json(rescale_histogram(h, h.underflow + h.overflow), min_count,
+                                       blocks, looks));
         } catch (const std::invalid_argument& e) {
           one["error"] = e.what();  // e.g. an empty compartment: reported, not fatal
         }

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "core/util/format.h"
+
 namespace gran {
 
 using nlohmann::json;
@@ -185,7 +187,8 @@ json regime_json(const OccupationSeries& series, const SeriesPick& pick,
   return j;
 }
 
-json velocity_fit_json(const RescaledDistribution& d, double min_count) {
+json velocity_fit_json(const RescaledDistribution& d, double min_count,
+                       const std::vector<Histogram>& blocks, double looks_per_block) {
   const VelocityFit f = fit_velocity_law(d, VelocityLaw{}, min_count);
   std::vector<double> model(d.u.size());
   for (std::size_t k = 0; k < d.u.size(); ++k) model[k] = f.law(d.u[k]);
@@ -209,6 +212,40 @@ json velocity_fit_json(const RescaledDistribution& d, double min_count) {
               {"bins_used", f.bins_used},
               {"converged", f.converged},
               {"status", f.status}};
+  json& fit = j["fit"];
+  fit["poisson_errors"] = fit["errors"];
+  if (blocks.size() >= static_cast<std::size_t>(kMinJackknifeBlocks)) {
+    try {
+      const BlockedErrors b = blocked_fit_errors(blocks, looks_per_block, VelocityLaw{}, min_count);
+      json levels = json::array();
+      for (const BlockLevel& l : b.levels) {
+        levels.push_back({{"blocks", l.blocks},
+                          {"looks_per_block", l.looks_per_block},
+                          {"errors",
+                           {{"A", json_number(l.A_err)},
+                            {"beta", json_number(l.beta_err)},
+                            {"lambda", json_number(l.lambda_err)}}}});
+      }
+      fit["errors"] = {{"A", json_number(b.A_err)},
+                       {"beta", json_number(b.beta_err)},
+                       {"lambda", json_number(b.lambda_err)}};
+      fit["blocking"] = {{"levels", levels}, {"plateau", b.plateau}};
+      fit["error_method"] =
+          "block jackknife over " + std::to_string(b.levels.back().blocks) + " time blocks of " +
+          shortest(b.levels.back().looks_per_block) + " looks" +
+          (b.plateau ? "" : "; the errors still grow with the block length, so they are a lower "
+                            "bound: run longer");
+    } catch (const std::invalid_argument& e) {
+      fit["error_method"] = std::string("Poisson, correlations ignored (the block jackknife "
+                                        "failed: ") + e.what() + ")";
+    }
+  } else {
+    fit["error_method"] =
+        "Poisson, correlations ignored: the block jackknife needs " +
+        std::to_string(kMinJackknifeBlocks) + " time blocks, the run has " +
+        std::to_string(blocks.size()) +
+        " (a run of 8 looks or more has them, unless its state was saved by a build without them)";
+  }
   j["histogram"] = {{"du", d.du},
                     {"u", json_numbers(d.u)},
                     {"density", json_numbers(d.density)},

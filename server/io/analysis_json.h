@@ -73,7 +73,13 @@ nlohmann::json regime_json(const OccupationSeries& series, const SeriesPick& pic
 
 /// "samples", "v_rms", "fit" and "histogram" of one rescaled distribution;
 /// throws std::invalid_argument when fewer than 4 bins have min_count counts.
-nlohmann::json velocity_fit_json(const RescaledDistribution& dist, double min_count);
+/// With at least kMinJackknifeBlocks time `blocks` (of looks_per_block looks
+/// each), fit.errors are the block jackknife's (blocked_fit_errors) and
+/// fit.poisson_errors the uncorrelated ones; fit.error_method says which
+/// errors fit.errors are, and why.
+nlohmann::json velocity_fit_json(const RescaledDistribution& dist, double min_count,
+                                 const std::vector<Histogram>& blocks = {},
+                                 double looks_per_block = 0.0);
 
 /// One bin of dK against N~ (figdeltaE; `gransim reproduce --figure distribu`
 /// and GET /api/sessions/{id}/analysis/energy): N_light_full, windows,

@@ -21,6 +21,20 @@ json histograms_json(const std::vector<std::vector<Histogram>>& by_compartment) 
   return out;
 }
 
+json vx_blocks_json(const Observables& o) {
+  json by_compartment = json::array();
+  for (const auto& per_species : o.vx_blocks) {
+    json row = json::array();
+    for (const std::vector<Histogram>& blocks : per_species) {
+      json list = json::array();
+      for (const Histogram& h : blocks) list.push_back(histogram_json(h));
+      row.push_back(list);
+    }
+    by_compartment.push_back(row);
+  }
+  return {{"looks_per_block", o.vx_block_looks}, {"histograms", by_compartment}};
+}
+
 }  // namespace
 
 json histogram_json(const Histogram& h) {
@@ -61,6 +75,7 @@ json observables_json(const Observables& o, const SimConfig& config) {
       {"profiles_by_compartment", by_compartment},
       {"vx", histograms_json(o.vx)},
       {"vz", histograms_json(o.vz)},
+      {"vx_blocks", vx_blocks_json(o)},
       {"center_of_mass_x", histogram_json(o.center_of_mass_x)},
       {"events_by_kind", kinds},
       {"stale_events", o.stale_events},
@@ -75,6 +90,19 @@ Histogram histogram_from_json(const json& j) {
   h.underflow = j.value("underflow", 0.0);
   h.overflow = j.value("overflow", 0.0);
   return h;
+}
+
+std::vector<Histogram> vx_blocks_from_json(const json& observables, std::size_t compartment,
+                                           std::size_t species, double& looks_per_block) {
+  std::vector<Histogram> out;
+  looks_per_block = 0.0;
+  const auto it = observables.find("vx_blocks");
+  if (it == observables.end() || !it->is_object()) return out;  // an older file: none
+  looks_per_block = it->value("looks_per_block", 0.0);
+  const json& h = it->at("histograms");
+  if (compartment >= h.size() || species >= h.at(compartment).size()) return out;
+  for (const json& one : h.at(compartment).at(species)) out.push_back(histogram_from_json(one));
+  return out;
 }
 
 Profiles profiles_from_json(const json& j) {

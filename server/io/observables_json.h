@@ -4,6 +4,9 @@
 // (docs/api.md, "Observables").
 #pragma once
 
+#include <cstddef>
+#include <vector>
+
 #include <nlohmann/json.hpp>
 
 #include "core/edmd/config.h"
@@ -28,5 +31,11 @@ nlohmann::json observables_json(const Observables& o, const SimConfig& config);
 /// Throw nlohmann::json::exception on a key missing or of the wrong type.
 Histogram histogram_from_json(const nlohmann::json& j);
 Profiles profiles_from_json(const nlohmann::json& j);
+/// The v_x time blocks of (compartment, species) from an observables
+/// document ("vx_blocks"; none, and looks_per_block 0, for a document
+/// written before them).
+std::vector<Histogram> vx_blocks_from_json(const nlohmann::json& observables,
+                                           std::size_t compartment, std::size_t species,
+                                           double& looks_per_block);
 
 }  // namespace gran

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/io/json_reader.h"
+#include "server/io/observables_json.h"
 
 namespace gran {
 
@@ -348,6 +349,18 @@ VelocityInput read_velocity_input(std::istream& in, const std::string& name) {
                 key + "[" + std::to_string(a) + "][" + std::to_string(m) + "]", name,
                 at, outside));
             v.vx_outside.back().push_back(outside);
+          }
+        }
+        v.vx_blocks.assign(v.vx.size(), {});
+        for (std::size_t a = 0; a < v.vx.size(); ++a) {
+          for (std::size_t m = 0; m < v.vx[a].size(); ++m) {
+            try {
+              v.vx_blocks[a].push_back(
+                  vx_blocks_from_json(sum[parent], a, m, v.vx_block_looks));
+            } catch (const nlohmann::json::exception& e) {
+              throw SeriesReadError(name, at,
+                                    "summary." + std::string(parent) + ".vx_blocks: " + e.what());
+            }
           }
         }
         return v;

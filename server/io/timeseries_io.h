@@ -59,6 +59,10 @@ struct VelocityInput {
   /// kRun: summary.observables.vx[compartment][species] and their outside counts.
   std::vector<std::vector<Histogram>> vx;
   std::vector<std::vector<double>> vx_outside;
+  /// kRun: summary.observables.vx_blocks[compartment][species][block] (none
+  /// in files of an older gransim) and the looks per block.
+  std::vector<std::vector<std::vector<Histogram>>> vx_blocks;
+  double vx_block_looks = 0.0;
 };
 
 /// Reads velocity samples or a histogram (see above).

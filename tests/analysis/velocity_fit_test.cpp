@@ -112,5 +112,93 @@ TEST(VelocityFit, RejectsBadInput) {
   EXPECT_THROW(fit_velocity_law(rescale_samples({1.0, -1.0, 2.0})), std::invalid_argument);
 }
 
+// --- Blocked errors -------------------------------------------------------
+
+/// A histogram on [-6, 6) with 60 bins of `n` samples of the law.
+Histogram block_of(const VelocityLaw& law, std::size_t n, std::uint64_t seed) {
+  Histogram h;
+  h.lo = -6.0;
+  h.hi = 6.0;
+  h.counts.assign(60, 0.0);
+  for (double x : draw(law, n, seed)) {
+    if (x < -6.0) {
+      h.underflow += 1.0;
+    } else if (x >= 6.0) {
+      h.overflow += 1.0;
+    } else {
+      h.counts[static_cast<int>((x + 6.0) * 5.0)] += 1.0;
+    }
+  }
+  return h;
+}
+
+Histogram total_of(const std::vector<Histogram>& blocks) {
+  Histogram t = blocks.front();
+  for (std::size_t k = 1; k < blocks.size(); ++k) {
+    for (std::size_t b = 0; b < t.counts.size(); ++b) t.counts[b] += blocks[k].counts[b];
+    t.underflow += blocks[k].underflow;
+    t.overflow += blocks[k].overflow;
+  }
+  return t;
+}
+
+VelocityFit fit_of(const Histogram& h) {
+  return fit_velocity_law(rescale_histogram(h, h.underflow + h.overflow));
+}
+
+TEST(BlockedErrors, MatchThePoissonErrorsWhenBlocksAreIndependent) {
+  // 16 blocks of independent samples: no correlation, so the jackknife
+  // estimates the same error as the covariance of the Poisson fit. An error
+  // from K = 16 blocks has a relative uncertainty of 1/sqrt(2 (K - 1)) =
+  // 0.18, and the merged level (8 blocks) 0.27: a ratio within [0.5, 1.8]
+  // is about three of those standard deviations.
+  const VelocityLaw law = unit_law(1.14);
+  std::vector<Histogram> blocks;
+  for (std::uint64_t k = 0; k < 16; ++k) blocks.push_back(block_of(law, 20000, 100 + k));
+  const VelocityFit poisson = fit_of(total_of(blocks));
+  const BlockedErrors b = blocked_fit_errors(blocks, 64.0);
+  ASSERT_EQ(b.levels.size(), 2u);  // 16 blocks, then 8 of twice the length
+  EXPECT_EQ(b.levels[0].blocks, 16);
+  EXPECT_EQ(b.levels[1].blocks, 8);
+  EXPECT_EQ(b.levels[1].looks_per_block, 128.0);
+  EXPECT_GT(b.lambda_err / poisson.lambda_err, 0.5);
+  EXPECT_LT(b.lambda_err / poisson.lambda_err, 1.8);
+  EXPECT_GT(b.beta_err / poisson.beta_err, 0.5);
+  EXPECT_LT(b.beta_err / poisson.beta_err, 1.8);
+  EXPECT_TRUE(b.plateau);
+}
+
+TEST(BlockedErrors, SeeTheScatterOfSlowlyChangingStatesThatPoissonErrorsMiss) {
+  // A compartment that is full for a while, then empty: the law's lambda
+  // switches between 1.0 and 1.3 every 4 blocks (a persistence of 4 block
+  // lengths). Each block holds 50000 samples, so the Poisson error of the
+  // total is tiny, while the fitted lambda of the whole depends on how many
+  // blocks of each state the run saw. The merged level (blocks of 8, two
+  // per state period) sees more of it than the finest (blocks of 1, which
+  // are correlated 4 by 4): the error grows with the block length, as
+  // blocking predicts, and stands far above the Poisson error.
+  std::vector<Histogram> blocks;
+  for (std::uint64_t k = 0; k < 32; ++k) {
+    const double lambda = ((k / 4) % 2 == 0 && k != 28) ? 1.0 : 1.3;  // 15 vs 17 blocks
+    blocks.push_back(block_of(unit_law(lambda), 50000, 300 + k));
+  }
+  const VelocityFit poisson = fit_of(total_of(blocks));
+  const BlockedErrors b = blocked_fit_errors(blocks, 1.0);
+  ASSERT_EQ(b.levels.size(), 3u);  // 32, 16, 8 blocks
+  EXPECT_GT(b.lambda_err, 5.0 * poisson.lambda_err);
+  EXPECT_GT(b.levels.back().lambda_err, b.levels.front().lambda_err);
+}
+
+TEST(BlockedErrors, NeedEnoughBlocks) {
+  const VelocityLaw law = unit_law(1.14);
+  std::vector<Histogram> blocks;
+  for (std::uint64_t k = 0; k < 7; ++k) blocks.push_back(block_of(law, 2000, k));
+  EXPECT_THROW(blocked_fit_errors(blocks, 1.0), std::invalid_argument);
+  // Blocks of different binning are refused, not summed.
+  blocks.push_back(block_of(law, 2000, 7));
+  blocks.back().counts.pop_back();
+  EXPECT_THROW(blocked_fit_errors(blocks, 1.0), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace gran

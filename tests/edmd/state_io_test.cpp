@@ -92,35 +92,67 @@ TEST(StateIo, SavesTheBaseLawAndTheDriveScale) {
 // A version-1 state (before the base law and the scale) still loads: its base
 // was elastic unless restitution.base said otherwise, and its scale 1. The
 // v1 text is made from a v2 save by dropping the two config fields.
-TEST(StateIo, ReadsVersionOneStates) {
-  for (double base : {1.0, 0.8}) {
-    SimConfig c = vibrated();
-    c.drive.scale = 1.0;
-    c.restitution.base_law = base == 1.0 ? BaseLaw::kElastic : BaseLaw::kConstant;
-    c.restitution.base = base;
-    Simulation a(c);
-    a.advance(20 / 47.0);
-    std::stringstream saved;
-    a.save(saved);
-    std::istringstream in(saved.str());
-    std::vector<std::string> tok;
-    for (std::string t; in >> t;) tok.push_back(t);
-    ASSERT_EQ(tok[0], "gransim-state");
-    ASSERT_EQ(tok[1], "2");
-    tok[1] = "1";
-    const auto cfg = std::find(tok.begin(), tok.end(), "@config") - tok.begin();
-    const std::size_t species = std::stoul(tok[cfg + 1]);
-    // After the species: width height px pz compartments bh bt g law r v0 base
-    // wave amplitude frequency | base_law scale | temperature layout seed.
-    const std::size_t at = cfg + 2 + 4 * species + 15;
-    tok.erase(tok.begin() + at, tok.begin() + at + 2);
-    std::string v1;
-    for (const std::string& t : tok) v1 += t + (t.rfind('@', 0) == 0 ? "\n" : " ");
-    std::istringstream v1in(v1);
-    const Simulation b = Simulation::load(v1in);
-    EXPECT_EQ(b.config().restitution.base_law, c.restitution.base_law);
-    EXPECT_EQ(b.config().drive.scale, 1.0);
-    EXPECT_EQ(a.state_hash(), b.state_hash());
+/// Drops the v_x blocks of a version-3 state's tokens (the block length,
+/// the count n and the n numbers that end the observers' section), which
+/// makes the observers' part of a version-2 file.
+void drop_vx_blocks(std::vector<std::string>& tok) {
+  const auto samples = std::find(tok.begin(), tok.end(), "@samples") - tok.begin();
+  for (auto p = samples - 1; p > 1; --p) {
+    if (tok[p].find_first_not_of("0123456789") != std::string::npos) continue;
+    if (p + 1 + static_cast<long>(std::stoull(tok[p])) == samples) {
+      tok.erase(tok.begin() + (p - 1), tok.begin() + samples);
+      return;
+    }
+  }
+  FAIL() << "no v_x blocks before @samples";
+}
+
+TEST(StateIo, ReadsVersionOneAndTwoStates) {
+  for (int version : {1, 2}) {
+    for (double base : {1.0, 0.8}) {
+      SimConfig c = vibrated();
+      c.drive.scale = 1.0;
+      c.restitution.base_law = base == 1.0 ? BaseLaw::kElastic : BaseLaw::kConstant;
+      c.restitution.base = base;
+      Simulation a(c);
+      a.advance(20 / 47.0);
+      std::stringstream saved;
+      a.save(saved);
+      std::istringstream in(saved.str());
+      std::vector<std::string> tok;
+      for (std::string t; in >> t;) tok.push_back(t);
+      ASSERT_EQ(tok[0], "gransim-state");
+      ASSERT_EQ(tok[1], "3");
+      tok[1] = std::to_string(version);
+      drop_vx_blocks(tok);
+      if (version == 1) {
+        const auto cfg = std::find(tok.begin(), tok.end(), "@config") - tok.begin();
+        const std::size_t species = std::stoul(tok[cfg + 1]);
+        // After the species: width height px pz compartments bh bt g law r v0 base
+        // wave amplitude frequency | base_law scale | temperature layout seed.
+        const std::size_t at = cfg + 2 + 4 * species + 15;
+        tok.erase(tok.begin() + at, tok.begin() + at + 2);
+      }
+      std::string old;
+      for (const std::string& t : tok) old += t + (t.rfind('@', 0) == 0 ? "\n" : " ");
+      std::istringstream old_in(old);
+      Simulation b = Simulation::load(old_in);
+      EXPECT_EQ(b.config().restitution.base_law, c.restitution.base_law);
+      EXPECT_EQ(b.config().drive.scale, 1.0);
+      // Everything but the blocks came back: the histograms, and a
+      // continuation that is bit for bit the original's.
+      EXPECT_EQ(b.observables().vx[0][0].counts, a.observables().vx[0][0].counts);
+      EXPECT_TRUE(b.observables().vx_blocks[0][0].empty());
+      EXPECT_FALSE(a.observables().vx_blocks[0][0].empty());
+      a.advance(a.time() + 5 / 47.0);
+      b.advance(b.time() + 5 / 47.0);
+      const Snapshot sa = a.snapshot(), sb = b.snapshot();
+      ASSERT_EQ(sa.disks.size(), sb.disks.size());
+      for (std::size_t i = 0; i < sa.disks.size(); ++i) {
+        EXPECT_EQ(sa.disks[i].x, sb.disks[i].x) << "version " << version << ", disk " << i;
+        EXPECT_EQ(sa.disks[i].z, sb.disks[i].z) << "version " << version << ", disk " << i;
+      }
+    }
   }
 }
 
