@@ -155,8 +155,24 @@ Histogram residence_histogram(const std::vector<double>& times, int bins, double
   h.hi = hi;
   if (!(hi > 0.0)) {
     h.hi = 0.0;
-    for (double x : times) h.hi = std::max(h.hi, x);
+    double least = INFINITY;
+    for (double x : times) {
+      h.hi = std::max(h.hi, x);
+      least = std::min(least, x);
+    }
     if (!(h.hi > 0.0)) h.hi = 1.0;
+    const double spread = h.hi - least;
+    if (bins >= 4 && times.size() >= 2 && spread < 0.25 * h.hi) {
+      // Nearly equal times: bins - 3 bin widths across [least, largest] (a
+      // width of at least 1e-6 of the largest, for times that are all
+      // equal), starting in the middle of the second bin, so that the least
+      // and the largest sit half a bin from the edges of bins 1 and
+      // bins - 2 whatever the rounding.
+      const double w = std::max(spread, 1e-6 * h.hi) / (bins - 3);
+      h.lo = std::max(0.0, least - 1.5 * w);
+      h.hi = h.lo + bins * w;
+      hi = h.hi;  // the largest time is inside: count it like the others
+    }
   }
   h.counts.assign(bins, 0.0);
   const double w = (h.hi - h.lo) / bins;

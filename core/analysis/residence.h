@@ -100,8 +100,12 @@ ExponentialFit fit_exponential(const std::vector<ResidenceInterval>& intervals,
                                double confidence = 0.95,
                                Censoring censoring = Censoring::kLastRightCensored);
 
-/// Histogram of times on [0, hi) with `bins` equal bins; hi <= 0 means the
-/// largest time (that time then falls in the last bin).
+/// Histogram of times on [0, hi) with `bins` equal bins. hi <= 0 chooses
+/// the range from the times: [0, largest] (the largest falls in the last
+/// bin), unless the times are nearly equal, i.e. spread over less than a
+/// quarter of [0, largest], as a limit cycle's are (the mean field's): then
+/// [lo, hi) is fitted around them, an empty bin on each side, so that the
+/// histogram shows their spread instead of one bar (lo > 0 says so).
 Histogram residence_histogram(const std::vector<double>& times, int bins, double hi = 0.0);
 
 /// Expected counts per bin of `hist` for n times drawn from Exp(mean):

@@ -157,5 +157,38 @@ TEST(Residence, CensoredIntervalIsConservative) {
   EXPECT_GE(covers, 950 - 4 * 7);
 }
 
+TEST(Residence, HistogramOfNearlyEqualTimesShowsTheirSpread) {
+  // A limit cycle's stays (the mean field's): 18 times of 300 +- 1. On
+  // [0, 301] they would all share the last of 20 bars; fitted around them
+  // they spread over the inner bins, every time counted once.
+  std::vector<double> times;
+  for (int i = 0; i < 18; ++i) times.push_back(299.0 + 2.0 * i / 17.0);
+  const Histogram h = residence_histogram(times, 20);
+  EXPECT_GT(h.lo, 250.0);
+  EXPECT_LT(h.lo, 299.0);
+  EXPECT_GT(h.hi, 301.0);
+  double total = 0.0;
+  int filled = 0;
+  for (double c : h.counts) {
+    total += c;
+    filled += c > 0.0;
+  }
+  EXPECT_EQ(total, 18.0);
+  EXPECT_GE(filled, 14);  // 18 evenly spread times over 17 bin widths
+  EXPECT_EQ(h.counts.front(), 0.0);
+  EXPECT_EQ(h.counts.back(), 0.0);
+  // Times spread like an exponential's keep the axis from 0.
+  const Histogram wide = residence_histogram({10.0, 250.0, 40.0, 700.0}, 20);
+  EXPECT_EQ(wide.lo, 0.0);
+  EXPECT_EQ(wide.hi, 700.0);
+  // All equal: one bar, inside the range.
+  const Histogram same = residence_histogram({5.0, 5.0, 5.0}, 10);
+  EXPECT_LT(same.lo, 5.0);
+  EXPECT_GT(same.hi, 5.0);
+  double n = 0.0;
+  for (double c : same.counts) n += c;
+  EXPECT_EQ(n, 3.0);
+}
+
 }  // namespace
 }  // namespace gran

@@ -111,9 +111,13 @@ function plotResidence(r) {
     axes: [{ label: `residence time (${unit})` },
       { label: 'count' }],
   }, [x, h.counts, h.expected ?? x.map(() => null)]);
+  // A limit cycle's stays are nearly equal: the server then bins them on a
+  // range fitted around them (lo > 0) rather than from 0.
+  const zoomed = h.lo > 0 ? `; the times are nearly equal, so the axis spans ${fmt(h.lo)}–` +
+    `${fmt(h.hi)} ${unit}, not from 0` : '';
   note('residence', `${r.times.length} complete times, ${r.switches} switches; ML mean ` +
     `${fmt(r.mean)} (${Math.round(100 * r.fit.confidence)} % CI ${fmt(r.ci[0])}–${fmt(r.ci[1])}); ` +
-    `decided ${fmt(100 * r.decided_fraction, 2)} % of the samples`, 'plotted');
+    `decided ${fmt(100 * r.decided_fraction, 2)} % of the samples${zoomed}`, 'plotted');
 }
 
 function plotSpectrum(s) {
