@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/analysis/chi_square.h"
+#include "core/util/task.h"
 
 namespace gran {
 
@@ -45,6 +46,7 @@ HardenedSignal harden(const std::vector<double>& t, const std::vector<double>& f
   // as "at least 0.8" although 24.0/30.0 < 0.8 in floating point.
   const double eps = 1e-12;
   for (std::size_t i = 0; i < t.size(); ++i) {
+    if ((i & 0xFFFF) == 0) task_checkpoint(static_cast<double>(i) / t.size());
     if (!(f[i] >= 0.0 && f[i] <= 1.0))
       throw std::invalid_argument("harden: fraction at sample " + std::to_string(i) + " = " +
                                   std::to_string(f[i]) + ", must be in [0, 1]");

@@ -14,6 +14,8 @@
 #include <fftw3.h>
 #include <unsupported/Eigen/FFT>
 
+#include "core/util/task.h"
+
 namespace gran {
 
 const char* to_string(Window window) {
@@ -85,6 +87,7 @@ Spectrum welch_psd(const std::vector<double>& x, double dt, const WelchOptions& 
   std::vector<double> seg(L);
   std::vector<std::complex<double>> X;
   for (std::size_t start = 0; start + L <= n; start += step) {
+    if ((out.segments & 63) == 0) task_checkpoint(static_cast<double>(start) / n);
     double mean = 0.0;
     if (options.remove_mean) {
       for (std::size_t j = 0; j < L; ++j) mean += x[start + j];

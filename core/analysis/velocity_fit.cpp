@@ -9,6 +9,8 @@
 #include <Eigen/Dense>
 #include <unsupported/Eigen/NonLinearOptimization>
 
+#include "core/util/task.h"
+
 namespace gran {
 
 namespace {
@@ -269,6 +271,7 @@ BlockLevel jackknife(const std::vector<Histogram>& blocks, double looks, const V
   const Histogram total = sum_of(blocks);
   std::vector<std::array<double, 3>> theta(k);
   for (std::size_t i = 0; i < k; ++i) {
+    task_checkpoint(static_cast<double>(i) / static_cast<double>(k));
     Histogram rest = total;
     for (std::size_t b = 0; b < rest.counts.size(); ++b) rest.counts[b] -= blocks[i].counts[b];
     rest.underflow -= blocks[i].underflow;

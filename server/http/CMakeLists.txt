@@ -3,6 +3,7 @@ add_library(gran_http STATIC
   http_server.cpp
   api_errors.cpp
   analysis_routes.cpp
+  analysis_tasks.cpp
   phase_routes.cpp
   meta_routes.cpp
   session_routes.cpp

@@ -19,6 +19,7 @@
 #include "core/analysis/profiles.h"
 #include "server/io/analysis_json.h"
 #include "server/io/observables_json.h"
+#include "server/http/analysis_tasks.h"
 #include "server/http/api_errors.h"
 #include "server/http/http_query.h"
 #include "server/sessions/sample_series.h"
@@ -107,16 +108,25 @@ Censoring censoring_of(const Query& q) {
                                                                    : Censoring::kDropCensored;
 }
 
-/// Runs an analysis of the data; what the core refuses about the data
+/// Runs an analysis of the session's data on this thread, listed in `tasks`
+/// and bounded by them (cancelled when granserve stops, stopped past
+/// --analysis-seconds: 503); what the core refuses about the data
 /// (std::invalid_argument, a series never decided) is a 409.
 template <class Fn>
-json analyse(const std::string& analysis, Fn fn) {
+json analyse(AnalysisTasks& tasks, const Session& session, const std::string& analysis, Fn fn) {
   try {
+    AnalysisTasks::Ticket ticket(tasks, session.id(), analysis);
     return fn();
   } catch (const ApiError&) {
     throw;
   } catch (const DomainError&) {
     throw;
+  } catch (const TaskStopped& e) {
+    if (e.reason == TaskStopped::Reason::kCancelled) {
+      throw ApiError(503, analysis + ": cancelled, granserve is stopping");
+    }
+    throw ApiError(503, analysis + " took longer than " + shortest(tasks.max_seconds()) +
+                            " s, the limit of --analysis-seconds");
   } catch (const std::exception& e) {
     throw ApiError(409, analysis + ": the session's data cannot be analysed: " + e.what());
   }
@@ -157,11 +167,18 @@ int full_compartment(const SessionSeries& s) {
 
 }  // namespace
 
-void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
+void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
+                             AnalysisTasks& tasks) {
   const std::string base_path = "/api/sessions/([^/]+)/analysis/";
   SessionManager* mgr = &sessions;
+  AnalysisTasks* board = &tasks;
 
-  route("GET", base_path + "residence", [mgr](const httplib::Request& req, httplib::Response& res) {
+  route("GET", "/api/analyses", [board](const httplib::Request& req, httplib::Response& res) {
+    check_query(req, {});
+    send_json(res, 200, {{"running", board->list()}, {"limit_seconds", board->max_seconds()}});
+  });
+
+  route("GET", base_path + "residence", [mgr, board](const httplib::Request& req, httplib::Response& res) {
     const Query q(req, {"species", "threshold", "clock", "confidence", "censoring", "bins"});
     auto session = mgr->get(req.matches[1]);
     const SessionSeries s = copy_series(*session);
@@ -170,13 +187,13 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
     const Censoring censoring = censoring_of(q);
     const int bins = static_cast<int>(q.integer("bins", 20, 1, 100000));
     require_samples(*session, s, 2, "residence");
-    json j = analyse("residence",
+    json j = analyse(*board, *session, "residence",
                      [&] { return residence_json(s.series, pick, confidence, censoring, bins); });
     j["id"] = session->id();
     send_json(res, 200, j);
   });
 
-  route("GET", base_path + "spectrum", [mgr](const httplib::Request& req, httplib::Response& res) {
+  route("GET", base_path + "spectrum", [mgr, board](const httplib::Request& req, httplib::Response& res) {
     const Query q(req, {"species", "threshold", "clock", "segment", "overlap", "window", "seed",
                         "confidence", "censoring"});
     auto session = mgr->get(req.matches[1]);
@@ -200,12 +217,12 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
     r.censoring = censoring_of(q);
     r.deterministic = session->model() == SessionModel::kMeanField;
     require_samples(*session, s, 16, "spectrum");
-    json j = analyse("spectrum", [&] { return spectrum_json(s.series, pick, r); });
+    json j = analyse(*board, *session, "spectrum", [&] { return spectrum_json(s.series, pick, r); });
     j["id"] = session->id();
     send_json(res, 200, j);
   });
 
-  route("GET", base_path + "regime", [mgr](const httplib::Request& req, httplib::Response& res) {
+  route("GET", base_path + "regime", [mgr, board](const httplib::Request& req, httplib::Response& res) {
     const Query q(req, {"species", "threshold", "clock", "discard", "segments"});
     auto session = mgr->get(req.matches[1]);
     const SessionSeries s = copy_series(*session);
@@ -217,13 +234,13 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
     // classify_regime needs 32 samples after the discard.
     const auto need = static_cast<std::size_t>(std::ceil(32.0 / (1.0 - o.discard) - 1e-9));
     require_samples(*session, s, need, "regime");
-    json j = analyse("regime", [&] { return regime_json(s.series, pick, o); });
+    json j = analyse(*board, *session, "regime", [&] { return regime_json(s.series, pick, o); });
     j["id"] = session->id();
     j["model"] = to_string(s.layout.model);
     send_json(res, 200, j);
   });
 
-  route("GET", base_path + "velocity", [mgr](const httplib::Request& req, httplib::Response& res) {
+  route("GET", base_path + "velocity", [mgr, board](const httplib::Request& req, httplib::Response& res) {
     const Query q(req, {"min_count"});
     const double min_count = q.real(
         "min_count", 5.0, [](double x) { return x >= 0.0; }, "a number >= 0");
@@ -242,6 +259,8 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
     json fits = json::array();
     const json& vx = obs.at("vx");
     const std::vector<std::string> names = obs.at("species").get<std::vector<std::string>>();
+    // The fits and their jackknife refits are the analysis' work.
+    analyse(*board, *session, "velocity", [&] {
     for (std::size_t c = 0; c < vx.size(); ++c) {
       for (std::size_t m = 0; m < vx[c].size(); ++m) {
         json one = {{"compartment", c + 1},
@@ -260,11 +279,13 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
         fits.push_back(one);
       }
     }
+    return json();
+    });
     j["fits"] = fits;
     send_json(res, 200, j);
   });
 
-  route("GET", base_path + "profiles", [mgr](const httplib::Request& req, httplib::Response& res) {
+  route("GET", base_path + "profiles", [mgr, board](const httplib::Request& req, httplib::Response& res) {
     const Query q(req, {"above", "reference"});
     auto session = mgr->get(req.matches[1]);
     const json config = session->describe()["config"];
@@ -336,7 +357,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
     send_json(res, 200, j);
   });
 
-  route("GET", base_path + "energy", [mgr](const httplib::Request& req, httplib::Response& res) {
+  route("GET", base_path + "energy", [mgr, board](const httplib::Request& req, httplib::Response& res) {
     const Query q(req, {});
     auto session = mgr->get(req.matches[1]);
     if (session->model() != SessionModel::kEdmd) {
@@ -356,7 +377,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions) {
                               std::to_string(w.closed) + " windows, " + std::to_string(w.split) +
                               " with the heavy grains split evenly): run it longer");
     }
-    const json bins = analyse("energy", [&] {
+    const json bins = analyse(*board, *session, "energy", [&] {
       json list = json::array();
       for (const KTBin& b : bin_by_light_count(w.full, w.m1, w.m2, w.r, KTConvention::kPrinted)) {
         list.push_back(kt_bin_json(b, per_collision_balance(b, w.m1, w.m2, w.r)));

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/http/routes.h"
+#include "server/http/analysis_tasks.h"
 #include "server/http/api_errors.h"
 #include "server/http/connection_guard.h"
 #include "server/http/http_query.h"
@@ -85,6 +86,7 @@ struct HttpServer::Impl {
   std::unique_ptr<SessionManager> sessions;
   std::unique_ptr<PhaseJobs> phases;
   std::unique_ptr<RenderWorker> renderer;
+  std::unique_ptr<AnalysisTasks> analyses;
   httplib::Server http;
   int port = -1;
   std::atomic<int> streams{0};
@@ -193,7 +195,7 @@ void HttpServer::Impl::install_routes() {
                           stream(session, from, every, res);
                         }};
   install_session_routes(add, context);
-  install_analysis_routes(add, *sessions);
+  install_analysis_routes(add, *sessions, *analyses);
   install_phase_routes(add, *phases);
 }
 
@@ -293,6 +295,7 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   s.sessions =
       std::make_unique<SessionManager>(*s.presets, s.options.max_sessions, s.options.data_dir);
   s.renderer = std::make_unique<RenderWorker>();
+  s.analyses = std::make_unique<AnalysisTasks>(s.options.analysis_seconds);
   s.phases = std::make_unique<PhaseJobs>(*s.presets);
 
   s.sessions->set_limits(static_cast<std::uint64_t>(s.options.max_samples), s.options.max_disks,
@@ -431,6 +434,9 @@ void HttpServer::listen() { impl_->http.listen_after_bind(); }
 void HttpServer::stop() {
   if (!impl_) return;
   impl_->stopping = true;
+  // Analyses in progress end at their next checkpoint (a 503), so that no
+  // HTTP thread holds up the stop.
+  if (impl_->analyses) impl_->analyses->cancel_all();
   if (impl_->http.is_running()) impl_->http.stop();
 }
 

@@ -4,7 +4,7 @@
 //   http_server.cpp      the table, the listener, the static files, the SSE stream
 //   meta_routes.cpp      /api/health, /api/openapi.json, /api/presets
 //   session_routes.cpp   /api/sessions and /api/sessions/{id}/...
-//   analysis_routes.cpp  /api/sessions/{id}/analysis/...
+//   analysis_routes.cpp  /api/sessions/{id}/analysis/..., /api/analyses
 //   phase_routes.cpp     /api/phase-diagrams
 #pragma once
 
@@ -18,6 +18,7 @@
 
 namespace gran {
 
+class AnalysisTasks;
 class SessionManager;
 class PhaseJobs;
 class PresetStore;
@@ -52,9 +53,11 @@ void install_session_routes(const AddRoute& route, SessionRoutes context);
 /// The analyses of a session. Each handler copies the session's samples
 /// (under the session's lock) or its observables (one copy made by the worker
 /// between chunks) and computes on the HTTP thread: an analysis never runs
-/// on, nor holds up, the simulation's worker thread. `sessions` must outlive
-/// the routes.
-void install_analysis_routes(const AddRoute& route, SessionManager& sessions);
+/// on, nor holds up, the simulation's worker thread; `tasks` bounds each in
+/// time, cancels them when granserve stops and lists them (GET
+/// /api/analyses). `sessions` and `tasks` must outlive the routes.
+void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
+                             AnalysisTasks& tasks);
 
 /// POST/GET /api/phase-diagrams and GET/DELETE /api/phase-diagrams/{id};
 /// `jobs` must outlive the routes.

@@ -32,6 +32,8 @@ struct ServerOptions {
   /// MiB the series of every session take together (runs pause beyond it):
   /// with --max-samples it bounds the server's largest allocation.
   int max_series_mib = 4096;
+  /// Wall seconds one analysis may compute on its HTTP thread (503 beyond).
+  int analysis_seconds = 120;
 };
 
 /// The usage text, listing every flag.

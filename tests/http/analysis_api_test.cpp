@@ -206,10 +206,21 @@ namespace {
 
 using namespace gran_test;
 
+TEST(AnalysisApi, RunningAnalysesAreListedWithTheirLimit) {
+  ServerGuard g;
+  // Nothing computes between requests; the limit is --analysis-seconds.
+  const Reply r = get(g, "/api/analyses");
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_TRUE(r.body["running"].empty());
+  EXPECT_EQ(r.body["limit_seconds"], 120.0);
+  expect_error(get(g, "/api/analyses?x=1"), 400, "x");
+}
+
 TEST(AnalysisApi, OpenApiDocumentNamesEveryAnalysis) {
   ServerGuard g;
   const Reply r = get(g, "/api/openapi.json");
   ASSERT_EQ(r.status, 200);
+  EXPECT_TRUE(r.body["paths"].contains("/api/analyses"));
   for (const char* a : kAnalyses) {
     const std::string p = std::string("/api/sessions/{id}/analysis/") + a;
     ASSERT_TRUE(r.body["paths"].contains(p)) << p;

@@ -641,6 +641,7 @@ TEST(HttpApi, OpenApiDocumentNamesEveryRoute) {
       {"/api/sessions/{id}/snapshot.png", "get"},
       {"/api/sessions/{id}/state", "get"},
       {"/api/openapi.json", "get"},
+      {"/api/analyses", "get"},
   };
   for (const auto& [path, method] : routes) {
     ASSERT_TRUE(paths.contains(path)) << path;
@@ -649,7 +650,7 @@ TEST(HttpApi, OpenApiDocumentNamesEveryRoute) {
   // No documented route that does not exist; the 6 analyses are checked in
   // tests/http/analysis_api_test.cpp, the 2 phase-diagram paths in
   // tests/phase_api_test.cpp.
-  EXPECT_EQ(paths.size(), 15u + 6u + 2u);
+  EXPECT_EQ(paths.size(), 16u + 6u + 2u);
 }
 
 TEST(HttpApi, MalformedInputNeverCrashes) {
