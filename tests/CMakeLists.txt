@@ -53,7 +53,8 @@ gran_add_test(movie_encoder_test render/movie_encoder_test.cpp LIBS gran_render 
 # tested through server/http, as clients use them.
 gran_add_test(checkpoints_test sessions/checkpoints_test.cpp LIBS gran_sessions)
 # server/http (the sessions are tested through it, as clients use them)
-foreach(t http_server http_api http_stream analysis_api phase_api hostile session_persistence)
+foreach(t http_server http_api http_stream analysis_api analysis_tasks phase_api hostile
+          session_persistence)
   gran_add_test(${t}_test http/${t}_test.cpp LIBS gran_http)
 endforeach()
 gran_add_test(movie_api_test http/movie_api_test.cpp LIBS gran_http ${GRAN_TEST_MOVIE})
