@@ -188,7 +188,7 @@ void Session::worker_main() {
     const std::uint64_t budget = budget_;
     // A checkpoint where a run starts (or resumes), and every
     // kCheckpointSeconds of running (checkpoints.h).
-    const bool checkpoint_due = !was_running || checkpoint_wall_ >= kCheckpointSeconds;
+    const bool checkpoint_due = !was_running || checkpoint_wall_ >= checkpoint_seconds_;
     was_running = true;
     in_chunk_ = true;
     lock.unlock();
@@ -559,6 +559,11 @@ void Session::set_series_budget(std::shared_ptr<SeriesBudget> budget) {
   std::lock_guard lock(mu_);
   series_budget_ = budget;
   rows_.set_budget(std::move(budget));
+}
+
+void Session::set_checkpoint_seconds(double seconds) {
+  std::lock_guard lock(mu_);
+  checkpoint_seconds_ = seconds;
 }
 
 bool Session::budget_exceeded_locked() const {

@@ -149,6 +149,9 @@ class Session {
   /// Counts this session's series in the server's `budget` (--max-series-mib):
   /// a run pauses when the budget is used up, and a run cannot start then.
   void set_series_budget(std::shared_ptr<SeriesBudget> budget);
+  /// Worker seconds of running between two periodic checkpoints (default
+  /// kCheckpointSeconds; the tests take them more often).
+  void set_checkpoint_seconds(double seconds);
 
  private:
   Session(std::string id, std::string preset, EngineSpec spec);
@@ -193,6 +196,7 @@ class Session {
   std::vector<LiveChange> changes_;
   CheckpointStore checkpoints_;
   double checkpoint_wall_ = 0.0;  // worker seconds spent running since the last checkpoint
+  double checkpoint_seconds_ = kCheckpointSeconds;
   // Cached from the engine after each chunk (read without the engine).
   double t_ = 0.0, cycle_ = 0.0;
   std::uint64_t events_ = 0;

@@ -113,6 +113,28 @@ TEST(Replay, AReplayedStateEqualsTheSessionsOwnAtThatCycle) {
   EXPECT_EQ(get(g, "/api/sessions/" + id).body["cycle"], 50.0);
 }
 
+TEST(Replay, PeriodicCheckpointsAreReloadedOnTheWay) {
+  ServerGuard g;
+  const std::string id = create(g, json{{"preset", "snapshot"}, {"seed", 5}});
+  auto session = g.server().sessions().get(id);
+  session->set_checkpoint_seconds(0.0);  // one after every chunk of work
+  run_cycles(g, id, 400);
+  const gran::Snapshot own = session->snapshot();
+  const gran::RunRecord record = session->run_record();
+  // A chunk ends at least at every energy window (20 cycles): 20 chunks or
+  // more, so as many checkpoints (thinned to the bound in a slow build), the
+  // start still covered.
+  EXPECT_GE(record.checkpoints.size(), 20u);
+  EXPECT_LE(record.checkpoints.size(), gran::kMaxCheckpoints);
+  EXPECT_EQ(record.first_cycle, 0.0);
+  gran::Replay replay(record, {});
+  for (double c = 0; c < 400; c += 7) replay.at(c);
+  // Reloading at each checkpoint passed (a continuation of the same state)
+  // ends where the session is.
+  EXPECT_GE(replay.loads(), 15);
+  expect_same_state(replay.at(400), own);
+}
+
 TEST(Replay, ALiveChangeWithoutItsCheckpointIsAppliedOnTheWay) {
   ServerGuard g;
   const std::string id = create(g, json{{"preset", "snapshot"}, {"seed", 4}});
