@@ -13,8 +13,26 @@ add_library(gran_http STATIC
   connection_guard.cpp
   server_options.cpp
 )
-# The OpenAPI document, embedded so that /api/openapi.json needs no files.
-file(READ "${PROJECT_SOURCE_DIR}/docs/openapi.json" GRAN_OPENAPI_JSON)
+# The OpenAPI document, embedded so that /api/openapi.json needs no files: as
+# raw-string pieces of about 16 KiB, cut after a line end, that the program
+# joins (one literal beyond 65536 characters is more than C++ promises, and
+# clang's -Wpedantic says so; the document is past that).
+file(READ "${PROJECT_SOURCE_DIR}/docs/openapi.json" GRAN_OPENAPI_REST)
+set(GRAN_OPENAPI_PIECES "")
+while(NOT GRAN_OPENAPI_REST STREQUAL "")
+  string(LENGTH "${GRAN_OPENAPI_REST}" length)
+  set(cut ${length})
+  if(length GREATER 16384)
+    string(SUBSTRING "${GRAN_OPENAPI_REST}" 16384 -1 tail)
+    string(FIND "${tail}" "\n" newline)
+    if(newline GREATER_EQUAL 0)
+      math(EXPR cut "16384 + ${newline} + 1")
+    endif()
+  endif()
+  string(SUBSTRING "${GRAN_OPENAPI_REST}" 0 ${cut} piece)
+  string(SUBSTRING "${GRAN_OPENAPI_REST}" ${cut} -1 GRAN_OPENAPI_REST)
+  string(APPEND GRAN_OPENAPI_PIECES "      R\"gran_openapi(${piece})gran_openapi\",\n")
+endwhile()
 configure_file(openapi_text.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/openapi_text.cpp" @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
   "${PROJECT_SOURCE_DIR}/docs/openapi.json")
