@@ -10,7 +10,6 @@
 #include <optional>
 #include <string>
 #include <thread>
-#include <tuple>
 #include <vector>
 
 #include "server/io/errors.h"
@@ -168,8 +167,14 @@ TEST(Replay, RangesOutsideTheStoredRunAreRefused) {
   const gran::RunRecord record = session->run_record();
   EXPECT_NO_THROW(gran::check_replay_range(record, 0, 5));
   EXPECT_NO_THROW(gran::check_replay_range(record, 2, 2));
-  for (const auto& [from, to, field] : std::vector<std::tuple<double, double, std::string>>{
-           {-1, 5, "from"}, {0, 6, "to"}, {3, 2, "to"}}) {
+  struct Case {
+    double from, to;
+    std::string field;
+  };
+  for (const Case& c : std::vector<Case>{{-1, 5, "from"}, {0, 6, "to"}, {3, 2, "to"}}) {
+    // (Named members, not a structured binding: clang 14 cannot capture one.)
+    const double from = c.from, to = c.to;
+    const std::string& field = c.field;
     SCOPED_TRACE(std::to_string(from) + " to " + std::to_string(to));
     const auto e = domain_error([&] { gran::check_replay_range(record, from, to); });
     ASSERT_TRUE(e);
