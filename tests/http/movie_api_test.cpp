@@ -242,6 +242,22 @@ TEST(Replay, CheckpointsComeBackWithARestoredSession) {
   bad = state.body;
   std::swap(bad["checkpoints"][0], bad["checkpoints"][1]);
   expect_error(post(g, "/api/sessions", json{{"state", bad}}), 400, "state.checkpoints.cycle");
+  bad = state.body;
+  bad["checkpoints"][1]["cycle"] = 15.0;  // not the cycle of its state
+  expect_error(post(g, "/api/sessions", json{{"state", bad}}), 400, "state.checkpoints.engine");
+  bad = state.body;
+  bad["engine"] = bad["checkpoints"][0]["engine"];  // the state at cycle 0: the checkpoint
+  expect_error(post(g, "/api/sessions", json{{"state", bad}}), 400,  // at 10 comes after it
+               "state.checkpoints.cycle");
+  bad = state.body;
+  bad["checkpoints"][0]["config"] = "x";
+  expect_error(post(g, "/api/sessions", json{{"state", bad}}), 400, "state.checkpoints.config");
+  for (const json& odd : {json(5), json::array({3}), json::array({json::object()})}) {
+    bad = state.body;
+    bad["checkpoints"] = odd;
+    const Reply r = post(g, "/api/sessions", json{{"state", bad}});
+    EXPECT_EQ(r.status, 400) << odd.dump() << ": " << r.text.substr(0, 200);
+  }
   // A version 1 document (no checkpoints) still restores.
   json v1 = state.body;
   v1["version"] = 1;
