@@ -64,7 +64,9 @@ void install_session_routes(const AddRoute& route, SessionRoutes context) {
     const json body = parse_json_object(req.body);
     auto session = ctx->sessions.create(body);
     res.set_header("Location", "/api/sessions/" + session->id());
-    send_json(res, 201, session->describe());
+    // 202: accepted, the engine still being built on the session's worker.
+    const json d = session->describe();
+    send_json(res, d["state"] == "building" ? 202 : 201, d);
   });
 
   route("GET", sid, [ctx](const httplib::Request& req, httplib::Response& res) {

@@ -54,6 +54,7 @@ json live_change_json(const LiveChange& c) {
 
 const char* to_string(SessionState state) {
   switch (state) {
+    case SessionState::kBuilding: return "building";
     case SessionState::kIdle: return "idle";
     case SessionState::kRunning: return "running";
     case SessionState::kPaused: return "paused";
@@ -72,6 +73,62 @@ Session::Session(std::string id, std::string preset, EngineSpec spec,
                  std::unique_ptr<SessionEngine> engine)
     : Session(std::move(id), std::move(preset), std::move(spec)) {
   start_worker(std::move(engine));
+}
+
+Session::Session(std::string id, std::string preset, EngineSpec spec, EngineBuilder build)
+    : Session(std::move(id), std::move(preset), std::move(spec)) {
+  {
+    std::lock_guard lock(mu_);
+    state_ = SessionState::kBuilding;
+    config_cache_ = spec_.config;  // as given, until the engine fills in the defaults
+  }
+  worker_ = std::thread([this, build = std::move(build)] {
+    std::unique_ptr<SessionEngine> built;
+    std::exception_ptr failure;
+    std::string why;
+    try {
+      built = build();
+    } catch (const std::exception& e) {
+      failure = std::current_exception();
+      why = e.what();
+    } catch (...) {
+      failure = std::current_exception();
+      why = "unknown error";
+    }
+    {
+      std::lock_guard lock(mu_);
+      if (built) {
+        engine_ = std::move(built);
+        spec_.config = engine_->config();
+        layout_ = engine_->layout();
+        rows_.clear(layout_.width());
+        refresh_cache_locked(*engine_);
+        state_ = SessionState::kIdle;
+      } else {
+        build_error_ = failure;
+        error_ = "building the engine failed: " + why;
+        state_ = SessionState::kFailed;
+      }
+      ++version_;
+    }
+    news_cv_.notify_all();
+    worker_main();
+  });
+}
+
+bool Session::wait_built(std::chrono::milliseconds timeout) const {
+  std::unique_lock lock(mu_);
+  return news_cv_.wait_for(lock, timeout, [&] { return state_ != SessionState::kBuilding; });
+}
+
+std::exception_ptr Session::build_error() const {
+  std::lock_guard lock(mu_);
+  return build_error_;
+}
+
+bool Session::has_engine() const {
+  std::lock_guard lock(mu_);
+  return engine_ != nullptr;
 }
 
 void Session::start_worker(std::unique_ptr<SessionEngine> engine) {
@@ -117,6 +174,11 @@ auto Session::on_worker(Fn fn) -> decltype(fn(std::declval<SessionEngine&>())) {
   // The caches are refreshed before the caller gets the result, so that what
   // it reads next (describe(), status()) already shows the task's effect.
   auto task = std::make_shared<std::packaged_task<R()>>([this, fn] {
+    if (!engine_) {  // the build failed: there is nothing to work on
+      std::lock_guard lock(mu_);
+      throw DomainError(ErrorKind::kConflict, "session " + id_ + " has no engine (" + error_ +
+                                                  "); delete it and create it again");
+    }
     struct Refresh {
       Session* s;
       ~Refresh() {
@@ -163,7 +225,7 @@ void Session::worker_main() {
       lock.unlock();
       for (auto& task : tasks) task();
       lock.lock();
-      refresh_cache_locked(*engine_);
+      if (engine_) refresh_cache_locked(*engine_);
       news_cv_.notify_all();
       continue;
     }
@@ -317,6 +379,10 @@ void Session::run(std::optional<double> cycles) {
   if (state_ == SessionState::kRunning) {
     throw DomainError(ErrorKind::kConflict, "session " + id_ + " is already running; pause it first");
   }
+  if (state_ == SessionState::kBuilding) {
+    throw DomainError(ErrorKind::kConflict, "session " + id_ +
+                                                " is still being built; run it once its state is idle");
+  }
   if (state_ == SessionState::kFailed) {
     throw DomainError(ErrorKind::kConflict, "session " + id_ + " failed (" + error_ + "); reset it first");
   }
@@ -371,6 +437,14 @@ void Session::reset() {
   {
     std::lock_guard lock(mu_);
     if (closing_) throw DomainError(ErrorKind::kNotFound, "session " + id_ + " was deleted");
+    if (state_ == SessionState::kBuilding) {
+      throw DomainError(ErrorKind::kConflict,
+                        "session " + id_ + " is still being built; it is already at t = 0");
+    }
+    if (!engine_) {
+      throw DomainError(ErrorKind::kConflict, "session " + id_ + " has no engine (" + error_ +
+                                                  "); delete it and create it again");
+    }
     state_ = SessionState::kIdle;  // the worker stops after its chunk
     base = spec_;
   }
@@ -413,6 +487,11 @@ json Session::patch_config(const json& patch) {
   {
     std::lock_guard lock(mu_);
     if (closing_) throw DomainError(ErrorKind::kNotFound, "session " + id_ + " was deleted");
+    if (state_ == SessionState::kBuilding) {
+      throw DomainError(ErrorKind::kConflict, "session " + id_ +
+                                                  " is still being built; change its config once "
+                                                  "its state is idle");
+    }
     base = spec_;
     // What is wrong with the patch itself (unknown key, type, range) is a
     // 400 whatever the session's state; only a valid change of a key that

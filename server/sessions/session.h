@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <exception>
 #include <cstdint>
 #include <functional>
 #include <future>
@@ -32,7 +33,9 @@
 
 namespace gran {
 
-enum class SessionState { kIdle, kRunning, kPaused, kFinished, kFailed };
+/// kBuilding: the worker is building the engine (a large system takes
+/// seconds); then kIdle, or kFailed when the build failed.
+enum class SessionState { kBuilding, kIdle, kRunning, kPaused, kFinished, kFailed };
 const char* to_string(SessionState state);
 
 /// The "format" and version of a saved session document (state_document()).
@@ -51,11 +54,19 @@ struct LiveChange {
 /// {"seq", "t", "cycle", "set"}: a change as every body and file shows it.
 nlohmann::json live_change_json(const LiveChange& change);
 
+/// Builds a session's engine, on the session's worker thread.
+using EngineBuilder = std::function<std::unique_ptr<SessionEngine>()>;
+
 class Session {
  public:
   /// Takes ownership of a fresh engine; starts the worker thread.
   Session(std::string id, std::string preset, EngineSpec spec,
           std::unique_ptr<SessionEngine> engine);
+  /// Starts the worker thread, which first calls `build` (the session is
+  /// kBuilding meanwhile, its config the spec's), so that a large system
+  /// is never built on the caller's thread. A build that throws leaves the
+  /// session kFailed with the reason; build_error() rethrows it.
+  Session(std::string id, std::string preset, EngineSpec spec, EngineBuilder build);
   /// Rebuilds a session from state_document(); throws DomainError 400 naming
   /// the bad field. A session that was running comes back paused.
   static std::unique_ptr<Session> restore(std::string id, const nlohmann::json& doc);
@@ -66,6 +77,13 @@ class Session {
 
   const std::string& id() const { return id_; }
   const std::string& preset() const { return preset_; }
+  /// Waits until the session is no longer kBuilding, at most `timeout`;
+  /// true when it is built (or failed to be).
+  bool wait_built(std::chrono::milliseconds timeout) const;
+  /// The exception the build threw (null when it did not, or has not yet).
+  std::exception_ptr build_error() const;
+  /// False while building, and after a failed build: no engine to save.
+  bool has_engine() const;
   SessionModel model() const { return spec_.model; }
   SessionState state() const;
 
@@ -157,6 +175,7 @@ class Session {
   std::thread worker_;
   bool closing_ = false;
   bool in_chunk_ = false;  // the worker is advancing the engine (outside mu_)
+  std::exception_ptr build_error_;  // what the builder threw
 
   SessionState state_ = SessionState::kIdle;
   std::string error_;

@@ -177,9 +177,18 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
       std::string preset;
       EngineSpec spec = resolve_spec(presets_, body, preset);  // errors name top-level keys
       if (spec.model == SessionModel::kEdmd) check_disks(spec.config, max_disks_, "config");
-      std::unique_ptr<SessionEngine> engine;
       try {
-        engine = make_engine(spec);
+        // The document's own checks (keys, types, ranges) answer at once;
+        // the engine is built on the session's worker (a million disks take
+        // seconds). A build done within kBuildWait answers as before, its
+        // errors (e.g. disks that do not fit the box) a 400; a longer one
+        // answers with the session still "building".
+        check_config(spec);
+        session = std::make_shared<Session>(id, preset, spec,
+                                            [spec] { return make_engine(spec); });
+        if (session->wait_built(kBuildWait)) {
+          if (std::exception_ptr failed = session->build_error()) std::rethrow_exception(failed);
+        }
       } catch (const FieldError& e) {
         // Keys inside the merged document are the config's keys.
         const std::string field = "config" + (e.field().empty() ? "" : "." + e.field());
@@ -188,8 +197,6 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
         const std::string field = e.issues().empty() ? "config" : "config." + e.issues()[0].field;
         throw DomainError(ErrorKind::kBadInput, std::string("config: ") + e.what(), field);
       }
-      spec.config = engine->config();
-      session = std::make_shared<Session>(id, preset, spec, std::move(engine));
     }
     {
       std::lock_guard lock(mu_);
@@ -200,7 +207,8 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
     }
     if (!data_dir_.empty()) {
       // Persisted at once: a crash right after a 201 keeps the session and
-      // never gives its id out again.
+      // never gives its id out again. (A session still building is saved by
+      // the autosave once built; its id is kept at once.)
       save(session, std::cerr);
       std::lock_guard lock(persist_mu_);
       save_next_id(std::cerr);
@@ -323,6 +331,8 @@ bool SessionManager::save_locked(const std::shared_ptr<Session>& session, std::o
     const auto it = sessions_.find(session_number(session->id()));
     if (it == sessions_.end() || it->second != session) return true;  // deleted meanwhile
   }
+  // Nothing to save yet, or ever: being built, or its build failed.
+  if (!session->has_engine()) return true;
   try {
     const std::string print = session->fingerprint();
     const std::string text = session->state_document(true).dump();

@@ -11,6 +11,7 @@
 // interval of a run. On a clean stop every session is saved once more.
 #pragma once
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <iosfwd>
@@ -28,6 +29,11 @@
 #include "server/sessions/session.h"
 
 namespace gran {
+
+/// How long create() waits for a new session's engine to be built before it
+/// answers with the session still building (a million disks take seconds;
+/// the presets' systems milliseconds).
+inline constexpr std::chrono::milliseconds kBuildWait{500};
 
 class SessionManager {
  public:

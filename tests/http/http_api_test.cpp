@@ -615,6 +615,43 @@ TEST(HttpApi, DeleteRemovesTheSession) {
   EXPECT_EQ(get(g, "/api/sessions").body["sessions"].size(), 1u);
 }
 
+TEST(HttpApi, AMillionDisksAreBuiltOnTheSessionsWorkerNotTheRequestsThread) {
+  // About 1.4 s to build here (more under a sanitizer): longer than the
+  // 0.5 s create() waits, so the answer is a 202 with the session still
+  // building, and meanwhile the server answers other requests at once.
+  ServerGuard g;
+  const json body = {{"preset", "snapshot"},
+                     {"config",
+                      {{"box", {{"width", 1000}, {"height", 1000}}},
+                       {"species", {{{"count", 500000}}, {{"count", 500000}}}}}}};
+  const auto t0 = std::chrono::steady_clock::now();
+  const Reply r = post(g, "/api/sessions", body);
+  const double answered = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(r.status == 201 || r.status == 202) << r.text;
+  const std::string id = r.body["id"];
+  if (r.status == 202) {
+    EXPECT_EQ(r.body["state"], "building");
+    // The create answered after its 0.5 s wait, not after the build (a
+    // sanitizer build may make the wait itself slower: 5 s of slack).
+    EXPECT_LT(answered, 5.0);
+    const Reply busy = post(g, "/api/sessions/" + id + "/run", json{{"cycles", 1}});
+    if (busy.status == 409) {  // unless the build finished meanwhile
+      EXPECT_NE(busy.body["error"]["message"].get<std::string>().find("being built"),
+                std::string::npos)
+          << busy.text;
+    }
+    EXPECT_EQ(get(g, "/api/health").status, 200);
+  }
+  std::string state;
+  for (int i = 0; i < 1200; ++i) {  // up to 2 minutes
+    state = get(g, "/api/sessions/" + id).body["state"];
+    if (state != "building") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_EQ(state, "idle");
+  EXPECT_EQ(get(g, "/api/sessions/" + id + "/config").body["config"]["species"][0]["count"], 500000);
+}
+
 TEST(HttpApi, OpenApiDocumentNamesEveryRoute) {
   ServerGuard g;
   const Reply r = get(g, "/api/openapi.json");

@@ -587,14 +587,17 @@ function showStatus(info) {
   const p = info.progress;
   const frac = typeof p === 'number' ? p : p?.fraction ?? (p?.done && p?.total ? p.done / p.total : 0);
   const running = st === 'running';
+  // A large system is built on the server for seconds ("building"): nothing
+  // to run or reset yet, and a bar that says it is busy.
+  const building = st === 'building';
   // A run without a cycle count has no fraction (null): an indeterminate bar.
   const unlimited = p !== null && typeof p === 'object' && p.fraction === null;
-  if (running && unlimited) $('st-progress').removeAttribute('value');
+  if ((running && unlimited) || building) $('st-progress').removeAttribute('value');
   else $('st-progress').value = Number.isFinite(frac) ? frac : 0;
   showSeriesSize(info);
-  $('run').disabled = running;
+  $('run').disabled = running || building;
   $('pause').disabled = !running;
-  $('reset').disabled = false;
+  $('reset').disabled = building;
   $('delete').disabled = false;
   snapshot.setRunning(running);
 }
