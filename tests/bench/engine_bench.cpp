@@ -47,6 +47,10 @@ void run_chunks(benchmark::State& state, Simulation& sim, std::uint64_t chunk) {
       benchmark::Counter(sim.cycle() - c0, benchmark::Counter::kIsRate);
   state.counters["bytes_per_disk"] =
       static_cast<double>(sim.memory_bytes()) / sim.config().total_count();
+  // Events per physical collision: the bookkeeping (cell crossings) a
+  // collision costs.
+  const double physical = static_cast<double>(physical_events(sim) - p0);
+  state.counters["events_per_collision"] = physical > 0 ? events / physical : 0.0;
   state.SetItemsProcessed(static_cast<std::int64_t>(events));
 }
 
@@ -60,6 +64,28 @@ void BM_EnginePanels4C(benchmark::State& state) {
   run_chunks(state, sim, 1000000);
 }
 BENCHMARK(BM_EnginePanels4C)->Arg(16)->Arg(0)->ArgName("looks")->Unit(benchmark::kMillisecond);
+
+// Every event-driven preset as a session runs it (a sample per cycle, 16
+// looks per cycle), past 200 cycles of settling: BM_Preset/<name>.
+// Registered at start from the preset directory, so a new preset gets its
+// case.
+void BM_Preset(benchmark::State& state, const std::string& name) {
+  const gran::PresetStore store(gran::default_presets_dir());
+  const gran::SimConfig config = gran::sim_config_from_json(store.load(name));
+  Simulation sim(config, gran::SamplingDef{});
+  sim.advance(200.0 / std::max(config.drive.frequency, 1e-9));
+  run_chunks(state, sim, 200000);
+}
+
+const bool kPresetsRegistered = [] {
+  const gran::PresetStore store(gran::default_presets_dir());
+  for (const std::string& name : store.names()) {
+    if (store.load(name).value("model", "edmd") != "edmd") continue;
+    benchmark::RegisterBenchmark(("BM_Preset/" + name).c_str(), BM_Preset, name)
+        ->Unit(benchmark::kMillisecond);
+  }
+  return true;
+}();
 
 // Elastic periodic disks, no gravity, no barrier, area fraction 0.3.
 void BM_EnginePeriodic(benchmark::State& state) {
