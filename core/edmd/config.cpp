@@ -1,5 +1,6 @@
 #include "core/edmd/config.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/util/format.h"
@@ -224,6 +225,22 @@ std::vector<ConfigIssue> SimConfig::validate() const {
   check.non_negative("initial.temperature", initial.temperature);
   if (initial.temperature >= 0.0) {
     check.within("initial.temperature", initial.temperature, 0.0, 1e15, "erg");
+  }
+
+  if (grid.cell_side != 0.0) {
+    double d_max = 0.0;
+    for (const SpeciesDef& s : species) d_max = std::max(d_max, s.diameter);
+    const double side_max =
+        std::min(box.periodic_x ? box.width / 3.0 : box.width,
+                 box.periodic_z ? box.height / 3.0 : box.height);
+    if (!(std::isfinite(grid.cell_side) && grid.cell_side >= d_max &&
+          grid.cell_side <= side_max)) {
+      check.add("grid.cell_side", shortest(grid.cell_side),
+                "0 (adaptive) or a side in cm from the largest diameter (" + shortest(d_max) +
+                    ") to " + shortest(side_max) + " (the box" +
+                    (box.periodic_x || box.periodic_z ? ", a third of a periodic side" : "") +
+                    ")");
+    }
   }
   return issues;
 }

@@ -106,6 +106,14 @@ struct InitialDef {
   InitialLayout layout = InitialLayout::kRandom;
 };
 
+/// The neighbour grid (core/edmd/cell_grid.h): how large its cells are.
+struct GridDef {
+  /// Cell side, cm. 0 (the default): adaptive, the engine picks it from the
+  /// density the disks see (simulation_impl.h, kCellTargetMates); > 0: this
+  /// side, fixed (at least the largest diameter, at most the box).
+  double cell_side = 0.0;
+};
+
 /// At most this many species (SimConfig::validate).
 inline constexpr std::size_t kMaxSpecies = 16;
 
@@ -124,6 +132,7 @@ struct SimConfig {
   DriveDef drive;
   InitialDef initial;
   std::uint64_t seed = 1;
+  GridDef grid;
 
   /// Every problem with this configuration; empty when it can be run.
   std::vector<ConfigIssue> validate() const;

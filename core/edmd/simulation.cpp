@@ -121,8 +121,13 @@ void Simulation::Impl::build_grid() {
   // mean spacing sqrt(area / N), which balances cell crossings against
   // neighbour scans (measured on panels4-C, docs/performance.md).
   const double lx = cfg.box.width, lz = cfg.box.height;
-  const double s = std::max(2.0 * r_max * kCellSlack,
-                            kCellSpacingFactor * std::sqrt(lx * lz / std::max(1u, sys.size())));
+  // grid.cell_side, or the first guess that check_cell_side() then adapts
+  // to the density the disks see.
+  if (cfg.grid.cell_side > 0.0) cell_side = cfg.grid.cell_side;
+  if (!(cell_side > 0.0)) {
+    cell_side = kCellSpacingFactor * std::sqrt(lx * lz / std::max(1u, sys.size()));
+  }
+  const double s = std::max(2.0 * r_max * kCellSlack, cell_side);
   std::vector<ConfigIssue> issues;
   std::uint32_t nx = std::max<std::uint32_t>(1, static_cast<std::uint32_t>(lx / s));
   nx = std::min<std::uint32_t>(nx, 1u << 15);
@@ -470,12 +475,40 @@ void Simulation::Impl::apply_drive_change() {
   pending_drive = false;
   t_change = kNever;
   // Rebuild the grid (row 0 depends on the stroke) and every prediction.
-  for (std::uint32_t i = 0; i < sys.size(); ++i) sys.advance(i, t);
+  rebuild_grid();
+}
+
+void Simulation::Impl::rebuild_grid() {
+  for (std::uint32_t i = 0; i < sys.size(); ++i) sys.advance(i, t_now);
   build_grid();
   for (std::uint32_t i = 0; i < sys.size(); ++i) {
     grid.insert(i, cell_for(sys.kin[i].x, sys.kin[i].z));
   }
   predict_all();
+}
+
+void Simulation::Impl::check_cell_side() {
+  const std::uint32_t n = sys.size();
+  if (n < 2 || cfg.grid.cell_side > 0.0) return;  // a fixed side was asked for
+  double mates = 0.0;  // sum over disks of the other disks in their cell
+  for (std::uint32_t c = 0; c < grid.cell_count(); ++c) {
+    double k = 0.0;
+    for (std::uint32_t j = grid.head(c); j != CellGrid::kNone; j = grid.next(j)) k += 1.0;
+    mates += k * (k - 1.0);
+  }
+  const double s_min = 2.0 * r_max * kCellSlack;
+  const double s_now = std::max(s_min, cell_side);
+  const double rho = mates / n / (grid.cx() * grid.cz());
+  double s_new = rho > 0.0 ? std::sqrt(kCellTargetMates / rho) : 2.0 * s_now;
+  s_new = std::clamp(s_new, 0.5 * s_now, 2.0 * s_now);
+  // Not beyond the box: a periodic side needs 3 cells (build_grid).
+  const double s_max = std::min(cfg.box.periodic_x ? cfg.box.width / 3.0 : cfg.box.width,
+                                cfg.box.periodic_z ? cfg.box.height / 3.0 : cfg.box.height);
+  s_new = std::max(s_min, std::min(s_new, s_max));
+  if (s_new > s_now * kCellChangeRatio || s_new * kCellChangeRatio < s_now) {
+    cell_side = s_new;
+    rebuild_grid();
+  }
 }
 
 void Simulation::Impl::take_sample(double t) {
@@ -541,6 +574,7 @@ StopReason Simulation::Impl::advance(double t_end, std::uint64_t max_events) {
     if (obs.stale == stale_before) {
       ++n_events;
       ++done;
+      if (n_events % cell_check_events() == 0) check_cell_side();
     }
     if (++stall_count >= stall_window) {
       if (t_now - stall_t < 1e-12) {
@@ -633,6 +667,10 @@ Snapshot Simulation::snapshot() const {
 
 Observables Simulation::observables() const {
   return impl_->obs.result(impl_->t_now, impl_->energy_at(impl_->t_now));
+}
+
+double Simulation::cell_side() const {
+  return std::max(2.0 * impl_->r_max * kCellSlack, impl_->cell_side);
 }
 
 double Simulation::total_energy() const { return impl_->energy_at(impl_->t_now); }

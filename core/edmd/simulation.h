@@ -86,6 +86,9 @@ class Simulation {
   std::uint64_t state_hash() const;
   /// Bytes held by the engine's arrays (particles, grid, queue, observers).
   std::size_t memory_bytes() const;
+  /// The side of the neighbour grid's cells now, cm: adapted during the run
+  /// to the density the disks see (simulation_impl.h, kCellTargetMates).
+  double cell_side() const;
   /// Every violated invariant (core/edmd/invariants.h), empty when all hold.
   std::vector<std::string> check_invariants() const;
 

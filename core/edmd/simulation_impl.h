@@ -28,6 +28,16 @@ inline constexpr double kCellSlack = 1.0 + 1e-9;
 // within the cells' slack (1e-9 diameter): no contact is ever missed.
 inline constexpr double kCellHysteresis = 0.25e-9;
 inline constexpr double kCellSpacingFactor = 0.5;
+// The adaptive cell side (check_cell_side()): every kCellCheckEvents events
+// (at least 64 per disk) the grid measures the density a disk sees around
+// it, rho = (mean number of cellmates) / cell area, and aims at cells
+// holding kCellTargetMates other disks on average, s = sqrt(target / rho):
+// dense clusters at the base get small cells (few pair checks per event),
+// a dilute gas large ones (few crossings). It moves by at most a factor 2
+// per check and only by more than kCellChangeRatio, so that it settles.
+inline constexpr std::uint64_t kCellCheckEvents = 1u << 16;
+inline constexpr double kCellTargetMates = 0.35;
+inline constexpr double kCellChangeRatio = 1.25;
 
 
 struct Simulation::Impl {
@@ -47,6 +57,7 @@ struct Simulation::Impl {
   std::uint32_t barrier_rows = 0;                     // rows r < this may touch a barrier
   double r_max = 0.0;
   double cross_eps = 0.0;  // cell-crossing hysteresis, cm
+  double cell_side = 0.0;  // requested cell side, cm (0: build_grid's first guess)
   double v0 = 1.0;
   double v_elastic_base = 0.0;
 
@@ -76,6 +87,14 @@ struct Simulation::Impl {
   void init(const SimConfig& c, const SamplingDef& s);
   void build_geometry();
   void build_grid();
+  /// Advances every disk to t_now, rebuilds the grid for cell_side and
+  /// re-predicts every event.
+  void rebuild_grid();
+  /// The adaptive cell side: measures, and rebuilds when it pays.
+  void check_cell_side();
+  std::uint64_t cell_check_events() const {
+    return std::max<std::uint64_t>(kCellCheckEvents, 64ull * sys.size());
+  }
   void place_initial();
   void setup_observers();
   void predict_all();

@@ -24,8 +24,9 @@ namespace gran {
 namespace {
 
 // 2: the config gained restitution.base_law and drive.scale; 3: the
-// observers' v_x blocks (1 and 2 still read, without blocks).
-constexpr int kStateVersion = 3;
+// observers' v_x blocks; 4: the grid's adaptive cell side (1 to 3 still
+// read: without blocks, the cell side of the first guess).
+constexpr int kStateVersion = 4;
 
 /// Writes each field to the state file.
 struct Saving {
@@ -44,6 +45,7 @@ struct Saving {
   }
   void flag(bool& v) { w.i64(v ? 1 : 0); }
   void observers(Observers& o) { write_observers(w, o); }
+  int version() const { return kStateVersion; }
 };
 
 /// Reads each field back, in the same order.
@@ -63,6 +65,7 @@ struct Loading {
   }
   void flag(bool& v) { v = r.i64() != 0; }
   void observers(Observers& o) { read_observers(r, o); }
+  int version() const { return r.version(); }
 };
 
 /// FNV-1a over each field's value (the observers through their file text).
@@ -100,6 +103,7 @@ struct Hashing {
     const std::string s = text.str();
     mix(s.data(), s.size());
   }
+  int version() const { return kStateVersion; }
 };
 
 }  // namespace
@@ -132,8 +136,18 @@ void Simulation::Impl::visit_state(Visitor& v) {
   v.key("stall");
   v.u64(stall_count);
   v.f64(stall_t);
+  if (v.version() >= 4) {
+    v.key("grid");
+    v.f64(cell_side);
+  }
   if constexpr (Visitor::kLoading) {
     stall_window = std::max<std::uint64_t>(1000000, 200ull * sys.size());
+    // 0 (a file before version 4): build_grid's first guess, as then.
+    if (!(std::isfinite(cell_side) && cell_side >= 0.0 &&
+          cell_side <= std::max(cfg.box.width, cfg.box.height))) {
+      throw StateError("state file: grid cell side " + shortest(cell_side) +
+                       " is not in [0, the box's larger side]");
+    }
     build_grid();
   }
 

@@ -133,6 +133,7 @@ void write_config(StateWriter& w, const SimConfig& c) {
   w.f64(c.initial.temperature);
   w.i64(static_cast<int>(c.initial.layout));
   w.u64(c.seed);
+  w.f64(c.grid.cell_side);
 }
 
 SimConfig read_config(StateReader& r) {
@@ -178,6 +179,7 @@ SimConfig read_config(StateReader& r) {
   c.initial.temperature = r.f64();
   c.initial.layout = static_cast<InitialLayout>(r.i64());
   c.seed = r.u64();
+  if (r.version() >= 4) c.grid.cell_side = r.f64();  // before: adaptive (0)
   return c;
 }
 

@@ -91,6 +91,11 @@ SimConfig sim_config_from_json(const json& doc) {
     i.finish();
   }
   in.unsigned_integer("seed", c.seed);
+  if (const json* grid = in.get("grid")) {
+    ObjectReader g(*grid, "grid");
+    g.number("cell_side", c.grid.cell_side);
+    g.finish();
+  }
   in.finish();
   throw_if_invalid(c);
   return c;
@@ -127,6 +132,7 @@ json to_json(const SimConfig& c) {
       {"initial",
        {{"temperature", c.initial.temperature}, {"layout", to_string(c.initial.layout)}}},
       {"seed", c.seed},
+      {"grid", {{"cell_side", c.grid.cell_side}}},
   };
 }
 

@@ -6,6 +6,7 @@
 #include "core/edmd/predict.h"
 
 #include <cmath>
+#include <sstream>
 
 namespace gran {
 namespace {
@@ -192,6 +193,86 @@ TEST(Simulation, DriveChangeWaitsForTheMeanHeightAndKeepsTheBaseContinuous) {
   EXPECT_TRUE(sim.check_invariants().empty());
   EXPECT_THROW(sim.set_drive(-1.0, 30.0), ConfigError);
   EXPECT_THROW(sim.set_restitution(1.5), ConfigError);
+}
+
+// The neighbour grid adapts its cell side to the density the disks see:
+// small cells in a dense bed, a steady side in a stationary gas (no
+// oscillation between checks), the same choices in every run of the same
+// config and seed, and across a save and load.
+SimConfig dense_bed_config() {
+  // 90 disks in a 17 cm wide box, gently shaken: a bed a few layers deep
+  // at the base (the snapshot preset's system), in a box 41 cm tall whose
+  // mean spacing would give 1.4 cm cells.
+  SimConfig c;
+  c.species = {{"light", 60, 6.545e-2, 0.5}, {"heavy", 30, 5.236e-1, 0.5}};
+  c.box.width = 17.0;
+  c.box.height = 41.2;
+  c.compartments = 2;
+  c.barrier.height = 6.0;
+  c.drive.amplitude = 0.2;
+  c.drive.scale = 0.6;
+  c.drive.frequency = 47.0;
+  c.seed = 11;
+  return c;
+}
+
+TEST(Simulation, CellSideShrinksInADenseBedAndSettlesInAUniformGas) {
+  Simulation bed(dense_bed_config());
+  const double first = bed.cell_side();
+  EXPECT_NEAR(first, 0.5 * std::sqrt(17.0 * 41.2 / 90), 1e-9);  // the first guess
+  bed.advance(600 / 47.0);
+  // Disks touch in the bed: the cells come down towards the diameter.
+  EXPECT_LT(bed.cell_side(), 0.75 * first);
+  EXPECT_GE(bed.cell_side(), 0.5);  // never below the largest diameter
+  EXPECT_TRUE(bed.check_invariants().empty());
+  // A uniform elastic gas is stationary: once the side has moved to where
+  // the measured cellmates meet the target (near the diameter, hard cores
+  // keep pairs apart, so above the Poisson estimate), it stays, within a
+  // factor 2 of the first guess.
+  Simulation gas(periodic_config(400, 0.05), every_second());
+  const double gas_first = gas.cell_side();
+  gas.advance(kNever, 400000);
+  const double settled = gas.cell_side();
+  gas.advance(kNever, 800000);
+  EXPECT_EQ(gas.cell_side(), settled);
+  EXPECT_GT(settled, 0.5 * gas_first);
+  EXPECT_LT(settled, 2.0 * gas_first);
+  EXPECT_TRUE(gas.check_invariants().empty());
+}
+
+TEST(Simulation, AdaptedCellsGiveTheSameBitsAcrossRunsAndASaveAndLoad) {
+  Simulation a(dense_bed_config()), b(dense_bed_config());
+  a.advance(400 / 47.0);
+  b.advance(400 / 47.0);
+  ASSERT_NE(a.cell_side(), Simulation(dense_bed_config()).cell_side());  // it adapted
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+  std::stringstream saved;
+  a.save(saved);
+  Simulation c = Simulation::load(saved);
+  EXPECT_EQ(c.cell_side(), a.cell_side());
+  EXPECT_EQ(c.state_hash(), a.state_hash());
+  // Past further checks (every 65536 events) the three stay together.
+  a.advance(800 / 47.0);
+  c.advance(800 / 47.0);
+  EXPECT_EQ(c.state_hash(), a.state_hash());
+}
+
+TEST(Simulation, AFixedCellSideIsKeptAndABadOneNamed) {
+  SimConfig c = dense_bed_config();
+  c.grid.cell_side = 2.0;
+  Simulation fixed(c);
+  fixed.advance(400 / 47.0);
+  EXPECT_EQ(fixed.cell_side(), 2.0);  // not adapted
+  EXPECT_TRUE(fixed.check_invariants().empty());
+  for (double bad : {0.3, -1.0, 100.0, std::nan("")}) {
+    c.grid.cell_side = bad;
+    try {
+      Simulation s(c);
+      ADD_FAILURE() << "grid.cell_side = " << bad << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("grid.cell_side"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Simulation, BadConfigNamesTheField) {

@@ -107,8 +107,8 @@ void drop_vx_blocks(std::vector<std::string>& tok) {
   FAIL() << "no v_x blocks before @samples";
 }
 
-TEST(StateIo, ReadsVersionOneAndTwoStates) {
-  for (int version : {1, 2}) {
+TEST(StateIo, ReadsVersionOneTwoAndThreeStates) {
+  for (int version : {1, 2, 3}) {
     for (double base : {1.0, 0.8}) {
       SimConfig c = vibrated();
       c.drive.scale = 1.0;
@@ -122,9 +122,18 @@ TEST(StateIo, ReadsVersionOneAndTwoStates) {
       std::vector<std::string> tok;
       for (std::string t; in >> t;) tok.push_back(t);
       ASSERT_EQ(tok[0], "gransim-state");
-      ASSERT_EQ(tok[1], "3");
+      ASSERT_EQ(tok[1], "4");
       tok[1] = std::to_string(version);
-      drop_vx_blocks(tok);
+      // Version 4 added the grid's cell side: "@grid" and one number, and
+      // the config's grid.cell_side, its last number.
+      const auto grid = std::find(tok.begin(), tok.end(), "@grid");
+      ASSERT_NE(grid, tok.end());
+      tok.erase(grid, grid + 2);
+      const auto config = std::find(tok.begin(), tok.end(), "@config");
+      const auto after = std::find_if(config + 1, tok.end(),
+                                      [](const std::string& t) { return t.rfind('@', 0) == 0; });
+      tok.erase(after - 1);
+      if (version <= 2) drop_vx_blocks(tok);
       if (version == 1) {
         const auto cfg = std::find(tok.begin(), tok.end(), "@config") - tok.begin();
         const std::size_t species = std::stoul(tok[cfg + 1]);
@@ -142,7 +151,7 @@ TEST(StateIo, ReadsVersionOneAndTwoStates) {
       // Everything but the blocks came back: the histograms, and a
       // continuation that is bit for bit the original's.
       EXPECT_EQ(b.observables().vx[0][0].counts, a.observables().vx[0][0].counts);
-      EXPECT_TRUE(b.observables().vx_blocks[0][0].empty());
+      EXPECT_EQ(b.observables().vx_blocks[0][0].empty(), version <= 2);
       EXPECT_FALSE(a.observables().vx_blocks[0][0].empty());
       a.advance(a.time() + 5 / 47.0);
       b.advance(b.time() + 5 / 47.0);
