@@ -40,7 +40,8 @@ endforeach()
 # server/render
 gran_add_test(renderer_test render/renderer_test.cpp LIBS gran_render)
 # server/http (the sessions are tested through it, as clients use them)
-foreach(t http_server http_api http_stream analysis_api analysis_tasks session_build phase_api hostile
+foreach(t http_server http_api http_stream analysis_api analysis_tasks session_build row_store phase_api
+          hostile
           session_persistence)
   gran_add_test(${t}_test http/${t}_test.cpp LIBS gran_http)
 endforeach()

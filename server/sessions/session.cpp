@@ -605,6 +605,12 @@ void Session::set_sample_limit(std::uint64_t max_samples) {
   max_samples_ = max_samples;
 }
 
+void Session::enable_spill(const std::string& dir, std::ostream& log) {
+  std::lock_guard lock(mu_);
+  const std::string why = rows_.enable_spill(dir);
+  if (!why.empty()) log << "granserve: session " << id_ << ": " << why << "; its series stays in memory\n";
+}
+
 void Session::set_series_budget(std::shared_ptr<SeriesBudget> budget) {
   std::lock_guard lock(mu_);
   series_budget_ = budget;

@@ -20,6 +20,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -149,6 +150,10 @@ class Session {
   /// Counts this session's series in the server's `budget` (--max-series-mib):
   /// a run pauses when the budget is used up, and a run cannot start then.
   void set_series_budget(std::shared_ptr<SeriesBudget> budget);
+  /// Spills the series' old rows to disk, in `dir` ("": the temporary dir;
+  /// row_store.h), so that a long run keeps about 33 MB of it in memory.
+  /// Logs to `log` and keeps the rows in memory when no file can be opened.
+  void enable_spill(const std::string& dir, std::ostream& log);
 
  private:
   Session(std::string id, std::string preset, EngineSpec spec);

@@ -203,6 +203,7 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
       --pending_;
       session->set_sample_limit(max_samples_);
       session->set_series_budget(series_budget_);
+      session->enable_spill(spill_dir(), std::cerr);
       sessions_[session_number(id)] = session;
     }
     if (!data_dir_.empty()) {
@@ -309,6 +310,7 @@ int SessionManager::restore_all(std::ostream& log) {
       const std::string print = session->fingerprint();
       session->set_sample_limit(max_samples_);
       session->set_series_budget(series_budget_);
+      session->enable_spill(spill_dir(), std::cerr);
       sessions_[session_number(id)] = std::move(session);
       next_number_ = std::max(next_number_, session_number(id) + 1);
       saved_fingerprint_[id] = print;

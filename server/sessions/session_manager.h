@@ -92,6 +92,8 @@ class SessionManager {
   const PresetStore& presets_;
   const int max_sessions_;
   const std::string data_dir_;
+  /// Where sessions spill old samples: the data dir, else the temporary dir.
+  const std::string& spill_dir() const { return data_dir_; }
   mutable std::mutex mu_;
   std::map<std::uint64_t, std::shared_ptr<Session>> sessions_;  // by number: creation order
   std::uint64_t next_number_ = 1;
