@@ -11,6 +11,7 @@
 // interval of a run. On a clean stop every session is saved once more.
 #pragma once
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <iosfwd>
@@ -28,6 +29,11 @@
 #include "server/sessions/session.h"
 
 namespace gran {
+
+/// How long create() waits for a new session's engine to be built before it
+/// answers with the session still building (a million disks take seconds;
+/// the presets' systems milliseconds).
+inline constexpr std::chrono::milliseconds kBuildWait{500};
 
 class SessionManager {
  public:
@@ -86,6 +92,8 @@ class SessionManager {
   const PresetStore& presets_;
   const int max_sessions_;
   const std::string data_dir_;
+  /// Where sessions spill old samples: the data dir, else the temporary dir.
+  const std::string& spill_dir() const { return data_dir_; }
   mutable std::mutex mu_;
   std::map<std::uint64_t, std::shared_ptr<Session>> sessions_;  // by number: creation order
   std::uint64_t next_number_ = 1;
