@@ -161,9 +161,14 @@ function plotVelocity(v) {
     series,
     axes: [{ label: 'v_x / v_x^rms' }, { label: 'v_rms P(v_x)', values: logTicks }],
   }, uPlot.join(tables));
+  // The errors respect the correlation between looks (a block jackknife):
+  // say so, and when the run is still too short for them to be more than a
+  // lower bound.
+  const method = fits.find((f) => f.fit.error_method)?.fit.error_method;
   note('velocity', fits.map((f) => `${f.name} ${f.role}: λ = ${fmt(f.fit.lambda)} ± ` +
     `${fmt(f.fit.errors.lambda, 2)}, β = ${fmt(f.fit.beta)}`).join('; ') +
-    ` (full = compartment ${v.full_compartment})`, 'plotted');
+    ` (full = compartment ${v.full_compartment})` + (method ? `. Errors: ${method}` : ''),
+  'plotted');
 }
 
 function plotProfiles(p) {
