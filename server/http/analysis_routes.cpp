@@ -285,7 +285,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
     send_json(res, 200, j);
   });
 
-  route("GET", base_path + "profiles", [mgr, board](const httplib::Request& req, httplib::Response& res) {
+  route("GET", base_path + "profiles", [mgr](const httplib::Request& req, httplib::Response& res) {
     const Query q(req, {"above", "reference"});
     auto session = mgr->get(req.matches[1]);
     const json config = session->describe()["config"];

@@ -53,13 +53,9 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::int64_t kMaxRowsPerResponse = 100000;
-/// The largest sample index a query may name (since, Last-Event-ID).
-constexpr std::int64_t kMaxIndex = INT64_MAX;
 constexpr std::uint64_t kRowsPerStreamWrite = 512;
 constexpr auto kStreamPoll = std::chrono::milliseconds(250);
 constexpr auto kStreamKeepalive = std::chrono::seconds(15);
-constexpr auto kRenderTimeout = std::chrono::seconds(30);
 
 void send_error(httplib::Response& res) {
   const auto [status, body] = current_exception_to_error();
