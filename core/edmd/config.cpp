@@ -112,6 +112,11 @@ double SimConfig::cutoff_velocity() const {
   return std::sqrt(gravity * mean_diameter());
 }
 
+double SimConfig::max_cell_side() const {
+  return std::min(box.periodic_x ? box.width / 3.0 : box.width,
+                  box.periodic_z ? box.height / 3.0 : box.height);
+}
+
 std::vector<ConfigIssue> SimConfig::validate() const {
   std::vector<ConfigIssue> issues;
   Checker check(issues);
@@ -230,9 +235,7 @@ std::vector<ConfigIssue> SimConfig::validate() const {
   if (grid.cell_side != 0.0) {
     double d_max = 0.0;
     for (const SpeciesDef& s : species) d_max = std::max(d_max, s.diameter);
-    const double side_max =
-        std::min(box.periodic_x ? box.width / 3.0 : box.width,
-                 box.periodic_z ? box.height / 3.0 : box.height);
+    const double side_max = max_cell_side();
     if (!(std::isfinite(grid.cell_side) && grid.cell_side >= d_max &&
           grid.cell_side <= side_max)) {
       check.add("grid.cell_side", shortest(grid.cell_side),

@@ -142,6 +142,9 @@ struct SimConfig {
   double mean_diameter() const;
   /// The cutoff velocity v0 of alpha(Vn): restitution.v0, or sqrt(g sigma).
   double cutoff_velocity() const;
+  /// The largest cell side of the neighbour grid: the box, a third of a
+  /// periodic side (a periodic direction needs 3 cells), cm.
+  double max_cell_side() const;
 };
 
 }  // namespace gran

@@ -501,10 +501,7 @@ void Simulation::Impl::check_cell_side() {
   const double rho = mates / n / (grid.cx() * grid.cz());
   double s_new = rho > 0.0 ? std::sqrt(kCellTargetMates / rho) : 2.0 * s_now;
   s_new = std::clamp(s_new, 0.5 * s_now, 2.0 * s_now);
-  // Not beyond the box: a periodic side needs 3 cells (build_grid).
-  const double s_max = std::min(cfg.box.periodic_x ? cfg.box.width / 3.0 : cfg.box.width,
-                                cfg.box.periodic_z ? cfg.box.height / 3.0 : cfg.box.height);
-  s_new = std::max(s_min, std::min(s_new, s_max));
+  s_new = std::max(s_min, std::min(s_new, cfg.max_cell_side()));
   if (s_new > s_now * kCellChangeRatio || s_new * kCellChangeRatio < s_now) {
     cell_side = s_new;
     rebuild_grid();

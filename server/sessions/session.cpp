@@ -99,11 +99,8 @@ Session::Session(std::string id, std::string preset, EngineSpec spec, EngineBuil
     {
       std::lock_guard lock(mu_);
       if (built) {
-        engine_ = std::move(built);
-        spec_.config = engine_->config();
-        layout_ = engine_->layout();
-        rows_.clear(layout_.width());
-        refresh_cache_locked(*engine_);
+        spec_.config = built->config();
+        install_engine_locked(std::move(built));
         state_ = SessionState::kIdle;
       } else {
         build_error_ = failure;
@@ -132,13 +129,22 @@ bool Session::has_engine() const {
   return engine_ != nullptr;
 }
 
+void Session::install_engine_locked(std::unique_ptr<SessionEngine> engine) {
+  engine_ = std::move(engine);
+  layout_ = engine_->layout();
+  if (rows_.size() == 0) rows_.clear(layout_.width());
+  refresh_cache_locked(*engine_);
+}
+
+DomainError Session::no_engine_locked() const {
+  return DomainError(ErrorKind::kConflict, "session " + id_ + " has no engine (" + error_ +
+                                               "); delete it and create it again");
+}
+
 void Session::start_worker(std::unique_ptr<SessionEngine> engine) {
   {
     std::lock_guard lock(mu_);
-    engine_ = std::move(engine);
-    layout_ = engine_->layout();
-    if (rows_.size() == 0) rows_.clear(layout_.width());
-    refresh_cache_locked(*engine_);
+    install_engine_locked(std::move(engine));
   }
   worker_ = std::thread([this] { worker_main(); });
 }
@@ -177,8 +183,7 @@ auto Session::on_worker(Fn fn) -> decltype(fn(std::declval<SessionEngine&>())) {
   auto task = std::make_shared<std::packaged_task<R()>>([this, fn] {
     if (!engine_) {  // the build failed: there is nothing to work on
       std::lock_guard lock(mu_);
-      throw DomainError(ErrorKind::kConflict, "session " + id_ + " has no engine (" + error_ +
-                                                  "); delete it and create it again");
+      throw no_engine_locked();
     }
     struct Refresh {
       Session* s;
@@ -461,10 +466,7 @@ void Session::reset() {
       throw DomainError(ErrorKind::kConflict,
                         "session " + id_ + " is still being built; it is already at t = 0");
     }
-    if (!engine_) {
-      throw DomainError(ErrorKind::kConflict, "session " + id_ + " has no engine (" + error_ +
-                                                  "); delete it and create it again");
-    }
+    if (!engine_) throw no_engine_locked();
     state_ = SessionState::kIdle;  // the worker stops after its chunk
     base = spec_;
   }

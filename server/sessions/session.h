@@ -31,6 +31,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/edmd/snapshot.h"
+#include "server/io/errors.h"
 #include "server/sessions/checkpoints.h"
 #include "server/sessions/row_store.h"
 #include "server/sessions/sample_series.h"
@@ -179,6 +180,11 @@ class Session {
  private:
   Session(std::string id, std::string preset, EngineSpec spec);
   void start_worker(std::unique_ptr<SessionEngine> engine);
+  /// Makes `engine` the session's: layout, an empty series of its width
+  /// (unless restored rows are there), the caches.
+  void install_engine_locked(std::unique_ptr<SessionEngine> engine);
+  /// The 409 of a session whose build failed, for calls that need its engine.
+  DomainError no_engine_locked() const;
   void worker_main();
   /// Runs `fn(engine)` on the worker thread and returns its result.
   template <class Fn>
