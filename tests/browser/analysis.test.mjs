@@ -28,17 +28,27 @@ after(async () => {
 });
 
 test('the page plots the analyses of a session', { timeout: 180000 }, async (t) => {
-  // panels4-B: a symmetric gas at the default drive, whose heavy fraction
-  // crosses the 60 % threshold often: complete residence times in 200 cycles.
+  // panels4-B at the default drive: the heavy fraction crosses the 60 %
+  // threshold now and then (one to four switches per 1000 cycles, by seed).
+  // The run goes on in chunks of 200 cycles until the residence analysis has
+  // a complete stay to plot (at most 10000 cycles, ~1 s of simulation), so that the
+  // test does not hang on one trajectory's luck.
   const created = await call('POST', '/api/sessions', { preset: 'panels4-B', sample_every: 0.25 });
   assert.equal(created.status, 201, JSON.stringify(created.body));
   const id = created.body.id;
-  assert.equal((await call('POST', `/api/sessions/${id}/run`, { cycles: 200 })).status, 200);
-  for (let i = 0; i < 600; i++) {
-    const s = await call('GET', `/api/sessions/${id}`);
-    if (s.body.state !== 'running') break;
-    await new Promise((r) => setTimeout(r, 100));
+  let cycles = 0;
+  for (let chunk = 0; chunk < 50; chunk++) {
+    assert.equal((await call('POST', `/api/sessions/${id}/run`, { cycles: 200 })).status, 200);
+    cycles += 200;
+    for (let i = 0; i < 600; i++) {
+      const s = await call('GET', `/api/sessions/${id}`);
+      if (s.body.state !== 'running') break;
+      await new Promise((r) => setTimeout(r, 100));
+    }
+    const r = await call('GET', `/api/sessions/${id}/analysis/residence?threshold=0.6`);
+    if (r.status === 200 && r.body.times.length >= 1) break;  // a complete stay
   }
+  t.diagnostic(`panels4-B ran ${cycles} cycles`);
 
   const browser = await launchBrowser({ width: 1400, height: 1400 });
   const { context } = browser;
@@ -70,15 +80,15 @@ test('the page plots the analyses of a session', { timeout: 180000 }, async (t) 
     }
     // The residence analysis' stays are marked on the occupation chart.
     const stays = (await call('GET', `/api/sessions/${id}/analysis/residence?threshold=0.6`)).body.intervals;
-    assert.ok(stays.length >= 2, `panels4-B at 0.6 switches in 200 cycles: ${stays.length} stays`);
+    assert.ok(stays.length >= 2, `panels4-B at 0.6 after ${cycles} cycles: ${stays.length} stays`);
     await page.waitForFunction((n) => document.getElementById('chart').dataset.stays === String(n),
       stays.length);
-    // 200 cycles make 10 energy windows of 20 cycles: dK against N~ is plotted.
+    // 200 cycles or more make 10 energy windows or more: dK against N~ is plotted.
     await page.waitForFunction(() => document.getElementById('an-energy').dataset.state !== 'empty');
     const energyNote = await page.textContent('#an-energy .an-note');
     assert.equal(await page.getAttribute('#an-energy', 'data-state'), 'plotted', energyNote);
     assert.ok(await page.$('#an-energy canvas'), 'energy: no canvas');
-    assert.match(energyNote, /windows of 20 cycles/);
+    assert.match(energyNote, /windows of \d+ cycles/);
     await page.waitForFunction(() => /Regime: /.test(document.getElementById('an-status').textContent));
     assert.match(await page.textContent('#an-status'), /symmetric|bistable|asymmetric|oscillating/);
 
