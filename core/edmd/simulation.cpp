@@ -113,6 +113,7 @@ void Simulation::Impl::build_geometry() {
     barriers.push_back(b);
   }
   ev.assign(n, Event{});
+  ev_pair.assign(n, BestPair{});
   base_vb.assign(n, 0.0);
 }
 
@@ -208,58 +209,79 @@ void Simulation::Impl::predict_all() {
 
 // -------------------------------------------------------------- predictions
 
-void Simulation::Impl::predict(std::uint32_t i) {
+void Simulation::Impl::predict(std::uint32_t i) { predict_scan(i, EventKind::kNone); }
+
+void Simulation::Impl::predict_after_crossing(std::uint32_t i, EventKind crossing) {
+  const BestPair& p = ev_pair[i];
+  if (p.j == BestPair::kUnknown || (p.j != BestPair::kNone && sys.counter[p.j] != p.counter)) {
+    predict(i);  // the best pair is stale or unknown: the next one is not known
+  } else {
+    predict_scan(i, crossing);
+  }
+}
+
+void Simulation::Impl::predict_scan(std::uint32_t i, EventKind crossing) {
   const Kinematics k = sys.state_at(i, t_now);
   const double r = sys.radius(i);
   const double g = sys.g;
   const std::uint32_t cell = grid.cell_of(i);
   const std::uint32_t col = grid.column(cell), row = grid.row(cell);
   Event best;
-  auto consider = [&](double dt, EventKind kind, std::uint32_t j, std::uint32_t counter) {
+  auto consider = [&](double dt, EventKind kind) {
     const double te = t_now + dt;
     if (te < best.time) {
       best.time = te;
       best.kind = kind;
-      best.j = j;
-      best.counter = counter;
+      best.j = 0;
+      best.counter = 0;
     }
   };
 
-  // Cell crossings.
   // Cell crossings, each boundary moved out by the hysteresis cross_eps.
   if (k.vx > 0.0) {
     const double b = grid.right(col);
-    if (b != INFINITY) consider(line_x(k.x, k.vx, b + cross_eps), EventKind::kCellRight, 0, 0);
+    if (b != INFINITY) consider(line_x(k.x, k.vx, b + cross_eps), EventKind::kCellRight);
   } else if (k.vx < 0.0) {
     const double b = grid.left(col);
-    if (b != -INFINITY) consider(line_x(k.x, k.vx, b - cross_eps), EventKind::kCellLeft, 0, 0);
+    if (b != -INFINITY) consider(line_x(k.x, k.vx, b - cross_eps), EventKind::kCellLeft);
   }
   {
     const double top = grid.top(row);
     if (top != INFINITY) {
-      consider(level_z(k.z, k.vz, g, top + cross_eps, +1), EventKind::kCellUp, 0, 0);
+      consider(level_z(k.z, k.vz, g, top + cross_eps, +1), EventKind::kCellUp);
     }
     const double bot = grid.bottom(row);
     if (bot != -INFINITY) {
-      consider(level_z(k.z, k.vz, g, bot - cross_eps, -1), EventKind::kCellDown, 0, 0);
+      consider(level_z(k.z, k.vz, g, bot - cross_eps, -1), EventKind::kCellDown);
     }
   }
   // Walls.
   if (!cfg.box.periodic_x) {
-    if (col == 0 && k.vx < 0.0) consider(line_x(k.x, k.vx, r), EventKind::kWallLeft, 0, 0);
+    if (col == 0 && k.vx < 0.0) consider(line_x(k.x, k.vx, r), EventKind::kWallLeft);
     if (col + 1 == grid.nx() && k.vx > 0.0) {
-      consider(line_x(k.x, k.vx, cfg.box.width - r), EventKind::kWallRight, 0, 0);
+      consider(line_x(k.x, k.vx, cfg.box.width - r), EventKind::kWallRight);
     }
   }
   if (!cfg.box.periodic_z && grid.top(row) + cross_eps > cfg.box.height - r) {
-    consider(level_z(k.z, k.vz, g, cfg.box.height - r, +1), EventKind::kWallTop, 0, 0);
+    consider(level_z(k.z, k.vz, g, cfg.box.height - r, +1), EventKind::kWallTop);
   }
-  // Neighbours in the 3 x 3 cells (periodic images by cell offset).
-  for (int dr = -1; dr <= 1; ++dr) {
+  // Neighbours (periodic images by cell offset): all 3 x 3 cells, or after
+  // a crossing only the row or column of cells that came into reach, the
+  // best pair of the cells left behind and kept being still valid.
+  BestPair pair;
+  int dr_lo = -1, dr_hi = 1, dc_lo = -1, dc_hi = 1;
+  switch (crossing) {
+    case EventKind::kCellRight: dc_lo = dc_hi = 1; pair = ev_pair[i]; break;
+    case EventKind::kCellLeft: dc_lo = dc_hi = -1; pair = ev_pair[i]; break;
+    case EventKind::kCellUp: dr_lo = dr_hi = 1; pair = ev_pair[i]; break;
+    case EventKind::kCellDown: dr_lo = dr_hi = -1; pair = ev_pair[i]; break;
+    default: break;
+  }
+  for (int dr = dr_lo; dr <= dr_hi; ++dr) {
     int rr = 0, wrap_z = 0;
     if (!grid.neighbour_row(row, dr, rr, wrap_z)) continue;
     const double shift_z = wrap_z * cfg.box.height;
-    for (int dc = -1; dc <= 1; ++dc) {
+    for (int dc = dc_lo; dc <= dc_hi; ++dc) {
       int cc = 0, wrap_x = 0;
       if (!grid.neighbour_column(col, dc, cc, wrap_x)) continue;
       const double shift_x = wrap_x * cfg.box.width;
@@ -269,9 +291,17 @@ void Simulation::Impl::predict(std::uint32_t i) {
         const Kinematics o = sys.state_at(j, t_now);
         const double dt = disk_disk(o.x + shift_x - k.x, o.z + shift_z - k.z, o.vx - k.vx,
                                     o.vz - k.vz, r + sys.radius(j));
-        consider(dt, EventKind::kDiskDisk, j, sys.counter[j]);
+        const double te = t_now + dt;
+        if (te < pair.time) pair = {te, j, sys.counter[j]};
       }
     }
+  }
+  ev_pair[i] = pair;
+  if (pair.time < best.time) {
+    best.time = pair.time;
+    best.kind = EventKind::kDiskDisk;
+    best.j = pair.j;
+    best.counter = pair.counter;
   }
   // Barriers (cells near one only), with the best time so far as horizon.
   if (row < barrier_rows && col_bar_hi[col] > col_bar_lo[col]) {
@@ -279,7 +309,10 @@ void Simulation::Impl::predict(std::uint32_t i) {
       const BarrierHit hit =
           disk_barrier(k.x, k.z, k.vx, k.vz, g, r, barriers[b], best.time - t_now);
       if (hit.part != BarrierPart::kNone && t_now + hit.dt < best.time) {
-        consider(hit.dt, EventKind::kBarrier, b, 0);
+        best.time = t_now + hit.dt;
+        best.kind = EventKind::kBarrier;
+        best.j = b;
+        best.counter = 0;
         best.part = static_cast<std::uint8_t>(hit.part);
       }
     }
@@ -292,6 +325,7 @@ void Simulation::Impl::predict(std::uint32_t i) {
       best.kind = EventKind::kBase;
       best.j = 0;
       best.counter = 0;
+      best.part = 0;
       base_vb[i] = c.vb;
     }
   }
@@ -376,7 +410,7 @@ inline bool Simulation::Impl::on_cell_crossing(std::uint32_t i, const Event& e) 
   }
   grid.move(i, grid.cell_index(col, row));
   ++obs.event_counts[static_cast<int>(e.kind)];
-  predict(i);
+  predict_after_crossing(i, e.kind);
   return true;
 }
 
@@ -690,7 +724,8 @@ std::size_t Simulation::memory_bytes() const {
                         o.hist_v_out.capacity() + o.hist_com.capacity()) +
       sizeof(std::uint64_t) * o.collisions.capacity();
   return sizeof(Impl) + m.sys.memory_bytes() + m.grid.memory_bytes() + m.queue.memory_bytes() +
-         m.ev.capacity() * sizeof(Event) + m.base_vb.capacity() * sizeof(double) +
+         m.ev.capacity() * sizeof(Event) + m.ev_pair.capacity() * sizeof(Impl::BestPair) +
+         m.base_vb.capacity() * sizeof(double) +
          m.col_bar_lo.capacity() * 4 + obs_bytes;
 }
 

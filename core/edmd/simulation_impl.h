@@ -48,6 +48,19 @@ struct Simulation::Impl {
   CellGrid grid;
   EventQueue queue;
   std::vector<Event> ev;      // ev[i]: disk i's earliest event
+  // ev_pair[i]: the earliest disk-disk event among the pairs disk i scanned
+  // since its last full prediction, with the partner's counter. A cell
+  // crossing does not change a trajectory, so this best pair stays valid
+  // while the partner's counter is unchanged, and the crossing scans only
+  // the cells that came into reach (predict_after_crossing()).
+  struct BestPair {
+    static constexpr std::uint32_t kNone = 0xffffffffu;     ///< no pair meets
+    static constexpr std::uint32_t kUnknown = 0xfffffffeu;  ///< a state before version 5
+    double time = kNever;
+    std::uint32_t j = kNone;
+    std::uint32_t counter = 0;
+  };
+  std::vector<BestPair> ev_pair;
   std::vector<double> base_vb;  // base velocity of disk i's predicted base contact
 
   BaseMotion base;
@@ -115,7 +128,13 @@ struct Simulation::Impl {
   }
 
   // --------------------------------------------------------- event loop
+  /// Every candidate of disk i: crossings, walls, the 3 x 3 cells' disks,
+  /// barriers, base.
   void predict(std::uint32_t i);
+  /// After a cell crossing: the kept best pair, or all when it is stale.
+  void predict_after_crossing(std::uint32_t i, EventKind crossing);
+  /// crossing kNone: all; a crossing kind: the new row or column only.
+  void predict_scan(std::uint32_t i, EventKind crossing);
   void process(std::uint32_t i);
   bool on_disk_disk(std::uint32_t i, const Event& e);
   bool on_cell_crossing(std::uint32_t i, const Event& e);

@@ -25,8 +25,10 @@ namespace {
 
 // 2: the config gained restitution.base_law and drive.scale; 3: the
 // observers' v_x blocks; 4: the grid's adaptive cell side (1 to 3 still
-// read: without blocks, the cell side of the first guess).
-constexpr int kStateVersion = 4;
+// read: without blocks, the cell side of the first guess); 5: each disk's
+// best pair kept across cell crossings (before: not known, a full scan at
+// the next crossing).
+constexpr int kStateVersion = 5;
 
 /// Writes each field to the state file.
 struct Saving {
@@ -187,6 +189,15 @@ void Simulation::Impl::visit_state(Visitor& v) {
     v.u64(e.kind);
     v.u64(e.part);
     v.f64(base_vb[i]);
+    BestPair& p = ev_pair[i];
+    if (v.version() >= 5) {
+      v.f64(p.time);
+      v.u64(p.j);
+      v.u64(p.counter);
+    } else if constexpr (Visitor::kLoading) {
+      p = BestPair{};
+      p.j = BestPair::kUnknown;
+    }
   }
   if constexpr (Visitor::kLoading) {
     validate_loaded();
@@ -355,6 +366,19 @@ void Simulation::Impl::validate_loaded() const {
       bad(disk + "barrier " + std::to_string(e.j) + " part " + std::to_string(e.part));
     }
     if (!finite(base_vb[i])) bad(disk + "base velocity not finite");
+    const BestPair& p = ev_pair[i];
+    if (p.j != BestPair::kUnknown) {
+      const bool none = p.j == BestPair::kNone;
+      if (!none && (p.j >= n || p.j == i)) {
+        bad(disk + "best pair's partner " + std::to_string(p.j) + ", allowed 0.." +
+            std::to_string(n - 1) + " other than itself, or " + std::to_string(BestPair::kNone) +
+            " (none)");
+      }
+      if (none ? p.time != kNever : !(finite(p.time) && p.time >= e.time)) {
+        bad(disk + "best pair's time " + shortest(p.time) +
+            (none ? " without a partner" : " before its event or not finite"));
+      }
+    }
   }
   for (std::size_t a = 0; a < cfg.species.size(); ++a) {
     if (per_species[a] != cfg.species[a].count) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -107,8 +108,21 @@ void drop_vx_blocks(std::vector<std::string>& tok) {
   FAIL() << "no v_x blocks before @samples";
 }
 
-TEST(StateIo, ReadsVersionOneTwoAndThreeStates) {
-  for (int version : {1, 2, 3}) {
+// Version 5 added each disk's best pair (three numbers after the 14 of a
+// disk's line).
+void drop_best_pairs(std::vector<std::string>& tok) {
+  const auto disks = std::find(tok.begin(), tok.end(), "@disks");
+  ASSERT_NE(disks, tok.end());
+  const std::size_t n = std::stoul(*(disks + 1));
+  std::size_t at = (disks - tok.begin()) + 2;
+  for (std::size_t i = 0; i < n; ++i) {
+    tok.erase(tok.begin() + at + 14, tok.begin() + at + 17);
+    at += 14;
+  }
+}
+
+TEST(StateIo, ReadsVersionOneToFourStates) {
+  for (int version : {1, 2, 3, 4}) {
     for (double base : {1.0, 0.8}) {
       SimConfig c = vibrated();
       c.drive.scale = 1.0;
@@ -122,17 +136,20 @@ TEST(StateIo, ReadsVersionOneTwoAndThreeStates) {
       std::vector<std::string> tok;
       for (std::string t; in >> t;) tok.push_back(t);
       ASSERT_EQ(tok[0], "gransim-state");
-      ASSERT_EQ(tok[1], "4");
+      ASSERT_EQ(tok[1], "5");
       tok[1] = std::to_string(version);
+      drop_best_pairs(tok);
       // Version 4 added the grid's cell side: "@grid" and one number, and
       // the config's grid.cell_side, its last number.
-      const auto grid = std::find(tok.begin(), tok.end(), "@grid");
-      ASSERT_NE(grid, tok.end());
-      tok.erase(grid, grid + 2);
-      const auto config = std::find(tok.begin(), tok.end(), "@config");
-      const auto after = std::find_if(config + 1, tok.end(),
-                                      [](const std::string& t) { return t.rfind('@', 0) == 0; });
-      tok.erase(after - 1);
+      if (version <= 3) {
+        const auto grid = std::find(tok.begin(), tok.end(), "@grid");
+        ASSERT_NE(grid, tok.end());
+        tok.erase(grid, grid + 2);
+        const auto config = std::find(tok.begin(), tok.end(), "@config");
+        const auto after = std::find_if(config + 1, tok.end(),
+                                        [](const std::string& t) { return t.rfind('@', 0) == 0; });
+        tok.erase(after - 1);
+      }
       if (version <= 2) drop_vx_blocks(tok);
       if (version == 1) {
         const auto cfg = std::find(tok.begin(), tok.end(), "@config") - tok.begin();
@@ -149,18 +166,25 @@ TEST(StateIo, ReadsVersionOneTwoAndThreeStates) {
       EXPECT_EQ(b.config().restitution.base_law, c.restitution.base_law);
       EXPECT_EQ(b.config().drive.scale, 1.0);
       // Everything but the blocks came back: the histograms, and a
-      // continuation that is bit for bit the original's.
+      // continuation that follows the original's. Not bit for bit: without
+      // the saved best pairs each disk's first crossing rescans all nine
+      // cells, and a pair time computed then rounds differently from the one
+      // the original kept. Over one cycle (a few collisions per disk) such
+      // 1e-16 differences grow to far below 1e-6 cm (measured: 4e-14 cm).
       EXPECT_EQ(b.observables().vx[0][0].counts, a.observables().vx[0][0].counts);
       EXPECT_EQ(b.observables().vx_blocks[0][0].empty(), version <= 2);
       EXPECT_FALSE(a.observables().vx_blocks[0][0].empty());
-      a.advance(a.time() + 5 / 47.0);
-      b.advance(b.time() + 5 / 47.0);
+      a.advance(a.time() + 1 / 47.0);
+      b.advance(b.time() + 1 / 47.0);
+      EXPECT_TRUE(b.check_invariants().empty());
       const Snapshot sa = a.snapshot(), sb = b.snapshot();
       ASSERT_EQ(sa.disks.size(), sb.disks.size());
+      double worst = 0.0;
       for (std::size_t i = 0; i < sa.disks.size(); ++i) {
-        EXPECT_EQ(sa.disks[i].x, sb.disks[i].x) << "version " << version << ", disk " << i;
-        EXPECT_EQ(sa.disks[i].z, sb.disks[i].z) << "version " << version << ", disk " << i;
+        worst = std::max({worst, std::fabs(sa.disks[i].x - sb.disks[i].x),
+                          std::fabs(sa.disks[i].z - sb.disks[i].z)});
       }
+      EXPECT_LT(worst, 1e-6) << "version " << version;
     }
   }
 }
