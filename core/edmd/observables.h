@@ -1,8 +1,9 @@
 // What the observers accumulate during a run, copied out as plain data.
 // Owned by the engine (issue 3). Time averages (profiles, histograms,
-// temperatures) come from regular sampling: `SamplingDef::averages_per_sample`
-// evenly spaced looks per occupation-sample interval (16 by default, i.e. 16
-// per driving period), so every phase of the drive is seen. The collision
+// temperatures) are exact integrals along every free flight, in units of
+// looks (`SamplingDef::averages_per_sample` per occupation-sample interval,
+// 16 by default), or, in look mode, that many evenly spaced looks, so that
+// every phase of the drive is seen (core/edmd/observers.h). The collision
 // counts, energies, wall fluxes and the pressure are exact tallies over
 // events (the kinetic part of the pressure is an exact time integral).
 #pragma once
@@ -43,7 +44,10 @@ struct WallFlux {
 
 struct Observables {
   double duration = 0.0;  ///< s of accumulation (since t = 0)
-  std::uint64_t samples = 0;  ///< looks taken for the time averages
+  /// Looks behind the time averages: taken (look mode), or the equivalent
+  /// number of the exact integrals (exact mode: the integral of the look
+  /// rate over time, not a whole number).
+  double samples = 0.0;
   /// collisions[compartment][a][b], a <= b used, counts of disk-disk events;
   /// the compartment is the one holding the contact point.
   std::vector<std::vector<std::vector<std::uint64_t>>> collisions;

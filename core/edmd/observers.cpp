@@ -127,6 +127,255 @@ void Observers::look(const System& sys, double t) {
   if (vx_block_looks > 0 && samples % vx_block_looks == 0) mark_vx_block();
 }
 
+// ------------------------------------------------------- exact averages
+
+namespace {
+// floor() as a long for the lattice indices below: without SSE4.1 std::floor
+// is a call into libm, which made the exact averages cost more than the
+// looks on the dense presets. |u| stays far below 2^62 here (positions and
+// velocities over bin sizes).
+inline long floor_long(double u) {
+  const long j = static_cast<long>(u);
+  return u < static_cast<double>(j) ? j - 1 : j;
+}
+
+// Calls f(j, y_a, y_b) for each cell [lo + j step, lo + (j + 1) step) of the
+// lattice that the monotone path from y0 to y1 passes, with the ends of the
+// part of the path inside it, in path order. inv = 1 / step.
+template <class F>
+inline void walk_lattice(double y0, double y1, double lo, double step, double inv, F&& f) {
+  const long j0 = floor_long((y0 - lo) * inv);
+  const long j1 = floor_long((y1 - lo) * inv);
+  double ya = y0;
+  if (j1 > j0) {
+    for (long j = j0; j < j1; ++j) {
+      const double e = lo + (j + 1) * step;
+      f(j, ya, e);
+      ya = e;
+    }
+  } else {
+    for (long j = j0; j > j1; --j) {
+      const double e = lo + j * step;
+      f(j, ya, e);
+      ya = e;
+    }
+  }
+  f(j1, ya, y1);
+}
+}  // namespace
+
+void Observers::begin_exact(const System& sys, double t, double looks_per_second) {
+  exact = true;
+  weight = looks_per_second;
+  looks_before = 0.0;
+  weight_since = t;
+  t_acc.assign(sys.size(), t);
+  mass_total = 0.0;
+  for (std::uint32_t i = 0; i < sys.size(); ++i) mass_total += sys.mass(i);
+  com_exact = !lay.periodic_x && mass_total > 0.0;
+  com_t = t;
+  flush(sys, t);
+}
+
+void Observers::set_weight(const System& sys, double t, double looks_per_second) {
+  if (!exact) return;
+  flush(sys, t);
+  looks_before = looks_at(t);
+  weight_since = t;
+  weight = looks_per_second;
+}
+
+void Observers::flush(const System& sys, double t) {
+  for (std::uint32_t i = 0; i < sys.size(); ++i) integrate_to(sys, i, t);
+  sync_com(sys, t);
+}
+
+void Observers::sync_com(const System& sys, double t) {
+  if (!exact || !com_exact) return;
+  advance_com(t);
+  double mx = 0.0, mv = 0.0;
+  for (std::uint32_t i = 0; i < sys.size(); ++i) {
+    const Kinematics k = sys.state_at(i, t);
+    mx += sys.mass(i) * k.x;
+    mv += sys.mass(i) * k.vx;
+  }
+  com_mx = mx;
+  com_mv = mv;
+}
+
+void Observers::tick(const System& sys, double t) {
+  if (!exact) {
+    look(sys, t);
+    return;
+  }
+  ++samples;
+  if (vx_block_looks > 0 && samples % vx_block_looks == 0) {
+    flush(sys, t);
+    mark_vx_block();
+  }
+}
+
+void Observers::advance_com(double t) {
+  const double d = t - com_t;
+  if (!(d > 0.0)) return;
+  const double x0 = com_mx / mass_total, v = com_mv / mass_total;
+  const double x1 = x0 + v * d;
+  const double w = weight;
+  const double step = lay.box_width / lay.x_bins, inv = lay.x_bins / lay.box_width;
+  const long n = static_cast<long>(lay.x_bins);
+  auto add = [&](long j, double dt) {
+    if (j < 0) {
+      com_under += w * dt;
+    } else if (j >= n) {
+      com_over += w * dt;
+    } else {
+      hist_com[j] += w * dt;
+    }
+  };
+  if (v == 0.0 || x0 == x1) {
+    add(floor_long(x0 * inv), d);
+  } else {
+    walk_lattice(x0, x1, 0.0, step, inv, [&](long j, double a, double b) { add(j, (b - a) / v); });
+  }
+  com_mx += com_mv * d;
+  com_t = t;
+}
+
+void Observers::integrate_to(const System& sys, std::uint32_t i, double t) {
+  const double t0 = t_acc[i];
+  const double d = t - t0;
+  if (!(d > 0.0)) return;
+  t_acc[i] = t;
+  const Kinematics k = sys.state_at(i, t0);
+  const std::uint32_t sp = sys.species[i];
+  const double m = sys.mass(i), g = sys.g;
+  const std::uint32_t comps = lay.compartments;
+  if (comps == 1) {
+    integrate_piece(0, sp, m, k.vx, k.z, k.vz, d, g);
+    return;
+  }
+  // Pieces in one compartment each: x moves in a straight line.
+  auto comp_of = [&](long j) -> std::uint32_t {
+    if (lay.periodic_x) {
+      const long c = j % static_cast<long>(comps);
+      return static_cast<std::uint32_t>(c < 0 ? c + comps : c);
+    }
+    return static_cast<std::uint32_t>(std::clamp<long>(j, 0, comps - 1));
+  };
+  const double step = lay.box_width / comps, inv = comps / lay.box_width;
+  const double x1 = k.x + k.vx * d;
+  const long j0 = floor_long(k.x * inv);
+  if (k.vx == 0.0 || j0 == floor_long(x1 * inv)) {  // in one compartment all along
+    integrate_piece(comp_of(j0), sp, m, k.vx, k.z, k.vz, d, g);
+    return;
+  }
+  walk_lattice(k.x, x1, 0.0, step, inv, [&](long j, double a, double b) {
+    const double ta = std::clamp((a - k.x) / k.vx, 0.0, d);
+    const double tb = std::clamp((b - k.x) / k.vx, 0.0, d);
+    if (tb > ta) {
+      const double vz = k.vz - g * ta;
+      const double z = k.z + (k.vz - 0.5 * g * ta) * ta;
+      integrate_piece(comp_of(j), sp, m, k.vx, z, vz, tb - ta, g);
+    }
+  });
+}
+
+void Observers::integrate_piece(std::uint32_t c, std::uint32_t sp, double m, double vx, double z0,
+                                double vz0, double d, double g) {
+  const double w = weight;
+  const std::size_t s = lay.species;
+  const double vz1 = vz0 - g * d;
+  // <v_z^2> over the piece: the integral of (vz0 - g t)^2 dt.
+  const double i2 = g > 0.0 ? (vz0 * vz0 * vz0 - vz1 * vz1 * vz1) / (3.0 * g) : vz0 * vz0 * d;
+  n_species[sp] += w * d;
+  ke_species[sp] += w * 0.5 * m * (vx * vx * d + i2);
+
+  // Velocity histograms: v_x is constant, v_z falls through its bins at g.
+  const std::size_t hs = c * s + sp;
+  const long nv = static_cast<long>(lay.v_bins);
+  const double vstep = 2.0 * lay.v_max / lay.v_bins, vinv = lay.v_bins / (2.0 * lay.v_max);
+  {
+    const long bx = floor_long((vx + lay.v_max) * vinv);
+    if (bx < 0) {
+      hist_v_out[hs * 4 + 0] += w * d;
+    } else if (bx >= nv) {
+      hist_v_out[hs * 4 + 1] += w * d;
+    } else {
+      hist_vx[hs * lay.v_bins + bx] += w * d;
+    }
+  }
+  auto add_vz = [&](long j, double dt) {
+    if (j < 0) {
+      hist_v_out[hs * 4 + 2] += w * dt;
+    } else if (j >= nv) {
+      hist_v_out[hs * 4 + 3] += w * dt;
+    } else {
+      hist_vz[hs * lay.v_bins + j] += w * dt;
+    }
+  };
+  if (g > 0.0 && vz1 != vz0) {
+    walk_lattice(vz0, vz1, -lay.v_max, vstep, vinv,
+                 [&](long j, double a, double b) { add_vz(j, (a - b) / g); });
+  } else {
+    add_vz(floor_long((vz0 + lay.v_max) * vinv), d);
+  }
+
+  // Height profiles: the time in each bin and the kinetic energy integral
+  // there, on the rising and the falling part of the parabola apart.
+  const long nz = static_cast<long>(lay.z_bins);
+  const double zinv = 1.0 / lay.z_bin;
+  auto add_z = [&](long j, double dt, double vz2_integral) {
+    if (lay.periodic_z) {
+      j %= nz;
+      if (j < 0) j += nz;
+    } else if (j < 0 || j >= nz) {
+      return;
+    }
+    const double ke = w * 0.5 * m * (vx * vx * dt + vz2_integral);
+    const std::size_t whole = sp * lay.z_bins + j;
+    const std::size_t part = ((c + 1) * s + sp) * lay.z_bins + j;
+    prof_n[whole] += w * dt;
+    prof_ke[whole] += ke;
+    prof_n[part] += w * dt;
+    prof_ke[part] += ke;
+  };
+  if (!(g > 0.0)) {  // a straight line
+    const double z1 = z0 + vz0 * d;
+    if (vz0 == 0.0 || z1 == z0) {
+      add_z(floor_long((z0 - lay.z_lo) * zinv), d, vz0 * vz0 * d);
+    } else {
+      walk_lattice(z0, z1, lay.z_lo, lay.z_bin, zinv, [&](long j, double a, double b) {
+        const double dt = (b - a) / vz0;
+        add_z(j, dt, vz0 * vz0 * dt);
+      });
+    }
+    return;
+  }
+  // One monotone part from (za, va) to velocity vb: v(z)^2 = va^2 - 2 g (z - za).
+  auto part = [&](double za, double va, double vb) {
+    const double zb = za + (va * va - vb * vb) / (2.0 * g);
+    const double sign = (va > 0.0 || (va == 0.0 && vb > 0.0)) ? 1.0 : -1.0;
+    const double e = va * va + 2.0 * g * za;
+    double v_prev = va;
+    walk_lattice(za, zb, lay.z_lo, lay.z_bin, zinv, [&](long j, double, double b) {
+      // The velocity where the path leaves this bin: at the end, vb itself.
+      const double v_end = b == zb ? vb : sign * std::sqrt(std::max(0.0, e - 2.0 * g * b));
+      const double dt = (v_prev - v_end) / g;
+      if (dt > 0.0) {
+        add_z(j, dt, (v_prev * v_prev * v_prev - v_end * v_end * v_end) / (3.0 * g));
+      }
+      v_prev = v_end;
+    });
+  };
+  if (vz0 > 0.0 && vz1 < 0.0) {  // over the apex
+    const double z_apex = z0 + vz0 * vz0 / (2.0 * g);
+    part(z0, vz0, 0.0);
+    part(z_apex, 0.0, vz1);
+  } else {
+    part(z0, vz0, vz1);
+  }
+}
+
 void Observers::mark_vx_block() {
   const std::size_t hists = static_cast<std::size_t>(lay.compartments) * lay.species;
   for (std::size_t h = 0; h < hists; ++h) {
@@ -148,11 +397,22 @@ void Observers::mark_vx_block() {
   vx_block_looks *= 2;
 }
 
-Observables Observers::result(double t_now, double energy_now) const {
+Observables Observers::result(const System& sys, double t_now, double energy_now) const {
+  if (exact) {
+    // The flights still under way, integrated up to now on a copy.
+    Observers now = *this;
+    for (std::uint32_t i = 0; i < sys.size(); ++i) now.integrate_to(sys, i, t_now);
+    if (now.com_exact) now.advance_com(t_now);
+    return now.result_of(t_now, energy_now, looks_at(t_now));
+  }
+  return result_of(t_now, energy_now, static_cast<double>(samples));
+}
+
+Observables Observers::result_of(double t_now, double energy_now, double looks) const {
   Observables o;
   const std::size_t s = lay.species, k = lay.compartments;
   o.duration = t_now;
-  o.samples = samples;
+  o.samples = looks;
   o.collisions.assign(k, std::vector<std::vector<std::uint64_t>>(s, std::vector<std::uint64_t>(s)));
   for (std::size_t c = 0; c < k; ++c) {
     for (std::size_t a = 0; a < s; ++a) {
@@ -188,7 +448,7 @@ Observables Observers::result(double t_now, double energy_now) const {
     for (std::uint32_t b = 0; b < lay.z_bins; ++b) p.z[b] = lay.z_lo + (b + 0.5) * lay.z_bin;
     p.density.assign(s, std::vector<double>(lay.z_bins, 0.0));
     p.temperature.assign(s, std::vector<double>(lay.z_bins, 0.0));
-    const double norm = samples > 0 ? 1.0 / (samples * lay.z_bin * width) : 0.0;
+    const double norm = looks > 0 ? 1.0 / (looks * lay.z_bin * width) : 0.0;
     for (std::size_t a = 0; a < s; ++a) {
       for (std::uint32_t b = 0; b < lay.z_bins; ++b) {
         const std::size_t idx = (part * s + a) * lay.z_bins + b;

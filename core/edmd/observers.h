@@ -1,9 +1,22 @@
 // Observers fed by the event loop: exact tallies at events (collision counts
 // M_mn per compartment, base collisions, energy injected and dissipated,
 // momentum delivered to each wall, collisional virial, exact time integral of
-// the kinetic energy) and regular looks at the whole system for the time
-// averages (profiles n_mu(z), T_mu(z), velocity histograms, centre-of-mass
-// histogram, species temperatures).
+// the kinetic energy) and the time averages (profiles n_mu(z), T_mu(z),
+// velocity histograms, centre-of-mass histogram, species temperatures).
+//
+// Time averages, two ways (SamplingDef::averages):
+// - exact (the default): each free flight is integrated along its parabola
+//   when an event ends it. A parabola spends a computable time in each
+//   height bin (one square root per bin edge it crosses), v_z falls linearly
+//   through the v_z bins, v_x is constant, and the centre of mass moves in a
+//   straight line between velocity changes. Nothing is done between events
+//   and nothing is sampled: the averages are the exact time integrals, in
+//   units of "looks" (the integral of weight dt, weight = looks per second
+//   of the look clock), so that counts, blocks and normalisations read as
+//   those of the looks.
+// - looks: a look at the whole system at regular phases of the look clock
+//   (averages_per_sample per sample interval). Kept as the checked
+//   alternative (tests/edmd/exact_averages_test.cpp).
 //
 // Pressure (2D, fully periodic systems, force per unit length): the virial
 // theorem for impulsive forces, with K = N k T in 2D,
@@ -36,6 +49,8 @@ struct ObserverLayout {
   std::uint32_t v_bins = 200;
   std::uint32_t x_bins = 200;  ///< centre-of-mass histogram on [0, Lx)
   bool pressure = false;   ///< fully periodic: accumulate the virial
+  bool periodic_x = false;
+  bool periodic_z = false;  ///< then z_bins * z_bin == box_height
 };
 
 inline constexpr int kEventKinds = static_cast<int>(EventKind::kCellUp) + 1;
@@ -67,8 +82,8 @@ struct Observers {
   std::uint64_t event_counts[kEventKinds] = {};
   std::uint64_t stale = 0;
 
-  // ---- regular looks
-  std::uint64_t samples = 0;
+  // ---- time averages (looks or exact)
+  std::uint64_t samples = 0;  ///< ticks of the look clock (looks taken, in look mode)
   std::vector<double> ke_species;   ///< [species] sum over looks of sum m v^2/2
   std::vector<double> n_species;    ///< [species] sum over looks of counts
   std::vector<double> prof_n;       ///< [comp + 1][species][bin]; comp 0 = whole box
@@ -89,8 +104,49 @@ struct Observers {
     return static_cast<std::size_t>(lay.compartments) * lay.species * (lay.v_bins + 2);
   }
 
+  // ---- exact time averages (exact == true)
+  bool exact = false;
+  double weight = 0.0;         ///< looks per second of the look clock, now
+  double looks_before = 0.0;   ///< integral of weight dt up to weight_since
+  double weight_since = 0.0;   ///< s
+  std::vector<double> t_acc;   ///< [disk] time up to which its flight is integrated
+  double com_t = 0.0;          ///< centre of mass integrated up to here, s
+  double com_mx = 0.0;         ///< sum m x at com_t
+  double com_mv = 0.0;         ///< sum m v_x
+  double mass_total = 0.0;
+  bool com_exact = false;      ///< false in a periodic_x box (no centre of mass)
+
   /// Sizes every array for `layout`, zeroes every tally.
   void setup(const ObserverLayout& layout);
+  /// Exact mode from time t at `looks_per_second`: every flight starts at t.
+  void begin_exact(const System& sys, double t, double looks_per_second);
+  /// The equivalent number of looks up to time t (exact mode).
+  double looks_at(double t) const { return looks_before + weight * (t - weight_since); }
+
+  /// Exact mode: disk i's flight ends at t (before its velocity changes).
+  void flight_end(const System& sys, std::uint32_t i, double t) {
+    if (!exact) return;
+    integrate_to(sys, i, t);
+    if (com_exact) {
+      advance_com(t);
+      com_mv -= sys.mass(i) * sys.kin[i].vx;
+    }
+  }
+  /// Exact mode: disk i's new flight starts (after its velocity changed).
+  void flight_start(const System& sys, std::uint32_t i) {
+    if (exact && com_exact) com_mv += sys.mass(i) * sys.kin[i].vx;
+  }
+  /// Exact mode: every flight integrated up to t; the centre of mass
+  /// recomputed from the disks (no drift of its running sums).
+  void flush(const System& sys, double t);
+  /// Exact mode: the centre of mass integrated up to t, its running sums
+  /// recomputed from the disks (called at every occupation sample).
+  void sync_com(const System& sys, double t);
+  /// Exact mode: the look clock's rate changes at t (a drive change).
+  void set_weight(const System& sys, double t, double looks_per_second);
+  /// A tick of the look clock: a look in look mode; in exact mode only the
+  /// v_x block marks need the flights flushed.
+  void tick(const System& sys, double t);
 
   std::uint32_t compartment_of(double x) const {
     const double u = x * lay.compartments / lay.box_width;
@@ -124,9 +180,16 @@ struct Observers {
   void look(const System& sys, double t);
 
   /// The accumulated observables at time t_now, with the current total energy.
-  Observables result(double t_now, double energy_now) const;
+  Observables result(const System& sys, double t_now, double energy_now) const;
 
  private:
+  void integrate_to(const System& sys, std::uint32_t i, double t);
+  /// One flight piece of species sp in compartment c: from (z0, vz0) for d s.
+  void integrate_piece(std::uint32_t c, std::uint32_t sp, double m, double vx, double z0,
+                       double vz0, double d, double g);
+  void advance_com(double t);
+  /// result() with `looks` (the number, or the equivalent number) of looks.
+  Observables result_of(double t_now, double energy_now, double looks) const;
   /// Appends the current v_x histograms as a mark, merging blocks when full.
   void mark_vx_block();
 };

@@ -83,6 +83,9 @@ void Simulation::Impl::init(const SimConfig& c, const SamplingDef& s) {
   setup_observers();
   obs.energy_initial = energy_at(0.0);
   obs.k_now = kinetic_at(0.0);
+  if (sampling.averages == SamplingDef::Averages::kExact && sampling.averages_per_sample > 0) {
+    obs.begin_exact(sys, 0.0, looks_per_second());
+  }
   stall_window = std::max<std::uint64_t>(1000000, 200ull * sys.size());
   set_sample_clocks();
   predict_all();
@@ -194,6 +197,13 @@ void Simulation::Impl::setup_observers() {
   lay.z_bins = std::max<std::uint32_t>(
       1, static_cast<std::uint32_t>(std::ceil((cfg.box.height - lay.z_lo) / sigma)));
   lay.z_bins = std::min<std::uint32_t>(lay.z_bins, 10000);
+  lay.periodic_x = cfg.box.periodic_x;
+  lay.periodic_z = cfg.box.periodic_z;
+  if (lay.periodic_z) {  // bins that tile the period: an exact flight wraps onto them
+    lay.z_bins = std::clamp<std::uint32_t>(
+        static_cast<std::uint32_t>(std::lround(cfg.box.height / sigma)), 1, 10000);
+    lay.z_bin = cfg.box.height / lay.z_bins;
+  }
   double m_min = sys.species_props[0].mass;
   for (const SpeciesProps& p : sys.species_props) m_min = std::min(m_min, p.mass);
   const double v_thermal = std::sqrt(std::max(cfg.initial.temperature, 0.0) / m_min);
@@ -201,6 +211,10 @@ void Simulation::Impl::setup_observers() {
                         8.0 * base.max_speed(), 1e-6});
   lay.pressure = cfg.box.periodic_x && cfg.box.periodic_z;
   obs.setup(lay);
+  // Sized here for a state being loaded; begin_exact() starts them.
+  if (sampling.averages == SamplingDef::Averages::kExact && sampling.averages_per_sample > 0) {
+    obs.t_acc.assign(sys.size(), 0.0);
+  }
 }
 
 void Simulation::Impl::predict_all() {
@@ -347,6 +361,8 @@ inline bool Simulation::Impl::on_disk_disk(std::uint32_t i, const Event& e) {
     predict(i);
     return true;
   }
+  obs.flight_end(sys, i, t);
+  obs.flight_end(sys, j, t);
   sys.advance(i, t);
   sys.advance(j, t);
   Kinematics& a = sys.kin[i];
@@ -363,6 +379,8 @@ inline bool Simulation::Impl::on_disk_disk(std::uint32_t i, const Event& e) {
   const double mi = sys.mass(i), mj = sys.mass(j);
   const double vix = a.vx, viz = a.vz;
   const double lost = collide_disks(cfg.restitution, v0, mi, mj, dx, dz, a.vx, a.vz, b.vx, b.vz);
+  obs.flight_start(sys, i);
+  obs.flight_start(sys, j);
   ++sys.counter[i];
   ++sys.counter[j];
   ++obs.event_counts[static_cast<int>(EventKind::kDiskDisk)];
@@ -416,25 +434,30 @@ inline bool Simulation::Impl::on_cell_crossing(std::uint32_t i, const Event& e) 
 
 inline bool Simulation::Impl::on_side_wall(std::uint32_t i, const Event& e) {
   const double t = e.time;
+  obs.flight_end(sys, i, t);
   sys.advance(i, t);
   Kinematics& k = sys.kin[i];
   obs.dp_left += e.kind == EventKind::kWallLeft ? 2.0 * sys.mass(i) * std::fabs(k.vx) : 0.0;
   obs.dp_right += e.kind == EventKind::kWallRight ? 2.0 * sys.mass(i) * std::fabs(k.vx) : 0.0;
   reflect_wall(k.vx);
+  obs.flight_start(sys, i);
   return false;
 }
 
 inline bool Simulation::Impl::on_top_wall(std::uint32_t i, const Event& e) {
   const double t = e.time;
+  obs.flight_end(sys, i, t);
   sys.advance(i, t);
   Kinematics& k = sys.kin[i];
   obs.dp_top += 2.0 * sys.mass(i) * std::fabs(k.vz);
   reflect_wall(k.vz);
+  obs.flight_start(sys, i);
   return false;
 }
 
 inline bool Simulation::Impl::on_base(std::uint32_t i, const Event& e) {
   const double t = e.time;
+  obs.flight_end(sys, i, t);
   sys.advance(i, t);
   Kinematics& k = sys.kin[i];
   const double vb = base_vb[i];
@@ -445,14 +468,17 @@ inline bool Simulation::Impl::on_base(std::uint32_t i, const Event& e) {
   const BaseEnergy be = collide_base(sys.mass(i), vb, e_base, k.vz);
   obs.on_base(be.injected, be.dissipated, sys.mass(i) * std::fabs(k.vz - vz_old));
   if (obs.lay.pressure) obs.on_kinetic_change(t, be.injected - be.dissipated);
+  obs.flight_start(sys, i);
   return false;
 }
 
 inline bool Simulation::Impl::on_barrier(std::uint32_t i, const Event& e) {
   const double t = e.time;
+  obs.flight_end(sys, i, t);
   sys.advance(i, t);
   Kinematics& k = sys.kin[i];
   collide_barrier(barriers[e.j], static_cast<BarrierPart>(e.part), k.x, k.z, k.vx, k.vz);
+  obs.flight_start(sys, i);
   return false;
 }
 
@@ -506,6 +532,7 @@ void Simulation::Impl::apply_drive_change() {
   cyc_ref = cyc;
   t_ref = t;
   nu = pending_frequency;
+  obs.set_weight(sys, t, looks_per_second());
   pending_drive = false;
   t_change = kNever;
   // Rebuild the grid (row 0 depends on the stroke) and every prediction.
@@ -561,6 +588,7 @@ void Simulation::Impl::take_sample(double t) {
     s.potential_total += m * sys.g * q.z;
   }
   samples.push_back(std::move(s));
+  obs.sync_com(sys, t);
 }
 
 StopReason Simulation::Impl::advance(double t_end, std::uint64_t max_events) {
@@ -584,7 +612,7 @@ StopReason Simulation::Impl::advance(double t_end, std::uint64_t max_events) {
         set_sample_clocks();
       } else {
         t_now = tg;
-        obs.look(sys, tg);
+        obs.tick(sys, tg);
         ++look_k;
         set_sample_clocks();
       }
@@ -697,7 +725,7 @@ Snapshot Simulation::snapshot() const {
 }
 
 Observables Simulation::observables() const {
-  return impl_->obs.result(impl_->t_now, impl_->energy_at(impl_->t_now));
+  return impl_->obs.result(impl_->sys, impl_->t_now, impl_->energy_at(impl_->t_now));
 }
 
 double Simulation::cell_side() const {
@@ -721,7 +749,7 @@ std::size_t Simulation::memory_bytes() const {
   const std::size_t obs_bytes =
       sizeof(double) * (o.ke_species.capacity() + o.n_species.capacity() + o.prof_n.capacity() +
                         o.prof_ke.capacity() + o.hist_vx.capacity() + o.hist_vz.capacity() +
-                        o.hist_v_out.capacity() + o.hist_com.capacity()) +
+                        o.hist_v_out.capacity() + o.hist_com.capacity() + o.t_acc.capacity()) +
       sizeof(std::uint64_t) * o.collisions.capacity();
   return sizeof(Impl) + m.sys.memory_bytes() + m.grid.memory_bytes() + m.queue.memory_bytes() +
          m.ev.capacity() * sizeof(Event) + m.ev_pair.capacity() * sizeof(Impl::BestPair) +

@@ -39,9 +39,14 @@ class StalledError : public std::runtime_error {
 struct SamplingDef {
   double every_cycles = 1.0;  ///< > 0: one sample each this many periods
   double dt = 0.0;            ///< > 0 overrides every_cycles: seconds
-  /// Looks at the whole system for the time averages (profiles, histograms,
-  /// temperatures) per sample interval, evenly spaced; 0 turns them off.
+  /// The time averages (profiles, histograms, temperatures) per sample
+  /// interval: their unit, the "look" (exact mode), or the looks at the
+  /// whole system taken, evenly spaced (look mode); 0 turns them off.
   int averages_per_sample = 16;
+  /// How the time averages are taken (core/edmd/observers.h): exact
+  /// integrals along every free flight, or looks at regular phases.
+  enum class Averages { kExact, kLooks };
+  Averages averages = Averages::kExact;
 };
 
 /// Why advance() returned.

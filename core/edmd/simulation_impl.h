@@ -118,6 +118,12 @@ struct Simulation::Impl {
     return nu > 0.0 ? t_ref + (c - cyc_ref) / nu : kNever;
   }
   double cycle_of(double t) const { return cyc_ref + nu * (t - t_ref); }
+  /// Looks per second of the look clock (the exact averages' unit).
+  double looks_per_second() const {
+    const double seconds =
+        sampling.dt > 0.0 ? sampling.dt : (nu > 0.0 ? sampling.every_cycles / nu : kNever);
+    return sampling.averages_per_sample / seconds;
+  }
   double sample_interval() const { return sampling.dt > 0.0 ? sampling.dt : sampling.every_cycles; }
   void set_sample_clocks() {
     const double iv = sample_interval();

@@ -205,6 +205,22 @@ void Simulation::Impl::visit_state(Visitor& v) {
     setup_observers();
   }
   v.observers(obs);
+  if constexpr (Visitor::kLoading) {
+    // The exact averages' per-disk times: one per disk, inside [0, t].
+    if (obs.exact != (sampling.averages == SamplingDef::Averages::kExact &&
+                      sampling.averages_per_sample > 0) ||
+        (obs.exact && obs.t_acc.size() != n) || (!obs.exact && !obs.t_acc.empty())) {
+      throw StateError("state file: the exact averages do not match the sampling or the disks");
+    }
+    for (double ta : obs.t_acc) {
+      if (!(std::isfinite(ta) && ta >= 0.0 && ta <= t_now)) {
+        throw StateError("state file: an exact-average time " + shortest(ta) + " outside [0, t]");
+      }
+    }
+    if (obs.exact && !(obs.com_t <= t_now && obs.weight_since <= t_now)) {
+      throw StateError("state file: exact averages ahead of the clock");
+    }
+  }
 
   v.key("samples");
   std::uint64_t ns = samples.size();
@@ -262,6 +278,7 @@ void Simulation::Impl::save(std::ostream& out) const {
   w.f64(sampling.every_cycles);
   w.f64(sampling.dt);
   w.i64(sampling.averages_per_sample);
+  w.i64(sampling.averages == SamplingDef::Averages::kLooks ? 1 : 0);
   Saving saving{w};
   const_cast<Impl*>(this)->visit_state(saving);
   w.end();
@@ -276,6 +293,9 @@ void Simulation::Impl::load(std::istream& in) {
   s.every_cycles = r.f64();
   s.dt = r.f64();
   s.averages_per_sample = static_cast<int>(r.i64());
+  // Before version 5 every run took looks.
+  s.averages = r.version() < 5 || r.i64() != 0 ? SamplingDef::Averages::kLooks
+                                                : SamplingDef::Averages::kExact;
   // Rebuild the static parts from the config, then overwrite every state.
   cfg = c;
   sampling = s;

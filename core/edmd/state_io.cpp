@@ -1,8 +1,10 @@
 #include "core/edmd/state_io.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <istream>
 #include <ostream>
 #include <vector>
@@ -247,6 +249,18 @@ void write_observers(StateWriter& w, const Observers& o) {
   w.line();
   w.u64(o.vx_block_looks);
   write_vec(w, o.vx_marks);
+  w.line();
+  w.i64(o.exact ? 1 : 0);
+  w.i64(o.com_exact ? 1 : 0);
+  w.f64(o.weight);
+  w.f64(o.looks_before);
+  w.f64(o.weight_since);
+  w.f64(o.com_t);
+  w.f64(o.com_mx);
+  w.f64(o.com_mv);
+  w.f64(o.mass_total);
+  w.line();
+  write_vec(w, o.t_acc);
 }
 
 void read_observers(StateReader& r, Observers& o) {
@@ -300,6 +314,25 @@ void read_observers(StateReader& r, Observers& o) {
   }
   o.vx_marks.resize(n);
   for (double& x : o.vx_marks) x = r.f64();
+  if (r.version() < 5) return;  // saved before the exact averages: looks
+  o.exact = r.i64() != 0;
+  o.com_exact = r.i64() != 0;
+  o.weight = r.f64();
+  o.looks_before = r.f64();
+  o.weight_since = r.f64();
+  o.com_t = r.f64();
+  o.com_mx = r.f64();
+  o.com_mv = r.f64();
+  o.mass_total = r.f64();
+  read_vec(r, o.t_acc, "t_acc");
+  for (double v : {o.weight, o.looks_before, o.weight_since, o.com_t, o.com_mx, o.com_mv,
+                   o.mass_total}) {
+    if (!std::isfinite(v)) throw StateError("state file: an exact-average sum is not finite");
+  }
+  if (o.exact && (!(o.weight > 0.0) || (o.com_exact && !(o.mass_total > 0.0)))) {
+    throw StateError("state file: exact averages with a look rate " + std::to_string(o.weight) +
+                     " or a total mass " + std::to_string(o.mass_total) + " that is not > 0");
+  }
 }
 
 }  // namespace gran

@@ -75,10 +75,14 @@ TEST(Observers, ElasticMixtureUnderGravityReachesEqualTemperatures) {
   EXPECT_GT(o.temperature[0], 0.0);
 }
 
-TEST(Observers, DensityProfilesIntegrateToTheDiskCounts) {
+// Both ways of taking the time averages account for every disk at every
+// moment, in the profiles and in the histograms.
+void expect_averages_integrate_to_the_disk_counts(SamplingDef::Averages mode) {
   SimConfig c;  // the paper's defaults, two compartments
   c.box.width = 40.0;
-  Simulation sim(c);
+  SamplingDef sampling;
+  sampling.averages = mode;
+  Simulation sim(c, sampling);
   sim.advance(200 / 47.0);
   const Observables o = sim.observables();
   ASSERT_GT(o.samples, 0u);
@@ -86,8 +90,8 @@ TEST(Observers, DensityProfilesIntegrateToTheDiskCounts) {
   for (std::size_t a = 0; a < 2; ++a) {
     double n = 0.0;
     for (double d : o.profiles.density[a]) n += d * dz * c.box.width;
-    // Every disk lies within the binned range at every look: exact up to
-    // round-off in the sums.
+    // Every disk lies within the binned range at every moment: exact up to
+    // round-off in the sums (of looks, or of the pieces of every flight).
     EXPECT_NEAR(n, c.species[a].count, 1e-9 * c.species[a].count);
     double by_comp = 0.0;
     for (const Profiles& p : o.profiles_by_compartment) {
@@ -95,18 +99,19 @@ TEST(Observers, DensityProfilesIntegrateToTheDiskCounts) {
     }
     EXPECT_NEAR(by_comp, c.species[a].count, 1e-9 * c.species[a].count);
   }
-  // Histograms: one count per disk and look, in range or in under/overflow.
+  // Histograms: one count per disk and look (or its time integral), in
+  // range or in under/overflow; 1e-12 relative: round-off of ~1e5 pieces.
   double total = 0.0;
   for (const auto& comp : o.vx) {
     for (const Histogram& h : comp) {
       total += std::accumulate(h.counts.begin(), h.counts.end(), 0.0) + h.underflow + h.overflow;
     }
   }
-  EXPECT_DOUBLE_EQ(total, 90.0 * o.samples);
+  EXPECT_NEAR(total, 90.0 * o.samples, 1e-12 * total);
   const Histogram& com = o.center_of_mass_x;
-  EXPECT_DOUBLE_EQ(std::accumulate(com.counts.begin(), com.counts.end(), 0.0) + com.underflow +
-                       com.overflow,
-                   static_cast<double>(o.samples));
+  EXPECT_NEAR(std::accumulate(com.counts.begin(), com.counts.end(), 0.0) + com.underflow +
+                  com.overflow,
+              o.samples, 1e-12 * o.samples);
   // Every collision is counted once, in some compartment.
   std::uint64_t m = 0;
   for (const auto& comp : o.collisions) {
@@ -119,6 +124,14 @@ TEST(Observers, DensityProfilesIntegrateToTheDiskCounts) {
   EXPECT_EQ(m, disk_disk);
   EXPECT_GT(o.wall_flux.base, 0.0);
   EXPECT_TRUE(std::isnan(o.pressure));  // walls: no bulk pressure
+}
+
+TEST(Observers, DensityProfilesIntegrateToTheDiskCounts) {
+  expect_averages_integrate_to_the_disk_counts(SamplingDef::Averages::kExact);
+}
+
+TEST(Observers, DensityProfilesOfTheLooksIntegrateToTheDiskCounts) {
+  expect_averages_integrate_to_the_disk_counts(SamplingDef::Averages::kLooks);
 }
 
 // Elastic hard disks at area fraction 0.3: the virial pressure must follow

@@ -108,9 +108,19 @@ void drop_vx_blocks(std::vector<std::string>& tok) {
   FAIL() << "no v_x blocks before @samples";
 }
 
-// Version 5 added each disk's best pair (three numbers after the 14 of a
-// disk's line).
-void drop_best_pairs(std::vector<std::string>& tok) {
+// Version 5 added the sampling's averages mode (after the looks per
+// sample), each disk's best pair (three numbers after the 14 of a disk's
+// line) and the exact averages' state (the observers' last ten numbers for
+// a run that takes looks).
+void drop_version_5(std::vector<std::string>& tok) {
+  const auto sampling = std::find(tok.begin(), tok.end(), "@sampling");
+  ASSERT_NE(sampling, tok.end());
+  ASSERT_EQ(*(sampling + 4), "1");  // looks
+  tok.erase(sampling + 4);
+  const auto samples = std::find(tok.begin(), tok.end(), "@samples");
+  ASSERT_NE(samples, tok.end());
+  ASSERT_EQ(*(samples - 1), "0");  // no per-disk times
+  tok.erase(samples - 10, samples);
   const auto disks = std::find(tok.begin(), tok.end(), "@disks");
   ASSERT_NE(disks, tok.end());
   const std::size_t n = std::stoul(*(disks + 1));
@@ -128,7 +138,9 @@ TEST(StateIo, ReadsVersionOneToFourStates) {
       c.drive.scale = 1.0;
       c.restitution.base_law = base == 1.0 ? BaseLaw::kElastic : BaseLaw::kConstant;
       c.restitution.base = base;
-      Simulation a(c);
+      SamplingDef looks;  // what the old versions took
+      looks.averages = SamplingDef::Averages::kLooks;
+      Simulation a(c, looks);
       a.advance(20 / 47.0);
       std::stringstream saved;
       a.save(saved);
@@ -138,7 +150,7 @@ TEST(StateIo, ReadsVersionOneToFourStates) {
       ASSERT_EQ(tok[0], "gransim-state");
       ASSERT_EQ(tok[1], "5");
       tok[1] = std::to_string(version);
-      drop_best_pairs(tok);
+      drop_version_5(tok);
       // Version 4 added the grid's cell side: "@grid" and one number, and
       // the config's grid.cell_side, its last number.
       if (version <= 3) {
