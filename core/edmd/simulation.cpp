@@ -593,12 +593,19 @@ void Simulation::Impl::take_sample(double t) {
 
 StopReason Simulation::Impl::advance(double t_end, std::uint64_t max_events) {
   std::uint64_t done = 0;
+  // The next sample, look or drive change, recomputed only when one of them
+  // happens (two divisions per event otherwise); the next grid check as an
+  // event number (a 64-bit modulo per event otherwise).
+  auto next_global = [this] {
+    return std::min({time_of_clock(next_sample_clock), time_of_clock(next_look_clock), t_change});
+  };
+  double t_glob = next_global();
+  const std::uint64_t check_every = cell_check_events();
+  std::uint64_t next_check = (n_events / check_every + 1) * check_every;
   for (;;) {
     const double t_ev = queue.top_time();
-    const double t_sample = time_of_clock(next_sample_clock);
-    const double t_look = time_of_clock(next_look_clock);
-    const double t_glob = std::min({t_sample, t_look, t_change});
     if (t_glob <= t_ev && t_glob <= t_end) {
+      const double t_sample = time_of_clock(next_sample_clock);
       const double tg = std::max(t_glob, t_now);
       if (t_glob == t_change) {
         apply_drive_change();
@@ -616,6 +623,7 @@ StopReason Simulation::Impl::advance(double t_end, std::uint64_t max_events) {
         ++look_k;
         set_sample_clocks();
       }
+      t_glob = next_global();
       continue;
     }
     if (t_ev > t_end) {
@@ -633,7 +641,10 @@ StopReason Simulation::Impl::advance(double t_end, std::uint64_t max_events) {
     if (obs.stale == stale_before) {
       ++n_events;
       ++done;
-      if (n_events % cell_check_events() == 0) check_cell_side();
+      if (n_events == next_check) {
+        check_cell_side();
+        next_check += check_every;
+      }
     }
     if (++stall_count >= stall_window) {
       if (t_now - stall_t < 1e-12) {
