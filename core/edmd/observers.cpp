@@ -331,13 +331,11 @@ void Observers::integrate_piece(std::uint32_t c, std::uint32_t sp, double m, dou
     } else if (j < 0 || j >= nz) {
       return;
     }
-    const double ke = w * 0.5 * m * (vx * vx * dt + vz2_integral);
-    const std::size_t whole = sp * lay.z_bins + j;
+    // The compartment's profile only: the whole box's is their sum, taken
+    // in result() (half the stores of this, the innermost loop).
     const std::size_t part = ((c + 1) * s + sp) * lay.z_bins + j;
-    prof_n[whole] += w * dt;
-    prof_ke[whole] += ke;
     prof_n[part] += w * dt;
-    prof_ke[part] += ke;
+    prof_ke[part] += w * 0.5 * m * (vx * vx * dt + vz2_integral);
   };
   if (!(g > 0.0)) {  // a straight line
     const double z1 = z0 + vz0 * d;
@@ -403,6 +401,17 @@ Observables Observers::result(const System& sys, double t_now, double energy_now
     Observers now = *this;
     for (std::uint32_t i = 0; i < sys.size(); ++i) now.integrate_to(sys, i, t_now);
     if (now.com_exact) now.advance_com(t_now);
+    // The whole box's profiles: the sums of the compartments'.
+    const std::size_t bins = static_cast<std::size_t>(lay.species) * lay.z_bins;
+    for (std::size_t q = 0; q < bins; ++q) {
+      double n = 0.0, ke = 0.0;
+      for (std::size_t c = 1; c <= lay.compartments; ++c) {
+        n += now.prof_n[c * bins + q];
+        ke += now.prof_ke[c * bins + q];
+      }
+      now.prof_n[q] = n;
+      now.prof_ke[q] = ke;
+    }
     return now.result_of(t_now, energy_now, looks_at(t_now));
   }
   return result_of(t_now, energy_now, static_cast<double>(samples));

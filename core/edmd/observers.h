@@ -86,7 +86,8 @@ struct Observers {
   std::uint64_t samples = 0;  ///< ticks of the look clock (looks taken, in look mode)
   std::vector<double> ke_species;   ///< [species] sum over looks of sum m v^2/2
   std::vector<double> n_species;    ///< [species] sum over looks of counts
-  std::vector<double> prof_n;       ///< [comp + 1][species][bin]; comp 0 = whole box
+  std::vector<double> prof_n;       ///< [comp + 1][species][bin]; comp 0 = whole box (looks only;
+                                    ///< exact: the sum of the others, in result())
   std::vector<double> prof_ke;      ///< same layout
   std::vector<double> hist_vx;      ///< [comp][species][bin]
   std::vector<double> hist_vz;

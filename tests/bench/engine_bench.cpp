@@ -54,19 +54,22 @@ void run_chunks(benchmark::State& state, Simulation& sim, std::uint64_t chunk) {
   state.SetItemsProcessed(static_cast<std::int64_t>(events));
 }
 
-// panels4-C as the paper runs it: samples every cycle, 16 looks per cycle.
+// panels4-C: samples every cycle, with the time averages exact (averages:0,
+// the default), as 16 looks per cycle (1), or off (2).
 void BM_EnginePanels4C(benchmark::State& state) {
   const gran::PresetStore store(gran::default_presets_dir());
   gran::SamplingDef sampling;
-  sampling.averages_per_sample = static_cast<int>(state.range(0));
+  sampling.averages = state.range(0) == 1 ? gran::SamplingDef::Averages::kLooks
+                                          : gran::SamplingDef::Averages::kExact;
+  sampling.averages_per_sample = state.range(0) == 2 ? 0 : 16;
   Simulation sim(gran::sim_config_from_json(store.load("panels4-C")), sampling);
   sim.advance(500 / 47.0);  // past the initial fall
   run_chunks(state, sim, 1000000);
 }
-BENCHMARK(BM_EnginePanels4C)->Arg(16)->Arg(0)->ArgName("looks")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EnginePanels4C)->Arg(0)->Arg(1)->Arg(2)->ArgName("averages")->Unit(benchmark::kMillisecond);
 
-// Every event-driven preset as a session runs it (a sample per cycle, 16
-// looks per cycle), past 200 cycles of settling: BM_Preset/<name>.
+// Every event-driven preset as a session runs it (a sample per cycle, the
+// exact time averages), past 200 cycles of settling: BM_Preset/<name>.
 // Registered at start from the preset directory, so a new preset gets its
 // case.
 void BM_Preset(benchmark::State& state, const std::string& name) {
