@@ -21,6 +21,7 @@
 #include <limits>
 #include <vector>
 
+#include "core/util/fast_floor.h"
 #include "core/util/never.h"
 
 namespace gran {
@@ -126,7 +127,8 @@ class CalendarQueue {
   /// The day of time t: the one formula every placement and test uses.
   std::int64_t day_of(double t) const {
     const double d = (t - origin_) * inv_width_;
-    return d > -9.0e15 ? static_cast<std::int64_t>(std::floor(d)) : -9000000000000000000ll;
+    if (!(d > -9.0e15)) return -9000000000000000000ll;
+    return d < 9.0e15 ? floor_int(d) : 9000000000000000000ll;  // far years share a day
   }
   void link(std::uint32_t slot) const;
   void unlink(std::uint32_t slot) const;

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "core/edmd/config.h"
+#include "core/util/fast_floor.h"
 
 namespace gran {
 
@@ -130,14 +131,9 @@ void Observers::look(const System& sys, double t) {
 // ------------------------------------------------------- exact averages
 
 namespace {
-// floor() as a long for the lattice indices below: without SSE4.1 std::floor
-// is a call into libm, which made the exact averages cost more than the
-// looks on the dense presets. |u| stays far below 2^62 here (positions and
-// velocities over bin sizes).
-inline long floor_long(double u) {
-  const long j = static_cast<long>(u);
-  return u < static_cast<double>(j) ? j - 1 : j;
-}
+// Lattice indices: |u| stays far below 2^62 here (positions and velocities
+// over bin sizes).
+inline long floor_long(double u) { return static_cast<long>(floor_int(u)); }
 
 // Calls f(j, y_a, y_b) for each cell [lo + j step, lo + (j + 1) step) of the
 // lattice that the monotone path from y0 to y1 passes, with the ends of the
