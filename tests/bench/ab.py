@@ -51,7 +51,12 @@ def main():
                 meds.append(statistics.median(vals) if vals else float("nan"))
             cells = []
             for k, m in enumerate(meds):
-                s = f"{m / 1e3:.1f} k" if m < 1e6 else f"{m / 1e6:.2f} M"
+                if m < 1e4:
+                    s = f"{m:.0f}"
+                elif m < 1e6:
+                    s = f"{m / 1e3:.1f} k"
+                else:
+                    s = f"{m / 1e6:.2f} M"
                 if k > 0 and meds[0] > 0:
                     s += f" ({m / meds[0]:.2f}x)"
                 cells.append(s)
