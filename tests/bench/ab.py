@@ -5,7 +5,9 @@ usage: tests/bench/ab.py --filter REGEX [--rounds 3] [--min-time 1]
                          [--counter cycles_per_s ...] NAME=BINARY ...
 
 Each round runs every binary once, in turn, so that a change in the
-machine's load hits all of them alike (docs/performance.md). Prints, per
+machine's load hits all of them alike, and the order rotates from round to
+round: the binary that runs first in a round was measured up to ~5 % slow
+(docs/performance.md). Use an even number of rounds for two binaries. Prints, per
 benchmark and counter, the median over the rounds for each binary and the
 ratio of each to the first.
 """
@@ -36,7 +38,8 @@ def main():
     bins = [b.split("=", 1) for b in a.binaries]
     results = {name: [] for name, _ in bins}
     for r in range(a.rounds):
-        for name, path in bins:
+        k = r % len(bins)
+        for name, path in bins[k:] + bins[:k]:
             results[name].append(run(path, a.filter, a.min_time))
             print(f"round {r + 1}/{a.rounds}: {name} done", file=sys.stderr)
     names = list(results[bins[0][0]][0].keys())
