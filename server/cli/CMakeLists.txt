@@ -1,7 +1,9 @@
 # gran_cli: gransim's commands (run, analyze, meanfield, phase, reproduce).
 # It links neither httplib nor OSMesa: reproduce draws with gnuplot.
 add_library(gran_cli STATIC
+  cli_args.cpp
   cli_model.cpp
+  run_loop.cpp
   cli_run.cpp
   cli_meanfield.cpp
   cli_phase.cpp

@@ -2,6 +2,7 @@
 // server/cli/cli_<name>.cpp and is listed in kCommands (gransim_main.cpp).
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -54,5 +55,20 @@ bool parse_command_args(const std::vector<std::string>& args, const char* usage,
 /// "edmd"; "meanfield": must be "meanfield"; else FieldError "model"), then
 /// the --set overrides applied (FieldError naming a malformed path).
 nlohmann::json load_model_document(const ModelArgs& model, const std::string& kind);
+
+
+// --- Flag values shared by the subcommands (server/cli/cli_args.cpp) ---
+// Each throws UsageError "FLAG = TEXT: allowed ..." for a value it refuses.
+
+/// A finite number, > 0 when `positive`, else >= 0.
+double parse_number(const std::string& flag, const std::string& text, bool positive);
+/// A non-negative integer (a seed, an event count).
+std::uint64_t parse_count(const std::string& flag, const std::string& text);
+/// An integer in [lo, hi].
+int parse_int(const std::string& flag, const std::string& text, int lo, int hi);
+/// "S0:S1" (inclusive, at most 1000 seeds) or a single seed S.
+std::vector<std::uint64_t> parse_seed_range(const std::string& flag, const std::string& text);
+/// "a,b,c" split at the commas (an empty text gives one empty item).
+std::vector<std::string> split_list(const std::string& text);
 
 }  // namespace gran

@@ -35,11 +35,7 @@ const char* kPhaseUsage =
     "Sweeps run on all cores (--threads to limit). --set sweep.R_max=100 etc.\n";
 
 int positive_int(const std::string& flag, const std::string& text) {
-  char* end = nullptr;
-  const long v = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || v < 1 || v > 1024)
-    throw UsageError{flag + " = " + text + ": allowed an integer in [1, 1024]"};
-  return static_cast<int>(v);
+  return parse_int(flag, text, 1, 1024);
 }
 
 }  // namespace

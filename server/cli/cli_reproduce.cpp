@@ -76,43 +76,7 @@ double positive(const std::string& flag, const std::string& text) {
 }
 
 int positive_int(const std::string& flag, const std::string& text) {
-  char* end = nullptr;
-  const long v = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || v < 1 || v > 100000)
-    throw UsageError{flag + " = " + text + ": allowed an integer in 1..100000"};
-  return static_cast<int>(v);
-}
-
-std::vector<std::string> split_list(const std::string& text) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = text.find(',', start);
-    out.push_back(text.substr(start, comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
-std::uint64_t seed_value(const std::string& flag, const std::string& v) {
-  char* end = nullptr;
-  const unsigned long long s = std::strtoull(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0' || v[0] == '-')
-    throw UsageError{flag + " = " + v + ": allowed a non-negative integer"};
-  return s;
-}
-
-// "S0:S1" (inclusive, at most 1000 seeds) or a single seed.
-std::vector<std::uint64_t> seed_range(const std::string& flag, const std::string& text) {
-  const std::size_t colon = text.find(':');
-  const std::uint64_t a = seed_value(flag, text.substr(0, colon));
-  const std::uint64_t b = colon == std::string::npos ? a : seed_value(flag, text.substr(colon + 1));
-  if (b < a || b - a >= 1000)
-    throw UsageError{flag + " = " + text + ": allowed S0:S1 with S0 <= S1, at most 1000 seeds"};
-  std::vector<std::uint64_t> out;
-  for (std::uint64_t s = a; s <= b; ++s) out.push_back(s);
-  return out;
+  return parse_int(flag, text, 1, 100000);
 }
 
 }  // namespace
@@ -144,7 +108,7 @@ int reproduce_main(const std::vector<std::string>& args) {
     } else if (a == "--printed") {
       o.printed = true;
     } else if (a == "--seed") {
-      o.seed = seed_value(a, value());
+      o.seed = parse_count(a, value());
     } else if (a == "--phase-grid") {
       const std::string g = value();
       const std::size_t comma = g.find(',');
@@ -162,9 +126,9 @@ int reproduce_main(const std::vector<std::string>& args) {
     } else if (a == "--merge") {
       o.study_merge = value();
     } else if (a == "--seeds") {
-      o.seeds = seed_range(a, value());
+      o.seeds = parse_seed_range(a, value());
     } else if (a == "--validation-seeds") {
-      o.study_validation_seeds = seed_range(a, value());
+      o.study_validation_seeds = parse_seed_range(a, value());
     } else if (a == "--base-law") {
       o.base_law = value();
     } else if (a == "--window") {

@@ -6,10 +6,7 @@
 //       (--cycles N | --time SECONDS | --events N)
 //       [--sample-every CYCLES | --sample-dt SECONDS] [--out FILE]
 //       [--save-state FILE]
-#include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -19,18 +16,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/edmd/observables.h"
-#include "core/edmd/predict.h"
 #include "core/edmd/simulation.h"
 #include "server/cli/cli.h"
+#include "server/cli/run_loop.h"
 #include "server/io/config_json.h"
-#include "server/io/observables_json.h"
 
 namespace gran {
 
 namespace {
-
-using json = nlohmann::ordered_json;
 
 const char* kRunUsage =
     "usage: gransim run (--preset NAME | --config FILE.json | --load-state FILE)\n"
@@ -45,59 +38,14 @@ const char* kRunUsage =
     "box.periodic_x=true). --load-state continues a run saved with --save-state (its\n"
     "config and sampling come from the file). Progress goes to stderr.\n";
 
-double parse_number(const std::string& flag, const std::string& text, bool positive) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !std::isfinite(v) || (positive ? !(v > 0) : v < 0)) {
-    throw UsageError{flag + " = " + text + ": allowed " +
-                     (positive ? "a finite number > 0" : "a finite number >= 0")};
-  }
-  return v;
-}
-
-std::uint64_t parse_count(const std::string& flag, const std::string& text) {
-  char* end = nullptr;
-  const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || text[0] == '-') {
-    throw UsageError{flag + " = " + text + ": allowed a non-negative integer"};
-  }
-  return v;
-}
-
-json sample_json(const OccupationSample& s) {
-  json comps = json::array();
-  for (std::size_t c = 0; c < s.counts.size(); ++c) {
-    comps.push_back({{"counts", s.counts[c]}, {"kinetic", s.kinetic[c]}});
-  }
-  return {{"t", s.t},
-          {"cycle", s.cycle},
-          {"events", s.events},
-          {"compartments", comps},
-          {"energy", {{"kinetic", s.kinetic_total}, {"potential", s.potential_total}}}};
-}
-
-json summary_json(const Simulation& sim, std::uint64_t events, double cycles, double wall) {
-  json j;
-  j["events"] = events;
-  j["cycles"] = cycles;
-  j["t"] = sim.time();
-  j["cycle"] = sim.cycle();
-  j["events_total"] = sim.events();
-  j["wall_seconds"] = wall;
-  j["events_per_second"] = wall > 0 ? events / wall : 0.0;
-  j["drive"] = drive_json(sim.config());
-  // The session API's schema (GET /api/sessions/{id}/observables), one codec.
-  j["observables"] = observables_json(sim.observables(), sim.config());
-  return json{{"summary", j}};
-}
-
 }  // namespace
 
 int run_main(const std::vector<std::string>& args) {
   ModelArgs source;
   std::optional<std::string> load_state, save_state, out_file;
-  std::optional<std::uint64_t> seed, events_target;
-  std::optional<double> cycles_target, time_target, sample_every, sample_dt;
+  std::optional<std::uint64_t> seed;
+  std::optional<double> sample_every, sample_dt;
+  RunLength length;
   const auto flag = [&](const std::string& a, const ArgValue& value) {
     if (a == "--load-state") {
       load_state = value();
@@ -107,12 +55,7 @@ int run_main(const std::vector<std::string>& args) {
       out_file = value();
     } else if (a == "--seed") {
       seed = parse_count(a, value());
-    } else if (a == "--cycles") {
-      cycles_target = parse_number(a, value(), false);
-    } else if (a == "--time") {
-      time_target = parse_number(a, value(), false);
-    } else if (a == "--events") {
-      events_target = parse_count(a, value());
+    } else if (length.parse_flag(a, value)) {
     } else if (a == "--sample-every") {
       sample_every = parse_number(a, value(), true);
     } else if (a == "--sample-dt") {
@@ -128,10 +71,7 @@ int run_main(const std::vector<std::string>& args) {
     throw UsageError{std::string("give exactly one of --preset, --config, --load-state\n") +
                      kRunUsage};
   }
-  const int stops = cycles_target.has_value() + time_target.has_value() + events_target.has_value();
-  if (stops != 1) {
-    throw UsageError{std::string("give exactly one of --cycles, --time, --events\n") + kRunUsage};
-  }
+  length.require_one(kRunUsage);
   if (sample_every && sample_dt) {
     throw UsageError{"give at most one of --sample-every, --sample-dt"};
   }
@@ -168,58 +108,15 @@ int run_main(const std::vector<std::string>& args) {
     out = &file;
   }
 
-  const double nu = sim->config().drive.frequency;
-  double t_end = kNever;
-  std::uint64_t budget = UINT64_MAX;
-  if (cycles_target) {
-    if (!(nu > 0.0)) {
-      throw UsageError{"--cycles needs drive.frequency > 0; use --time or --events"};
-    }
-    t_end = sim->time() + *cycles_target / nu;
-  } else if (time_target) {
-    t_end = sim->time() + *time_target;
-  } else {
-    budget = *events_target;
+  RunOutput output;
+  output.ndjson = out;
+  output.progress_prefix = "gransim run";
+  const RunEnd end = run_simulation(*sim, length, output);
+  if (!end.error.empty()) {
+    std::fprintf(stderr, "gransim run: error: %s\n", end.error.c_str());
+    return 1;
   }
-
-  const auto start = std::chrono::steady_clock::now();
-  auto wall = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
-  const std::uint64_t events0 = sim->events();
-  const double t0 = sim->time();
-  const double cycle0 = sim->cycle();
-  double next_progress = 2.0;
-  const std::uint64_t chunk = 200000;
-  for (;;) {
-    const std::uint64_t done = sim->events() - events0;
-    const std::uint64_t left = budget - done;
-    StopReason why;
-    try {
-      why = sim->advance(t_end, std::min(left, chunk));
-    } catch (const StalledError& e) {
-      for (const OccupationSample& s : sim->take_samples()) *out << sample_json(s).dump() << '\n';
-      out->flush();
-      std::fprintf(stderr, "gransim run: error: %s\n", e.what());
-      return 1;
-    }
-    for (const OccupationSample& s : sim->take_samples()) *out << sample_json(s).dump() << '\n';
-    if (why == StopReason::kTimeReached) break;
-    if (sim->events() - events0 >= budget) break;
-    const double w = wall();
-    if (w >= next_progress) {
-      next_progress = w + 2.0;
-      const double frac = t_end != kNever ? (sim->time() - t0) / (t_end - t0)
-                                          : double(sim->events() - events0) / double(budget);
-      std::fprintf(stderr,
-                   "gransim run: t = %.4g s, cycle %.1f, %llu events, %.3g events/s, %.1f%%\n",
-                   sim->time(), sim->cycle(),
-                   static_cast<unsigned long long>(sim->events() - events0),
-                   (sim->events() - events0) / w, 100.0 * frac);
-    }
-  }
-  const double w = wall();
-  *out << summary_json(*sim, sim->events() - events0, sim->cycle() - cycle0, w).dump() << '\n';
+  *out << end.summary.dump() << '\n';
   out->flush();
   if (save_state) {
     std::ofstream st(*save_state);

@@ -1,0 +1,136 @@
+// gransim run's loop: see server/cli/run_loop.h.
+#include "server/cli/run_loop.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+#include "core/edmd/simulation.h"
+#include "core/util/never.h"
+#include "server/io/config_json.h"
+#include "server/io/observables_json.h"
+
+namespace gran {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+
+json summary_json(const Simulation& sim, std::uint64_t events, double cycles, double wall,
+                  bool with_wall) {
+  json j;
+  j["events"] = events;
+  j["cycles"] = cycles;
+  j["t"] = sim.time();
+  j["cycle"] = sim.cycle();
+  j["events_total"] = sim.events();
+  if (with_wall) {
+    j["wall_seconds"] = wall;
+    j["events_per_second"] = wall > 0 ? events / wall : 0.0;
+  }
+  j["drive"] = drive_json(sim.config());
+  // The session API's schema (GET /api/sessions/{id}/observables), one codec.
+  j["observables"] = observables_json(sim.observables(), sim.config());
+  return json{{"summary", j}};
+}
+
+}  // namespace
+
+bool RunLength::parse_flag(const std::string& flag, const ArgValue& value) {
+  if (flag == "--cycles") {
+    cycles = parse_number(flag, value(), false);
+  } else if (flag == "--time") {
+    seconds = parse_number(flag, value(), false);
+  } else if (flag == "--events") {
+    events = parse_count(flag, value());
+  } else {
+    return false;
+  }
+  return true;
+}
+
+void RunLength::require_one(const std::string& usage) const {
+  if (cycles.has_value() + seconds.has_value() + events.has_value() != 1)
+    throw UsageError{"give exactly one of --cycles, --time, --events\n" + usage};
+}
+
+void RunLength::check_drive(double frequency) const {
+  if (cycles && !(frequency > 0.0))
+    throw UsageError{"--cycles needs drive.frequency > 0; use --time or --events"};
+}
+
+json sample_json(const OccupationSample& s) {
+  json comps = json::array();
+  for (std::size_t c = 0; c < s.counts.size(); ++c) {
+    comps.push_back({{"counts", s.counts[c]}, {"kinetic", s.kinetic[c]}});
+  }
+  return {{"t", s.t},
+          {"cycle", s.cycle},
+          {"events", s.events},
+          {"compartments", comps},
+          {"energy", {{"kinetic", s.kinetic_total}, {"potential", s.potential_total}}}};
+}
+
+RunEnd run_simulation(Simulation& sim, const RunLength& length, const RunOutput& output) {
+  const double nu = sim.config().drive.frequency;
+  length.check_drive(nu);
+  double t_end = kNever;
+  std::uint64_t budget = UINT64_MAX;
+  if (length.cycles) {
+    t_end = sim.time() + *length.cycles / nu;
+  } else if (length.seconds) {
+    t_end = sim.time() + *length.seconds;
+  } else {
+    budget = length.events.value_or(0);
+  }
+
+  const auto start = std::chrono::steady_clock::now();
+  auto wall = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  auto emit = [&] {
+    for (const OccupationSample& s : sim.take_samples()) {
+      if (output.ndjson) *output.ndjson << sample_json(s).dump() << '\n';
+      if (output.on_sample) output.on_sample(s);
+    }
+  };
+  RunEnd end;
+  const std::uint64_t events0 = sim.events();
+  const double t0 = sim.time();
+  const double cycle0 = sim.cycle();
+  double next_progress = 2.0;
+  const std::uint64_t chunk = 200000;
+  for (;;) {
+    const std::uint64_t done = sim.events() - events0;
+    const std::uint64_t left = budget - done;
+    StopReason why;
+    try {
+      why = sim.advance(t_end, std::min(left, chunk));
+    } catch (const StalledError& e) {
+      emit();
+      if (output.ndjson) output.ndjson->flush();
+      end.error = e.what();
+      end.wall_seconds = wall();
+      return end;
+    }
+    emit();
+    if (why == StopReason::kTimeReached) break;
+    if (sim.events() - events0 >= budget) break;
+    const double w = wall();
+    if (!output.progress_prefix.empty() && w >= next_progress) {
+      next_progress = w + 2.0;
+      const double frac = t_end != kNever ? (sim.time() - t0) / (t_end - t0)
+                                          : double(sim.events() - events0) / double(budget);
+      std::fprintf(stderr, "%s: t = %.4g s, cycle %.1f, %llu events, %.3g events/s, %.1f%%\n",
+                   output.progress_prefix.c_str(), sim.time(), sim.cycle(),
+                   static_cast<unsigned long long>(sim.events() - events0),
+                   (sim.events() - events0) / w, 100.0 * frac);
+    }
+  }
+  end.wall_seconds = wall();
+  end.summary = summary_json(sim, sim.events() - events0, sim.cycle() - cycle0, end.wall_seconds,
+                             output.wall_in_summary);
+  return end;
+}
+
+}  // namespace gran
