@@ -12,6 +12,7 @@ add_library(gran_analysis STATIC
   residence.cpp
   scorecard.cpp
   spectrum.cpp
+  sweep_record.cpp
   velocity_fit.cpp
 )
 target_link_libraries(gran_analysis PUBLIC gran_edmd gran_util
