@@ -1,4 +1,4 @@
-# gran_cli: gransim's commands (run, analyze, meanfield, phase, reproduce).
+# gran_cli: gransim's commands (run, analyze, meanfield, phase, reproduce, sweep).
 # It links neither httplib nor OSMesa: reproduce draws with gnuplot.
 add_library(gran_cli STATIC
   cli_args.cpp
@@ -9,6 +9,9 @@ add_library(gran_cli STATIC
   cli_phase.cpp
   cli_analyze.cpp
   cli_reproduce.cpp
+  cli_sweep.cpp
+  sweep.cpp
+  sweep_mpi.cpp
   reproduce/reproduce.cpp
   reproduce/reproduce_runs.cpp
   reproduce/reproduce_figures.cpp

@@ -15,6 +15,7 @@ int analyze_main(const std::vector<std::string>& args);  // server/cli/cli_analy
 int meanfield_main(const std::vector<std::string>& args);  // server/cli/cli_meanfield.cpp
 int phase_main(const std::vector<std::string>& args);      // server/cli/cli_phase.cpp
 int reproduce_main(const std::vector<std::string>& args);  // server/cli/cli_reproduce.cpp
+int sweep_main(const std::vector<std::string>& args);      // server/cli/cli_sweep.cpp
 }  // namespace gran
 
 namespace {
@@ -27,6 +28,7 @@ const gran::Command kCommands[] = {
     {"meanfield", "mean-field run (CVODE), NDJSON states + regime summary", gran::meanfield_main},
     {"phase", "mean-field phase diagram (phase1, phase2) as JSON", gran::phase_main},
     {"reproduce", "the paper's figures: data (CSV, JSON, PNG) + report.md", gran::reproduce_main},
+    {"sweep", "event-driven runs over parameter axes and seeds (threads, MPI)", gran::sweep_main},
 };
 
 void print_usage(FILE* out) {
