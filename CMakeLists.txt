@@ -64,6 +64,22 @@ if(GRAN_MOVIE)
                    "libavformat-dev libswscale-dev libavutil-dev for them)")
   endif()
 endif()
+# Optional: MPI for gransim sweep on a cluster (Debian's OpenMPI,
+# libopenmpi-dev and openmpi-bin). Without it gransim sweep runs on local
+# threads; GRAN_MPI=OFF builds without it even when installed.
+option(GRAN_MPI "Build gransim sweep with MPI when find_package(MPI) finds it" ON)
+set(GRAN_HAVE_MPI OFF)
+if(GRAN_MPI)
+  # The C API used from C++ (MPI::MPI_CXX without the old C++ bindings).
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI QUIET COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(GRAN_HAVE_MPI ON)
+  else()
+    message(STATUS "MPI not found: gransim sweep runs on local threads only (install "
+                   "libopenmpi-dev openmpi-bin for mpirun)")
+  endif()
+endif()
 if(GRAN_BUILD_TESTS)
   find_package(GTest QUIET)
   gran_require(GTest_FOUND "GoogleTest" libgtest-dev)

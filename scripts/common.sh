@@ -9,11 +9,13 @@ GRAN_JOBS="${GRAN_JOBS:-$(nproc)}"
 # Debian packages the build and the tests need (gnuplot-nox draws the figures
 # of gransim reproduce; without it the scripts are written, not the PNGs;
 # FreeType, fontconfig and DejaVu draw the snapshots' captions; libav* encode
-# the movies of GET .../movie, which answers 501 without them).
+# the movies of GET .../movie, which answers 501 without them; OpenMPI runs
+# gransim sweep under mpirun, which builds without it on local threads).
 GRAN_PACKAGES=(build-essential cmake pkg-config libeigen3-dev libsundials-dev
   libcpp-httplib-dev nlohmann-json3-dev libosmesa6-dev libpng-dev libgtest-dev
   libbenchmark-dev gnuplot-nox libfftw3-dev libfreetype-dev libfontconfig-dev
-  fonts-dejavu-core libavcodec-dev libavformat-dev libswscale-dev libavutil-dev)
+  fonts-dejavu-core libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
+  libopenmpi-dev openmpi-bin)
 
 gran_log() { printf '\033[1m[granserve]\033[0m %s\n' "$*" >&2; }
 

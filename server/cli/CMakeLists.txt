@@ -21,6 +21,12 @@ add_library(gran_cli STATIC
   reproduce/plots.cpp
 )
 target_link_libraries(gran_cli PUBLIC gran_io granular_core PRIVATE gran_warnings)
+# gransim sweep under mpirun / srun when Debian's OpenMPI was found
+# (GRAN_HAVE_MPI, top-level CMakeLists.txt); without it, local threads only.
+if(GRAN_HAVE_MPI)
+  target_link_libraries(gran_cli PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(gran_cli PRIVATE GRAN_HAVE_MPI=1)
+endif()
 gran_layer(gran_cli server/cli ALLOW core/util core/edmd core/meanfield core/analysis
   server/io server/cli/reproduce FORBID ${GRAN_IO_FORBID})
 
