@@ -63,6 +63,13 @@ gran_add_test(movie_api_test http/movie_api_test.cpp LIBS gran_http ${GRAN_TEST_
 foreach(t cli_model reproduce plots)
   gran_add_test(${t}_test cli/${t}_test.cpp LIBS gran_cli)
 endforeach()
+# gransim sweep through the binary (and mpirun -np 2 when built with MPI).
+gran_add_test(sweep_test cli/sweep_test.cpp LIBS gran_cli)
+target_compile_definitions(sweep_test PRIVATE GRANSIM_EXE="$<TARGET_FILE:gransim>")
+add_dependencies(sweep_test gransim)
+if(GRAN_HAVE_MPI AND MPIEXEC_EXECUTABLE)
+  target_compile_definitions(sweep_test PRIVATE GRAN_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 
 # Browser frontend: node's test runner, playwright-core from web/node_modules
 # (scripts/common.sh runs npm ci there) and Debian's chromium. The end-to-end

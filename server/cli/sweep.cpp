@@ -331,10 +331,7 @@ SweepBook::SweepBook(const SweepSpec& spec, const std::vector<SweepPoint>& point
         }
       }
       throw UsageError{"--out " + dir_.string() + " holds a different sweep" +
-                       (what.empty() ? std::string()
-                                     : " (its " + what +
-                                           (what.find(',') == std::string::npos ? " differs)"
-                                                                                : " differ)")) +
+                       (what.empty() ? std::string() : " (different " + what + ")") +
                        "; give the same command to resume it, --force to replace it, or another --out"};
     }
     if (force && old.is_object() && old.contains("points") && old["points"].is_array()) {
@@ -367,6 +364,9 @@ SweepBook::SweepBook(const SweepSpec& spec, const std::vector<SweepPoint>& point
   if (ec)
     throw UsageError{"--out " + dir_.string() + ": cannot create the directory (" + ec.message() +
                      ")"};
+  // Files of points a killed run was writing.
+  for (const auto& f : fs::directory_iterator(dir_ / "points", ec))
+    if (f.path().extension() == ".part") fs::remove(f.path(), ec);
   for (std::size_t id = 0; id < entries_.size(); ++id)
     if (entries_[id].status != "done") todo_.push_back(id);
   std::lock_guard<std::mutex> lock(mutex_);

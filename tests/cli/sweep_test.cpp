@@ -1,0 +1,211 @@
+// gransim sweep (server/cli/sweep.h, cli_sweep.cpp): axes and their errors
+// in-process; the command itself through the gransim binary, as a user (and
+// mpirun) starts it: bad input before any run, the same bits with --jobs 1
+// and 2 and under mpirun -np 2, resuming after a kill or damage, the
+// refusal of a different sweep in DIR. Every run is 40-150 cycles of the
+// snapshot preset (90 disks, ~10-40 ms each), so the file takes a few
+// seconds. Every comparison is exact: a point is a plain function of its
+// config and seed, and the point files carry no wall time.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "server/cli/sweep.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("gran_sweep_test_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+struct Result {
+  int code = -1;
+  std::string err;
+};
+
+// Runs `prefix gransim sweep ARGS --out DIR`, stderr captured.
+Result sweep(const std::string& args, const fs::path& dir, const std::string& prefix = "") {
+  const fs::path err = dir.string() + ".stderr";
+  const std::string cmd = prefix + "'" GRANSIM_EXE "' sweep " + args + " --out '" + dir.string() +
+                          "' >/dev/null 2>'" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = read_text(err);
+  return r;
+}
+
+// 2 frequencies x 2 amplitudes x 2 seeds: 8 points.
+const std::string kSweep =
+    "--preset snapshot --axis drive.frequency=40,50 --axis drive.amplitude=0.15:0.25:2 "
+    "--seeds 1:2 --cycles 40";
+
+// Every point file named by DIR/index.json, then points.csv: the results.
+std::vector<std::pair<std::string, std::string>> results(const fs::path& dir) {
+  std::vector<std::pair<std::string, std::string>> out;
+  const json index = json::parse(read_text(dir / "index.json"));
+  for (const json& p : index.at("points")) {
+    EXPECT_EQ(p.at("status"), "done") << p.dump();
+    const std::string f = p.at("file").get<std::string>();
+    out.emplace_back(f, read_text(dir / f));
+  }
+  out.emplace_back("points.csv", read_text(dir / "points.csv"));
+  return out;
+}
+
+void expect_same_results(const fs::path& a, const fs::path& b) {
+  const auto ra = results(a), rb = results(b);
+  ASSERT_EQ(ra.size(), rb.size());
+  for (std::size_t k = 0; k < ra.size(); ++k) {
+    EXPECT_EQ(ra[k].first, rb[k].first);
+    EXPECT_FALSE(ra[k].second.empty()) << ra[k].first;
+    EXPECT_TRUE(ra[k].second == rb[k].second) << ra[k].first << " differs";
+  }
+}
+
+TEST(SweepAxis, ListsTakeValuesAsSetDoes) {
+  const gran::SweepAxis a = gran::parse_axis("drive.waveform=triangle,sawtooth");
+  EXPECT_EQ(a.key, "drive.waveform");
+  EXPECT_EQ(a.values, (std::vector<json>{"triangle", "sawtooth"}));
+  EXPECT_EQ(gran::parse_axis("r=0.8,1").values, (std::vector<json>{0.8, 1}));
+}
+
+TEST(SweepAxis, RangesIncludeBothEndsAndStayIntegersWhenTheyCan) {
+  EXPECT_EQ(gran::parse_axis("species.1.count=10:30:3").values, (std::vector<json>{10, 20, 30}));
+  const auto lin = gran::parse_axis("x=0.1:0.3:3").values;
+  EXPECT_EQ(lin.front().get<double>(), 0.1);
+  EXPECT_EQ(lin.back().get<double>(), 0.3);
+  const auto lg = gran::parse_axis("x=1:100:3:log").values;
+  ASSERT_EQ(lg.size(), 3u);
+  EXPECT_EQ(lg[0].get<double>(), 1.0);
+  EXPECT_NEAR(lg[1].get<double>(), 10.0, 1e-12);  // pow() rounding in the middle point
+  EXPECT_EQ(lg[2].get<double>(), 100.0);
+}
+
+TEST(SweepAxis, BadAxesNameTheAxis) {
+  for (const char* bad : {"drive.frequency=", "drive.frequency=1:2", "drive.frequency=1:2:1",
+                          "drive.frequency=a:2:3", "drive.frequency=0:2:3:log",
+                          "drive.frequency=1:2:3:lin", "drive.frequency=1,,2"}) {
+    try {
+      gran::parse_axis(bad);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const gran::UsageError& e) {
+      EXPECT_EQ(e.message.rfind("--axis drive.frequency: ", 0), 0u) << e.message;
+    }
+  }
+}
+
+TEST(SweepCommand, BadInputExitsNamingTheAxisBeforeAnyRun) {
+  const struct {
+    const char* axis;
+    const char* says;
+  } cases[] = {
+      {"drive.frequncy=40,50", "--axis drive.frequncy: value 40: drive.frequncy: unknown key"},
+      {"drive.frequency=", "--axis drive.frequency: empty axis"},
+      {"drive.frequency=50:10", "--axis drive.frequency: range 50:10"},
+      {"drive.frequency=40,-1", "--axis drive.frequency: value -1"},
+  };
+  for (const auto& c : cases) {
+    const fs::path dir = fresh_dir("bad");
+    const Result r = sweep(std::string("--preset snapshot --cycles 10 --axis ") + c.axis, dir);
+    EXPECT_EQ(r.code, 2) << c.axis;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir)) << "a run started for " << c.axis;
+  }
+}
+
+TEST(SweepCommand, JobsOneAndTwoGiveTheSameBits) {
+  const fs::path one = fresh_dir("jobs1"), two = fresh_dir("jobs2");
+  const Result r1 = sweep(kSweep + " --jobs 1", one);
+  ASSERT_EQ(r1.code, 0) << r1.err;
+  // One progress line per point: done of total, elapsed, time left.
+  EXPECT_NE(r1.err.find("gransim sweep: 8/8 points, "), std::string::npos) << r1.err;
+  EXPECT_NE(r1.err.find(" s left; point "), std::string::npos) << r1.err;
+  const Result r2 = sweep(kSweep + " --jobs 2 --quiet", two);
+  ASSERT_EQ(r2.code, 0) << r2.err;
+  EXPECT_EQ(r2.err, "");
+  expect_same_results(one, two);
+  const std::string csv = read_text(one / "points.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "id,drive.frequency,drive.amplitude,seed,status,heavy_left_mean,heavy_left_sd,"
+            "light_left_mean,light_left_sd,regime,regime_confidence,switches,T_light_erg,"
+            "T_heavy_erg");
+  EXPECT_NE(csv.find("\n7,50,0.25,2,done,"), std::string::npos) << csv;
+}
+
+TEST(SweepCommand, SummaryOnlyKeepsTheRunsLastLine) {
+  const fs::path full = fresh_dir("full"), summary = fresh_dir("summary");
+  const std::string args = "--preset snapshot --axis drive.frequency=45 --cycles 40 --quiet";
+  ASSERT_EQ(sweep(args, full).code, 0);
+  ASSERT_EQ(sweep(args + " --summary-only", summary).code, 0);
+  const std::string ndjson = read_text(full / "points/p0000.ndjson");
+  const std::string last = ndjson.substr(ndjson.rfind('\n', ndjson.size() - 2) + 1);
+  EXPECT_EQ(read_text(summary / "points/p0000.json"), last);
+  EXPECT_EQ(json::parse(last).at("summary").count("wall_seconds"), 0u);
+  EXPECT_EQ(read_text(full / "points.csv"), read_text(summary / "points.csv"));
+}
+
+TEST(SweepCommand, AResumedSweepGivesTheSameBits) {
+  const fs::path whole = fresh_dir("whole"), cut = fresh_dir("cut");
+  const std::string longer =
+      "--preset snapshot --axis drive.frequency=40,45,50,55 --seeds 1:2 --cycles 150 --quiet";
+  ASSERT_EQ(sweep(longer + " --jobs 2", whole).code, 0);
+  // Killed part-way (wherever SIGKILL lands: the comparison holds for any).
+  sweep(longer + " --jobs 1", cut, "timeout -s KILL 0.3 ");
+  // Damage on top: one point marked running, one point's file gone.
+  json index = json::parse(read_text(cut / "index.json"));
+  index["points"][1]["status"] = "running";
+  std::ofstream(cut / "index.json") << index.dump();
+  fs::remove(cut / "points/p0006.ndjson");
+  const Result r = sweep(longer + " --jobs 2", cut);
+  ASSERT_EQ(r.code, 0) << r.err;
+  expect_same_results(whole, cut);
+  for (const auto& e : fs::directory_iterator(cut / "points"))
+    EXPECT_NE(e.path().extension(), ".part") << e.path();
+}
+
+TEST(SweepCommand, ADifferentSweepInDirIsRefusedUnlessForced) {
+  const fs::path dir = fresh_dir("refuse");
+  ASSERT_EQ(sweep("--preset snapshot --axis drive.frequency=40,50 --cycles 40 --quiet", dir).code, 0);
+  const std::string other = "--preset snapshot --axis drive.frequency=40,60 --cycles 40 --quiet";
+  const Result r = sweep(other, dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("holds a different sweep (different axes)"), std::string::npos) << r.err;
+  const Result forced = sweep(other + " --force", dir);
+  EXPECT_EQ(forced.code, 0) << forced.err;
+  EXPECT_NE(read_text(dir / "points.csv").find("\n1,60,"), std::string::npos);
+}
+
+TEST(SweepCommand, MpirunGivesTheSameBitsAsLocalThreads) {
+#ifndef GRAN_MPIEXEC
+  GTEST_SKIP() << "gransim was built without MPI";
+#else
+  const fs::path local = fresh_dir("local"), mpi = fresh_dir("mpi");
+  ASSERT_EQ(sweep(kSweep + " --jobs 2 --quiet", local).code, 0);
+  const Result r =
+      sweep(kSweep + " --jobs 1", mpi, "'" GRAN_MPIEXEC "' -np 2 --oversubscribe --allow-run-as-root ");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("gransim sweep: 8/8 points, "), std::string::npos) << r.err;
+  expect_same_results(local, mpi);
+#endif
+}
+
+}  // namespace
