@@ -370,7 +370,7 @@ SweepBook::SweepBook(const SweepSpec& spec, const std::vector<SweepPoint>& point
   for (std::size_t id = 0; id < entries_.size(); ++id)
     if (entries_[id].status != "done") todo_.push_back(id);
   std::lock_guard<std::mutex> lock(mutex_);
-  write_index_locked(true);
+  write_index_locked(true, false);
   if (progress_ && todo_.size() < points_.size())
     std::fprintf(stderr, "gransim sweep: resuming %s: %zu of %zu points done, %zu to run\n",
                  dir_.string().c_str(), points_.size() - todo_.size(), points_.size(),
@@ -380,7 +380,7 @@ SweepBook::SweepBook(const SweepSpec& spec, const std::vector<SweepPoint>& point
 void SweepBook::started(std::size_t id) {
   std::lock_guard<std::mutex> lock(mutex_);
   entries_[id].status = "running";
-  write_index_locked(false);
+  write_index_locked(false, true);
 }
 
 void SweepBook::finished(const PointOutcome& o) {
@@ -392,7 +392,7 @@ void SweepBook::finished(const PointOutcome& o) {
   e.has_record = o.has_record;
   e.record = o.record;
   ++finished_now_;
-  write_index_locked(false);
+  write_index_locked(false, false);
   if (!progress_) return;
   std::size_t done = 0, failed = 0;
   for (const Entry& x : entries_) {
@@ -413,11 +413,12 @@ void SweepBook::finished(const PointOutcome& o) {
   std::fputs(line.c_str(), stderr);
 }
 
-void SweepBook::write_index_locked(bool now) {
-  // Every change is written for small sweeps; past 256 points at most 4
-  // times a second (a rewrite costs O(points)), and close() writes the last.
+void SweepBook::write_index_locked(bool now, bool start) {
+  // A point finished is written at once in a sweep of up to 256 points; past
+  // that, and for a point started, at most 4 times a second (a rewrite costs
+  // O(points) and an fsync); close() writes the last state.
   const auto t = std::chrono::steady_clock::now();
-  if (!now && points_.size() > 256 && t - last_write_ < std::chrono::milliseconds(250)) {
+  if (!now && (start || points_.size() > 256) && t - last_write_ < std::chrono::milliseconds(250)) {
     dirty_ = true;
     return;
   }
@@ -494,7 +495,7 @@ std::string SweepBook::points_csv() const {
 
 int SweepBook::close() {
   std::lock_guard<std::mutex> lock(mutex_);
-  write_index_locked(true);
+  write_index_locked(true, false);
   write_file_atomically(dir_ / "points.csv", points_csv());
   int failed = 0;
   for (const Entry& e : entries_) failed += e.status != "done";

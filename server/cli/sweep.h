@@ -98,7 +98,8 @@ class SweepBook {
 
   /// The ids still to run, in order.
   const std::vector<std::size_t>& todo() const { return todo_; }
-  /// Marks a point running (index.json says so).
+  /// Marks a point running (index.json says so within 0.25 s, or with the
+  /// next point finished).
   void started(std::size_t id);
   /// Records a finished point and prints the progress line.
   void finished(const PointOutcome& outcome);
@@ -113,7 +114,7 @@ class SweepBook {
     bool has_record = false;
     SweepRecord record;
   };
-  void write_index_locked(bool now);
+  void write_index_locked(bool now, bool start);
   std::string points_csv() const;
 
   const SweepSpec& spec_;

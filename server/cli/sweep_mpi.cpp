@@ -6,6 +6,7 @@
 #include <string>
 
 #if GRAN_HAVE_MPI
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <mutex>
@@ -78,29 +79,38 @@ class MpiScope {
 };
 
 // Rank 0's loop: answers each request with the next point until every other
-// rank's threads were told to stop. It polls (MPI_Iprobe, then a 100 us
-// sleep) rather than blocking in MPI_Recv, which spins a core in OpenMPI and
-// would take it from the local workers.
-void dispatch(SweepBook& book, const std::function<std::optional<std::size_t>()>& take,
+// rank's threads were told to stop. The reply goes out first, the book
+// (index.json, written to disk) is kept after it, so that a rank never waits
+// for a file write. It polls (MPI_Iprobe, then a sleep that doubles from
+// 50 us to 2 ms while nothing comes) rather than blocking in MPI_Recv, which
+// spins a core in OpenMPI and would take it from the local workers.
+void dispatch(SweepBook& book, const std::function<std::optional<std::size_t>()>& claim,
               int remote_threads) {
+  auto idle = std::chrono::microseconds(50);
   while (remote_threads > 0) {
     int flag = 0;
     MPI_Status st;
     MPI_Iprobe(MPI_ANY_SOURCE, kTagRequest, MPI_COMM_WORLD, &flag, &st);
     if (!flag) {
-      std::this_thread::sleep_for(std::chrono::microseconds(100));
+      std::this_thread::sleep_for(idle);
+      idle = std::min(2 * idle, std::chrono::microseconds(2000));
       continue;
     }
+    idle = std::chrono::microseconds(50);
     int len = 0;
     MPI_Get_count(&st, MPI_CHAR, &len);
     std::string msg(static_cast<std::size_t>(len), '\0');
     MPI_Recv(msg.data(), len, MPI_CHAR, st.MPI_SOURCE, kTagRequest, MPI_COMM_WORLD,
              MPI_STATUS_IGNORE);
-    if (!msg.empty()) book.finished(outcome_from_json(nlohmann::json::parse(msg)));
-    long long id = -1;
-    if (const std::optional<std::size_t> k = take()) id = static_cast<long long>(*k);
-    if (id < 0) --remote_threads;
+    const std::optional<std::size_t> k = claim();
+    const long long id = k ? static_cast<long long>(*k) : -1;
     MPI_Send(&id, 1, MPI_LONG_LONG, st.MPI_SOURCE, kTagReply, MPI_COMM_WORLD);
+    if (k) {
+      book.started(*k);
+    } else {
+      --remote_threads;
+    }
+    if (!msg.empty()) book.finished(outcome_from_json(nlohmann::json::parse(msg)));
   }
 }
 
@@ -140,20 +150,21 @@ int run_sweep_mpi(const SweepSpec& spec, const std::vector<SweepPoint>& points,
     for (int r = 1; r < size; ++r) remote += threads[static_cast<std::size_t>(r)];
     const std::vector<std::size_t>& todo = book->todo();
     std::atomic<std::size_t> next{0};
-    const std::function<std::optional<std::size_t>()> take = [&]() -> std::optional<std::size_t> {
+    const std::function<std::optional<std::size_t>()> claim = [&]() -> std::optional<std::size_t> {
       const std::size_t k = next++;
       if (k >= todo.size()) return std::nullopt;
-      book->started(todo[k]);
       return todo[k];
     };
     // One task is the dispatcher, the others are this rank's workers.
     parallel_for(static_cast<std::size_t>(jobs) + 1, jobs + 1, [&](std::size_t t) {
       if (t == 0) {
-        dispatch(*book, take, remote);
+        dispatch(*book, claim, remote);
         return;
       }
-      while (const std::optional<std::size_t> id = take())
+      while (const std::optional<std::size_t> id = claim()) {
+        book->started(*id);
         book->finished(run_sweep_point(spec, points[*id], dir));
+      }
     });
     return book->close() ? 1 : 0;
   }
