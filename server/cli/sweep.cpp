@@ -369,6 +369,7 @@ SweepBook::SweepBook(const SweepSpec& spec, const std::vector<SweepPoint>& point
     if (f.path().extension() == ".part") fs::remove(f.path(), ec);
   for (std::size_t id = 0; id < entries_.size(); ++id)
     if (entries_[id].status != "done") todo_.push_back(id);
+  done_ = entries_.size() - todo_.size();
   std::lock_guard<std::mutex> lock(mutex_);
   write_index_locked(true, false);
   if (progress_ && todo_.size() < points_.size())
@@ -393,12 +394,9 @@ void SweepBook::finished(const PointOutcome& o) {
   e.record = o.record;
   ++finished_now_;
   write_index_locked(false, false);
+  (o.ok ? done_ : failed_) += 1;
   if (!progress_) return;
-  std::size_t done = 0, failed = 0;
-  for (const Entry& x : entries_) {
-    done += x.status == "done";
-    failed += x.status == "failed";
-  }
+  const std::size_t done = done_, failed = failed_;
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double left = elapsed / static_cast<double>(finished_now_) *

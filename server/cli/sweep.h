@@ -123,7 +123,8 @@ class SweepBook {
   bool progress_;
   std::vector<Entry> entries_;
   std::vector<std::size_t> todo_;
-  std::size_t finished_now_ = 0;
+  std::size_t finished_now_ = 0;  ///< points finished in this run
+  std::size_t done_ = 0, failed_ = 0;
   std::mutex mutex_;
   std::chrono::steady_clock::time_point start_, last_write_;
   bool dirty_ = false;
