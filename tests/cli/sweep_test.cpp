@@ -41,14 +41,10 @@ struct Result {
   std::string err;
 };
 
-// Runs `prefix gransim sweep ARGS --out DIR`, stderr captured. In the
-// sanitizer build LeakSanitizer ignores what OpenMPI's libraries keep
-// (tests/support/lsan_mpi.supp); mpirun passes the setting on (-x).
+// Runs `prefix gransim sweep ARGS --out DIR`, stderr captured.
 Result sweep(const std::string& args, const fs::path& dir, const std::string& prefix = "") {
   const fs::path err = dir.string() + ".stderr";
-  const std::string cmd = "LSAN_OPTIONS=suppressions='" GRAN_SOURCE_DIR
-                          "/tests/support/lsan_mpi.supp' " +
-                          prefix + "'" GRANSIM_EXE "' sweep " + args + " --out '" + dir.string() +
+  const std::string cmd = prefix + "'" GRANSIM_EXE "' sweep " + args + " --out '" + dir.string() +
                           "' >/dev/null 2>'" + err.string() + "'";
   const int status = std::system(cmd.c_str());
   Result r;
@@ -204,8 +200,13 @@ TEST(SweepCommand, MpirunGivesTheSameBitsAsLocalThreads) {
 #else
   const fs::path local = fresh_dir("local"), mpi = fresh_dir("mpi");
   ASSERT_EQ(sweep(kSweep + " --jobs 2 --quiet", local).code, 0);
-  const Result r =
-      sweep(kSweep + " --jobs 1", mpi, "'" GRAN_MPIEXEC "' -np 2 --oversubscribe --allow-run-as-root -x LSAN_OPTIONS ");
+  // In the sanitizer build the ranks run without LeakSanitizer: OpenMPI's
+  // plugins keep memory past MPI_Finalize and are unloaded before the leak
+  // check, so their leaks have no module name to suppress. The point code
+  // the ranks run is leak-checked by the local tests above.
+  const Result r = sweep(kSweep + " --jobs 1", mpi,
+                         "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 '" GRAN_MPIEXEC
+                         "' -np 2 --oversubscribe --allow-run-as-root -x ASAN_OPTIONS ");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("gransim sweep: 8/8 points, "), std::string::npos) << r.err;
   expect_same_results(local, mpi);
