@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -158,7 +159,13 @@ int run_sweep_mpi(const SweepSpec& spec, const std::vector<SweepPoint>& points,
     // One task is the dispatcher, the others are this rank's workers.
     parallel_for(static_cast<std::size_t>(jobs) + 1, jobs + 1, [&](std::size_t t) {
       if (t == 0) {
-        dispatch(*book, claim, remote);
+        try {
+          dispatch(*book, claim, remote);
+        } catch (const std::exception& e) {
+          // The other ranks wait for replies that would never come.
+          std::fprintf(stderr, "gransim sweep: error: %s\n", e.what());
+          MPI_Abort(MPI_COMM_WORLD, 1);
+        }
         return;
       }
       while (const std::optional<std::size_t> id = claim()) {
