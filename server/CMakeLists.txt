@@ -10,6 +10,7 @@ set(GRAN_IO_FORBID "httplib\\.h" "^GL/" "png\\.h" "^libav" "^libsw")
 # libav (the movie encoder) only in server/render/movie_encoder.cpp.
 set(GRAN_LIBAV_FORBID "^libav" "^libsw")
 add_subdirectory(io)
+add_subdirectory(sweep)
 add_subdirectory(render)
 add_subdirectory(sessions)
 add_subdirectory(http)

@@ -3,7 +3,6 @@
 add_library(gran_cli STATIC
   cli_args.cpp
   cli_model.cpp
-  run_loop.cpp
   cli_run.cpp
   cli_meanfield.cpp
   cli_phase.cpp
@@ -20,7 +19,7 @@ add_library(gran_cli STATIC
   reproduce/drive_study.cpp
   reproduce/plots.cpp
 )
-target_link_libraries(gran_cli PUBLIC gran_io granular_core PRIVATE gran_warnings)
+target_link_libraries(gran_cli PUBLIC gran_sweep gran_io granular_core PRIVATE gran_warnings)
 # gransim sweep under mpirun / srun when Debian's OpenMPI was found
 # (GRAN_HAVE_MPI, top-level CMakeLists.txt); without it, local threads only.
 if(GRAN_HAVE_MPI)
@@ -28,7 +27,7 @@ if(GRAN_HAVE_MPI)
   target_compile_definitions(gran_cli PRIVATE GRAN_HAVE_MPI=1)
 endif()
 gran_layer(gran_cli server/cli ALLOW core/util core/edmd core/meanfield core/analysis
-  server/io server/cli/reproduce FORBID ${GRAN_IO_FORBID})
+  server/io server/sweep server/cli/reproduce FORBID ${GRAN_IO_FORBID})
 
 add_executable(gransim gransim_main.cpp)
 target_link_libraries(gransim PRIVATE gran_cli gran_warnings)

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/io/usage_error.h"
+#include "server/sweep/run_loop.h"
 
 namespace gran {
 
@@ -68,6 +69,9 @@ std::uint64_t parse_count(const std::string& flag, const std::string& text);
 int parse_int(const std::string& flag, const std::string& text, int lo, int hi);
 /// "S0:S1" (inclusive, at most 1000 seeds) or a single seed S.
 std::vector<std::uint64_t> parse_seed_range(const std::string& flag, const std::string& text);
+/// Takes --cycles, --time or --events into `length` (returns false for
+/// another flag).
+bool parse_run_length_flag(RunLength& length, const std::string& flag, const ArgValue& value);
 /// "a,b,c" split at the commas (an empty text gives one empty item).
 std::vector<std::string> split_list(const std::string& text);
 

@@ -60,4 +60,17 @@ std::vector<std::string> split_list(const std::string& text) {
   return out;
 }
 
+bool parse_run_length_flag(RunLength& length, const std::string& flag, const ArgValue& value) {
+  if (flag == "--cycles") {
+    length.cycles = parse_number(flag, value(), false);
+  } else if (flag == "--time") {
+    length.seconds = parse_number(flag, value(), false);
+  } else if (flag == "--events") {
+    length.events = parse_count(flag, value());
+  } else {
+    return false;
+  }
+  return true;
+}
+
 }  // namespace gran

@@ -18,7 +18,7 @@
 
 #include "core/edmd/simulation.h"
 #include "server/cli/cli.h"
-#include "server/cli/run_loop.h"
+#include "server/sweep/run_loop.h"
 #include "server/io/config_json.h"
 
 namespace gran {
@@ -55,7 +55,7 @@ int run_main(const std::vector<std::string>& args) {
       out_file = value();
     } else if (a == "--seed") {
       seed = parse_count(a, value());
-    } else if (length.parse_flag(a, value)) {
+    } else if (parse_run_length_flag(length, a, value)) {
     } else if (a == "--sample-every") {
       sample_every = parse_number(a, value(), true);
     } else if (a == "--sample-dt") {

@@ -59,7 +59,7 @@ int sweep_main(const std::vector<std::string>& args) {
       axes.push_back(value());
     } else if (a == "--seeds") {
       spec.seeds = parse_seed_range(a, value());
-    } else if (spec.length.parse_flag(a, value)) {
+    } else if (parse_run_length_flag(spec.length, a, value)) {
     } else if (a == "--jobs") {
       jobs = parse_int(a, value(), 1, 1024);
     } else if (a == "--out") {

@@ -1,5 +1,6 @@
 // gransim sweep: the cartesian product of parameter axes and seeds, one
-// `gransim run` per point (server/cli/run_loop.h), on the threads of this
+// `gransim run` per point (server/sweep/sweep_plan.h, shared with
+// granserve's /api/sweeps), on the threads of this
 // process (parallel_for) or on the ranks of an MPI job
 // (server/cli/sweep_mpi.h). The pieces here are the same for both:
 //
@@ -27,64 +28,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/analysis/sweep_record.h"
-#include "server/cli/run_loop.h"
+#include "server/sweep/sweep_plan.h"
 
 namespace gran {
-
-/// One --axis: a dotted config key and its values, in order.
-struct SweepAxis {
-  std::string key;
-  std::vector<nlohmann::json> values;
-};
-
-/// Parses "key=v1,v2,..." (each value as --set reads it: JSON, else a
-/// string) or "key=lo:hi:n[:log]" (n >= 2 values from lo to hi, both
-/// included, evenly or log spaced; integers when lo and hi are integers and
-/// every value is). Throws UsageError "--axis KEY ..." naming what is wrong.
-SweepAxis parse_axis(const std::string& text);
-
-struct SweepSpec {
-  nlohmann::json base;  ///< the preset or config file with --set applied
-  std::vector<SweepAxis> axes;
-  std::vector<std::uint64_t> seeds;  ///< empty: the base document's seed
-  RunLength length;
-  bool summary_only = false;
-  /// What identifies the sweep in index.json (not --jobs, --quiet): a
-  /// resumed command must give the same.
-  nlohmann::ordered_json identity() const;
-};
-
-struct SweepPoint {
-  std::size_t id = 0;
-  std::vector<nlohmann::json> values;  ///< one per axis
-  std::uint64_t seed = 0;
-  nlohmann::json doc;  ///< base, the axis values and the seed
-  std::string file;    ///< relative to DIR
-};
-
-/// The points, the first axis varying slowest and the seed fastest. Checks
-/// each axis value alone on the base, then every point's config, before any
-/// run: UsageError naming the axis (and the point) of a bad value.
-std::vector<SweepPoint> plan_sweep(const SweepSpec& spec);
-
-struct PointOutcome {
-  std::size_t id = 0;
-  bool ok = false;
-  std::string message;  ///< why it failed
-  double wall_seconds = 0.0;
-  bool has_record = false;
-  SweepRecord record;
-};
 
 /// Runs `point` and writes its file into dir (through FILE.part, renamed
 /// when written). Never throws: a failure is an outcome with its message.
 PointOutcome run_sweep_point(const SweepSpec& spec, const SweepPoint& point,
                              const std::filesystem::path& dir);
-
-/// An outcome as index.json and the MPI hand-out carry it (doubles exact).
-nlohmann::ordered_json outcome_json(const PointOutcome& outcome);
-PointOutcome outcome_from_json(const nlohmann::json& j);
 
 /// DIR/index.json and DIR/points.csv of one sweep. Thread-safe.
 class SweepBook {
@@ -107,15 +58,8 @@ class SweepBook {
   int close();
 
  private:
-  struct Entry {
-    std::string status = "pending";  ///< pending, running, done, failed
-    std::string message;
-    double wall_seconds = 0.0;
-    bool has_record = false;
-    SweepRecord record;
-  };
+  using Entry = SweepEntry;
   void write_index_locked(bool now, bool start);
-  std::string points_csv() const;
 
   const SweepSpec& spec_;
   const std::vector<SweepPoint>& points_;

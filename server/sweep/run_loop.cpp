@@ -1,5 +1,5 @@
-// gransim run's loop: see server/cli/run_loop.h.
-#include "server/cli/run_loop.h"
+// gransim run's loop: see server/sweep/run_loop.h.
+#include "server/sweep/run_loop.h"
 
 #include <algorithm>
 #include <chrono>
@@ -35,19 +35,6 @@ json summary_json(const Simulation& sim, std::uint64_t events, double cycles, do
 }
 
 }  // namespace
-
-bool RunLength::parse_flag(const std::string& flag, const ArgValue& value) {
-  if (flag == "--cycles") {
-    cycles = parse_number(flag, value(), false);
-  } else if (flag == "--time") {
-    seconds = parse_number(flag, value(), false);
-  } else if (flag == "--events") {
-    events = parse_count(flag, value());
-  } else {
-    return false;
-  }
-  return true;
-}
 
 void RunLength::require_one(const std::string& usage) const {
   if (cycles.has_value() + seconds.has_value() + events.has_value() != 1)

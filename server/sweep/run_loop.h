@@ -1,4 +1,5 @@
-// The run loop of gransim run, shared with gransim sweep: a Simulation
+// The run loop of gransim run, shared with gransim sweep and the server's
+// sweeps (server/sessions/sweep_jobs.h): a Simulation
 // advanced to its stop (--cycles, --time or --events) in chunks of events,
 // each sample written as one NDJSON line and handed to the caller, then the
 // summary line's document.
@@ -13,7 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/edmd/sample.h"
-#include "server/cli/cli.h"
+#include "server/io/usage_error.h"
 
 namespace gran {
 
@@ -23,8 +24,6 @@ class Simulation;
 struct RunLength {
   std::optional<double> cycles, seconds;
   std::optional<std::uint64_t> events;
-  /// Takes --cycles, --time or --events (returns false for another flag).
-  bool parse_flag(const std::string& flag, const ArgValue& value);
   /// UsageError "give exactly one of --cycles, --time, --events" plus `usage`
   /// unless exactly one is set.
   void require_one(const std::string& usage) const;
