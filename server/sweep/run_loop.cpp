@@ -7,6 +7,7 @@
 
 #include "core/edmd/simulation.h"
 #include "core/util/never.h"
+#include "core/util/task.h"
 #include "server/io/config_json.h"
 #include "server/io/observables_json.h"
 
@@ -103,6 +104,9 @@ RunEnd run_simulation(Simulation& sim, const RunLength& length, const RunOutput&
     emit();
     if (why == StopReason::kTimeReached) break;
     if (sim.events() - events0 >= budget) break;
+    // A server sweep's DELETE stops the run here (no TaskScope: no-op).
+    task_checkpoint(t_end != kNever ? (sim.time() - t0) / (t_end - t0)
+                                    : double(sim.events() - events0) / double(budget));
     const double w = wall();
     if (!output.progress_prefix.empty() && w >= next_progress) {
       next_progress = w + 2.0;
