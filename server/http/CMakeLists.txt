@@ -6,6 +6,7 @@ add_library(gran_http STATIC
   analysis_tasks.cpp
   movie_routes.cpp
   phase_routes.cpp
+  sweep_routes.cpp
   meta_routes.cpp
   session_routes.cpp
   http_query.cpp
@@ -41,7 +42,7 @@ target_compile_definitions(gran_http PRIVATE GRAN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(gran_http PUBLIC gran_sessions gran_render gran_io PkgConfig::HTTPLIB
   Threads::Threads PRIVATE gran_warnings)
 gran_layer(gran_http server/http ALLOW core/util core/edmd core/meanfield core/analysis
-  server/io server/render server/sessions FORBID ${GRAN_LIBAV_FORBID})
+  server/io server/render server/sessions server/sweep FORBID ${GRAN_LIBAV_FORBID})
 
 add_executable(granserve granserve_main.cpp)
 target_link_libraries(granserve PRIVATE gran_http gran_warnings)

@@ -24,6 +24,7 @@
 #include "server/http/connection_guard.h"
 #include "server/http/http_query.h"
 #include "server/sessions/phase_jobs.h"
+#include "server/sessions/sweep_jobs.h"
 #include "server/io/presets.h"
 #include "server/http/request_screen.h"
 #include "server/render/render_worker.h"
@@ -81,6 +82,7 @@ struct HttpServer::Impl {
   std::unique_ptr<PresetStore> presets;
   std::unique_ptr<SessionManager> sessions;
   std::unique_ptr<PhaseJobs> phases;
+  std::unique_ptr<SweepJobs> sweeps;
   std::unique_ptr<RenderWorker> renderer;
   std::unique_ptr<AnalysisTasks> analyses;
   httplib::Server http;
@@ -194,6 +196,7 @@ void HttpServer::Impl::install_routes() {
   install_analysis_routes(add, *sessions, *analyses);
   install_movie_routes(add, MovieRoutes{sessions.get(), [this] { return stopping.load(); }});
   install_phase_routes(add, *phases);
+  install_sweep_routes(add, *sweeps);
 }
 
 void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint64_t from,
@@ -294,6 +297,7 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   s.renderer = std::make_unique<RenderWorker>();
   s.analyses = std::make_unique<AnalysisTasks>(s.options.analysis_seconds);
   s.phases = std::make_unique<PhaseJobs>(*s.presets);
+  s.sweeps = std::make_unique<SweepJobs>(*s.presets);
 
   s.sessions->set_limits(static_cast<std::uint64_t>(s.options.max_samples), s.options.max_disks,
                          static_cast<std::uint64_t>(s.options.max_series_mib) << 20);
@@ -395,10 +399,11 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
 
 HttpServer::~HttpServer() {
   stop();
-  // Sessions and phase-diagram jobs stop before the renderer and the presets
-  // they may use.
+  // Sessions, phase-diagram jobs and sweeps stop before the renderer and the
+  // presets they may use.
   impl_->sessions.reset();
   impl_->phases.reset();
+  impl_->sweeps.reset();
 }
 
 const ServerOptions& HttpServer::options() const { return impl_->options; }

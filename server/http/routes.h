@@ -22,6 +22,7 @@ namespace gran {
 class AnalysisTasks;
 class SessionManager;
 class PhaseJobs;
+class SweepJobs;
 class PresetStore;
 class RenderWorker;
 class Session;
@@ -73,5 +74,9 @@ void install_movie_routes(const AddRoute& route, MovieRoutes context);
 /// POST/GET /api/phase-diagrams and GET/DELETE /api/phase-diagrams/{id};
 /// `jobs` must outlive the routes.
 void install_phase_routes(const AddRoute& route, PhaseJobs& jobs);
+
+/// POST/GET /api/sweeps and GET/DELETE /api/sweeps/{id} (GET with
+/// ?format=csv); `jobs` must outlive the routes.
+void install_sweep_routes(const AddRoute& route, SweepJobs& jobs);
 
 }  // namespace gran

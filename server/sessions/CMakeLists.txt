@@ -11,7 +11,8 @@ add_library(gran_sessions STATIC
   row_store.cpp
   session_manager.cpp
   phase_jobs.cpp
+  sweep_jobs.cpp
 )
-target_link_libraries(gran_sessions PUBLIC gran_io granular_core PRIVATE gran_warnings)
+target_link_libraries(gran_sessions PUBLIC gran_sweep gran_io granular_core PRIVATE gran_warnings)
 gran_layer(gran_sessions server/sessions
-  ALLOW core/util core/edmd core/meanfield core/analysis server/io FORBID ${GRAN_IO_FORBID})
+  ALLOW core/util core/edmd core/meanfield core/analysis server/io server/sweep FORBID ${GRAN_IO_FORBID})

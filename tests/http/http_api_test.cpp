@@ -687,8 +687,8 @@ TEST(HttpApi, OpenApiDocumentNamesEveryRoute) {
   }
   // No documented route that does not exist; the 6 analyses are checked in
   // tests/http/analysis_api_test.cpp, the 2 phase-diagram paths in
-  // tests/phase_api_test.cpp.
-  EXPECT_EQ(paths.size(), 17u + 6u + 2u);
+  // tests/phase_api_test.cpp, the 2 sweep paths in tests/http/sweep_api_test.cpp.
+  EXPECT_EQ(paths.size(), 17u + 6u + 2u + 2u);
 }
 
 TEST(HttpApi, MalformedInputNeverCrashes) {

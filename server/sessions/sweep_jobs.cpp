@@ -1,0 +1,330 @@
+#include "server/sessions/sweep_jobs.h"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <exception>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/util/task.h"
+#include "server/io/errors.h"
+#include "server/io/json_path.h"
+#include "server/io/json_reader.h"
+#include "server/io/usage_error.h"
+#include "server/sweep/sweep_plan.h"
+
+namespace gran {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+struct SweepJobs::Job {
+  std::uint64_t number = 0;
+  std::string id, preset;
+  SweepSpec spec;
+  std::vector<SweepPoint> points;
+  std::vector<SweepEntry> entries;  // under mu_
+  std::size_t done = 0, failed = 0;
+  TaskControl control;
+  std::string state = "queued";  // queued | running | done | failed | cancelled
+  std::string error;
+  Clock::time_point started;
+  double seconds = 0.0;
+};
+
+namespace {
+
+DomainError bad(const std::string& field, const std::string& message) {
+  return DomainError(ErrorKind::kBadInput, field + ": " + message, field);
+}
+
+/// A UsageError of the sweep code ("--axis KEY: ...") as the body names it.
+DomainError bad_axes(const UsageError& e) {
+  std::string m = e.message;
+  if (m.rfind("--axis", 0) == 0) m.replace(0, 6, "axes");
+  if (m.rfind("axes", 0) != 0) m = "axes: " + m;
+  return DomainError(ErrorKind::kBadInput, m, "axes");
+}
+
+/// The body's base document: a preset or a whole config (what gransim sweep
+/// reads from --preset or --config), with "set" applied as --set does.
+json base_document(const PresetStore& presets, ObjectReader& in, std::string& preset) {
+  in.string("preset", preset);
+  const json* config = in.get("config");
+  if (preset.empty() == (config == nullptr))
+    throw bad("preset", "give exactly one of \"preset\" (a name, GET /api/presets) and \"config\" "
+                        "(a whole EDMD config object)");
+  json doc;
+  if (!preset.empty()) {
+    if (!presets.contains(preset))
+      throw bad("preset", "\"" + preset + "\": no such preset; GET /api/presets lists them");
+    doc = presets.load(preset);
+  } else {
+    if (!config->is_object()) throw bad("config", "expected an object (a whole EDMD config)");
+    doc = *config;
+  }
+  if (doc.contains("model") && doc["model"] != "edmd")
+    throw bad(preset.empty() ? "config.model" : "preset",
+              "got model " + show_json(doc["model"]) +
+                  ": a sweep runs the EDMD model (phase diagrams: POST /api/phase-diagrams)");
+  if (const json* set = in.get("set")) {
+    try {
+      if (set->is_object()) {
+        for (const auto& [k, v] : set->items()) set_at_path(doc, k, v);
+      } else if (set->is_array()) {
+        for (const json& s : *set) {
+          if (!s.is_string()) throw bad("set", "expected \"key.path=value\" strings, got " + show_json(s));
+          apply_assignment(doc, s.get<std::string>());
+        }
+      } else {
+        throw bad("set", "expected an object {\"key.path\": value} or [\"key.path=value\", ...]");
+      }
+    } catch (const DomainError&) {
+      throw;
+    } catch (const UsageError& e) {
+      throw bad("set", e.message);
+    } catch (const std::exception& e) {
+      throw bad("set", e.what());
+    }
+  }
+  return doc;
+}
+
+std::vector<SweepAxis> body_axes(ObjectReader& in) {
+  const json* axes = in.get("axes");
+  if (axes == nullptr || !axes->is_array() || axes->empty())
+    throw bad("axes", "expected a non-empty array of \"key=v1,v2,...\" or \"key=lo:hi:n[:log]\" "
+                      "strings (gransim sweep --axis) or {\"key\": ..., \"values\": [...]}");
+  std::vector<SweepAxis> out;
+  for (std::size_t i = 0; i < axes->size(); ++i) {
+    const json& a = (*axes)[i];
+    const std::string field = "axes[" + std::to_string(i) + "]";
+    if (a.is_string()) {
+      try {
+        out.push_back(parse_axis(a.get<std::string>()));
+      } catch (const UsageError& e) {
+        std::string m = e.message;
+        if (m.rfind("--axis ", 0) == 0) m.erase(0, 7);
+        throw bad(field, m);
+      }
+    } else if (a.is_object() && a.contains("key") && a["key"].is_string() &&
+               a.contains("values") && a["values"].is_array() && a.size() == 2) {
+      out.push_back({a["key"].get<std::string>(), a["values"].get<std::vector<json>>()});
+    } else {
+      throw bad(field, "got " + show_json(a) +
+                           ": allowed \"key=v1,v2,...\", \"key=lo:hi:n[:log]\" or "
+                           "{\"key\": \"dotted.key\", \"values\": [...]}");
+    }
+  }
+  return out;
+}
+
+RunLength body_length(ObjectReader& in) {
+  RunLength length;
+  if (in.has("cycles")) {
+    double v = 0;
+    in.number("cycles", v);
+    length.cycles = v;
+  }
+  if (in.has("time")) {
+    double v = 0;
+    in.number("time", v);
+    length.seconds = v;
+  }
+  if (in.has("events")) {
+    std::uint64_t v = 0;
+    in.unsigned_integer("events", v);
+    length.events = v;
+  }
+  if (length.cycles.has_value() + length.seconds.has_value() + length.events.has_value() != 1)
+    throw bad("cycles", "give exactly one of \"cycles\", \"time\" (s), \"events\"");
+  for (const auto& [name, v] : {std::pair{"cycles", length.cycles}, std::pair{"time", length.seconds}})
+    if (v && !(*v > 0.0)) throw bad(name, "got " + std::to_string(*v) + ": allowed a number > 0");
+  return length;
+}
+
+}  // namespace
+
+SweepJobs::SweepJobs(const PresetStore& presets, int max_sweeps, int max_points)
+    : presets_(presets), max_sweeps_(max_sweeps), max_points_(max_points) {
+  worker_ = std::thread([this] { worker_main(); });
+}
+
+SweepJobs::~SweepJobs() {
+  {
+    std::lock_guard lock(mu_);
+    stopping_ = true;
+    for (auto& [n, job] : jobs_) job->control.cancelled = true;
+  }
+  cv_.notify_all();
+  worker_.join();
+}
+
+json SweepJobs::create(const json& body) {
+  if (!body.is_object()) throw DomainError(ErrorKind::kBadInput, "expected a JSON object");
+  auto job = std::make_shared<Job>();
+  ObjectReader in(body, "");
+  job->spec.base = base_document(presets_, in, job->preset);
+  job->spec.axes = body_axes(in);
+  if (const json* seeds = in.get("seeds")) {
+    if (!seeds->is_array() || seeds->empty())
+      throw bad("seeds", "expected a non-empty array of seeds (integers >= 0)");
+    for (const json& s : *seeds) {
+      if (!s.is_number_unsigned())
+        throw bad("seeds", "got " + show_json(s) + ": allowed integers >= 0");
+      job->spec.seeds.push_back(s.get<std::uint64_t>());
+    }
+  }
+  job->spec.length = body_length(in);
+  in.ignore({"summary_only"});  // the server keeps no point files
+  in.finish();
+  // The bound before the plan checks every point.
+  std::size_t total = job->spec.seeds.empty() ? 1 : job->spec.seeds.size();
+  for (const SweepAxis& a : job->spec.axes) {
+    total *= std::max<std::size_t>(1, a.values.size());
+    if (total > static_cast<std::size_t>(max_points_))
+      throw bad("axes", "the sweep has more than " + std::to_string(max_points_) +
+                            " points (axes x seeds): allowed at most " +
+                            std::to_string(max_points_) +
+                            " points per sweep on the server (gransim sweep takes up to 1000000)");
+  }
+  try {
+    job->points = plan_sweep(job->spec);
+  } catch (const UsageError& e) {
+    throw bad_axes(e);
+  }
+  job->entries.resize(job->points.size());
+  std::lock_guard lock(mu_);
+  if (static_cast<int>(jobs_.size()) >= max_sweeps_) {
+    throw DomainError(ErrorKind::kTooMany, "too many sweeps: " + std::to_string(max_sweeps_) +
+                                               " are kept (max_sweeps); DELETE /api/sweeps/{id} "
+                                               "one that is done");
+  }
+  job->number = next_number_++;
+  job->id = "s" + std::to_string(job->number);
+  jobs_[job->number] = job;
+  queue_.push_back(job);
+  cv_.notify_all();
+  return status_locked(*job, false);
+}
+
+std::shared_ptr<SweepJobs::Job> SweepJobs::find_locked(const std::string& id) const {
+  std::uint64_t n = 0;
+  const char* first = id.data() + 1;
+  const char* last = id.data() + id.size();
+  if (id.size() > 1 && id[0] == 's') {
+    const auto [end, ec] = std::from_chars(first, last, n);
+    if (ec == std::errc() && end == last) {
+      if (auto it = jobs_.find(n); it != jobs_.end()) return it->second;
+    }
+  }
+  throw DomainError(ErrorKind::kNotFound, "no sweep \"" + id + "\"; GET /api/sweeps lists them",
+                    "id");
+}
+
+json SweepJobs::get(const std::string& id) const {
+  std::lock_guard lock(mu_);
+  return status_locked(*find_locked(id), true);
+}
+
+std::string SweepJobs::csv(const std::string& id) const {
+  std::lock_guard lock(mu_);
+  const std::shared_ptr<Job> job = find_locked(id);
+  return sweep_points_csv(job->spec, job->points, job->entries);
+}
+
+json SweepJobs::list() const {
+  std::lock_guard lock(mu_);
+  json list = json::array();
+  for (const auto& [n, job] : jobs_) list.push_back(status_locked(*job, false));
+  return list;
+}
+
+void SweepJobs::remove(const std::string& id) {
+  std::lock_guard lock(mu_);
+  const std::shared_ptr<Job> job = find_locked(id);
+  job->control.cancelled = true;  // the running point stops at its next chunk
+  jobs_.erase(job->number);
+  std::erase(queue_, job);
+}
+
+json SweepJobs::status_locked(const Job& job, bool with_points) const {
+  const std::size_t total = job.points.size();
+  const double seconds = job.state == "running"
+                             ? std::chrono::duration<double>(Clock::now() - job.started).count()
+                             : job.seconds;
+  const nlohmann::ordered_json identity = job.spec.identity();
+  json s = {{"id", job.id},
+            {"state", job.state},
+            {"preset", job.preset.empty() ? json() : json(job.preset)},
+            {"axes", json::parse(identity["axes"].dump())},
+            {"seeds", json::parse(identity["seeds"].dump())},
+            {"length", json::parse(identity["length"].dump())},
+            {"progress",
+             {{"points", total},
+              {"done", job.done},
+              {"failed", job.failed},
+              {"fraction", total ? static_cast<double>(job.done + job.failed) / total : 1.0}}},
+            {"seconds", seconds},
+            {"error", job.error.empty() ? json() : json(job.error)}};
+  if (with_points) {
+    json points = json::array();
+    for (std::size_t k = 0; k < total; ++k) {
+      json p = json::parse(sweep_point_json(job.spec, job.points[k], job.entries[k]).dump());
+      p.erase("file");  // the server keeps no point files
+      points.push_back(std::move(p));
+    }
+    s["points"] = std::move(points);
+  }
+  return s;
+}
+
+void SweepJobs::worker_main() {
+  std::unique_lock lock(mu_);
+  for (;;) {
+    cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+    if (stopping_) return;
+    const std::shared_ptr<Job> job = queue_.front();
+    queue_.pop_front();
+    job->state = "running";
+    job->started = Clock::now();
+    bool cancelled = false;
+    std::string error;
+    for (std::size_t k = 0; k < job->points.size(); ++k) {
+      if (job->control.cancelled) {
+        cancelled = true;
+        break;
+      }
+      job->entries[k].status = "running";
+      lock.unlock();
+      PointOutcome o;
+      try {
+        TaskScope scope(job->control);
+        o = run_point(job->spec, job->points[k], nullptr);
+      } catch (const TaskStopped&) {
+        cancelled = true;
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
+      lock.lock();
+      SweepEntry& e = job->entries[k];
+      if (cancelled || !error.empty()) {
+        e.status = "pending";
+        break;
+      }
+      e.status = o.ok ? "done" : "failed";
+      e.message = o.message;
+      e.wall_seconds = o.wall_seconds;
+      e.has_record = o.has_record;
+      e.record = o.record;
+      (o.ok ? job->done : job->failed) += 1;
+    }
+    job->seconds = std::chrono::duration<double>(Clock::now() - job->started).count();
+    job->state = cancelled ? "cancelled" : !error.empty() ? "failed" : "done";
+    job->error = error;
+  }
+}
+
+}  // namespace gran

@@ -1,0 +1,74 @@
+// Parameter sweeps over REST (docs/api.md, "Sweeps"): POST /api/sweeps
+// queues a sweep with the keys of `gransim sweep` ("preset" or "config",
+// "set", "axes", "seeds", one of "cycles"/"time"/"events"); one worker thread
+// runs the sweeps in the order they came, point after point, each point with
+// run_point() (server/sweep/sweep_plan.h), the function gransim sweep runs,
+// so a point's record is the CLI's. GET /api/sweeps/{id} gives the state, the
+// progress and the points table (sweep_point_json / sweep_points_csv). The
+// points of a sweep are bounded (kMaxSweepPoints) and so is the number of
+// sweeps kept (429 beyond; DELETE frees one, cancelling it if it runs: the
+// running point stops at its next chunk of events, through its TaskControl).
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "server/io/presets.h"
+
+namespace gran {
+
+/// Points of a server-run sweep (gransim sweep: 1000000).
+inline constexpr int kMaxSweepPoints = 256;
+/// Sweeps kept at once (queued, running or finished).
+inline constexpr int kMaxSweeps = 8;
+
+class SweepJobs {
+ public:
+  explicit SweepJobs(const PresetStore& presets, int max_sweeps = kMaxSweeps,
+                     int max_points = kMaxSweepPoints);
+  /// Cancels the running sweep and joins the worker.
+  ~SweepJobs();
+  SweepJobs(const SweepJobs&) = delete;
+  SweepJobs& operator=(const SweepJobs&) = delete;
+
+  /// Validates `body` and queues the sweep; returns its status. DomainError
+  /// 400 naming the field, 429 when max_sweeps sweeps are kept.
+  nlohmann::json create(const nlohmann::json& body);
+  /// The sweep's status with its "points" table; DomainError 404.
+  nlohmann::json get(const std::string& id) const;
+  /// The sweep's points table as gransim sweep's points.csv; DomainError 404.
+  std::string csv(const std::string& id) const;
+  /// Every sweep's status, without the tables.
+  nlohmann::json list() const;
+  /// Forgets the sweep, cancelling it if it runs; DomainError 404.
+  void remove(const std::string& id);
+
+  int max_sweeps() const { return max_sweeps_; }
+  int max_points() const { return max_points_; }
+
+ private:
+  struct Job;
+  void worker_main();
+  nlohmann::json status_locked(const Job& job, bool with_points) const;
+  std::shared_ptr<Job> find_locked(const std::string& id) const;
+
+  const PresetStore& presets_;
+  const int max_sweeps_, max_points_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  std::map<std::uint64_t, std::shared_ptr<Job>> jobs_;  // by number, s1 first
+  std::deque<std::shared_ptr<Job>> queue_;
+  std::uint64_t next_number_ = 1;
+  bool stopping_ = false;
+  std::thread worker_;
+};
+
+}  // namespace gran
