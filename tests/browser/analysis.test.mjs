@@ -308,7 +308,7 @@ test('a locked session gets words, not an empty histogram', { timeout: 120000 },
 // mean-field session shows only the analyses that apply to it (no particle
 // boxes saying "not for the mean-field model").
 test('at 1024 px the phase canvas fits its panel; mean-field sessions hide particle analyses',
-  { timeout: 180000 }, async () => {
+  { timeout: 300000 }, async () => {
     const created = await call('POST', '/api/sessions', { preset: 'mft_solut-C' });
     assert.equal(created.status, 201, JSON.stringify(created.body));
     const id = created.body.id;
@@ -332,8 +332,10 @@ test('at 1024 px the phase canvas fits its panel; mean-field sessions hide parti
       await page.fill('#pd-nx', '4');
       await page.fill('#pd-ny', '4');
       await page.click('#pd-compute');
+      // 16 mean-field runs: a second or two, but the sanitizer build on a
+      // loaded machine once took more than 90 s (the jobs run one at a time).
       await page.waitForFunction(() => document.getElementById('phase-view').dataset.state === 'drawn',
-        null, { timeout: 90000 });
+        null, { timeout: 240000 });
       const box = await page.evaluate(() => {
         const c = document.getElementById('pd-canvas').getBoundingClientRect();
         const p = document.getElementById('phase-view').getBoundingClientRect();
