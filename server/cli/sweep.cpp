@@ -1,4 +1,5 @@
-// gransim sweep's plan, points, book and local pool: see server/cli/sweep.h.
+// gransim sweep's point files, book and local pool: see server/cli/sweep.h (the
+// plan, a point's run and its record are server/sweep/sweep_plan.h's).
 #include "server/cli/sweep.h"
 
 #include <cmath>
