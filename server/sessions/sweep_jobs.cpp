@@ -92,12 +92,12 @@ json base_document(const PresetStore& presets, ObjectReader& in, std::string& pr
   return doc;
 }
 
-std::vector<SweepAxis> body_axes(ObjectReader& in) {
+std::vector<ParamAxis> body_axes(ObjectReader& in) {
   const json* axes = in.get("axes");
   if (axes == nullptr || !axes->is_array() || axes->empty())
     throw bad("axes", "expected a non-empty array of \"key=v1,v2,...\" or \"key=lo:hi:n[:log]\" "
                       "strings (gransim sweep --axis) or {\"key\": ..., \"values\": [...]}");
-  std::vector<SweepAxis> out;
+  std::vector<ParamAxis> out;
   for (std::size_t i = 0; i < axes->size(); ++i) {
     const json& a = (*axes)[i];
     const std::string field = "axes[" + std::to_string(i) + "]";
@@ -182,7 +182,7 @@ json SweepJobs::create(const json& body) {
   in.finish();
   // The bound before the plan checks every point.
   std::size_t total = job->spec.seeds.empty() ? 1 : job->spec.seeds.size();
-  for (const SweepAxis& a : job->spec.axes) {
+  for (const ParamAxis& a : job->spec.axes) {
     total *= std::max<std::size_t>(1, a.values.size());
     if (total > static_cast<std::size_t>(max_points_))
       throw bad("axes", "the sweep has more than " + std::to_string(max_points_) +

@@ -124,11 +124,11 @@ std::string point_label(const SweepSpec& spec, const SweepPoint& p) {
   return s + "seed " + std::to_string(p.seed);
 }
 
-SweepAxis parse_axis(const std::string& text) {
+ParamAxis parse_axis(const std::string& text) {
   const std::size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
     throw UsageError{"--axis " + text + ": allowed key=v1,v2,... or key=lo:hi:n[:log]"};
-  SweepAxis axis;
+  ParamAxis axis;
   axis.key = text.substr(0, eq);
   const std::string values = text.substr(eq + 1);
   if (values.empty()) throw axis_error(axis.key, "empty axis: give v1,v2,... or lo:hi:n[:log]");
@@ -145,7 +145,7 @@ SweepAxis parse_axis(const std::string& text) {
 
 ojson SweepSpec::identity() const {
   ojson axes_j = ojson::array();
-  for (const SweepAxis& a : axes) axes_j.push_back({{"key", a.key}, {"values", a.values}});
+  for (const ParamAxis& a : axes) axes_j.push_back({{"key", a.key}, {"values", a.values}});
   ojson len;
   if (length.cycles) len["cycles"] = *length.cycles;
   if (length.seconds) len["time"] = *length.seconds;
@@ -165,7 +165,7 @@ std::vector<SweepPoint> plan_sweep(const SweepSpec& spec) {
   }
   std::size_t total = spec.seeds.empty() ? 1 : spec.seeds.size();
   for (std::size_t a = 0; a < spec.axes.size(); ++a) {
-    const SweepAxis& axis = spec.axes[a];
+    const ParamAxis& axis = spec.axes[a];
     if (axis.values.empty()) throw axis_error(axis.key, "empty axis");
     if (axis.key == "seed" && !spec.seeds.empty())
       throw axis_error(axis.key, "the seed is an axis and --seeds as well; give one of them");
@@ -195,7 +195,7 @@ std::vector<SweepPoint> plan_sweep(const SweepSpec& spec) {
     std::size_t rest = id / nseeds;
     p.values.resize(spec.axes.size());
     for (std::size_t a = spec.axes.size(); a-- > 0;) {
-      const SweepAxis& axis = spec.axes[a];
+      const ParamAxis& axis = spec.axes[a];
       p.values[a] = axis.values[rest % axis.values.size()];
       rest /= axis.values.size();
     }
@@ -327,7 +327,7 @@ std::string sweep_points_csv(const SweepSpec& spec_, const std::vector<SweepPoin
     csv.push_back('\n');
     row.clear();
   };
-  for (const SweepAxis& a : spec_.axes) row.push_back(a.key);
+  for (const ParamAxis& a : spec_.axes) row.push_back(a.key);
   for (const char* h : {"seed", "status", "heavy_left_mean", "heavy_left_sd", "light_left_mean",
                         "light_left_sd", "regime", "regime_confidence", "switches"})
     row.emplace_back(h);

@@ -21,8 +21,9 @@
 
 namespace gran {
 
-/// One --axis: a dotted config key and its values, in order.
-struct SweepAxis {
+/// One --axis: a dotted config key and its values, in order (the mean-field
+/// phase diagram's axis is core/meanfield/phase_diagram.h's SweepAxis).
+struct ParamAxis {
   std::string key;
   std::vector<nlohmann::json> values;
 };
@@ -31,11 +32,11 @@ struct SweepAxis {
 /// string) or "key=lo:hi:n[:log]" (n >= 2 values from lo to hi, both
 /// included, evenly or log spaced; integers when lo and hi are integers and
 /// every value is). Throws UsageError "--axis KEY ..." naming what is wrong.
-SweepAxis parse_axis(const std::string& text);
+ParamAxis parse_axis(const std::string& text);
 
 struct SweepSpec {
   nlohmann::json base;  ///< the preset or config file with --set applied
-  std::vector<SweepAxis> axes;
+  std::vector<ParamAxis> axes;
   std::vector<std::uint64_t> seeds;  ///< empty: the base document's seed
   RunLength length;
   bool summary_only = false;

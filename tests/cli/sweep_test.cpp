@@ -81,14 +81,14 @@ void expect_same_results(const fs::path& a, const fs::path& b) {
   }
 }
 
-TEST(SweepAxis, ListsTakeValuesAsSetDoes) {
-  const gran::SweepAxis a = gran::parse_axis("drive.waveform=triangle,sawtooth");
+TEST(ParamAxis, ListsTakeValuesAsSetDoes) {
+  const gran::ParamAxis a = gran::parse_axis("drive.waveform=triangle,sawtooth");
   EXPECT_EQ(a.key, "drive.waveform");
   EXPECT_EQ(a.values, (std::vector<json>{"triangle", "sawtooth"}));
   EXPECT_EQ(gran::parse_axis("r=0.8,1").values, (std::vector<json>{0.8, 1}));
 }
 
-TEST(SweepAxis, RangesIncludeBothEndsAndStayIntegersWhenTheyCan) {
+TEST(ParamAxis, RangesIncludeBothEndsAndStayIntegersWhenTheyCan) {
   EXPECT_EQ(gran::parse_axis("species.1.count=10:30:3").values, (std::vector<json>{10, 20, 30}));
   const auto lin = gran::parse_axis("x=0.1:0.3:3").values;
   EXPECT_EQ(lin.front().get<double>(), 0.1);
@@ -100,7 +100,7 @@ TEST(SweepAxis, RangesIncludeBothEndsAndStayIntegersWhenTheyCan) {
   EXPECT_EQ(lg[2].get<double>(), 100.0);
 }
 
-TEST(SweepAxis, BadAxesNameTheAxis) {
+TEST(ParamAxis, BadAxesNameTheAxis) {
   for (const char* bad : {"drive.frequency=", "drive.frequency=1:2", "drive.frequency=1:2:1",
                           "drive.frequency=a:2:3", "drive.frequency=0:2:3:log",
                           "drive.frequency=1:2:3:lin", "drive.frequency=1,,2"}) {
