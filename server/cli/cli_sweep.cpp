@@ -95,9 +95,7 @@ int sweep_main(const std::vector<std::string>& args) {
     const auto open_book = [&] {
       return std::make_unique<SweepBook>(spec, points, dir, force, !quiet);
     };
-    if (mpi_launched()) return run_sweep_mpi(spec, points, dir, jobs, open_book);
-    const std::unique_ptr<SweepBook> book = open_book();
-    return run_sweep_local(spec, points, dir, *book, jobs) ? 1 : 0;
+    return run_sweep(spec, points, dir, jobs, open_book);
   } catch (const UsageError&) {
     if (quiet_rank) return 2;
     throw;

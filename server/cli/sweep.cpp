@@ -2,6 +2,7 @@
 // plan, a point's run and its record are server/sweep/sweep_plan.h's).
 #include "server/cli/sweep.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -39,22 +40,34 @@ PointOutcome run_sweep_point(const SweepSpec& spec, const SweepPoint& point, con
     o.message = "cannot open " + part.string() + " for writing";
     return o;
   }
-  o = run_point(spec, point, &out);
+  if (spec.runner) {
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      o = spec.runner(point, out);
+    } catch (const std::exception& e) {
+      o = PointOutcome{};
+      o.id = point.id;
+      o.message = e.what();
+    }
+    o.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  } else {
+    o = run_point(spec, point, &out);
+  }
   out.close();
   std::error_code ec;
-  if (o.has_record && !out) {
+  if (o.file_written && !out) {
     o.ok = false;
-    o.has_record = false;
+    o.has_record = o.file_written = false;
     o.message = "writing " + part.string() + " failed";
-  } else if (o.has_record) {
+  } else if (o.file_written) {
     fs::rename(part, file, ec);
     if (ec) {
       o.ok = false;
-      o.has_record = false;
+      o.has_record = o.file_written = false;
       o.message = "cannot rename " + part.string() + " (" + ec.message() + ")";
     }
   }
-  if (!o.has_record) fs::remove(part, ec);
+  if (!o.file_written) fs::remove(part, ec);
   return o;
 }
 
@@ -103,7 +116,7 @@ SweepBook::SweepBook(const SweepSpec& spec, const std::vector<SweepPoint>& point
       for (const nlohmann::json& p : old["points"]) {
         try {
           const PointOutcome o = outcome_from_json(p);
-          if (o.id >= points_.size() || p.at("status") != "done" || !o.has_record) continue;
+          if (o.id >= points_.size() || p.at("status") != "done") continue;
           if (!fs::exists(dir_ / points_[o.id].file, ec)) continue;  // removed: run it again
           Entry& e = entries_[o.id];
           e.status = "done";

@@ -60,8 +60,9 @@ namespace {
 constexpr int kTagRequest = 1;  // worker -> 0: the last outcome ("" first), wants a point
 constexpr int kTagReply = 2;    // 0 -> worker: a point id, -1 when none is left
 
-// MPI_Init_thread for the scope, MPI_Finalize at its end (also when an
-// exception leaves it).
+// MPI_Init_thread once per process, at the first sweep over the ranks;
+// MPI_Finalize at exit (MPI cannot be initialised twice, and gransim
+// reproduce runs several sweeps in one process).
 class MpiScope {
  public:
   MpiScope() {
@@ -120,7 +121,7 @@ void dispatch(SweepBook& book, const std::function<std::optional<std::size_t>()>
 int run_sweep_mpi(const SweepSpec& spec, const std::vector<SweepPoint>& points,
                   const std::filesystem::path& dir, int jobs,
                   const std::function<std::unique_ptr<SweepBook>()>& open_book) {
-  MpiScope mpi;
+  static MpiScope mpi;
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
@@ -173,7 +174,11 @@ int run_sweep_mpi(const SweepSpec& spec, const std::vector<SweepPoint>& points,
         book->finished(run_sweep_point(spec, points[*id], dir));
       }
     });
-    return book->close() ? 1 : 0;
+    const int failed = book->close();
+    // Every rank leaves together, index.json written, so that what follows
+    // (gransim reproduce reading the point files) sees the whole sweep.
+    MPI_Barrier(MPI_COMM_WORLD);
+    return failed ? 1 : 0;
   }
 
   // Another rank: each thread asks for a point, runs it, reports it with
@@ -193,9 +198,18 @@ int run_sweep_mpi(const SweepSpec& spec, const std::vector<SweepPoint>& points,
       report = outcome_json(run_sweep_point(spec, points[static_cast<std::size_t>(id)], dir)).dump();
     }
   });
+  MPI_Barrier(MPI_COMM_WORLD);
   return 0;
 }
 
 #endif
+
+int run_sweep(const SweepSpec& spec, const std::vector<SweepPoint>& points,
+              const std::filesystem::path& dir, int jobs,
+              const std::function<std::unique_ptr<SweepBook>()>& open_book) {
+  if (mpi_launched()) return run_sweep_mpi(spec, points, dir, jobs, open_book);
+  const std::unique_ptr<SweepBook> book = open_book();
+  return run_sweep_local(spec, points, dir, *book, jobs) ? 1 : 0;
+}
 
 }  // namespace gran

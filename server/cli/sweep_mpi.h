@@ -35,4 +35,11 @@ int run_sweep_mpi(const SweepSpec& spec, const std::vector<SweepPoint>& points,
                   const std::filesystem::path& dir, int jobs,
                   const std::function<std::unique_ptr<SweepBook>()>& open_book);
 
+/// run_sweep_mpi when mpi_launched(), else the book on this process's
+/// threads (run_sweep_local): 0 when every point is done, 1 when one failed,
+/// 2 on a rank other than 0 whose rank 0 refused the DIR.
+int run_sweep(const SweepSpec& spec, const std::vector<SweepPoint>& points,
+              const std::filesystem::path& dir, int jobs,
+              const std::function<std::unique_ptr<SweepBook>()>& open_book);
+
 }  // namespace gran

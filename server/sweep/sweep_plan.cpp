@@ -150,11 +150,23 @@ ojson SweepSpec::identity() const {
   if (length.cycles) len["cycles"] = *length.cycles;
   if (length.seconds) len["time"] = *length.seconds;
   if (length.events) len["events"] = *length.events;
-  return {{"base", base},
-          {"axes", axes_j},
-          {"seeds", seeds.empty() ? ojson(nullptr) : ojson(seeds)},
-          {"length", len},
-          {"output", summary_only ? "summary" : "ndjson"}};
+  ojson id{{"base", base},
+           {"axes", axes_j},
+           {"seeds", seeds.empty() ? ojson(nullptr) : ojson(seeds)},
+           {"length", len},
+           {"output", summary_only ? "summary" : runner ? "json" : "ndjson"}};
+  // Only a runner's sweep has the key, so that gransim sweep's DIRs of
+  // before it resume.
+  if (!analysis.empty()) id["analysis"] = analysis;
+  return id;
+}
+
+std::string sweep_point_file(const SweepSpec& spec, std::size_t id, std::size_t total) {
+  const std::size_t digits =
+      std::max<std::size_t>(4, std::to_string(total == 0 ? 0 : total - 1).size());
+  std::string name = std::to_string(id);
+  name.insert(0, digits > name.size() ? digits - name.size() : 0, '0');
+  return "points/p" + name + (spec.summary_only || spec.runner ? ".json" : ".ndjson");
 }
 
 std::vector<SweepPoint> plan_sweep(const SweepSpec& spec) {
@@ -185,7 +197,6 @@ std::vector<SweepPoint> plan_sweep(const SweepSpec& spec) {
                                      " points");
     total *= axis.values.size();
   }
-  const std::size_t digits = std::max<std::size_t>(4, std::to_string(total - 1).size());
   std::vector<SweepPoint> points(total);
   const std::size_t nseeds = spec.seeds.empty() ? 1 : spec.seeds.size();
   for (std::size_t id = 0; id < total; ++id) {
@@ -203,9 +214,7 @@ std::vector<SweepPoint> plan_sweep(const SweepSpec& spec) {
       set_at_path(p.doc, spec.axes[a].key, p.values[a]);
     if (!spec.seeds.empty()) p.doc["seed"] = spec.seeds[id % nseeds];
     p.seed = p.doc.value("seed", std::uint64_t{0});
-    std::string name = std::to_string(id);
-    name.insert(0, digits - name.size(), '0');
-    p.file = "points/p" + name + (spec.summary_only ? ".json" : ".ndjson");
+    p.file = sweep_point_file(spec, id, total);
     try {
       check_doc(spec, p.doc);
     } catch (...) {
@@ -232,6 +241,7 @@ PointOutcome run_point(const SweepSpec& spec, const SweepPoint& point, std::ostr
     if (end.error.empty() && ndjson) *ndjson << end.summary.dump() << '\n';
     o.record = sweep_record(config, samples, sim.observables());
     o.has_record = true;
+    o.file_written = true;
     o.ok = end.error.empty();
     o.message = end.error;
   } catch (const TaskStopped&) {
@@ -315,8 +325,13 @@ ojson sweep_point_json(const SweepSpec& spec_, const SweepPoint& p, const SweepE
 
 std::string sweep_points_csv(const SweepSpec& spec_, const std::vector<SweepPoint>& points_,
                              const std::vector<SweepEntry>& entries_) {
+  // The species columns are the base's (a list of points given one by one,
+  // server/cli/reproduce/reproduce_sweep.h, has its configs as the base: the
+  // first point's then).
+  const nlohmann::json& named =
+      spec_.base.is_object() || points_.empty() ? spec_.base : points_.front().doc;
   std::vector<std::string> species;
-  for (const SpeciesDef& s : sim_config_from_json(spec_.base).species) species.push_back(s.name);
+  for (const SpeciesDef& s : sim_config_from_json(named).species) species.push_back(s.name);
   std::vector<std::string> row{"id"};
   std::string csv;
   const auto flush = [&] {

@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -34,12 +35,28 @@ struct ParamAxis {
 /// every value is). Throws UsageError "--axis KEY ..." naming what is wrong.
 ParamAxis parse_axis(const std::string& text);
 
+struct SweepPoint;
+struct PointOutcome;
+
+/// A point's run other than gransim run's (gransim reproduce's multi-run
+/// figures, server/cli/reproduce): runs `point`, writes the point's file (one
+/// JSON document, whatever the analysis keeps of the run) to `out`, and
+/// returns the outcome with file_written set when the file is complete. A
+/// plain function of the point, like run_point, so that the file is the same
+/// bits on every thread and rank.
+using PointRunner = std::function<PointOutcome(const SweepPoint& point, std::ostream& out)>;
+
 struct SweepSpec {
   nlohmann::json base;  ///< the preset or config file with --set applied
   std::vector<ParamAxis> axes;
   std::vector<std::uint64_t> seeds;  ///< empty: the base document's seed
   RunLength length;
   bool summary_only = false;
+  /// Set: each point runs this instead of run_point, its file is
+  /// points/pNNNN.json, and `analysis` (which names the runner and its
+  /// version) joins the identity, so a resumed DIR is one of the same runner.
+  PointRunner runner;
+  std::string analysis;
   /// What identifies the sweep in index.json (not --jobs, --quiet): a
   /// resumed command must give the same.
   nlohmann::ordered_json identity() const;
@@ -53,6 +70,10 @@ struct SweepPoint {
   std::string file;    ///< relative to DIR
 };
 
+/// DIR-relative file of point `id` of `total`: points/pNNNN.ndjson (.json
+/// with summary_only or a runner), at least 4 digits.
+std::string sweep_point_file(const SweepSpec& spec, std::size_t id, std::size_t total);
+
 /// The points, the first axis varying slowest and the seed fastest. Checks
 /// each axis value alone on the base, then every point's config, before any
 /// run: UsageError naming the axis (and the point) of a bad value.
@@ -65,6 +86,7 @@ struct PointOutcome {
   double wall_seconds = 0.0;
   bool has_record = false;
   SweepRecord record;
+  bool file_written = false;  ///< the point's file is complete (kept, renamed from .part)
 };
 
 /// Runs `point`, writing its samples and summary line to `ndjson` (none when
