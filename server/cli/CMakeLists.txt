@@ -18,6 +18,7 @@ add_library(gran_cli STATIC
   reproduce/ed_phase.cpp
   reproduce/drive_study.cpp
   reproduce/plots.cpp
+  reproduce/reproduce_sweep.cpp
 )
 target_link_libraries(gran_cli PUBLIC gran_sweep gran_io granular_core PRIVATE gran_warnings)
 # gransim sweep under mpirun / srun when Debian's OpenMPI was found

@@ -12,6 +12,8 @@
 
 #include "server/cli/cli.h"
 #include "server/cli/reproduce/reproduce.h"
+#include "server/cli/reproduce/reproduce_sweep.h"
+#include "server/cli/sweep_mpi.h"
 
 namespace gran {
 
@@ -42,7 +44,10 @@ std::string usage() {
          "\n"
          "  drive-study: the scorecard over base laws and drive scales (about two hours\n"
          "  on 2 cores); ed-phase1: the event-driven regime map beside the mean-field\n"
-         "  phase1 (about ten minutes)\n"
+         "  phase1 (about ten minutes). Their runs are sweeps (docs/sweeps.md) in\n"
+         "  DIR/drive_study_runs and DIR/ed_phase1_runs: the same command resumes a\n"
+         "  killed run, and under mpirun (these two figures only) the runs go over the\n"
+         "  ranks\n"
          "--cycles N       run length of every event-driven run (default: distribu 3e5,\n"
          "                 panels4, -freq, dp 1e5, snapshot 2e4, drive-variants 1e4); for drive-study the\n"
          "                 panels' length, distribu's being 15 N\n"
@@ -149,8 +154,14 @@ int reproduce_main(const std::vector<std::string>& args) {
   try {
     s = run_reproduction(o);
   } catch (const std::invalid_argument& e) {
+    // Under mpirun rank 0 alone reports bad input.
+    if (launcher_rank() != 0) return 2;
     throw UsageError{e.what()};
+  } catch (const UsageError&) {
+    if (launcher_rank() != 0) return 2;
+    throw;
   }
+  if (!reproduce_writes_files()) return 0;  // a rank of an MPI job other than 0
   for (const std::string& w : s.figure_warnings)
     std::fprintf(stderr, "gransim reproduce: figure not drawn: %s\n", w.c_str());
   std::fprintf(stderr,

@@ -2,7 +2,9 @@
 // in-process; the command itself through the gransim binary, as a user (and
 // mpirun) starts it: bad input before any run, the same bits with --jobs 1
 // and 2 and under mpirun -np 2, resuming after a kill or damage, the
-// refusal of a different sweep in DIR. Every run is 40-150 cycles of the
+// refusal of a different sweep in DIR; and gransim reproduce's multi-run
+// figures (ed-phase1, the drive study), whose runs are sweeps too: resumed
+// and under mpirun they give the same figure files. Every run is 40-150 cycles of the
 // snapshot preset (90 disks, ~10-40 ms each), so the file takes a few
 // seconds. Every comparison is exact: a point is a plain function of its
 // config and seed, and the point files carry no wall time.
@@ -211,6 +213,98 @@ TEST(SweepCommand, MpirunGivesTheSameBitsAsLocalThreads) {
   EXPECT_NE(r.err.find("gransim sweep: 8/8 points, "), std::string::npos) << r.err;
   expect_same_results(local, mpi);
 #endif
+}
+
+// `prefix gransim reproduce ARGS --out DIR`, stderr captured.
+Result reproduce(const std::string& args, const fs::path& dir, const std::string& prefix = "") {
+  const fs::path err = dir.string() + ".stderr";
+  const std::string cmd = prefix + "'" GRANSIM_EXE "' reproduce " + args + " --out '" +
+                          dir.string() + "' >/dev/null 2>'" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = read_text(err);
+  return r;
+}
+
+#ifdef GRAN_MPIEXEC
+// As MpirunGivesTheSameBitsAsLocalThreads says, the ranks run without
+// LeakSanitizer.
+const std::string kMpirun = "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 '" GRAN_MPIEXEC
+                            "' -np 2 --oversubscribe --allow-run-as-root -x ASAN_OPTIONS ";
+#endif
+
+// ed-phase1 on 7 x 11 points, one seed, 100 cycles (~10 ms a run): its runs
+// are a sweep in OUT/ed_phase1_runs whose point files carry each run's R
+// and label; a killed reproduce resumed, and one under mpirun -np 2, write
+// the same ed_phase1.json; another run length in the same OUT is refused
+// with the directory to delete.
+TEST(ReproduceSweeps, EdPhaseResumesAndRunsUnderMpirun) {
+  const std::string args = "--figure ed-phase1 --cycles 100 --seeds 1:1 --quiet";
+  const fs::path whole = fresh_dir("edp_whole"), cut = fresh_dir("edp_cut");
+  Result r = reproduce(args + " --jobs 2", whole);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json index = json::parse(read_text(whole / "ed_phase1_runs/index.json"));
+  ASSERT_EQ(index.at("points").size(), 77u);
+  const json figure = json::parse(read_text(whole / "ed_phase1.json"));
+  ASSERT_EQ(figure.size(), 77u);
+  for (std::size_t k = 0; k < 77; ++k) {
+    const json& p = index["points"][k];
+    ASSERT_EQ(p.at("status"), "done") << p.dump();
+    const json run = json::parse(read_text(whole / "ed_phase1_runs" / p.at("file").get<std::string>()));
+    EXPECT_EQ(figure[k].at("seeds").at(0), run.at("label")) << k;
+    EXPECT_EQ(figure[k].at("R"), run.at("R")) << k;
+  }
+  const std::string expected = read_text(whole / "ed_phase1.json");
+  reproduce(args + " --jobs 1", cut, "timeout -s KILL 0.4 ");
+  r = reproduce(args + " --jobs 2", cut);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(read_text(cut / "ed_phase1.json") == expected);
+  r = reproduce("--figure ed-phase1 --cycles 120 --seeds 1:1 --quiet", cut);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("holds a different sweep (different length"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("delete " + (cut / "ed_phase1_runs").string()), std::string::npos) << r.err;
+#ifdef GRAN_MPIEXEC
+  const fs::path mpi = fresh_dir("edp_mpi");
+  r = reproduce(args + " --jobs 1", mpi, kMpirun);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(read_text(mpi / "ed_phase1.json") == expected);
+  // Figures that are not sweeps are refused under mpirun, by rank 0 alone.
+  r = reproduce("--figure panels4 --quiet", fresh_dir("mpi_panels"), kMpirun);
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("--figure = panels4: under mpirun"), std::string::npos) << r.err;
+#endif
+}
+
+// The drive study on one family, one scale, one seed and one validation seed
+// at its shortest runs (1000 panel cycles, 15000 for distribu): its batches
+// of runs are sweeps in OUT/drive_study_runs. With half of every batch's
+// point files removed (as a kill would leave them unwritten) the same
+// command runs those again and scores the same: drive_study.json equal but
+// for the wall time.
+TEST(ReproduceSweeps, DriveStudyResumesToTheSameScores) {
+  const std::string args =
+      "--figure drive-study --cycles 1000 --seeds 1:1 --validation-seeds 2:2 --laws elastic "
+      "--waveforms triangle --scales 0.5 --quiet --jobs 2";
+  const fs::path dir = fresh_dir("ds");
+  Result r = reproduce(args, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  json a = json::parse(read_text(dir / "drive_study.json"));
+  EXPECT_GT(a.at("runs").get<int>(), 15);  // 13 panels, distribu and its reference at least
+  int removed = 0;
+  for (const auto& batch : fs::directory_iterator(dir / "drive_study_runs")) {
+    const json index = json::parse(read_text(batch.path() / "index.json"));
+    for (const json& p : index.at("points"))
+      if (p.at("id").get<int>() % 2 == 1) removed += fs::remove(batch.path() / p.at("file").get<std::string>());
+  }
+  EXPECT_GT(removed, 7);
+  fs::remove(dir / "drive_study.json");
+  r = reproduce(args, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  json b = json::parse(read_text(dir / "drive_study.json"));
+  a.erase("wall_seconds");
+  b.erase("wall_seconds");
+  EXPECT_TRUE(a == b);
 }
 
 }  // namespace

@@ -23,7 +23,9 @@
 #include "core/analysis/residence.h"
 #include "server/io/config_json.h"
 #include "server/io/json_reader.h"
+#include "server/io/observables_json.h"
 #include "server/io/presets.h"
+#include "server/cli/reproduce/reproduce_sweep.h"
 
 namespace gran {
 
@@ -84,10 +86,121 @@ struct StudyRun {
   std::uint64_t events = 0;
 };
 
+// A StudyRun as its point file keeps it (server/cli/reproduce/reproduce_sweep.h):
+// every field the scorecards read, doubles exact (NaN as null).
+double number_at(const nlohmann::json& j, const char* key) {
+  const nlohmann::json& v = j.at(key);
+  return v.is_null() ? kNaN : v.get<double>();
+}
+
+nlohmann::json study_run_json(const StudyRun& r) {
+  const PanelFeatures& f = r.features;
+  nlohmann::json j{{"error", r.error},
+          {"features_ok", r.features_ok},
+          {"features",
+           {{"samples", f.samples},
+            {"mean", json_number<nlohmann::json>(f.mean)},
+            {"decided", json_number<nlohmann::json>(f.decided)},
+            {"switches", f.switches},
+            {"lead",
+             {{"switches", f.lead.switches},
+              {"light_first", f.lead.light_first},
+              {"median_lead", json_number<nlohmann::json>(f.lead.median_lead)}}},
+            {"regime_ok", f.regime_ok},
+            {"regime", static_cast<int>(f.regime)}}},
+          {"features_error", r.features_error}};
+  const FullEmptyRecord& fe = r.full_empty;
+  nlohmann::json vx = nlohmann::json::array();
+  for (const auto& side : fe.vx)
+    for (const Histogram& h : side) vx.push_back(histogram_json(h));
+  nlohmann::json windows = nlohmann::json::array();
+  for (const FullCompartmentSample& w : fe.windows)
+    windows.push_back({w.light, w.T1, w.T2, w.M11, w.M12, w.M22, w.duration});
+  j["full_empty"] = {{"vx", vx},
+                     {"z", fe.z},
+                     {"density_sum", fe.density_sum},
+                     {"energy_sum", fe.energy_sum},
+                     {"looks_full", fe.looks_full},
+                     {"windows", windows},
+                     {"windows_full", fe.windows_full},
+                     {"windows_split", fe.windows_split}};
+  nlohmann::json intervals = nlohmann::json::array();
+  for (const ResidenceInterval& i : r.intervals)
+    intervals.push_back({i.start, i.end, static_cast<int>(i.side), i.censored_start, i.censored_end});
+  j["intervals"] = intervals;
+  j["com"] = histogram_json(r.com);
+  j["barrier_height"] = r.barrier_height;
+  j["m1"] = r.m1;
+  j["m2"] = r.m2;
+  j["r"] = r.r;
+  j["profiles"] = profiles_json(r.profiles);
+  j["wall"] = r.wall;
+  j["cycles"] = r.cycles;
+  j["events"] = r.events;
+  return j;
+}
+
+StudyRun study_run_from_json(const nlohmann::json& j) {
+  StudyRun r;
+  r.error = j.at("error").get<std::string>();
+  r.features_ok = j.at("features_ok").get<bool>();
+  const nlohmann::json& f = j.at("features");
+  r.features.samples = f.at("samples").get<std::size_t>();
+  r.features.mean = number_at(f, "mean");
+  r.features.decided = number_at(f, "decided");
+  r.features.switches = f.at("switches").get<int>();
+  const nlohmann::json& lead = f.at("lead");
+  r.features.lead.switches = lead.at("switches").get<int>();
+  r.features.lead.light_first = lead.at("light_first").get<int>();
+  r.features.lead.median_lead = number_at(lead, "median_lead");
+  r.features.regime_ok = f.at("regime_ok").get<bool>();
+  r.features.regime = static_cast<RegimeLabel>(f.at("regime").get<int>());
+  r.features_error = j.at("features_error").get<std::string>();
+  const nlohmann::json& fe = j.at("full_empty");
+  const nlohmann::json& vx = fe.at("vx");
+  for (int side = 0; side < 2; ++side)
+    for (int mu = 0; mu < 2; ++mu) r.full_empty.vx[side][mu] = histogram_from_json(vx.at(2 * side + mu));
+  r.full_empty.z = fe.at("z").get<std::vector<double>>();
+  r.full_empty.density_sum = fe.at("density_sum").get<std::vector<std::vector<double>>>();
+  r.full_empty.energy_sum = fe.at("energy_sum").get<std::vector<std::vector<double>>>();
+  r.full_empty.looks_full = fe.at("looks_full").get<double>();
+  for (const nlohmann::json& w : fe.at("windows")) {
+    FullCompartmentSample s;
+    s.light = w.at(0).get<int>();
+    s.T1 = w.at(1).get<double>();
+    s.T2 = w.at(2).get<double>();
+    s.M11 = w.at(3).get<double>();
+    s.M12 = w.at(4).get<double>();
+    s.M22 = w.at(5).get<double>();
+    s.duration = w.at(6).get<double>();
+    r.full_empty.windows.push_back(s);
+  }
+  r.full_empty.windows_full = fe.at("windows_full").get<int>();
+  r.full_empty.windows_split = fe.at("windows_split").get<int>();
+  for (const nlohmann::json& i : j.at("intervals")) {
+    ResidenceInterval v;
+    v.start = i.at(0).get<double>();
+    v.end = i.at(1).get<double>();
+    v.side = static_cast<Side>(i.at(2).get<int>());
+    v.censored_start = i.at(3).get<bool>();
+    v.censored_end = i.at(4).get<bool>();
+    r.intervals.push_back(v);
+  }
+  r.com = histogram_from_json(j.at("com"));
+  r.barrier_height = j.at("barrier_height").get<double>();
+  r.m1 = j.at("m1").get<double>();
+  r.m2 = j.at("m2").get<double>();
+  r.r = j.at("r").get<double>();
+  r.profiles = profiles_from_json(j.at("profiles"));
+  r.wall = j.at("wall").get<double>();
+  r.cycles = j.at("cycles").get<double>();
+  r.events = j.at("events").get<std::uint64_t>();
+  return r;
+}
+
 class RunCache {
  public:
-  RunCache(const DriveStudyOptions& opt, const PresetStore& store)
-      : opt_(opt), store_(store), t0_(std::chrono::steady_clock::now()) {}
+  RunCache(const DriveStudyOptions& opt, const PresetStore& store) : opt_(opt), store_(store) {}
 
   void need(const RunSpec& s) {
     const std::string k = s.key();
@@ -96,7 +209,9 @@ class RunCache {
     pending_.push_back(s);
   }
 
-  /// Runs what need() queued, longest first, on opt.jobs threads.
+  /// Runs what need() queued, longest first, on opt.jobs threads (or over
+  /// the ranks of an MPI job): batch K is a sweep in
+  /// OUT/drive_study_runs/batch-KK, so a killed study resumes there.
   void run_pending() {
     std::vector<RunSpec> todo;
     todo.swap(pending_);
@@ -104,20 +219,49 @@ class RunCache {
     std::stable_sort(todo.begin(), todo.end(), [](const RunSpec& a, const RunSpec& b) {
       return (a.kind == RunKind::kDistribu) > (b.kind == RunKind::kDistribu);
     });
-    std::vector<std::shared_ptr<StudyRun>> out(todo.size());
-    std::atomic<std::size_t> done{0};
-    std::mutex log_mu;
-    parallel_for(todo.size(), opt_.jobs, [&](std::size_t k) {
-      out[k] = std::make_shared<StudyRun>(execute(todo[k]));
-      const std::size_t d = ++done;
-      if (!opt_.progress) return;
-      std::lock_guard<std::mutex> lock(log_mu);
-      const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-      std::fprintf(stderr, "drive-study: [%7.1f s] %zu/%zu %s: %s (%.1f s)\n", w, d, todo.size(),
-                   todo[k].key().c_str(), out[k]->error.empty() ? "ok" : out[k]->error.c_str(),
-                   out[k]->wall);
-    });
-    for (std::size_t k = 0; k < todo.size(); ++k) runs_[todo[k].key()] = out[k];
+    ++batches_;
+    if (todo.empty()) return;
+    std::vector<nlohmann::json> docs;
+    std::vector<std::string> keys;
+    for (const RunSpec& r : todo) {
+      docs.push_back(doc_of(r));
+      keys.push_back(r.key());
+    }
+    SweepSpec spec;
+    spec.base = docs;  // the batch's configs identify it, with the run lengths
+    spec.length.cycles = opt_.panel_cycles;
+    spec.analysis = "gransim reproduce drive-study 1: record_run of each run (panels " +
+                    shortest(opt_.panel_cycles) + " cycles, distribu and its reference " +
+                    shortest(opt_.distribu_cycles) + "), its scorecard features, full/empty "
+                    "record, residence intervals and profiles";
+    const DriveStudyOptions opt = opt_;
+    spec.runner = [todo, opt](const SweepPoint& point, std::ostream& out) {
+      const StudyRun run = execute(todo[point.id], point.doc, opt);
+      out << study_run_json(run).dump() << "\n";
+      PointOutcome o;
+      o.id = point.id;
+      o.ok = o.file_written = true;
+      o.message = run.error;
+      return o;
+    };
+    const std::vector<SweepPoint> points = listed_points(spec, docs, keys);
+    char name[32];
+    std::snprintf(name, sizeof name, "batch-%02d", batches_);
+    const SweepFiles got = run_reproduce_sweep(spec, points, opt_.out / "drive_study_runs" / name,
+                                               opt_.jobs, opt_.progress);
+    for (std::size_t k = 0; k < todo.size(); ++k) {
+      auto run = std::make_shared<StudyRun>();
+      if (got.files[k].is_object()) {
+        try {
+          *run = study_run_from_json(got.files[k]);
+        } catch (const nlohmann::json::exception& e) {
+          run->error = points[k].file + ": not a drive-study run (" + e.what() + ")";
+        }
+      } else {
+        run->error = got.errors[k];
+      }
+      runs_[todo[k].key()] = run;
+    }
     total_ += static_cast<int>(todo.size());
   }
 
@@ -130,7 +274,7 @@ class RunCache {
   int total() const { return total_; }
 
  private:
-  SimConfig config_of(const RunSpec& s) const {
+  nlohmann::json doc_of(const RunSpec& s) const {
     nlohmann::json doc = store_.load(s.preset);
     doc["seed"] = s.seed;
     doc["drive"]["scale"] = s.scale;
@@ -140,13 +284,13 @@ class RunCache {
       doc["compartments"] = 1;
       doc["box"]["width"] = doc["box"]["width"].get<double>() / 2.0;
     }
-    return sim_config_from_json(doc);
+    return doc;
   }
 
-  StudyRun execute(const RunSpec& s) const {
+  static StudyRun execute(const RunSpec& s, const nlohmann::json& doc, const DriveStudyOptions& opt_) {
     StudyRun out;
     try {
-      const SimConfig cfg = config_of(s);
+      const SimConfig cfg = sim_config_from_json(doc);
       RecordOptions ro;
       ro.max_events_per_cycle = kMaxEventsPerCycle;
       ro.cycles = s.kind == RunKind::kDistribu ? opt_.distribu_cycles : opt_.panel_cycles;
@@ -186,11 +330,11 @@ class RunCache {
 
   const DriveStudyOptions& opt_;
   const PresetStore& store_;
-  std::chrono::steady_clock::time_point t0_;
   std::map<std::string, std::shared_ptr<StudyRun>> runs_;
   std::set<std::string> queued_;
   std::vector<RunSpec> pending_;
   int total_ = 0;
+  int batches_ = 0;
 };
 
 // The runs one scorecard needs: panels at `scale`, distribu and its
@@ -522,7 +666,8 @@ DriveStudyResult run_drive_study(const DriveStudyOptions& in) {
   res.runs = cache.total();
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  // Files.
+  // Files (the other ranks of an MPI job only ran points).
+  if (!reproduce_writes_files()) return res;
   ojson j;
   ojson families = ojson::array();
   for (const StudyFamily& f : opt.families) {

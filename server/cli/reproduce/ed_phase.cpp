@@ -21,6 +21,7 @@
 #include "server/cli/reproduce/plots.h"
 #include "server/io/presets.h"
 #include "server/cli/reproduce/reproduce_runs.h"
+#include "server/cli/reproduce/reproduce_sweep.h"
 
 namespace gran {
 
@@ -83,41 +84,61 @@ EdPhaseResult run_ed_phase(const EdPhaseOptions& opt) {
     tasks.clear();
     res.runs = 0;
   }
-  std::atomic<std::size_t> done{0};
-  std::mutex mu;
-  parallel_for(tasks.size(), opt.jobs, [&](std::size_t k) {
-    EdPhasePoint& p = res.points[tasks[k].point];
-    std::string label, error;
-    double R = 0.0;
-    try {
-      nlohmann::json doc = base;
-      doc["species"][1]["mass"] = p.mass_ratio * m1;
-      doc["box"]["width"] = p.width_sigma * sigma;
-      doc["seed"] = opt.seeds[tasks[k].seed];
-      const SimConfig cfg = sim_config_from_json(doc);
-      R = control_parameter_R(cfg);
+  if (!tasks.empty()) {
+    // The runs are a sweep (server/cli/reproduce/reproduce_sweep.h) in
+    // OUT/ed_phase1_runs: m2 slowest, then Lx, the seed fastest, so that
+    // point k is task k. Each point's file keeps its R and its label.
+    SweepSpec spec;
+    spec.base = base;
+    ParamAxis mass{"species.1.mass", {}}, width{"box.width", {}};
+    for (double ratio : opt.mass_ratios) mass.values.push_back(ratio * m1);
+    for (double w : opt.widths_sigma) width.values.push_back(w * sigma);
+    spec.axes = {mass, width};
+    spec.seeds = opt.seeds;
+    spec.length.cycles = opt.cycles;
+    spec.analysis = "gransim reproduce ed-phase1 1: record_run, 20000 events per cycle at most, "
+                    "the scorecard's label (ed_phase_label)";
+    const double cycles = opt.cycles;
+    spec.runner = [cycles](const SweepPoint& point, std::ostream& out) {
+      const SimConfig cfg = sim_config_from_json(point.doc);
       RecordOptions ro;
-      ro.cycles = opt.cycles;
+      ro.cycles = cycles;
       ro.max_events_per_cycle = 20000.0;
       const RecordedRun run = record_run(cfg, ro);
-      label = ed_phase_label(panel_features(run.series));
-      if (!run.error.empty()) error = run.error;
-    } catch (const std::exception& e) {
-      label = "error";
-      error = e.what();
+      std::string label, error = run.error;
+      try {
+        label = ed_phase_label(panel_features(run.series));
+      } catch (const std::exception& e) {
+        label = "error";
+        error = e.what();
+      }
+      const ojson j{{"R", control_parameter_R(cfg)},
+                    {"label", label},
+                    {"error", error.empty() ? ojson() : ojson(error)},
+                    {"cycles", run.cycles},
+                    {"events", run.events}};
+      out << j.dump() << "\n";
+      PointOutcome o;
+      o.id = point.id;
+      o.ok = o.file_written = true;
+      return o;
+    };
+    const std::vector<SweepPoint> planned = plan_sweep(spec);
+    const SweepFiles got =
+        run_reproduce_sweep(spec, planned, opt.out / "ed_phase1_runs", opt.jobs, opt.progress);
+    for (std::size_t k = 0; k < tasks.size(); ++k) {
+      EdPhasePoint& p = res.points[tasks[k].point];
+      const nlohmann::json& f = got.files[k];
+      if (f.is_object()) {
+        p.R = f.at("R").get<double>();
+        p.seed_labels[tasks[k].seed] = f.at("label").get<std::string>();
+        if (f.at("error").is_string()) p.error = f["error"].get<std::string>();
+      } else {
+        p.seed_labels[tasks[k].seed] = "error";
+        p.error = got.errors[k];
+      }
     }
-    std::lock_guard<std::mutex> lock(mu);
-    p.R = R;
-    p.seed_labels[tasks[k].seed] = label;
-    if (!error.empty()) p.error = error;
-    const std::size_t d = ++done;
-    if (opt.progress) {
-      const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::fprintf(stderr, "ed-phase1: [%7.1f s] %zu/%zu m2/m1 %g, Lx %g sigma, seed %llu: %s\n", w,
-                   d, tasks.size(), p.mass_ratio, p.width_sigma,
-                   static_cast<unsigned long long>(opt.seeds[tasks[k].seed]), label.c_str());
-    }
-  });
+  }
   if (opt.reuse.empty()) res.runs = static_cast<int>(tasks.size());
   for (EdPhasePoint& p : res.points) {
     std::map<std::string, int> votes;
@@ -126,6 +147,8 @@ EdPhaseResult run_ed_phase(const EdPhaseOptions& opt) {
     for (const auto& [l, n] : votes)
       if (2 * n > static_cast<int>(p.seed_labels.size())) p.label = l;
   }
+  // The other ranks of an MPI job only ran points.
+  if (!reproduce_writes_files()) return res;
   try {
     PhaseSweep sweep = phase_sweep_from_json(store.load("phase1"));
     sweep.nx = sweep.ny = 20;

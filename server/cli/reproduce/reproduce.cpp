@@ -19,6 +19,8 @@
 #include "server/cli/reproduce/reproduce_figures.h"
 #include "server/cli/reproduce/reproduce_report.h"
 #include "server/cli/reproduce/reproduce_runs.h"
+#include "server/cli/reproduce/reproduce_sweep.h"
+#include "server/cli/sweep_mpi.h"
 
 namespace gran {
 
@@ -141,6 +143,19 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
   auto wants = [&](const std::string& f) {
     return std::find(figures.begin(), figures.end(), f) != figures.end();
   };
+  // Under mpirun only the figures made of sweeps run (their runs go over
+  // the ranks, server/cli/reproduce/reproduce_sweep.h); the others would run
+  // on every rank at once.
+  if (mpi_launched()) {
+    for (const std::string& f : figures)
+      if (f != "drive-study" && f != "ed-phase1")
+        throw std::invalid_argument("--figure = " + f + ": under mpirun gransim reproduce runs "
+                                    "drive-study and ed-phase1 (their runs are sweeps); run " +
+                                    f + " without mpirun");
+    if (!single_panels.empty())
+      throw std::invalid_argument("--figure = " + single_panels.front() +
+                                  ": under mpirun allowed drive-study, ed-phase1");
+  }
   fs::create_directories(opt.out);
   const PresetStore store(opt.presets_dir.empty() ? default_presets_dir() : opt.presets_dir);
   const int jobs = thread_count(opt.jobs);
@@ -191,7 +206,8 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
     if (!opt.study_validation_seeds.empty()) so.validation_seeds = opt.study_validation_seeds;
     so.merge = opt.study_merge;
     res.study = run_drive_study(so);
-    res.drawn["drive-study"] = figure_drive_study(*res.study, opt.out);
+    if (reproduce_writes_files())
+      res.drawn["drive-study"] = figure_drive_study(*res.study, opt.out);
   }
 
   // Specs.
@@ -365,9 +381,11 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
     if (!opt.seeds.empty()) eo.seeds = opt.seeds;
     eo.reuse = opt.study_merge;  // --merge: redraw an earlier run's points
     const EdPhaseResult ep = run_ed_phase(eo);
-    res.drawn["ed-phase1"] = figure_ed_phase(ep, opt.out);
+    if (reproduce_writes_files()) res.drawn["ed-phase1"] = figure_ed_phase(ep, opt.out);
     res.ed_phase = ep;
   }
+  // The other ranks of an MPI job ran points; rank 0 writes the report.
+  if (!reproduce_writes_files()) return res.summary;
 
   // Figures.
   auto runs_of = [&](const std::string& fig) {
@@ -428,6 +446,7 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
     if (!p.error.empty()) ++sum.failed;
   }
   if (res.study) sum.runs += res.study->runs;
+  if (res.ed_phase) sum.runs += res.ed_phase->runs;
   sum.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sum.report = opt.out / "report.md";
   for (const auto& [key, out] : res.drawn)
