@@ -65,6 +65,9 @@ export const api = {
   phaseCreate: (body) => request('POST', '/api/phase-diagrams', body),
   phaseJob: (id) => request('GET', `/api/phase-diagrams/${enc(id)}`),
   phaseCancel: (id) => request('DELETE', `/api/phase-diagrams/${enc(id)}`),
+  sweepCreate: (body) => request('POST', '/api/sweeps', body),
+  sweep: (id) => request('GET', `/api/sweeps/${enc(id)}`),
+  sweepDelete: (id) => request('DELETE', `/api/sweeps/${enc(id)}`),
 };
 
 /** URLs the page links to or loads directly. */
@@ -78,4 +81,6 @@ export const urls = {
     `/api/sessions/${enc(id)}/snapshot.png?width=${w}&height=${h}${caption ? '&caption=1' : ''}`,
   // The whole stored run (the server's default range), captioned.
   movie: (id) => `/api/sessions/${enc(id)}/movie?caption=1`,
+  // A sweep's points table, gransim sweep's points.csv.
+  sweepCsv: (id) => `/api/sweeps/${enc(id)}?format=csv`,
 };
