@@ -101,7 +101,7 @@ test('the sweep panel runs a sweep, plots it and links its CSV', { timeout: 3000
     await page.click('#sw-start');
     await page.waitForFunction(() => /^seeds: "3:1"/.test(document.getElementById('sw-error').textContent));
     assert.equal(rejected.length, 1, 'no request for bad seeds');
-    assert.deepEqual((await call('GET', '/api/sweeps')).body.sweeps, []);
+    assert.deepEqual((await call('GET', '/api/sweeps')).body.sweeps, [], 'a refused sweep is not kept');
 
     // 3 frequencies x 2 seeds = 6 points of 300 cycles.
     await page.fill('#sw-key', 'drive.frequency');
@@ -216,7 +216,9 @@ test('failed points are listed, not plotted; Cancel stops a sweep', { timeout: 3
 
     // Cancel: panels4-C for 10^6 cycles a point would run for many minutes;
     // the DELETE stops it within a chunk of events and the server forgets it.
-    // The page's previous sweep was deleted once this one was accepted.
+    // The earlier sweeps stay on the server (their results are not lost).
+    const before = (await call('GET', '/api/sweeps')).body.sweeps.map((s) => s.id);
+    assert.ok(before.length >= 1, 'the failed-point sweep is kept');
     await page.fill('#sw-cycles', '1000000');
     await page.selectOption('#sw-preset', 'panels4-C');
     await page.click('#sw-start');
@@ -226,12 +228,13 @@ test('failed points are listed, not plotted; Cancel stops a sweep', { timeout: 3
     assert.equal(await page.getAttribute('#sw-plot', 'data-markers'), '0');
     assert.equal(await page.isVisible('#sw-failed'), false);
     const listed = (await call('GET', '/api/sweeps')).body.sweeps.map((s) => s.id);
-    assert.equal(listed.length, 1, `sweeps kept: ${listed}`);
+    assert.equal(listed.length, before.length + 1, `sweeps kept: ${listed}`);
     await page.click('#sw-cancel');
     await page.waitForFunction(() => document.getElementById('sweep-view').dataset.state === 'cancelled');
     assert.match(await page.textContent('#sw-status'), /cancelled after 0 \/ 2 points/);
     assert.equal(await page.isEnabled('#sw-start'), true);
-    assert.deepEqual((await call('GET', '/api/sweeps')).body.sweeps, []);
+    const left = (await call('GET', '/api/sweeps')).body.sweeps.map((s) => s.id);
+    assert.deepEqual(left, before, 'the cancelled sweep is forgotten, the earlier ones kept');
     assert.equal(await page.isVisible('#sw-csv'), false, 'no link to a forgotten sweep');
     await page.screenshot({ path: join(artifacts, 'sweep-page.png'), fullPage: true });
     t.diagnostic(`screenshot: ${join(artifacts, 'sweep-page.png')}`);

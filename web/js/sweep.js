@@ -11,9 +11,11 @@
 // points without the quantity (no regime under 35 samples, say) are counted.
 // Server errors (4xx with {"error": {"message"}}) are shown next to the form
 // as the server words them. Once the sweep ends, a link downloads its points
-// table (GET /api/sweeps/{id}?format=csv). The server keeps 8 sweeps: the
-// page deletes its previous sweep once a new one is accepted, and a
-// cancelled one.
+// table (GET /api/sweeps/{id}?format=csv). A new sweep replaces the plot,
+// not the earlier sweep: that stays on the server with its points (GET
+// /api/sweeps lists them, DELETE forgets one), so nothing run is lost; past
+// the server's 8 kept sweeps its 429 is shown as it words it. Cancel
+// deletes the running sweep.
 // Shown while the form's preset or the selected session is an event-driven
 // one (a sweep runs the EDMD model), and while a sweep runs: app.js announces
 // them with `granserve:preset` {name, model} and `granserve:session`
@@ -144,10 +146,6 @@ async function start() {
     return;
   }
   mine.id = status.id;
-  // The new sweep replaces the page's previous one: free its place on the
-  // server (gone already, say deleted elsewhere, is as good).
-  const previous = shown?.kept ? shown.id : null;
-  if (previous && previous !== status.id) await api.sweepDelete(previous).catch(() => {});
   if (sweep !== mine) return;
   shown = { id: status.id, status, log: mine.log, kept: true };
   clearPlot();
