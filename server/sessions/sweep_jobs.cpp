@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/util/parallel.h"
 #include "core/util/task.h"
 #include "server/io/errors.h"
 #include "server/io/json_path.h"
@@ -28,6 +29,7 @@ struct SweepJobs::Job {
   std::vector<SweepEntry> entries;  // under mu_
   std::size_t done = 0, failed = 0;
   TaskControl control;
+  int jobs = 1;  ///< threads running its points
   std::string state = "queued";  // queued | running | done | failed | cancelled
   std::string error;
   Clock::time_point started;
@@ -178,6 +180,17 @@ json SweepJobs::create(const json& body) {
     }
   }
   job->spec.length = body_length(in);
+  // Threads for the sweep's points, as gransim sweep's --jobs; one unless the
+  // body asks (the sessions share the cores), at most the core count.
+  const int cores = thread_count(0);
+  long long jobs = 1;
+  if (const json* j = in.get("jobs")) {
+    if (!j->is_number_integer() || j->get<long long>() < 1 || j->get<long long>() > cores)
+      throw bad("jobs", "got " + show_json(*j) + ": allowed an integer from 1 to " +
+                            std::to_string(cores) + " (this machine's cores)");
+    jobs = j->get<long long>();
+  }
+  job->jobs = static_cast<int>(jobs);
   in.ignore({"summary_only"});  // the server keeps no point files
   in.finish();
   // The bound before the plan checks every point.
@@ -262,6 +275,7 @@ json SweepJobs::status_locked(const Job& job, bool with_points) const {
             {"axes", json::parse(identity["axes"].dump())},
             {"seeds", json::parse(identity["seeds"].dump())},
             {"length", json::parse(identity["length"].dump())},
+            {"jobs", job.jobs},
             {"progress",
              {{"points", total},
               {"done", job.done},
@@ -290,37 +304,48 @@ void SweepJobs::worker_main() {
     queue_.pop_front();
     job->state = "running";
     job->started = Clock::now();
+    // job->jobs threads take the points in order, one at a time; a point's
+    // record does not depend on which thread ran it.
     bool cancelled = false;
     std::string error;
-    for (std::size_t k = 0; k < job->points.size(); ++k) {
-      if (job->control.cancelled) {
-        cancelled = true;
-        break;
+    std::size_t next = 0;
+    lock.unlock();
+    parallel_for(static_cast<std::size_t>(job->jobs), job->jobs, [&](std::size_t) {
+      std::unique_lock mine(mu_);
+      for (;;) {
+        if (job->control.cancelled) cancelled = true;
+        if (cancelled || !error.empty() || next >= job->points.size()) return;
+        const std::size_t k = next++;
+        job->entries[k].status = "running";
+        mine.unlock();
+        PointOutcome o;
+        bool stopped = false;
+        std::string why;
+        try {
+          TaskScope scope(job->control);
+          o = run_point(job->spec, job->points[k], nullptr);
+        } catch (const TaskStopped&) {
+          stopped = true;
+        } catch (const std::exception& e) {
+          why = e.what();
+        }
+        mine.lock();
+        SweepEntry& e = job->entries[k];
+        if (stopped || !why.empty()) {
+          e.status = "pending";
+          cancelled = cancelled || stopped;
+          if (error.empty()) error = why;
+          continue;
+        }
+        e.status = o.ok ? "done" : "failed";
+        e.message = o.message;
+        e.wall_seconds = o.wall_seconds;
+        e.has_record = o.has_record;
+        e.record = o.record;
+        (o.ok ? job->done : job->failed) += 1;
       }
-      job->entries[k].status = "running";
-      lock.unlock();
-      PointOutcome o;
-      try {
-        TaskScope scope(job->control);
-        o = run_point(job->spec, job->points[k], nullptr);
-      } catch (const TaskStopped&) {
-        cancelled = true;
-      } catch (const std::exception& e) {
-        error = e.what();
-      }
-      lock.lock();
-      SweepEntry& e = job->entries[k];
-      if (cancelled || !error.empty()) {
-        e.status = "pending";
-        break;
-      }
-      e.status = o.ok ? "done" : "failed";
-      e.message = o.message;
-      e.wall_seconds = o.wall_seconds;
-      e.has_record = o.has_record;
-      e.record = o.record;
-      (o.ok ? job->done : job->failed) += 1;
-    }
+    });
+    lock.lock();
     job->seconds = std::chrono::duration<double>(Clock::now() - job->started).count();
     job->state = cancelled ? "cancelled" : !error.empty() ? "failed" : "done";
     job->error = error;

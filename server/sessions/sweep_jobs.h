@@ -1,7 +1,8 @@
 // Parameter sweeps over REST (docs/api.md, "Sweeps"): POST /api/sweeps
 // queues a sweep with the keys of `gransim sweep` ("preset" or "config",
-// "set", "axes", "seeds", one of "cycles"/"time"/"events"); one worker thread
-// runs the sweeps in the order they came, point after point, each point with
+// "set", "axes", "seeds", one of "cycles"/"time"/"events", "jobs"); one
+// worker thread takes the sweeps in the order they came, and runs each one's
+// points on its "jobs" threads (default 1), each point with
 // run_point() (server/sweep/sweep_plan.h), the function gransim sweep runs,
 // so a point's record is the CLI's. GET /api/sweeps/{id} gives the state, the
 // progress and the points table (sweep_point_json / sweep_points_csv). The

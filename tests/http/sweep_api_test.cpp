@@ -1,7 +1,8 @@
 // In-process tests of the server's sweeps (server/sessions/sweep_jobs.h,
 // docs/api.md "Sweeps"): a 4-point sweep of the snapshot preset run as a
-// job gives, point by point, the record gransim sweep keeps (the same
-// run_point of server/sweep/sweep_plan.h), as JSON and as points.csv; the
+// job on two threads gives, point by point, the record gransim sweep keeps
+// (the same run_point of server/sweep/sweep_plan.h), as JSON and as
+// points.csv; the
 // bounds are a 400 naming the points bound and a 429; a bad axis is a 400
 // naming it; DELETE cancels a running sweep promptly.
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/util/parallel.h"
 #include "server/io/presets.h"
 #include "server/sweep/sweep_plan.h"
 #include "tests/support/api_test_support.h"
@@ -44,8 +46,13 @@ json wait_for_sweep(const ServerGuard& g, const std::string& id) {
 
 TEST(SweepApi, ASweepGivesTheRecordsOfGransimSweep) {
   ServerGuard g;
-  const Reply r = post(g, "/api/sweeps", small_sweep());
+  json body = small_sweep();
+  // Two threads take the points (one on a one-core machine, where 2 is refused).
+  const int jobs = std::min(2, gran::thread_count(0));
+  body["jobs"] = jobs;
+  const Reply r = post(g, "/api/sweeps", body);
   ASSERT_EQ(r.status, 202) << r.text;
+  EXPECT_EQ(r.body["jobs"], jobs);
   EXPECT_EQ(r.body["id"], "s1");
   EXPECT_EQ(r.headers.find("Location")->second, "/api/sweeps/s1");
   EXPECT_EQ(r.body["progress"]["points"], 4);
@@ -138,8 +145,13 @@ TEST(SweepApi, BadRequestsAre400NamingTheField) {
   bad["preset"] = "phase1";  // a mean-field preset
   expect_error(post(g, "/api/sweeps", bad), 400, "preset");
   bad = small_sweep();
-  bad["jobs"] = 2;
-  expect_error(post(g, "/api/sweeps", bad), 400, "jobs");
+  for (const json& jobs : {json(0), json(gran::thread_count(0) + 1), json(1.5), json("2")}) {
+    bad["jobs"] = jobs;
+    r = post(g, "/api/sweeps", bad);
+    expect_error(r, 400, "jobs");
+    EXPECT_NE(r.body["error"]["message"].get<std::string>().find("allowed an integer from 1 to"),
+              std::string::npos) << r.text;
+  }
   expect_error(post(g, "/api/sweeps", std::string("[1]")), 400);
   expect_error(get(g, "/api/sweeps?x=1"), 400, "x");
   expect_error(get(g, "/api/sweeps/zz"), 404, "id");
