@@ -297,7 +297,9 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   s.renderer = std::make_unique<RenderWorker>();
   s.analyses = std::make_unique<AnalysisTasks>(s.options.analysis_seconds);
   s.phases = std::make_unique<PhaseJobs>(*s.presets);
-  s.sweeps = std::make_unique<SweepJobs>(*s.presets);
+  s.sweeps = std::make_unique<SweepJobs>(*s.presets, s.options.data_dir);
+  if (const int n = s.sweeps->restore_all(std::cerr); n > 0)
+    std::cerr << "granserve: restored " << n << " sweep(s) from " << s.options.data_dir << "\n";
 
   s.sessions->set_limits(static_cast<std::uint64_t>(s.options.max_samples), s.options.max_disks,
                          static_cast<std::uint64_t>(s.options.max_series_mib) << 20);

@@ -9,11 +9,21 @@
 // points of a sweep are bounded (kMaxSweepPoints) and so is the number of
 // sweeps kept (429 beyond; DELETE frees one, cancelling it if it runs: the
 // running point stops at its next chunk of events, through its TaskControl).
+//
+// With a data dir (granserve --data-dir) each sweep is kept in
+// DATA/sweeps/ID.json, written atomically when it is created, when a point
+// finishes and when it ends: what identifies it (the base config, the axes,
+// the seeds, the length), its jobs, its state and every point's status and
+// record. A granserve started on the same data dir lists the sweeps again;
+// one that was queued or running is queued again and runs only the points
+// that were not done, so that a restart loses at most the points running.
 #pragma once
 
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <filesystem>
+#include <ostream>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -33,8 +43,9 @@ inline constexpr int kMaxSweeps = 8;
 
 class SweepJobs {
  public:
-  explicit SweepJobs(const PresetStore& presets, int max_sweeps = kMaxSweeps,
-                     int max_points = kMaxSweepPoints);
+  /// `data_dir` empty: the sweeps live in memory only.
+  explicit SweepJobs(const PresetStore& presets, std::string data_dir = "",
+                     int max_sweeps = kMaxSweeps, int max_points = kMaxSweepPoints);
   /// Cancels the running sweep and joins the worker.
   ~SweepJobs();
   SweepJobs(const SweepJobs&) = delete;
@@ -52,6 +63,11 @@ class SweepJobs {
   /// Forgets the sweep, cancelling it if it runs; DomainError 404.
   void remove(const std::string& id);
 
+  /// Loads DATA/sweeps/*.json (before any create); a file that cannot be
+  /// read is reported to `log` and renamed *.json.unreadable (never deleted).
+  /// Returns how many sweeps came back.
+  int restore_all(std::ostream& log);
+
   int max_sweeps() const { return max_sweeps_; }
   int max_points() const { return max_points_; }
 
@@ -60,8 +76,13 @@ class SweepJobs {
   void worker_main();
   nlohmann::json status_locked(const Job& job, bool with_points) const;
   std::shared_ptr<Job> find_locked(const std::string& id) const;
+  /// Writes DATA/sweeps/ID.json (nothing without a data dir); a failure
+  /// goes to stderr and the sweep runs on.
+  void save_locked(const Job& job) const;
+  std::filesystem::path file_of(const Job& job) const;
 
   const PresetStore& presets_;
+  const std::string data_dir_;
   const int max_sweeps_, max_points_;
   mutable std::mutex mu_;
   std::condition_variable cv_;

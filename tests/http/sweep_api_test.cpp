@@ -4,12 +4,17 @@
 // (the same run_point of server/sweep/sweep_plan.h), as JSON and as
 // points.csv; the
 // bounds are a 400 naming the points bound and a 429; a bad axis is a 400
-// naming it; DELETE cancels a running sweep promptly.
+// naming it; DELETE cancels a running sweep promptly; with --data-dir a
+// sweep stopped by a restart comes back and runs only its points not done.
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <unistd.h>
 
 #include "core/util/parallel.h"
 #include "server/io/presets.h"
@@ -203,6 +208,75 @@ TEST(SweepApi, OpenApiDocumentNamesTheSweepRoutes) {
     ASSERT_TRUE(paths.contains(path)) << path;
     EXPECT_TRUE(paths[path].contains(method)) << method << " " << path;
   }
+}
+
+// --data-dir: granserve stopped while a sweep runs keeps it in
+// DATA/sweeps/s1.json; the next granserve on the same dir lists it again and
+// runs only the points not done (their wall times are the ones of before),
+// to the records a run without a restart gives; ids are not reused; DELETE
+// removes the file; a damaged file is set aside, not loaded, not deleted.
+TEST(SweepApi, SweepsSurviveARestartAndResume) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("granserve-sweeps-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  gran::ServerOptions options = test_options();
+  options.data_dir = dir.string();
+  // 4 points of 600 cycles of snapshot: ~0.1-1 s each, so the stop lands
+  // with at least one point done and one not.
+  json body = small_sweep();
+  body["cycles"] = 600;
+  json before;
+  {
+    ServerGuard g(options);
+    ASSERT_EQ(post(g, "/api/sweeps", body).status, 202);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (std::chrono::steady_clock::now() < deadline) {
+      before = get(g, "/api/sweeps/s1").body;
+      if (before["progress"]["done"].get<int>() >= 1) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ASSERT_GE(before["progress"]["done"].get<int>(), 1) << before.dump();
+    g.stop();
+  }
+  const json saved = json::parse(std::ifstream(dir / "sweeps/s1.json"));
+  EXPECT_EQ(saved["state"], "queued");
+  int done_before = 0;
+  for (const json& p : saved["points"]) done_before += p["status"] == "done";
+  ASSERT_GE(done_before, 1);
+  ASSERT_LT(done_before, 4) << "every point finished before the stop; the test needs longer points";
+  std::ofstream(dir / "sweeps/s7.json") << "{\"version\": 1, \"id\": ";  // cut short
+  {
+    ServerGuard g(options);
+    const json after = wait_for_sweep(g, "s1");
+    ASSERT_EQ(after["state"], "done") << after.dump();
+    EXPECT_EQ(after["progress"]["done"], 4);
+    for (std::size_t k = 0; k < 4; ++k) {
+      if (saved["points"][k]["status"] != "done") continue;
+      // Not run again: the record and the wall time are the saved ones.
+      EXPECT_EQ(after["points"][k]["wall_seconds"], saved["points"][k]["wall_seconds"]) << k;
+      EXPECT_EQ(after["points"][k]["record"], saved["points"][k]["record"]) << k;
+    }
+    // The records are those of the same sweep run without a restart.
+    const Reply fresh = post(g, "/api/sweeps", body);
+    ASSERT_EQ(fresh.status, 202) << fresh.text;
+    EXPECT_EQ(fresh.body["id"], "s2");
+    const json whole = wait_for_sweep(g, "s2");
+    for (std::size_t k = 0; k < 4; ++k)
+      EXPECT_EQ(after["points"][k]["record"], whole["points"][k]["record"]) << k;
+    EXPECT_TRUE(fs::exists(dir / "sweeps/s7.json.unreadable"));
+    EXPECT_EQ(get(g, "/api/sweeps").body["sweeps"].size(), 2u);
+    ASSERT_EQ(del(g, "/api/sweeps/s2").status, 204);
+    EXPECT_FALSE(fs::exists(dir / "sweeps/s2.json"));
+  }
+  {
+    ServerGuard g(options);
+    const json list = get(g, "/api/sweeps").body["sweeps"];
+    ASSERT_EQ(list.size(), 1u);
+    EXPECT_EQ(list[0]["id"], "s1");
+    EXPECT_EQ(list[0]["state"], "done");
+    EXPECT_EQ(post(g, "/api/sweeps", small_sweep()).body["id"], "s3");  // s2 is not reused
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace
