@@ -18,6 +18,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -44,15 +45,51 @@ enum class EventKind : std::uint8_t {
 /// Short lower-case name ("disk_disk", "wall_left", ...).
 const char* to_string(EventKind kind);
 
-/// A scheduled event: 24 bytes.
+/// A scheduled event, as a prediction makes it and a handler reads it.
 struct Event {
   double time = kNever;           ///< absolute simulated time, s
   std::uint32_t j = 0;            ///< partner disk, or barrier index
   std::uint32_t counter = 0;      ///< partner's collision counter at prediction
   EventKind kind = EventKind::kNone;
   std::uint8_t part = 0;          ///< barrier part (see collide/predict)
+  double base_velocity = 0.0;     ///< kBase: the base's velocity at the contact, cm/s
 };
-static_assert(sizeof(Event) == 24, "Event should stay compact");
+
+/// A disk's event as it is kept between prediction and processing: all of
+/// Event but its time, which the queue keeps (16 bytes, not 24 + 8). A base
+/// contact has no partner, so its base velocity takes the partner's bits.
+struct EventRecord {
+  std::uint64_t data = 0;  ///< j | counter << 32, or a kBase event's base velocity
+  EventKind kind = EventKind::kNone;
+  std::uint8_t part = 0;
+
+  static EventRecord of(const Event& e) {
+    EventRecord r;
+    r.kind = e.kind;
+    r.part = e.part;
+    if (e.kind == EventKind::kBase) {
+      std::memcpy(&r.data, &e.base_velocity, sizeof r.data);
+    } else {
+      r.data = e.j | static_cast<std::uint64_t>(e.counter) << 32;
+    }
+    return r;
+  }
+  /// The event, at `time` (the queue's key of the disk).
+  Event at(double time) const {
+    Event e;
+    e.time = time;
+    e.kind = kind;
+    e.part = part;
+    if (kind == EventKind::kBase) {
+      std::memcpy(&e.base_velocity, &data, sizeof data);
+    } else {
+      e.j = static_cast<std::uint32_t>(data);
+      e.counter = static_cast<std::uint32_t>(data >> 32);
+    }
+    return e;
+  }
+};
+static_assert(sizeof(EventRecord) == 16, "EventRecord should stay compact");
 
 /// Indexed binary heap of slots keyed by (time, slot).
 class EventHeap {

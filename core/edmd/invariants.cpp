@@ -28,7 +28,7 @@ std::vector<std::string> check_invariants(const EngineView& v, double tol) {
   std::vector<std::string> out;
   const System& sys = *v.sys;
   const CellGrid& grid = *v.grid;
-  const std::vector<Event>& ev = *v.events;
+  const std::vector<EventRecord>& ev = *v.events;
   const std::uint32_t n = sys.size();
   const double t = v.t_now;
   const std::size_t kMax = 50;  // report at most this many lines
@@ -42,12 +42,13 @@ std::vector<std::string> check_invariants(const EngineView& v, double tol) {
 
   for (std::uint32_t i = 0; i < n && i < ev.size(); ++i) {
     if (sys.kin[i].t > t) add(mismatch("local time ahead of the clock", i, sys.kin[i].t, t));
-    if (ev[i].time < t) add(mismatch("event scheduled in the past", i, ev[i].time, t));
-    if (v.queue->time_of(i) != ev[i].time) {
-      add(mismatch("queue key differs from the disk's event", i, v.queue->time_of(i), ev[i].time));
+    const Event e = ev[i].at(v.queue->time_of(i));  // the queue keeps the time
+    if (e.time < t) add(mismatch("event scheduled in the past", i, e.time, t));
+    if (e.kind == EventKind::kDiskDisk && (e.j >= n || e.j == i)) {
+      add(mismatch("disk-disk event with a bad partner", i, e.j, n));
     }
-    if (ev[i].kind == EventKind::kDiskDisk && (ev[i].j >= n || ev[i].j == i)) {
-      add(mismatch("disk-disk event with a bad partner", i, ev[i].j, n));
+    if (e.kind == EventKind::kBase && !std::isfinite(e.base_velocity)) {
+      add(mismatch("base contact with a base velocity not finite", i, e.base_velocity, 0));
     }
     const Kinematics k = sys.state_at(i, t);
     const double r = sys.radius(i);

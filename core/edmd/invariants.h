@@ -29,7 +29,7 @@ struct EngineView {
   const System* sys = nullptr;
   const CellGrid* grid = nullptr;
   const EventQueue* queue = nullptr;
-  const std::vector<Event>* events = nullptr;
+  const std::vector<EventRecord>* events = nullptr;  ///< at the queue's times
   const BaseMotion* base = nullptr;  ///< null when periodic in z (no base)
   const std::vector<BarrierGeom>* barriers = nullptr;
   double t_now = 0.0;

@@ -115,9 +115,8 @@ void Simulation::Impl::build_geometry() {
     b.thickness = cfg.barrier.thickness;
     barriers.push_back(b);
   }
-  ev.assign(n, Event{});
+  ev.assign(n, EventRecord{});
   ev_pair.assign(n, BestPair{});
-  base_vb.assign(n, 0.0);
 }
 
 void Simulation::Impl::build_grid() {
@@ -340,10 +339,10 @@ void Simulation::Impl::predict_scan(std::uint32_t i, EventKind crossing) {
       best.j = 0;
       best.counter = 0;
       best.part = 0;
-      base_vb[i] = c.vb;
+      best.base_velocity = c.vb;
     }
   }
-  ev[i] = best;
+  ev[i] = EventRecord::of(best);
   queue.update(i, best.time);
 }
 
@@ -460,7 +459,7 @@ inline bool Simulation::Impl::on_base(std::uint32_t i, const Event& e) {
   obs.flight_end(sys, i, t);
   sys.advance(i, t);
   Kinematics& k = sys.kin[i];
-  const double vb = base_vb[i];
+  const double vb = e.base_velocity;
   const double rel = std::fabs(k.vz - vb);
   const double e_base =
       rel < v_elastic_base ? 1.0 : base_restitution(cfg.restitution, rel, v0);
@@ -483,7 +482,7 @@ inline bool Simulation::Impl::on_barrier(std::uint32_t i, const Event& e) {
 }
 
 void Simulation::Impl::process(std::uint32_t i) {
-  const Event e = ev[i];
+  const Event e = ev[i].at(queue.time_of(i));
   t_now = e.time;
   bool done = false;
   switch (e.kind) {
@@ -763,8 +762,7 @@ std::size_t Simulation::memory_bytes() const {
                         o.hist_v_out.capacity() + o.hist_com.capacity() + o.t_acc.capacity()) +
       sizeof(std::uint64_t) * o.collisions.capacity();
   return sizeof(Impl) + m.sys.memory_bytes() + m.grid.memory_bytes() + m.queue.memory_bytes() +
-         m.ev.capacity() * sizeof(Event) + m.ev_pair.capacity() * sizeof(Impl::BestPair) +
-         m.base_vb.capacity() * sizeof(double) +
+         m.ev.capacity() * sizeof(EventRecord) + m.ev_pair.capacity() * sizeof(Impl::BestPair) +
          m.col_bar_lo.capacity() * 4 + obs_bytes;
 }
 

@@ -47,7 +47,8 @@ struct Simulation::Impl {
   System sys;
   CellGrid grid;
   EventQueue queue;
-  std::vector<Event> ev;      // ev[i]: disk i's earliest event
+  std::vector<EventRecord> ev;  // ev[i]: disk i's earliest event, at queue.time_of(i)
+  std::vector<double> loaded_time;  // while a state loads: each disk's event time
   // ev_pair[i]: the earliest disk-disk event among the pairs disk i scanned
   // since its last full prediction, with the partner's counter. A cell
   // crossing does not change a trajectory, so this best pair stays valid
@@ -61,7 +62,6 @@ struct Simulation::Impl {
     std::uint32_t counter = 0;
   };
   std::vector<BestPair> ev_pair;
-  std::vector<double> base_vb;  // base velocity of disk i's predicted base contact
 
   BaseMotion base;
   bool has_base = true;  // false when periodic in z

@@ -161,6 +161,7 @@ void Simulation::Impl::visit_state(Visitor& v) {
       throw StateError("disk count " + std::to_string(n) + " differs from the config's");
     }
     queue.reset(static_cast<std::uint32_t>(n));
+    loaded_time.assign(n, kNever);
   }
   for (std::uint32_t i = 0; i < n; ++i) {
     Kinematics& k = sys.kin[i];
@@ -182,13 +183,21 @@ void Simulation::Impl::visit_state(Visitor& v) {
       }
       grid.insert(i, static_cast<std::uint32_t>(cell));
     }
-    Event& e = ev[i];
+    // The event with its time (the queue's key) and, as before the record
+    // kept it in the partner's bits, a base velocity (0 unless a base contact).
+    Event e;
+    if constexpr (!Visitor::kLoading) e = ev[i].at(queue.time_of(i));
     v.f64(e.time);
     v.u64(e.j);
     v.u64(e.counter);
     v.u64(e.kind);
     v.u64(e.part);
-    v.f64(base_vb[i]);
+    v.f64(e.base_velocity);
+    if constexpr (Visitor::kLoading) {
+      if (e.kind == EventKind::kBase) e.j = e.counter = 0;
+      ev[i] = EventRecord::of(e);
+      loaded_time[i] = e.time;
+    }
     BestPair& p = ev_pair[i];
     if (v.version() >= 5) {
       v.f64(p.time);
@@ -201,7 +210,8 @@ void Simulation::Impl::visit_state(Visitor& v) {
   }
   if constexpr (Visitor::kLoading) {
     validate_loaded();
-    for (std::uint32_t i = 0; i < n; ++i) queue.update(i, ev[i].time);
+    for (std::uint32_t i = 0; i < n; ++i) queue.update(i, loaded_time[i]);
+    loaded_time = {};
     setup_observers();
   }
   v.observers(obs);
@@ -370,7 +380,7 @@ void Simulation::Impl::validate_loaded() const {
     if ((dc > 1 && !wrap_c) || (dr > 1 && !wrap_r)) {
       bad(disk + "cell " + std::to_string(saved) + " does not hold its position");
     }
-    const Event& e = ev[i];
+    const Event e = ev[i].at(loaded_time[i]);
     if (static_cast<int>(e.kind) >= kEventKinds) {
       bad(disk + "event kind " + std::to_string(static_cast<int>(e.kind)));
     }
@@ -385,7 +395,7 @@ void Simulation::Impl::validate_loaded() const {
         (e.j >= barriers.size() || e.part == 0 || e.part > static_cast<int>(BarrierPart::kTopEnd))) {
       bad(disk + "barrier " + std::to_string(e.j) + " part " + std::to_string(e.part));
     }
-    if (!finite(base_vb[i])) bad(disk + "base velocity not finite");
+    if (!finite(e.base_velocity)) bad(disk + "base velocity not finite");
     const BestPair& p = ev_pair[i];
     if (p.j != BestPair::kUnknown) {
       const bool none = p.j == BestPair::kNone;

@@ -183,8 +183,33 @@ TEST(EventQueue, CalendarRetunesWhenTheRateChanges) {
   EXPECT_GT(end, mid * 100.0) << "width " << mid << " -> " << end;
 }
 
-TEST(EventQueue, EventIsCompactAndKindsHaveNames) {
-  EXPECT_EQ(sizeof(Event), 24u);
+// A disk's kept event is 16 bytes (the queue keeps its time) and gives back
+// every field of the event exactly: a pair's partner and counter, a base
+// contact's base velocity in the same bits, a barrier's part.
+TEST(EventQueue, EventRecordIsCompactAndExactAndKindsHaveNames) {
+  EXPECT_EQ(sizeof(EventRecord), 16u);
+  Event pair;
+  pair.kind = EventKind::kDiskDisk;
+  pair.j = 0xfffffffdu;
+  pair.counter = 0x89abcdefu;
+  const Event p = EventRecord::of(pair).at(2.5);
+  EXPECT_EQ(p.time, 2.5);
+  EXPECT_EQ(p.kind, EventKind::kDiskDisk);
+  EXPECT_EQ(p.j, 0xfffffffdu);
+  EXPECT_EQ(p.counter, 0x89abcdefu);
+  Event base;
+  base.kind = EventKind::kBase;
+  base.base_velocity = -12.345678901234567;
+  const Event b = EventRecord::of(base).at(1.0);
+  EXPECT_EQ(b.kind, EventKind::kBase);
+  EXPECT_EQ(b.base_velocity, -12.345678901234567);
+  Event bar;
+  bar.kind = EventKind::kBarrier;
+  bar.j = 3;
+  bar.part = 2;
+  const Event r = EventRecord::of(bar).at(0.0);
+  EXPECT_EQ(r.j, 3u);
+  EXPECT_EQ(r.part, 2);
   EXPECT_STREQ(to_string(EventKind::kDiskDisk), "disk_disk");
   EXPECT_STREQ(to_string(EventKind::kCellUp), "cell_up");
 }

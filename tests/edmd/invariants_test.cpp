@@ -19,7 +19,7 @@ struct Planted {
   System sys;
   CellGrid grid;
   EventQueue queue;
-  std::vector<Event> events;
+  std::vector<EventRecord> events;
   BaseMotion base;
   std::vector<BarrierGeom> barriers;
   Planted() {
@@ -31,11 +31,8 @@ struct Planted {
     grid.insert(0, 0);
     grid.insert(1, 0);
     queue.reset(2);
-    events.assign(2, Event{});
-    for (std::uint32_t i = 0; i < 2; ++i) {
-      events[i].time = 0.5;
-      queue.update(i, 0.5);
-    }
+    events.assign(2, EventRecord{});
+    for (std::uint32_t i = 0; i < 2; ++i) queue.update(i, 0.5);
   }
   EngineView view() const {
     EngineView v;
@@ -72,15 +69,17 @@ TEST(Invariants, CatchesOverlappingDisks) {
 
 TEST(Invariants, CatchesAnEventInThePast) {
   Planted p;
-  p.events[0].time = -1.0;
-  p.queue.update(0, -1.0);
+  p.queue.update(0, -1.0);  // the queue keeps the events' times
   EXPECT_TRUE(mentions(check_invariants(p.view()), "in the past"));
 }
 
-TEST(Invariants, CatchesAQueueKeyDifferentFromTheEvent) {
+TEST(Invariants, CatchesABaseContactWithoutAFiniteBaseVelocity) {
   Planted p;
-  p.events[1].time = 0.7;  // not told to the queue
-  EXPECT_TRUE(mentions(check_invariants(p.view()), "queue key"));
+  Event e;
+  e.kind = EventKind::kBase;
+  e.base_velocity = std::nan("");
+  p.events[1] = EventRecord::of(e);
+  EXPECT_TRUE(mentions(check_invariants(p.view()), "base velocity not finite"));
 }
 
 TEST(Invariants, CatchesADiskInTheWrongCellAndThroughAWall) {
