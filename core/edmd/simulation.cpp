@@ -550,15 +550,41 @@ void Simulation::Impl::rebuild_grid() {
 void Simulation::Impl::check_cell_side() {
   const std::uint32_t n = sys.size();
   if (n < 2 || cfg.grid.cell_side > 0.0) return;  // a fixed side was asked for
-  double mates = 0.0;  // sum over disks of the other disks in their cell
-  for (std::uint32_t c = 0; c < grid.cell_count(); ++c) {
-    double k = 0.0;
-    for (std::uint32_t j = grid.head(c); j != CellGrid::kNone; j = grid.next(j)) k += 1.0;
-    mates += k * (k - 1.0);
+  // The density a disk sees: the other disks in the 3 x 3 cells around its
+  // own, per unit area of those cells. A single cell would not do: a cell
+  // about one diameter wide holds at most one centre in a dense gas (the
+  // disks exclude each other), so its cellmates read as a near-vacuum and
+  // the side grew, then shrank again, at every check.
+  const std::uint32_t nx = grid.nx(), nz = grid.nz();
+  std::vector<std::uint32_t> k(static_cast<std::size_t>(nx) * nz, 0);
+  for (std::uint32_t row = 0; row < nz; ++row)
+    for (std::uint32_t col = 0; col < nx; ++col)
+      for (std::uint32_t j = grid.head(grid.cell_index(col, row)); j != CellGrid::kNone;
+           j = grid.next(j))
+        ++k[static_cast<std::size_t>(row) * nx + col];
+  double seen = 0.0;  // sum over disks of (others in the block) / (block area)
+  const double cell_area = grid.cx() * grid.cz();
+  for (std::uint32_t row = 0; row < nz; ++row) {
+    for (std::uint32_t col = 0; col < nx; ++col) {
+      const std::uint32_t own = k[static_cast<std::size_t>(row) * nx + col];
+      if (own == 0) continue;
+      double block = 0.0, cells = 0.0;
+      for (int dr = -1; dr <= 1; ++dr) {
+        int rr = 0, wrap_z = 0;
+        if (!grid.neighbour_row(row, dr, rr, wrap_z)) continue;
+        for (int dc = -1; dc <= 1; ++dc) {
+          int cc = 0, wrap_x = 0;
+          if (!grid.neighbour_column(col, dc, cc, wrap_x)) continue;
+          block += k[static_cast<std::size_t>(rr) * nx + static_cast<std::size_t>(cc)];
+          cells += 1.0;
+        }
+      }
+      seen += own * (block - 1.0) / (cells * cell_area);
+    }
   }
   const double s_min = 2.0 * r_max * kCellSlack;
   const double s_now = std::max(s_min, cell_side);
-  const double rho = mates / n / (grid.cx() * grid.cz());
+  const double rho = seen / n;
   double s_new = rho > 0.0 ? std::sqrt(kCellTargetMates / rho) : 2.0 * s_now;
   s_new = std::clamp(s_new, 0.5 * s_now, 2.0 * s_now);
   s_new = std::max(s_min, std::min(s_new, cfg.max_cell_side()));

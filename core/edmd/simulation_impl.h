@@ -30,7 +30,8 @@ inline constexpr double kCellHysteresis = 0.25e-9;
 inline constexpr double kCellSpacingFactor = 0.5;
 // The adaptive cell side (check_cell_side()): every kCellCheckEvents events
 // (at least 64 per disk) the grid measures the density a disk sees around
-// it, rho = (mean number of cellmates) / cell area, and aims at cells
+// it, rho = (mean number of other disks in the 3 x 3 cells around its own) /
+// their area, and aims at cells
 // holding kCellTargetMates other disks on average, s = sqrt(target / rho):
 // dense clusters at the base get small cells (few pair checks per event),
 // a dilute gas large ones (few crossings). It moves by at most a factor 2

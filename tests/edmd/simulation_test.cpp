@@ -238,6 +238,17 @@ TEST(Simulation, CellSideShrinksInADenseBedAndSettlesInAUniformGas) {
   EXPECT_GT(settled, 0.5 * gas_first);
   EXPECT_LT(settled, 2.0 * gas_first);
   EXPECT_TRUE(gas.check_invariants().empty());
+  // A dense gas (area fraction 0.3, 1.5 centres per diameter squared) keeps
+  // cells of one diameter: the density is measured over 3 x 3 cells, so the
+  // hard cores, which leave a one-diameter cell with at most one centre, do
+  // not read as a vacuum (they did: the side swung between 1.1 and 2.3
+  // diameters at every check, 64000 events apart here).
+  Simulation dense(periodic_config(1000, 0.3), every_second());
+  for (int check = 0; check < 8; ++check) {
+    dense.advance(kNever, 65536);
+    EXPECT_EQ(dense.cell_side(), 0.5 * (1.0 + 1e-9)) << "check " << check;
+  }
+  EXPECT_TRUE(dense.check_invariants().empty());
 }
 
 TEST(Simulation, AdaptedCellsGiveTheSameBitsAcrossRunsAndASaveAndLoad) {
