@@ -60,7 +60,7 @@ void Simulation::Impl::place_initial() {
     const std::uint32_t j = static_cast<std::uint32_t>(uniform01(rng) * i);
     std::swap(sp[i - 1], sp[std::min(j, i - 1)]);
   }
-  for (std::uint32_t i = 0; i < n; ++i) sys.species[i] = sp[i];
+  for (std::uint32_t i = 0; i < n; ++i) sys.kin[i].species = sp[i];
 
   const double lx = cfg.box.width, lz = cfg.box.height;
   const double z_floor = has_base ? base.z_max() : 0.0;
@@ -163,15 +163,12 @@ void Simulation::Impl::place_initial() {
     return grid.cell_of(a) < grid.cell_of(b);
   });
   std::vector<Kinematics> kin(n);
-  std::vector<std::uint16_t> species(n);
   std::vector<std::uint32_t> cells(n);
   for (std::uint32_t k = 0; k < n; ++k) {
-    kin[k] = sys.kin[order[k]];
-    species[k] = sys.species[order[k]];
+    kin[k] = sys.kin[order[k]];  // with its species
     cells[k] = grid.cell_of(order[k]);
   }
   sys.kin.swap(kin);
-  sys.species.swap(species);
   grid.build(n, grid.x0(), grid.cx(), grid.nx(), grid.periodic_x(), grid.z0(), grid.cz(),
              grid.nz(), grid.periodic_z());
   for (std::uint32_t k = n; k-- > 0;) grid.insert(k, cells[k]);

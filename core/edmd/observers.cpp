@@ -52,7 +52,6 @@ void Observers::look(const System& sys, double t) {
   const double z_lo = lay.z_lo, v_max = lay.v_max, width = lay.box_width;
   const double g = sys.g;
   const Kinematics* __restrict kin = sys.kin.data();
-  const std::uint16_t* __restrict species = sys.species.data();
   const SpeciesProps* __restrict props = sys.species_props.data();
   double ke_sp[kMaxSpecies] = {};
   std::uint64_t n_sp[kMaxSpecies] = {};
@@ -70,7 +69,7 @@ void Observers::look(const System& sys, double t) {
     const double z = k0.z + (k0.vz - 0.5 * g * dt) * dt;
     const double vx = k0.vx;
     const double vz = k0.vz - g * dt;
-    const std::uint32_t sp = species[i];
+    const std::uint32_t sp = k0.species;
     const double m = props[sp].mass;
     const double ke = 0.5 * m * (vx * vx + vz * vz);
     ke_sp[sp] += ke;
@@ -243,7 +242,7 @@ void Observers::integrate_to(const System& sys, std::uint32_t i, double t) {
   if (!(d > 0.0)) return;
   t_acc[i] = t;
   const Kinematics k = sys.state_at(i, t0);
-  const std::uint32_t sp = sys.species[i];
+  const std::uint32_t sp = sys.kin[i].species;
   const double m = sys.mass(i), g = sys.g;
   const std::uint32_t comps = lay.compartments;
   if (comps == 1) {

@@ -226,7 +226,7 @@ void Simulation::Impl::predict(std::uint32_t i) { predict_scan(i, EventKind::kNo
 
 void Simulation::Impl::predict_after_crossing(std::uint32_t i, EventKind crossing) {
   const BestPair& p = ev_pair[i];
-  if (p.j == BestPair::kUnknown || (p.j != BestPair::kNone && sys.counter[p.j] != p.counter)) {
+  if (p.j == BestPair::kUnknown || (p.j != BestPair::kNone && sys.kin[p.j].counter != p.counter)) {
     predict(i);  // the best pair is stale or unknown: the next one is not known
   } else {
     predict_scan(i, crossing);
@@ -305,7 +305,7 @@ void Simulation::Impl::predict_scan(std::uint32_t i, EventKind crossing) {
         const double dt = disk_disk(o.x + shift_x - k.x, o.z + shift_z - k.z, o.vx - k.vx,
                                     o.vz - k.vz, r + sys.radius(j));
         const double te = t_now + dt;
-        if (te < pair.time) pair = {te, j, sys.counter[j]};
+        if (te < pair.time) pair = {te, j, sys.kin[j].counter};
       }
     }
   }
@@ -355,7 +355,7 @@ void Simulation::Impl::predict_scan(std::uint32_t i, EventKind crossing) {
 inline bool Simulation::Impl::on_disk_disk(std::uint32_t i, const Event& e) {
   const double t = e.time;
   const std::uint32_t j = e.j;
-  if (sys.counter[j] != e.counter) {  // stale: the partner moved on
+  if (sys.kin[j].counter != e.counter) {  // stale: the partner moved on
     ++obs.stale;
     predict(i);
     return true;
@@ -380,14 +380,14 @@ inline bool Simulation::Impl::on_disk_disk(std::uint32_t i, const Event& e) {
   const double lost = collide_disks(cfg.restitution, v0, mi, mj, dx, dz, a.vx, a.vz, b.vx, b.vz);
   obs.flight_start(sys, i);
   obs.flight_start(sys, j);
-  ++sys.counter[i];
-  ++sys.counter[j];
+  ++sys.kin[i].counter;
+  ++sys.kin[j].counter;
   ++obs.event_counts[static_cast<int>(EventKind::kDiskDisk)];
   const double dpx = mi * (a.vx - vix), dpz = mi * (a.vz - viz);
   const double dp = std::sqrt(dpx * dpx + dpz * dpz);
   double cx = a.x + 0.5 * dx;
   if (cfg.box.periodic_x) cx -= cfg.box.width * std::floor(cx / cfg.box.width);
-  obs.on_disk_disk(obs.compartment_of(cx), sys.species[i], sys.species[j], lost,
+  obs.on_disk_disk(obs.compartment_of(cx), sys.kin[i].species, sys.kin[j].species, lost,
                    sys.radius(i) + sys.radius(j), dp);
   if (obs.lay.pressure) obs.on_kinetic_change(t, -lost);
   predict(i);
@@ -499,7 +499,7 @@ void Simulation::Impl::process(std::uint32_t i) {
     case EventKind::kNone: return;
   }
   if (done) return;
-  ++sys.counter[i];
+  ++sys.kin[i].counter;
   ++obs.event_counts[static_cast<int>(e.kind)];
   predict(i);
 }
@@ -607,8 +607,8 @@ void Simulation::Impl::take_sample(double t) {
     const double m = sys.mass(i);
     const double ke = 0.5 * m * (q.vx * q.vx + q.vz * q.vz);
     const std::uint32_t c = obs.compartment_of(q.x);
-    s.counts[c][sys.species[i]] += 1;
-    s.kinetic[c][sys.species[i]] += ke;
+    s.counts[c][sys.kin[i].species] += 1;
+    s.kinetic[c][sys.kin[i].species] += ke;
     s.kinetic_total += ke;
     s.potential_total += m * sys.g * q.z;
   }
@@ -755,7 +755,7 @@ Snapshot Simulation::snapshot() const {
     double x = k.x, z = k.z;
     if (m.cfg.box.periodic_x) x -= m.cfg.box.width * std::floor(x / m.cfg.box.width);
     if (m.cfg.box.periodic_z) z -= m.cfg.box.height * std::floor(z / m.cfg.box.height);
-    s.disks.push_back({x, z, m.sys.radius(i), m.sys.species[i]});
+    s.disks.push_back({x, z, m.sys.radius(i), m.sys.kin[i].species});
   }
   return s;
 }

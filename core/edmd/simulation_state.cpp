@@ -166,13 +166,13 @@ void Simulation::Impl::visit_state(Visitor& v) {
   for (std::uint32_t i = 0; i < n; ++i) {
     Kinematics& k = sys.kin[i];
     v.line();
-    v.u64(sys.species[i]);
+    v.u64(sys.kin[i].species);
     v.f64(k.x);
     v.f64(k.z);
     v.f64(k.vx);
     v.f64(k.vz);
     v.f64(k.t);
-    v.u64(sys.counter[i]);
+    v.u64(sys.kin[i].counter);
     std::uint64_t cell = Visitor::kLoading ? 0 : grid.cell_of(i);
     v.u64(cell);
     if constexpr (Visitor::kLoading) {
@@ -352,7 +352,7 @@ void Simulation::Impl::validate_loaded() const {
   const double z_floor = has_base ? base.z_min() - base.amplitude - tol : -tol;
   for (std::uint32_t i = 0; i < n; ++i) {
     const std::string disk = "disk " + std::to_string(i) + ": ";
-    const std::uint32_t sp = sys.species[i];
+    const std::uint32_t sp = sys.kin[i].species;
     if (sp >= cfg.species.size()) {
       bad(disk + "species index " + std::to_string(sp) + ", allowed 0.." +
           std::to_string(cfg.species.size() - 1));

@@ -1,11 +1,13 @@
 // The particles of the event-driven engine, as a struct of arrays.
 //
-// Hot data (read at every prediction) is apart from cold data:
-//   kin[i]      centre x, z and velocity vx, vz at the disk's own local time t
-//               (grouped: a prediction always reads all five, one cache line);
-//   counter[i]  collision counter, bumped whenever the trajectory changes
-//               (the lazy invalidation of the event queue);
-//   species[i]  index into `species_props` (mass, radius).
+// What a prediction reads of a disk is one 48-byte record, kin[i]:
+//   x, z, vx, vz  centre and velocity at the disk's own local time t;
+//   counter       collision counter, bumped whenever the trajectory changes
+//                 (the lazy invalidation of the event queue);
+//   species       index into `species_props` (mass, radius).
+// A neighbour in a scan is one cache line (at most two), not one line in
+// each of three arrays: at N = 1e6, where the neighbours are cache misses,
+// that is what a scan costs.
 // Lazy advancement: a disk's kin is moved to the current time only when the
 // disk takes part in an event; everywhere else its state at time t is
 // computed on the fly (state_at), exactly on its parabola.
@@ -16,12 +18,16 @@
 
 namespace gran {
 
-/// A disk's trajectory: its state at its local time t.
+/// A disk's trajectory (its state at its local time t), with its counter
+/// and species: the hot record.
 struct Kinematics {
   double x = 0.0, z = 0.0;    ///< centre, cm
   double vx = 0.0, vz = 0.0;  ///< cm/s
   double t = 0.0;             ///< local time of this state, s
+  std::uint32_t counter = 0;  ///< collision counter
+  std::uint16_t species = 0;  ///< index into System::species_props
 };
+static_assert(sizeof(Kinematics) == 48, "the hot record should stay 48 bytes");
 
 struct SpeciesProps {
   double mass = 1.0;    ///< g
@@ -30,15 +36,13 @@ struct SpeciesProps {
 
 class System {
  public:
-  std::vector<Kinematics> kin;          ///< hot
-  std::vector<std::uint32_t> counter;   ///< hot
-  std::vector<std::uint16_t> species;   ///< cold-ish: read once per prediction
+  std::vector<Kinematics> kin;          ///< the hot records
   std::vector<SpeciesProps> species_props;
   double g = 0.0;                       ///< cm/s^2, acceleration -g along z
 
   std::uint32_t size() const { return static_cast<std::uint32_t>(kin.size()); }
-  double radius(std::uint32_t i) const { return species_props[species[i]].radius; }
-  double mass(std::uint32_t i) const { return species_props[species[i]].mass; }
+  double radius(std::uint32_t i) const { return species_props[kin[i].species].radius; }
+  double mass(std::uint32_t i) const { return species_props[kin[i].species].mass; }
 
   /// The state of disk i at absolute time t (on its parabola), not stored.
   Kinematics state_at(std::uint32_t i, double t) const {
@@ -50,6 +54,8 @@ class System {
     s.vx = k.vx;
     s.vz = k.vz - g * dt;
     s.t = t;
+    s.counter = k.counter;
+    s.species = k.species;
     return s;
   }
   /// Moves disk i's stored state to time t (lazy advancement).
@@ -64,12 +70,9 @@ class System {
 
   void resize(std::uint32_t n) {
     kin.assign(n, Kinematics{});
-    counter.assign(n, 0);
-    species.assign(n, 0);
   }
   std::size_t memory_bytes() const {
-    return kin.capacity() * sizeof(Kinematics) + counter.capacity() * sizeof(std::uint32_t) +
-           species.capacity() * sizeof(std::uint16_t);
+    return kin.capacity() * sizeof(Kinematics);
   }
 };
 
