@@ -16,15 +16,11 @@ void CellGrid::build(std::uint32_t n, double x0, double cx, std::uint32_t nx, bo
   const std::uint32_t tiles_z = (nz + kTileMask) >> kTileShift;
   head_.assign(static_cast<std::size_t>(tiles_x_) * tiles_z * kTile * kTile, kNone);
   next_.assign(n, kNone);
-  prev_.assign(n, kNone);
   cell_.assign(n, kNone);
 }
 
 void CellGrid::insert(std::uint32_t i, std::uint32_t cell) {
-  const std::uint32_t h = head_[cell];
-  next_[i] = h;
-  prev_[i] = kNone;
-  if (h != kNone) prev_[h] = i;
+  next_[i] = head_[cell];
   head_[cell] = i;
   cell_[i] = cell;
 }
@@ -32,18 +28,22 @@ void CellGrid::insert(std::uint32_t i, std::uint32_t cell) {
 void CellGrid::remove(std::uint32_t i) {
   const std::uint32_t c = cell_[i];
   if (c == kNone) return;
-  if (prev_[i] != kNone) {
-    next_[prev_[i]] = next_[i];
-  } else {
-    head_[c] = next_[i];
+  // Singly linked: the link that points at i is found from the cell's head.
+  // A cell holds about one disk and a third on average (the adaptive side
+  // aims at 0.35 cellmates), so the walk is short, and a disk costs 4 bytes
+  // less than with a back link.
+  std::uint32_t* link = &head_[c];
+  while (*link != i) {
+    if (*link == kNone) return;  // not in its cell's list (never, the grid is consistent)
+    link = &next_[*link];
   }
-  if (next_[i] != kNone) prev_[next_[i]] = prev_[i];
-  next_[i] = prev_[i] = kNone;
+  *link = next_[i];
+  next_[i] = kNone;
   cell_[i] = kNone;
 }
 
 std::size_t CellGrid::memory_bytes() const {
-  return (head_.capacity() + next_.capacity() + prev_.capacity() + cell_.capacity()) *
+  return (head_.capacity() + next_.capacity() + cell_.capacity()) *
          sizeof(std::uint32_t);
 }
 

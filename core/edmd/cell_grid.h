@@ -134,7 +134,7 @@ class CellGrid {
   bool periodic_x_ = false, periodic_z_ = false;
   double x0_ = 0.0, z0_ = 0.0, cx_ = 1.0, cz_ = 1.0;
   std::vector<std::uint32_t> head_;
-  std::vector<std::uint32_t> next_, prev_, cell_;
+  std::vector<std::uint32_t> next_, cell_;  ///< singly linked cell lists
 };
 
 }  // namespace gran
