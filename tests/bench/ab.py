@@ -54,7 +54,9 @@ def main():
                 meds.append(statistics.median(vals) if vals else float("nan"))
             cells = []
             for k, m in enumerate(meds):
-                if m < 1e4:
+                if m < 100:
+                    s = f"{m:.3g}"  # ratios such as events per collision
+                elif m < 1e4:
                     s = f"{m:.0f}"
                 elif m < 1e6:
                     s = f"{m / 1e3:.1f} k"
