@@ -4,8 +4,8 @@
 //   gransim run (--preset NAME | --config FILE.json | --load-state FILE)
 //       [--set key.path=value ...] [--seed S]
 //       (--cycles N | --time SECONDS | --events N)
-//       [--sample-every CYCLES | --sample-dt SECONDS] [--out FILE]
-//       [--save-state FILE]
+//       [--sample-every CYCLES | --sample-dt SECONDS] [--averages exact|looks]
+//       [--out FILE] [--save-state FILE]
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -30,13 +30,16 @@ const char* kRunUsage =
     "                   [--set key.path=value ...] [--seed S]\n"
     "                   (--cycles N | --time SECONDS | --events N)\n"
     "                   [--sample-every CYCLES | --sample-dt SECONDS]\n"
-    "                   [--out FILE] [--save-state FILE]\n"
+    "                   [--averages exact|looks] [--out FILE] [--save-state FILE]\n"
     "\n"
     "Runs the event-driven simulation and writes NDJSON: one line per sample\n"
     "{\"t\",\"cycle\",\"events\",\"compartments\":[{\"counts\",\"kinetic\"}],\"energy\"}, then\n"
     "one {\"summary\": {...}} line. --set takes dotted preset keys (species.1.mass=0.1309,\n"
     "box.periodic_x=true). --load-state continues a run saved with --save-state (its\n"
-    "config and sampling come from the file). Progress goes to stderr.\n";
+    "config and sampling come from the file). --averages: the summary's time averages\n"
+    "(profiles, histograms, temperatures) as exact integrals along every flight (the\n"
+    "default), or from 16 looks at the whole box per sample interval, the checked\n"
+    "alternative. Progress goes to stderr.\n";
 
 }  // namespace
 
@@ -45,6 +48,7 @@ int run_main(const std::vector<std::string>& args) {
   std::optional<std::string> load_state, save_state, out_file;
   std::optional<std::uint64_t> seed;
   std::optional<double> sample_every, sample_dt;
+  std::optional<SamplingDef::Averages> averages;
   RunLength length;
   const auto flag = [&](const std::string& a, const ArgValue& value) {
     if (a == "--load-state") {
@@ -60,6 +64,15 @@ int run_main(const std::vector<std::string>& args) {
       sample_every = parse_number(a, value(), true);
     } else if (a == "--sample-dt") {
       sample_dt = parse_number(a, value(), true);
+    } else if (a == "--averages") {
+      const std::string v = value();
+      if (v == "exact") {
+        averages = SamplingDef::Averages::kExact;
+      } else if (v == "looks") {
+        averages = SamplingDef::Averages::kLooks;
+      } else {
+        throw UsageError{"--averages = " + v + ": allowed exact, looks"};
+      }
     } else {
       return false;
     }
@@ -78,9 +91,10 @@ int run_main(const std::vector<std::string>& args) {
 
   std::unique_ptr<Simulation> sim;
   if (load_state) {
-    if (!source.sets.empty() || seed || sample_every || sample_dt) {
+    if (!source.sets.empty() || seed || sample_every || sample_dt || averages) {
       throw UsageError{"--load-state takes the config and sampling from the state file: "
-                       "--set, --seed, --sample-every and --sample-dt are not allowed with it"};
+                       "--set, --seed, --sample-every, --sample-dt and --averages are not "
+                       "allowed with it"};
     }
     std::ifstream in(*load_state);
     if (!in) throw UsageError{"--load-state " + *load_state + ": cannot open the file"};
@@ -92,6 +106,7 @@ int run_main(const std::vector<std::string>& args) {
     SamplingDef sampling;
     if (sample_every) sampling.every_cycles = *sample_every;
     if (sample_dt) sampling.dt = *sample_dt;
+    if (averages) sampling.averages = *averages;
     try {
       sim = std::make_unique<Simulation>(config, sampling);
     } catch (const ConfigError& e) {

@@ -166,6 +166,37 @@ TEST(CliModel, RunTakesItsDocumentThroughTheSharedFlags) {
   fs::remove(out);
 }
 
+// --averages: the summary's time averages exact (the default) or from 16
+// looks per cycle. The dynamics is the same (the same events and samples);
+// a look is the unit of both, so 20 cycles are 320 looks, counted in looks
+// mode and the equivalent time in exact mode (round-off apart).
+TEST(CliModel, RunTakesTheAveragesMode) {
+  const fs::path exact = temp_file("exact.ndjson"), looks = temp_file("looks.ndjson");
+  ASSERT_EQ(gran::run_main({"--preset", "snapshot", "--cycles", "20", "--out", exact.string()}), 0);
+  ASSERT_EQ(gran::run_main({"--preset", "snapshot", "--cycles", "20", "--averages", "looks",
+                            "--out", looks.string()}),
+            0);
+  const std::vector<json> a = read_lines(exact), b = read_lines(looks);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k + 1 < a.size(); ++k) EXPECT_EQ(a[k], b[k]) << "sample " << k;
+  const json& sa = a.back()["summary"];
+  const json& sb = b.back()["summary"];
+  EXPECT_EQ(sa["events"], sb["events"]);
+  EXPECT_EQ(sb["observables"]["samples"].get<double>(), 320.0);
+  EXPECT_NEAR(sa["observables"]["samples"].get<double>(), 320.0, 1e-9);  // time x 16 nu
+  EXPECT_NE(sa["observables"]["profiles"], sb["observables"]["profiles"]);  // two estimators
+  EXPECT_EQ(usage_error([] {
+              gran::run_main({"--preset", "snapshot", "--cycles", "1", "--averages", "fast"});
+            }),
+            "--averages = fast: allowed exact, looks");
+  EXPECT_NE(usage_error([] {
+              gran::run_main({"--load-state", "s", "--cycles", "1", "--averages", "looks"});
+            }).find("--averages are not allowed"),
+            std::string::npos);
+  fs::remove(exact);
+  fs::remove(looks);
+}
+
 TEST(CliModel, MeanfieldAndPhaseTakeTheirDocumentThroughTheSharedFlags) {
   const fs::path out = temp_file("mf.ndjson");
   ASSERT_EQ(gran::meanfield_main({"--preset", "mft_solut-A", "--set", "R_MF=12", "--t-end", "4",
