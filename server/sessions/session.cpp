@@ -378,6 +378,7 @@ json Session::describe() const {
   d["config"] = config_cache_;
   d["derived"] = derived_cache_;
   d["sample_every"] = spec_.sample_every;
+  d["averages"] = spec_.model == SessionModel::kEdmd ? json(spec_.looks ? "looks" : "exact") : json();
   d["live_keys"] = live_keys_;
   json changes = json::array();
   for (const LiveChange& c : changes_) {

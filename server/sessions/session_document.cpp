@@ -110,6 +110,7 @@ json Session::state_document(bool with_samples) {
       {"model", to_string(spec_.model)},
       {"preset", preset_.empty() ? json() : json(preset_)},
       {"sample_every", spec_.sample_every},
+      {"averages", spec_.model == SessionModel::kEdmd ? json(spec_.looks ? "looks" : "exact") : json()},
       {"config", config_cache_},
       {"state", to_string(state_)},
       {"error", error_.empty() ? json() : json(error_)},
@@ -171,6 +172,9 @@ std::unique_ptr<Session> Session::restore(std::string id, const json& doc) {
     EngineSpec spec;
     spec.model = model == 0 ? SessionModel::kEdmd : SessionModel::kMeanField;
     in.number("sample_every", spec.sample_every);
+    // Documents before the key: exact (their engine state keeps its own mode).
+    if (const json* a = in.get("averages"); a && !a->is_null())
+      spec.looks = in.choice("averages", {"exact", "looks"}) == 1;
     const json* config = in.get("config");
     if (!config || !config->is_object()) throw FieldError("state.config", "expected an object");
     spec.config = *config;

@@ -22,9 +22,10 @@ using nlohmann::json;
 
 namespace {
 
-SamplingDef sampling_for(double sample_every) {
+SamplingDef sampling_for(const EngineSpec& spec) {
   SamplingDef s;
-  s.every_cycles = sample_every;
+  s.every_cycles = spec.sample_every;
+  s.averages = spec.looks ? SamplingDef::Averages::kLooks : SamplingDef::Averages::kExact;
   return s;
 }
 
@@ -299,7 +300,7 @@ std::unique_ptr<SessionEngine> make_engine(const EngineSpec& spec) {
   }
   if (spec.model == SessionModel::kMeanField) return make_meanfield_engine(spec);
   SimConfig config = edmd_config(spec.config);
-  Simulation sim(config, sampling_for(spec.sample_every));
+  Simulation sim(config, sampling_for(spec));
   return std::make_unique<EdmdEngine>(std::move(config), spec.sample_every, std::move(sim));
 }
 

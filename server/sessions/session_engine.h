@@ -25,6 +25,9 @@ struct EngineSpec {
   SessionModel model = SessionModel::kEdmd;
   nlohmann::json config;  ///< preset keys; absent keys take the defaults
   double sample_every = 1.0;
+  /// edmd: the time averages exact along every flight, or from 16 looks per
+  /// sample interval (SamplingDef::Averages).
+  bool looks = false;
 };
 
 /// The allowed sampling intervals (cycles, or tau_s for the mean field): at

@@ -110,6 +110,12 @@ EngineSpec resolve_spec(const PresetStore& presets, const json& body, std::strin
     doc["seed"] = *seed;
   }
   in.number("sample_every", spec.sample_every);
+  if (in.get("averages")) {
+    if (spec.model == SessionModel::kMeanField)
+      throw FieldError("averages", "the mean-field model has no time averages of collisions: "
+                                   "allowed only for \"edmd\"");
+    spec.looks = in.choice("averages", {"exact", "looks"}) == 1;
+  }
   in.finish();
   doc.erase("model");
   spec.config = std::move(doc);

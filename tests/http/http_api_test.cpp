@@ -169,6 +169,31 @@ TEST(HttpApi, AStateOfSeveralMiBRestoresUnderTheDefaultBound) {
             get(g, "/api/sessions/" + id + "/occupation").body["samples"]);
 }
 
+// "averages": "looks" takes a session's time averages from 16 looks per
+// cycle (the checked alternative of the exact integrals, the default): 10
+// cycles are 160 looks exactly, the state document keeps the mode across a
+// restore, and a bad value or a mean-field session is a 400 naming the field.
+TEST(HttpApi, ASessionTakesTheAveragesMode) {
+  ServerGuard g;
+  EXPECT_EQ(get(g, "/api/sessions/s1").body["averages"], "exact");
+  const std::string id = create(g, json{{"preset", "snapshot"}, {"averages", "looks"}});
+  EXPECT_EQ(get(g, "/api/sessions/" + id).body["averages"], "looks");
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", 10}}).status, 200);
+  wait_until_stopped(g, id);
+  EXPECT_EQ(get(g, "/api/sessions/" + id + "/observables").body["samples"].get<double>(), 160.0);
+  const Reply state = get(g, "/api/sessions/" + id + "/state");
+  ASSERT_EQ(state.status, 200);
+  EXPECT_EQ(state.body["averages"], "looks");
+  const Reply restored = post(g, "/api/sessions", json{{"state", state.body}});
+  ASSERT_EQ(restored.status, 201) << restored.text.substr(0, 300);
+  EXPECT_EQ(get(g, "/api/sessions/" + restored.body["id"].get<std::string>()).body["averages"],
+            "looks");
+  expect_error(post(g, "/api/sessions", json{{"preset", "snapshot"}, {"averages", "fast"}}), 400,
+               "averages");
+  expect_error(post(g, "/api/sessions", json{{"preset", "mft_solut-B"}, {"averages", "looks"}}),
+               400, "averages");
+}
+
 TEST(HttpApi, ASecondServerOnAPortInUseDoesNotStart) {
   ServerGuard g;
   gran::ServerOptions o = test_options();
