@@ -2,6 +2,7 @@
 
 #include <sys/socket.h>
 
+#include <algorithm>
 #include <atomic>
 #include <charconv>
 #include <chrono>
@@ -11,6 +12,7 @@
 #include <map>
 #include <optional>
 #include <regex>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -281,6 +283,36 @@ void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint
       [this](bool) { streams.fetch_sub(1); });
 }
 
+namespace {
+
+std::string trimmed(const std::string& text) {
+  const std::size_t a = text.find_first_not_of(" \t");
+  return a == std::string::npos ? std::string() : text.substr(a, text.find_last_not_of(" \t") - a + 1);
+}
+
+// httplib 0.11 compresses a response with Brotli at quality 11 (its default,
+// with no setting) whenever the client accepts "br", as every browser does:
+// a 6.8 MB occupation series took 24 s to send, and a SIGTERM waited for it.
+// gzip (level 6) sends it in 0.37 s, 4.2x smaller (identity: 0.21 s). So
+// "br" is taken out of the request's Accept-Encoding and httplib picks gzip
+// when the client accepts it. httplib looks for "br" anywhere in the value,
+// so a value that still holds it after the token is gone is dropped whole.
+void without_brotli(httplib::Request& req) {
+  auto [first, last] = req.headers.equal_range("Accept-Encoding");
+  for (auto it = first; it != last; ++it) {
+    std::string kept;
+    std::istringstream in(it->second);
+    for (std::string token; std::getline(in, token, ',');) {
+      token = trimmed(token);
+      if (token.empty() || trimmed(token.substr(0, token.find(';'))) == "br") continue;
+      kept += (kept.empty() ? "" : ", ") + token;
+    }
+    it->second = kept.find("br") == std::string::npos ? kept : std::string();
+  }
+}
+
+}  // namespace
+
 HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) {
   if (options.web_root.empty()) options.web_root = default_web_root().string();
   if (options.presets_dir.empty()) options.presets_dir = default_presets_dir().string();
@@ -351,6 +383,8 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   // a request has an empty body).
   http.set_pre_routing_handler([&s](const httplib::Request& req, httplib::Response& res) {
     s.guard->head_received();
+    // httplib built the Request as a plain object; only this view is const.
+    without_brotli(const_cast<httplib::Request&>(req));
     if (const std::optional<ApiError> refused = screen_request(req, s.web_root_canonical)) {
       send_json(res, refused->status(),
                 error_body(refused->status(), refused->what(), refused->field()));

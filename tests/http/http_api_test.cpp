@@ -194,6 +194,22 @@ TEST(HttpApi, ASessionTakesTheAveragesMode) {
                400, "averages");
 }
 
+// No Brotli (httplib 0.11 compresses at quality 11: 24 s for a 6.8 MB
+// series): a browser's Accept-Encoding gets gzip, "br" alone the plain body,
+// the same document either way.
+TEST(HttpApi, ResponsesAreGzippedNotBrotliCompressed) {
+  ServerGuard g;
+  httplib::Client c = g.client();
+  c.set_decompress(false);  // the bytes as sent
+  const auto browser = c.Get("/api/presets", {{"Accept-Encoding", "gzip, deflate, br"}});
+  ASSERT_TRUE(browser);
+  EXPECT_EQ(browser->get_header_value("Content-Encoding"), "gzip");
+  const auto br = c.Get("/api/presets", {{"Accept-Encoding", "br;q=1.0"}});
+  ASSERT_TRUE(br);
+  EXPECT_FALSE(br->has_header("Content-Encoding"));
+  EXPECT_EQ(json::parse(br->body), get(g, "/api/presets").body);
+}
+
 TEST(HttpApi, ASecondServerOnAPortInUseDoesNotStart) {
   ServerGuard g;
   gran::ServerOptions o = test_options();
