@@ -9,23 +9,12 @@
 import assert from 'node:assert/strict';
 import { mkdirSync } from 'node:fs';
 import { join } from 'node:path';
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 
-import { apiCaller, artifacts, launchBrowser, startServer, stopServer } from './harness.mjs';
+import { artifacts, launchBrowser, serverForTests } from './harness.mjs';
 
-let server;
-let call;
-
-before(async () => {
-  server = await startServer(['--default-session', 'none']);
-  call = apiCaller(server.base);
-});
-
-after(async () => {
-  if (!server) return;
-  const code = await stopServer(server.proc);
-  assert.equal(code, 0, `granserve exit status after SIGTERM: ${code}\n${server.stderr()}`);
-});
+const shared = serverForTests(['--default-session', 'none']);
+const call = (...args) => shared.call(...args);
 
 test('the page plots the analyses of a session', { timeout: 180000 }, async (t) => {
   // panels4-B at the default drive: the heavy fraction crosses the 60 %
@@ -62,7 +51,7 @@ test('the page plots the analyses of a session', { timeout: 180000 }, async (t) 
         problems.push(`console error: ${m.text()}`);
       }
     });
-    await page.goto(`${server.base}/`);
+    await page.goto(`${shared.server.base}/`);
     await page.click(`#sessions tr[data-id="${id}"]`);
     await page.waitForFunction((sid) => window.granserve?.sessionId === sid, id);
     assert.equal(await page.isVisible('#analysis-view'), true);
@@ -172,7 +161,7 @@ test('the page computes, draws and cancels phase diagrams', { timeout: 180000 },
       if (/status of 400/.test(m.text())) rejected.push(m.text());
       else problems.push(`console error: ${m.text()}`);
     });
-    await page.goto(`${server.base}/`);
+    await page.goto(`${shared.server.base}/`);
     await page.waitForFunction(() => document.getElementById('preset').options.length > 0);
     assert.equal(await page.isVisible('#phase-view'), false, 'hidden for an event-driven preset');
     await page.selectOption('#preset', 'mft_solut-A');
@@ -281,7 +270,7 @@ test('a locked session gets words, not an empty histogram', { timeout: 120000 },
   const browser = await launchBrowser({ width: 1400, height: 1400 });
   try {
     const page = await browser.context.newPage();
-    await page.goto(`${server.base}/`);
+    await page.goto(`${shared.server.base}/`);
     await page.click(`#sessions tr[data-id="${id}"]`);
     await page.waitForFunction((sid) => window.granserve?.sessionId === sid, id);
     await page.click('#an-refresh');
@@ -316,7 +305,7 @@ test('at 1024 px the phase canvas fits its panel; mean-field sessions hide parti
     const browser = await launchBrowser({ width: 1024, height: 1000 });
     try {
       const page = await browser.context.newPage();
-      await page.goto(`${server.base}/`);
+      await page.goto(`${shared.server.base}/`);
       await page.waitForSelector(`#sessions tr[data-id="${id}"]`);
       await page.click(`#sessions tr[data-id="${id}"]`);
       await page.waitForFunction((sid) => window.granserve?.sessionId === sid, id);

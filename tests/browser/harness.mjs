@@ -10,6 +10,7 @@ import { existsSync, mkdtempSync, rmSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
+import { after, before } from 'node:test';
 import { fileURLToPath } from 'node:url';
 
 export const root = process.env.GRAN_SOURCE_DIR ??
@@ -71,6 +72,26 @@ export function stopServer(proc) {
     });
     proc.kill('SIGTERM');
   });
+}
+
+/**
+ * granserve started with `extraArgs` before the calling file's tests and
+ * stopped after them (its exit status after SIGTERM must be 0). Returns an
+ * object whose `server` ({proc, base, stderr()}) and `call` (apiCaller of
+ * it) are set once the file's `before` hook has run.
+ */
+export function serverForTests(extraArgs = []) {
+  const shared = { server: null, call: null };
+  before(async () => {
+    shared.server = await startServer(extraArgs);
+    shared.call = apiCaller(shared.server.base);
+  });
+  after(async () => {
+    if (!shared.server) return;
+    const code = await stopServer(shared.server.proc);
+    assert.equal(code, 0, `granserve exit status after SIGTERM: ${code}\n${shared.server.stderr()}`);
+  });
+  return shared;
 }
 
 /** call(method, path, body) against `base`: resolves with {status, body (parsed JSON)}. */

@@ -10,23 +10,12 @@
 import assert from 'node:assert/strict';
 import { mkdirSync } from 'node:fs';
 import { join } from 'node:path';
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 
-import { apiCaller, artifacts, launchBrowser, startServer, stopServer } from './harness.mjs';
+import { artifacts, launchBrowser, serverForTests } from './harness.mjs';
 
-let server;
-let call;
-
-before(async () => {
-  server = await startServer(['--default-session', 'none']);
-  call = apiCaller(server.base);
-});
-
-after(async () => {
-  if (!server) return;
-  const code = await stopServer(server.proc);
-  assert.equal(code, 0, `granserve exit status after SIGTERM: ${code}\n${server.stderr()}`);
-});
+const shared = serverForTests(['--default-session', 'none']);
+const call = (...args) => shared.call(...args);
 
 /** Polls GET /api/sweeps/{id} until the sweep ends; resolves with it. */
 async function sweepDone(id) {
@@ -53,7 +42,7 @@ async function openPage(context) {
     if (/status of 400/.test(m.text())) rejected.push(m.text());
     else problems.push(`console error: ${m.text()}`);
   });
-  await page.goto(`${server.base}/`);
+  await page.goto(`${shared.server.base}/`);
   await page.waitForFunction(() => document.getElementById('sw-preset').options.length > 0);
   return { page, problems, rejected };
 }
