@@ -11,7 +11,7 @@ import { mkdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { test } from 'node:test';
 
-import { artifacts, launchBrowser, serverForTests } from './harness.mjs';
+import { artifacts, launchBrowser, serverForTests, watchConsole } from './harness.mjs';
 
 const shared = serverForTests(['--default-session', 'none']);
 const call = (...args) => shared.call(...args);
@@ -151,16 +151,10 @@ test('the page computes, draws and cancels phase diagrams', { timeout: 180000 },
 
   const browser = await launchBrowser({ width: 1400, height: 1400 });
   const { context } = browser;
-  const problems = [];
-  const rejected = [];  // Chromium logs every non-2xx fetch: one 400 is expected
   try {
     const page = await context.newPage();
-    page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-    page.on('console', (m) => {
-      if (m.type() !== 'error') return;
-      if (/status of 400/.test(m.text())) rejected.push(m.text());
-      else problems.push(`console error: ${m.text()}`);
-    });
+    // Chromium logs every non-2xx fetch: one 400 is expected.
+    const { problems, rejected } = watchConsole(page);
     await page.goto(`${shared.server.base}/`);
     await page.waitForFunction(() => document.getElementById('preset').options.length > 0);
     assert.equal(await page.isVisible('#phase-view'), false, 'hidden for an event-driven preset');

@@ -94,6 +94,23 @@ export function serverForTests(extraArgs = []) {
   return shared;
 }
 
+/**
+ * Collects what a page reports wrong: `problems` (page errors and console
+ * errors) and `rejected` (the console lines of 400 answers, which Chromium
+ * logs for every non-2xx fetch, kept apart for tests that expect some).
+ */
+export function watchConsole(page) {
+  const problems = [];
+  const rejected = [];
+  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  page.on('console', (m) => {
+    if (m.type() !== 'error') return;
+    if (/status of 400/.test(m.text())) rejected.push(m.text());
+    else problems.push(`console error: ${m.text()}`);
+  });
+  return { problems, rejected };
+}
+
 /** call(method, path, body) against `base`: resolves with {status, body (parsed JSON)}. */
 export function apiCaller(base) {
   return async (method, path, body) => {

@@ -12,7 +12,7 @@ import { mkdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { test } from 'node:test';
 
-import { artifacts, launchBrowser, serverForTests } from './harness.mjs';
+import { artifacts, launchBrowser, serverForTests, watchConsole } from './harness.mjs';
 
 const shared = serverForTests(['--default-session', 'none']);
 const call = (...args) => shared.call(...args);
@@ -34,14 +34,7 @@ async function sweepDone(id) {
 /** The page: console errors other than the expected 400s are problems. */
 async function openPage(context) {
   const page = await context.newPage();
-  const problems = [];
-  const rejected = [];  // Chromium logs every non-2xx fetch
-  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-  page.on('console', (m) => {
-    if (m.type() !== 'error') return;
-    if (/status of 400/.test(m.text())) rejected.push(m.text());
-    else problems.push(`console error: ${m.text()}`);
-  });
+  const { problems, rejected } = watchConsole(page);
   await page.goto(`${shared.server.base}/`);
   await page.waitForFunction(() => document.getElementById('sw-preset').options.length > 0);
   return { page, problems, rejected };
