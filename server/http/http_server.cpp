@@ -328,7 +328,10 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
       std::make_unique<SessionManager>(*s.presets, s.options.max_sessions, s.options.data_dir);
   s.renderer = std::make_unique<RenderWorker>();
   s.analyses = std::make_unique<AnalysisTasks>(s.options.analysis_seconds);
-  s.phases = std::make_unique<PhaseJobs>(*s.presets);
+  s.phases = std::make_unique<PhaseJobs>(*s.presets, s.options.data_dir);
+  if (const int n = s.phases->restore_all(std::cerr); n > 0)
+    std::cerr << "granserve: restored " << n << " phase diagram(s) from " << s.options.data_dir
+              << "\n";
   s.sweeps = std::make_unique<SweepJobs>(*s.presets, s.options.data_dir);
   if (const int n = s.sweeps->restore_all(std::cerr); n > 0)
     std::cerr << "granserve: restored " << n << " sweep(s) from " << s.options.data_dir << "\n";

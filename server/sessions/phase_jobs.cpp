@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <charconv>
 #include <chrono>
 #include <exception>
 #include <string>
@@ -23,18 +22,13 @@ namespace gran {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-struct PhaseJobs::Job {
-  std::uint64_t number = 0;
-  std::string id, preset;
+struct PhaseJobs::Job : JobBase {
   json doc;  // the resolved document (preset + config)
   PhaseSweep sweep;
   std::atomic<int> runs{0};
   std::atomic<bool> cancel{false};
-  std::string state = "queued";  // queued | running | done | failed | cancelled
-  std::string error;
   nlohmann::ordered_json result;
   Clock::time_point started;
-  double seconds = 0.0;
 };
 
 namespace {
@@ -110,8 +104,9 @@ PhaseSweep server_sweep(const json& doc) {
 
 }  // namespace
 
-PhaseJobs::PhaseJobs(const PresetStore& presets, int max_jobs)
-    : presets_(presets), max_jobs_(max_jobs) {
+PhaseJobs::PhaseJobs(const PresetStore& presets, std::string data_dir, int max_jobs)
+    : presets_(presets), files_(std::move(data_dir), "phase-diagrams", 'p', "phase diagram"),
+      max_jobs_(max_jobs) {
   worker_ = std::thread([this] { worker_main(); });
 }
 
@@ -136,23 +131,17 @@ json PhaseJobs::create(const json& body) {
                             " are kept; DELETE /api/phase-diagrams/{id} one that is done");
   }
   job->number = next_number_++;
-  job->id = "p" + std::to_string(job->number);
+  job->id = files_.id_of(job->number);
+  files_.save_next(next_number_);
   jobs_[job->number] = job;
   queue_.push_back(job);
+  save_locked(*job);
   cv_.notify_all();
   return status_locked(*job, false);
 }
 
 std::shared_ptr<PhaseJobs::Job> PhaseJobs::find_locked(const std::string& id) const {
-  std::uint64_t n = 0;
-  const char* first = id.data() + 1;
-  const char* last = id.data() + id.size();
-  if (id.size() > 1 && id[0] == 'p') {
-    const auto [end, ec] = std::from_chars(first, last, n);
-    if (ec == std::errc() && end == last) {
-      if (auto it = jobs_.find(n); it != jobs_.end()) return it->second;
-    }
-  }
+  if (auto it = jobs_.find(files_.number_of(id)); it != jobs_.end()) return it->second;
   throw DomainError(ErrorKind::kNotFound, "no phase diagram \"" + id + "\"; GET /api/phase-diagrams lists them", "id");
 }
 
@@ -174,6 +163,50 @@ void PhaseJobs::remove(const std::string& id) {
   job->cancel = true;  // a running job stops before its next run
   jobs_.erase(job->number);
   std::erase(queue_, job);
+  files_.remove(job->id);
+  job->deleted = true;  // the worker saves it no more
+}
+
+void PhaseJobs::save_locked(const Job& job) const {
+  if (!files_.enabled() || job.deleted) return;
+  nlohmann::ordered_json doc = JobFiles::header(job);
+  doc["document"] = job.doc;
+  doc["runs"] = job.runs.load();
+  doc["result"] = job.state == "done" ? job.result : nlohmann::ordered_json();
+  files_.save(job, doc);
+}
+
+int PhaseJobs::restore_all(std::ostream& log) {
+  std::lock_guard lock(mu_);
+  const JobFiles::Restored restored = files_.restore_each(log, [&](const json& doc, const JobBase& header) {
+    auto job = std::make_shared<Job>();
+    static_cast<JobBase&>(*job) = header;
+    job->doc = doc.at("document");
+    // The server's bounds again (a file is input like a request body), but a
+    // job saved on a machine with more cores runs on the cores there are.
+    if (auto sw = job->doc.find("sweep"); sw != job->doc.end() && sw->is_object()) {
+      if (auto th = sw->find("threads"); th != sw->end() && th->is_number_integer() &&
+                                         th->get<long long>() > thread_count(0))
+        *th = thread_count(0);
+    }
+    try {
+      job->sweep = server_sweep(job->doc);
+    } catch (const DomainError& e) {
+      throw std::runtime_error(e.what());
+    }
+    if (job->state == "done") {
+      const json& result = doc.at("result");
+      if (!result.is_object()) throw std::runtime_error("a done job without its result");
+      job->result = nlohmann::ordered_json::parse(result.dump());
+      job->runs = doc.at("runs").get<int>();
+    }
+    if (jobs_.count(job->number)) throw std::runtime_error("id " + job->id + " twice");
+    jobs_[job->number] = job;
+    if (job->state == "queued") queue_.push_back(job);
+  });
+  next_number_ = std::max(next_number_, restored.next);
+  cv_.notify_all();
+  return restored.jobs;
 }
 
 json PhaseJobs::status_locked(const Job& job, bool with_result) const {
@@ -229,6 +262,9 @@ void PhaseJobs::worker_main() {
     job->state = cancelled ? "cancelled" : error.empty() ? "done" : "failed";
     job->error = error;
     job->result = std::move(result);
+    // granserve stopping is not a cancel: the job stays queued on disk and
+    // runs again after a restart.
+    if (!(stopping_ && cancelled)) save_locked(*job);
   }
 }
 

@@ -7,6 +7,13 @@
 // document `gransim phase` writes. The grid is bounded (kMaxPhaseGrid a side)
 // and so is the number of jobs kept (429 beyond; DELETE frees one, cancelling
 // it if it runs).
+//
+// With a data dir (granserve --data-dir) each job is kept in
+// DATA/phase-diagrams/ID.json, written atomically when it is queued and when
+// it ends: its document, its state and, once done, its result. A granserve
+// started on the same data dir lists the jobs again with their results; one
+// that was queued or running is queued again and runs from the start (a
+// phase diagram is one computation, not points that could resume).
 #pragma once
 
 #include <condition_variable>
@@ -15,12 +22,14 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <ostream>
 #include <string>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "server/io/presets.h"
+#include "server/sessions/job_files.h"
 
 namespace gran {
 
@@ -31,7 +40,9 @@ inline constexpr int kMaxPhaseJobs = 8;
 
 class PhaseJobs {
  public:
-  explicit PhaseJobs(const PresetStore& presets, int max_jobs = kMaxPhaseJobs);
+  /// `data_dir` empty: the jobs live in memory only.
+  explicit PhaseJobs(const PresetStore& presets, std::string data_dir = "",
+                     int max_jobs = kMaxPhaseJobs);
   /// Cancels the running job and joins the worker.
   ~PhaseJobs();
   PhaseJobs(const PhaseJobs&) = delete;
@@ -47,6 +58,11 @@ class PhaseJobs {
   /// Forgets the job, cancelling it if it runs; DomainError 404.
   void remove(const std::string& id);
 
+  /// Loads DATA/phase-diagrams/*.json (before any create); a file that
+  /// cannot be read is reported to `log` and renamed *.json.unreadable.
+  /// Returns how many jobs came back.
+  int restore_all(std::ostream& log);
+
   int max_jobs() const { return max_jobs_; }
 
  private:
@@ -54,8 +70,11 @@ class PhaseJobs {
   void worker_main();
   nlohmann::json status_locked(const Job& job, bool with_result) const;
   std::shared_ptr<Job> find_locked(const std::string& id) const;
+  /// Writes DATA/phase-diagrams/ID.json (nothing without a data dir).
+  void save_locked(const Job& job) const;
 
   const PresetStore& presets_;
+  const JobFiles files_;
   const int max_jobs_;
   mutable std::mutex mu_;
   std::condition_variable cv_;

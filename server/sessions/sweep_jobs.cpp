@@ -1,18 +1,14 @@
 #include "server/sessions/sweep_jobs.h"
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
-#include <cstdio>
 #include <exception>
-#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "core/util/parallel.h"
 #include "core/util/task.h"
-#include "server/io/atomic_file.h"
 #include "server/io/errors.h"
 #include "server/io/json_path.h"
 #include "server/io/json_reader.h"
@@ -25,20 +21,14 @@ namespace gran {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-struct SweepJobs::Job {
-  std::uint64_t number = 0;
-  std::string id, preset;
+struct SweepJobs::Job : JobBase {
   SweepSpec spec;
   std::vector<SweepPoint> points;
   std::vector<SweepEntry> entries;  // under mu_
   std::size_t done = 0, failed = 0;
   TaskControl control;
   int jobs = 1;  ///< threads running its points
-  std::string state = "queued";  // queued | running | done | failed | cancelled
-  bool deleted = false;          // DELETEd: its file is gone, not to be written again
-  std::string error;
   Clock::time_point started;
-  double seconds = 0.0;
 };
 
 namespace {
@@ -156,7 +146,7 @@ RunLength body_length(ObjectReader& in) {
 
 SweepJobs::SweepJobs(const PresetStore& presets, std::string data_dir, int max_sweeps,
                      int max_points)
-    : presets_(presets), data_dir_(std::move(data_dir)), max_sweeps_(max_sweeps),
+    : presets_(presets), files_(std::move(data_dir), "sweeps", 's', "sweep"), max_sweeps_(max_sweeps),
       max_points_(max_points) {
   worker_ = std::thread([this] { worker_main(); });
 }
@@ -223,16 +213,8 @@ json SweepJobs::create(const json& body) {
                                                "one that is done");
   }
   job->number = next_number_++;
-  job->id = "s" + std::to_string(job->number);
-  if (!data_dir_.empty()) {
-    try {
-      std::filesystem::create_directories(std::filesystem::path(data_dir_) / "sweeps");
-      write_file_atomically(std::filesystem::path(data_dir_) / "sweeps" / "next_id.json",
-                            json{{"next", next_number_}}.dump() + "\n");
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "granserve: sweeps/next_id.json not written: %s\n", e.what());
-    }
-  }
+  job->id = files_.id_of(job->number);
+  files_.save_next(next_number_);
   jobs_[job->number] = job;
   queue_.push_back(job);
   save_locked(*job);
@@ -241,15 +223,7 @@ json SweepJobs::create(const json& body) {
 }
 
 std::shared_ptr<SweepJobs::Job> SweepJobs::find_locked(const std::string& id) const {
-  std::uint64_t n = 0;
-  const char* first = id.data() + 1;
-  const char* last = id.data() + id.size();
-  if (id.size() > 1 && id[0] == 's') {
-    const auto [end, ec] = std::from_chars(first, last, n);
-    if (ec == std::errc() && end == last) {
-      if (auto it = jobs_.find(n); it != jobs_.end()) return it->second;
-    }
-  }
+  if (auto it = jobs_.find(files_.number_of(id)); it != jobs_.end()) return it->second;
   throw DomainError(ErrorKind::kNotFound, "no sweep \"" + id + "\"; GET /api/sweeps lists them",
                     "id");
 }
@@ -278,11 +252,8 @@ void SweepJobs::remove(const std::string& id) {
   job->control.cancelled = true;  // the running point stops at its next chunk
   jobs_.erase(job->number);
   std::erase(queue_, job);
-  if (!data_dir_.empty()) {
-    std::error_code ec;
-    std::filesystem::remove(file_of(*job), ec);
-    job->deleted = true;  // the worker saves it no more
-  }
+  files_.remove(job->id);
+  job->deleted = true;  // the worker saves it no more
 }
 
 json SweepJobs::status_locked(const Job& job, bool with_points) const {
@@ -317,12 +288,8 @@ json SweepJobs::status_locked(const Job& job, bool with_points) const {
   return s;
 }
 
-std::filesystem::path SweepJobs::file_of(const Job& job) const {
-  return std::filesystem::path(data_dir_) / "sweeps" / (job.id + ".json");
-}
-
 void SweepJobs::save_locked(const Job& job) const {
-  if (data_dir_.empty() || job.deleted) return;
+  if (!files_.enabled() || job.deleted) return;
   nlohmann::ordered_json points = nlohmann::ordered_json::array();
   for (std::size_t k = 0; k < job.entries.size(); ++k) {
     const SweepEntry& e = job.entries[k];
@@ -338,106 +305,57 @@ void SweepJobs::save_locked(const Job& job) const {
     p["status"] = e.status == "done" || e.status == "failed" ? e.status : "pending";
     points.push_back(std::move(p));
   }
-  const bool unfinished = job.state == "queued" || job.state == "running";
-  const nlohmann::ordered_json doc{{"version", 1},
-                                   {"id", job.id},
-                                   {"preset", job.preset},
-                                   {"sweep", job.spec.identity()},
-                                   {"jobs", job.jobs},
-                                   {"state", unfinished ? "queued" : job.state},
-                                   {"error", job.error},
-                                   {"seconds", job.seconds},
-                                   {"points", points}};
-  try {
-    std::filesystem::create_directories(file_of(job).parent_path());
-    write_file_atomically(file_of(job), doc.dump() + "\n");
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "granserve: sweep %s not saved: %s\n", job.id.c_str(), e.what());
-  }
+  nlohmann::ordered_json doc = JobFiles::header(job);
+  doc["sweep"] = job.spec.identity();
+  doc["jobs"] = job.jobs;
+  doc["points"] = std::move(points);
+  files_.save(job, doc);
 }
 
 int SweepJobs::restore_all(std::ostream& log) {
-  if (data_dir_.empty()) return 0;
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(data_dir_) / "sweeps";
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return 0;
-  std::vector<fs::path> files;
-  for (const auto& f : fs::directory_iterator(dir, ec))
-    if (f.path().extension() == ".json" && f.path().filename() != "next_id.json")
-      files.push_back(f.path());
-  std::sort(files.begin(), files.end());
-  int restored = 0;
   std::lock_guard lock(mu_);
-  for (const fs::path& file : files) {
+  const JobFiles::Restored restored = files_.restore_each(log, [&](const json& doc, const JobBase& header) {
+    auto job = std::make_shared<Job>();
+    static_cast<JobBase&>(*job) = header;
+    const json& sweep = doc.at("sweep");
+    job->spec.base = sweep.at("base");
+    for (const json& a : sweep.at("axes"))
+      job->spec.axes.push_back({a.at("key").get<std::string>(), a.at("values").get<std::vector<json>>()});
+    if (!sweep.at("seeds").is_null()) job->spec.seeds = sweep["seeds"].get<std::vector<std::uint64_t>>();
+    const json& len = sweep.at("length");
+    if (len.contains("cycles")) job->spec.length.cycles = len["cycles"].get<double>();
+    if (len.contains("time")) job->spec.length.seconds = len["time"].get<double>();
+    if (len.contains("events")) job->spec.length.events = len["events"].get<std::uint64_t>();
+    job->jobs = std::clamp(doc.at("jobs").get<int>(), 1, thread_count(0));
     try {
-      const json doc = read_json_file(file);
-      if (doc.at("version") != 1) throw std::runtime_error("version " + doc.at("version").dump() + ", allowed 1");
-      auto job = std::make_shared<Job>();
-      job->id = doc.at("id").get<std::string>();
-      if (job->id.size() < 2 || job->id[0] != 's' || file.stem() != job->id)
-        throw std::runtime_error("id " + job->id + " is not the file's name");
-      job->number = std::stoull(job->id.substr(1));
-      job->preset = doc.at("preset").get<std::string>();
-      const json& sweep = doc.at("sweep");
-      job->spec.base = sweep.at("base");
-      for (const json& a : sweep.at("axes"))
-        job->spec.axes.push_back({a.at("key").get<std::string>(), a.at("values").get<std::vector<json>>()});
-      if (!sweep.at("seeds").is_null()) job->spec.seeds = sweep["seeds"].get<std::vector<std::uint64_t>>();
-      const json& len = sweep.at("length");
-      if (len.contains("cycles")) job->spec.length.cycles = len["cycles"].get<double>();
-      if (len.contains("time")) job->spec.length.seconds = len["time"].get<double>();
-      if (len.contains("events")) job->spec.length.events = len["events"].get<std::uint64_t>();
-      job->jobs = std::clamp(doc.at("jobs").get<int>(), 1, thread_count(0));
-      try {
-        job->points = plan_sweep(job->spec);
-      } catch (const UsageError& e) {
-        throw std::runtime_error(e.message);
-      }
-      const json& points = doc.at("points");
-      if (points.size() != job->points.size())
-        throw std::runtime_error(std::to_string(points.size()) + " points, the plan has " +
-                                 std::to_string(job->points.size()));
-      job->entries.resize(job->points.size());
-      for (std::size_t k = 0; k < points.size(); ++k) {
-        const std::string status = points[k].at("status").get<std::string>();
-        if (status != "done" && status != "failed") continue;
-        const PointOutcome o = outcome_from_json(points[k]);
-        SweepEntry& e = job->entries[k];
-        e.status = status;
-        e.message = o.message;
-        e.wall_seconds = o.wall_seconds;
-        e.has_record = o.has_record;
-        e.record = o.record;
-        (status == "done" ? job->done : job->failed) += 1;
-      }
-      job->state = doc.at("state").get<std::string>();
-      job->error = doc.at("error").get<std::string>();
-      job->seconds = doc.at("seconds").get<double>();
-      if (job->state != "queued" && job->state != "done" && job->state != "failed" &&
-          job->state != "cancelled")
-        throw std::runtime_error("state \"" + job->state + "\"");
-      if (jobs_.count(job->number)) throw std::runtime_error("id " + job->id + " twice");
-      jobs_[job->number] = job;
-      if (job->state == "queued") queue_.push_back(job);
-      next_number_ = std::max(next_number_, job->number + 1);
-      ++restored;
-    } catch (const std::exception& e) {
-      fs::path bad = file;
-      bad += ".unreadable";
-      fs::rename(file, bad, ec);
-      log << "granserve: sweep file " << file.string() << " cannot be restored (" << e.what()
-          << "); kept as " << bad.string() << "\n";
+      job->points = plan_sweep(job->spec);
+    } catch (const UsageError& e) {
+      throw std::runtime_error(e.message);
     }
-  }
-  // Ids are never reused: the highest ever given is kept beside the sweeps.
-  try {
-    const json next = read_json_file(dir / "next_id.json");
-    next_number_ = std::max(next_number_, next.at("next").get<std::uint64_t>());
-  } catch (const std::exception&) {
-  }
+    const json& points = doc.at("points");
+    if (points.size() != job->points.size())
+      throw std::runtime_error(std::to_string(points.size()) + " points, the plan has " +
+                               std::to_string(job->points.size()));
+    job->entries.resize(job->points.size());
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const std::string status = points[k].at("status").get<std::string>();
+      if (status != "done" && status != "failed") continue;
+      const PointOutcome o = outcome_from_json(points[k]);
+      SweepEntry& e = job->entries[k];
+      e.status = status;
+      e.message = o.message;
+      e.wall_seconds = o.wall_seconds;
+      e.has_record = o.has_record;
+      e.record = o.record;
+      (status == "done" ? job->done : job->failed) += 1;
+    }
+    if (jobs_.count(job->number)) throw std::runtime_error("id " + job->id + " twice");
+    jobs_[job->number] = job;
+    if (job->state == "queued") queue_.push_back(job);
+  });
+  next_number_ = std::max(next_number_, restored.next);
   cv_.notify_all();
-  return restored;
+  return restored.jobs;
 }
 
 void SweepJobs::worker_main() {

@@ -22,7 +22,6 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
-#include <filesystem>
 #include <ostream>
 #include <map>
 #include <memory>
@@ -33,6 +32,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/io/presets.h"
+#include "server/sessions/job_files.h"
 
 namespace gran {
 
@@ -79,10 +79,9 @@ class SweepJobs {
   /// Writes DATA/sweeps/ID.json (nothing without a data dir); a failure
   /// goes to stderr and the sweep runs on.
   void save_locked(const Job& job) const;
-  std::filesystem::path file_of(const Job& job) const;
 
   const PresetStore& presets_;
-  const std::string data_dir_;
+  const JobFiles files_;
   const int max_sweeps_, max_points_;
   mutable std::mutex mu_;
   std::condition_variable cv_;

@@ -3,10 +3,14 @@
 // document `gransim phase` computes, the bounds are 400s naming the field,
 // the number of jobs is bounded (429), and DELETE cancels a running job.
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <utility>
 #include <vector>
+
+#include <unistd.h>
 
 // Eigen (core/) before httplib (tests/support/api_test_support.h): see phase_jobs.cpp.
 #include "core/meanfield/phase_diagram.h"
@@ -163,6 +167,61 @@ TEST(PhaseApi, DeleteCancelsARunningJob) {
   const double waited =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - deleted).count();
   EXPECT_LT(waited, 10.0);
+}
+
+// --data-dir: a finished phase diagram is listed again after a restart with
+// its result; one running when granserve stopped is queued again (it runs
+// from the start); ids are not reused; DELETE removes the file; a damaged
+// file is set aside, not loaded, not deleted.
+TEST(PhaseApi, PhaseDiagramsSurviveARestart) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("granserve-phases-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  gran::ServerOptions options = test_options();
+  options.data_dir = dir.string();
+  json first;
+  {
+    ServerGuard g(options);
+    ASSERT_EQ(post(g, "/api/phase-diagrams", small_job()).status, 202);
+    first = wait_for_job(g, "p1");
+    ASSERT_EQ(first["state"], "done") << first.dump();
+    // The whole phase1 preset runs for 15 s or more: it is running (or
+    // queued) when granserve stops.
+    ASSERT_EQ(post(g, "/api/phase-diagrams", json{{"preset", "phase1"}}).status, 202);
+    g.stop();
+  }
+  EXPECT_EQ(json::parse(std::ifstream(dir / "phase-diagrams/p1.json"))["state"], "done");
+  EXPECT_EQ(json::parse(std::ifstream(dir / "phase-diagrams/p2.json"))["state"], "queued");
+  std::ofstream(dir / "phase-diagrams/p7.json") << "{\"version\": 1, \"id\": ";  // cut short
+  {
+    ServerGuard g(options);
+    const json p1 = get(g, "/api/phase-diagrams/p1").body;
+    ASSERT_EQ(p1["state"], "done") << p1.dump();
+    EXPECT_EQ(p1["result"], first["result"]);  // the same document, every number
+    EXPECT_EQ(p1["progress"], first["progress"]);
+    const std::string p2 = get(g, "/api/phase-diagrams/p2").body["state"];
+    EXPECT_TRUE(p2 == "queued" || p2 == "running") << p2;
+    EXPECT_TRUE(fs::exists(dir / "phase-diagrams/p7.json.unreadable"));
+    EXPECT_EQ(get(g, "/api/phase-diagrams").body["phase_diagrams"].size(), 2u);
+    ASSERT_EQ(del(g, "/api/phase-diagrams/p2").status, 204);  // cancels it
+    EXPECT_FALSE(fs::exists(dir / "phase-diagrams/p2.json"));
+    const Reply third = post(g, "/api/phase-diagrams", small_job());
+    EXPECT_EQ(third.body["id"], "p3");  // p2 is not reused
+    EXPECT_EQ(wait_for_job(g, "p3")["state"], "done");
+  }
+  {
+    ServerGuard g(options);
+    const json list = get(g, "/api/phase-diagrams").body["phase_diagrams"];
+    ASSERT_EQ(list.size(), 2u);
+    EXPECT_EQ(list[0]["id"], "p1");
+    EXPECT_EQ(list[1]["id"], "p3");
+    // A fresh computation of the same job: the same document but its wall time.
+    json again = get(g, "/api/phase-diagrams/p3").body["result"], want = first["result"];
+    again.erase("seconds");
+    want.erase("seconds");
+    EXPECT_EQ(again, want);
+  }
+  fs::remove_all(dir);
 }
 
 TEST(PhaseApi, OpenApiDocumentNamesThePhaseRoutes) {
