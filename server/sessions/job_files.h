@@ -60,7 +60,8 @@ class JobFiles {
   };
   /// Reads every DATA/<dir>/*.json but next_id.json, in name order, and
   /// hands each document to `restore` with its header read back, once its
-  /// version (1), its id (its file's name) and its state are checked. A file
+  /// version (1), its id (its file's name, in the one spelling id_of gives,
+  /// so no number comes twice) and its state are checked. A file
   /// that cannot be read, or that `restore` throws on, is reported to `log`
   /// and renamed *.json.unreadable (never deleted).
   Restored restore_each(

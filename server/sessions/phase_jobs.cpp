@@ -200,7 +200,6 @@ int PhaseJobs::restore_all(std::ostream& log) {
       job->result = nlohmann::ordered_json::parse(result.dump());
       job->runs = doc.at("runs").get<int>();
     }
-    if (jobs_.count(job->number)) throw std::runtime_error("id " + job->id + " twice");
     jobs_[job->number] = job;
     if (job->state == "queued") queue_.push_back(job);
   });

@@ -349,7 +349,6 @@ int SweepJobs::restore_all(std::ostream& log) {
       e.record = o.record;
       (status == "done" ? job->done : job->failed) += 1;
     }
-    if (jobs_.count(job->number)) throw std::runtime_error("id " + job->id + " twice");
     jobs_[job->number] = job;
     if (job->state == "queued") queue_.push_back(job);
   });
