@@ -10,8 +10,6 @@
 #include <utility>
 #include <vector>
 
-#include <unistd.h>
-
 // Eigen (core/) before httplib (tests/support/api_test_support.h): see phase_jobs.cpp.
 #include "core/meanfield/phase_diagram.h"
 #include "server/io/mean_field_json.h"
@@ -175,10 +173,9 @@ TEST(PhaseApi, DeleteCancelsARunningJob) {
 // file is set aside, not loaded, not deleted.
 TEST(PhaseApi, PhaseDiagramsSurviveARestart) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("granserve-phases-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  gran::ServerOptions options = test_options();
-  options.data_dir = dir.string();
+  const TempDir temp("phases");
+  const fs::path& dir = temp.path();
+  const gran::ServerOptions options = with_data_dir(dir);
   json first;
   {
     ServerGuard g(options);
@@ -221,7 +218,6 @@ TEST(PhaseApi, PhaseDiagramsSurviveARestart) {
     want.erase("seconds");
     EXPECT_EQ(again, want);
   }
-  fs::remove_all(dir);
 }
 
 TEST(PhaseApi, OpenApiDocumentNamesThePhaseRoutes) {

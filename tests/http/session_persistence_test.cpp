@@ -4,35 +4,12 @@
 #include <fstream>
 #include <sstream>
 
-#include <unistd.h>
-
 #include "tests/support/api_test_support.h"
 
 namespace {
 
 using namespace gran_test;
 namespace fs = std::filesystem;
-
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() /
-              ("granserve-" + name + "-" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-gran::ServerOptions with_data_dir(const fs::path& dir) {
-  gran::ServerOptions o = test_options();
-  o.data_dir = dir.string();
-  return o;
-}
 
 TEST(SessionPersistence, SessionsSurviveARestart) {
   TempDir dir("restart");

@@ -14,7 +14,6 @@
 #include <thread>
 #include <vector>
 
-#include <unistd.h>
 
 #include "core/util/parallel.h"
 #include "server/io/presets.h"
@@ -217,10 +216,9 @@ TEST(SweepApi, OpenApiDocumentNamesTheSweepRoutes) {
 // removes the file; a damaged file is set aside, not loaded, not deleted.
 TEST(SweepApi, SweepsSurviveARestartAndResume) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("granserve-sweeps-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  gran::ServerOptions options = test_options();
-  options.data_dir = dir.string();
+  const TempDir temp("sweeps");
+  const fs::path& dir = temp.path();
+  const gran::ServerOptions options = with_data_dir(dir);
   // 4 points of 600 cycles of snapshot: ~0.1-1 s each, so the stop lands
   // with at least one point done and one not.
   json body = small_sweep();
@@ -276,7 +274,6 @@ TEST(SweepApi, SweepsSurviveARestartAndResume) {
     EXPECT_EQ(list[0]["state"], "done");
     EXPECT_EQ(post(g, "/api/sweeps", small_sweep()).body["id"], "s3");  // s2 is not reused
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace

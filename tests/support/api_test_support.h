@@ -3,6 +3,7 @@
 #pragma once
 
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <thread>
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include "server/http/http_server.h"
 
@@ -23,6 +25,32 @@ inline gran::ServerOptions test_options() {
   o.web_root = std::string(GRAN_SOURCE_DIR) + "/web";
   o.presets_dir = std::string(GRAN_SOURCE_DIR) + "/assets/presets";
   o.threads = 12;
+  return o;
+}
+
+/// A fresh directory granserve-NAME-PID under the system's temporary one,
+/// removed with everything in it when the test ends (failed or not).
+class TempDir {
+ public:
+  explicit TempDir(const std::string& name)
+      : path_(std::filesystem::temp_directory_path() /
+              ("granserve-" + name + "-" + std::to_string(::getpid()))) {
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// test_options() keeping its sessions, sweeps and phase diagrams in `dir`.
+inline gran::ServerOptions with_data_dir(const std::filesystem::path& dir) {
+  gran::ServerOptions o = test_options();
+  o.data_dir = dir.string();
   return o;
 }
 
