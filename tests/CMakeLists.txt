@@ -18,7 +18,7 @@ target_link_libraries(gran_test_support PUBLIC gran_io gran_edmd PRIVATE gran_wa
 
 # tests/<folder> mirrors core/<folder> and server/<folder>.
 # core/edmd
-foreach(t event_queue simulation state_io observers exact_averages kinetic_theory predict drive collide
+foreach(t event_queue simulation state_io observers exact_averages windows kinetic_theory predict drive collide
           base_law config)
   gran_add_test(${t}_test edmd/${t}_test.cpp LIBS gran_edmd)
 endforeach()

@@ -42,6 +42,34 @@ struct WallFlux {
   double base = 0.0;
 };
 
+/// What the observers gathered over one window of a run: from the previous
+/// Simulation::take_window() (or t = 0) to this one. The sums are raw (counts
+/// and integrals, not averages) and added up while the window ran, never
+/// taken as differences of running totals, so a window late in a long run is
+/// as exact as the first (a bin the window never saw holds exactly 0).
+struct WindowTally {
+  double t0 = 0.0, t1 = 0.0;  ///< s
+  /// Looks in the window: taken (look mode), or the integral of the look rate
+  /// over the window (exact mode), as Observables::samples counts them.
+  double looks = 0.0;
+  /// Profile bins [z_lo + b z_bin, z_lo + (b + 1) z_bin), b = 0 .. bins - 1.
+  double z_lo = 0.0, z_bin = 0.0;
+  double compartment_width = 0.0;  ///< cm: a bin's area is z_bin * compartment_width
+  /// [compartment][species][bin]:
+  /// occupancy  the grains in the bin summed over the looks (exact mode: the
+  ///            integral of count x look rate over time);
+  /// kinetic    their m v^2/2 summed the same way (erg x looks), so that
+  ///            kinetic / occupancy is the time-averaged <m v^2/2> there;
+  /// passages   the flights through the bin: one per monotone (rising or
+  ///            falling) part of a free flight inside it (look mode: the
+  ///            grains seen there, one per look).
+  std::vector<std::vector<std::vector<double>>> occupancy, kinetic, passages;
+  /// v_x tallies of the window, [compartment][species] (as Observables::vx).
+  std::vector<std::vector<Histogram>> vx;
+  /// Disk-disk collisions in the window, [compartment][a][b], a <= b used.
+  std::vector<std::vector<std::vector<std::uint64_t>>> collisions;
+};
+
 struct Observables {
   double duration = 0.0;  ///< s of accumulation (since t = 0)
   /// Looks behind the time averages: taken (look mode), or the equivalent

@@ -19,6 +19,7 @@ void Observers::setup(const ObserverLayout& layout) {
   n_species.assign(s, 0.0);
   prof_n.assign((k + 1) * s * lay.z_bins, 0.0);
   prof_ke.assign((k + 1) * s * lay.z_bins, 0.0);
+  prof_pass.assign((k + 1) * s * lay.z_bins, 0.0);
   hist_vx.assign(k * s * lay.v_bins, 0.0);
   hist_vz.assign(k * s * lay.v_bins, 0.0);
   hist_v_out.assign(k * s * 4, 0.0);
@@ -57,6 +58,7 @@ void Observers::look(const System& sys, double t) {
   std::uint64_t n_sp[kMaxSpecies] = {};
   double* __restrict pn = prof_n.data();
   double* __restrict pke = prof_ke.data();
+  double* __restrict ppass = prof_pass.data();
   double* __restrict hvx = hist_vx.data();
   double* __restrict hvz = hist_vz.data();
   double* __restrict hout = hist_v_out.data();
@@ -89,8 +91,10 @@ void Observers::look(const System& sys, double t) {
       const std::size_t part = ((comp + 1) * s + sp) * z_bins + zb;
       pn[whole] += 1.0;
       pke[whole] += ke;
+      ppass[whole] += 1.0;
       pn[part] += 1.0;
       pke[part] += ke;
+      ppass[part] += 1.0;
     }
     const std::size_t hs = (comp * s + sp);
     const long bx = bin_of((vx + v_max) * inv_vbin, v_bins);
@@ -331,6 +335,7 @@ void Observers::integrate_piece(std::uint32_t c, std::uint32_t sp, double m, dou
     const std::size_t part = ((c + 1) * s + sp) * lay.z_bins + j;
     prof_n[part] += w * dt;
     prof_ke[part] += w * 0.5 * m * (vx * vx * dt + vz2_integral);
+    prof_pass[part] += 1.0;
   };
   if (!(g > 0.0)) {  // a straight line
     const double z1 = z0 + vz0 * d;
@@ -371,11 +376,14 @@ void Observers::integrate_piece(std::uint32_t c, std::uint32_t sp, double m, dou
 
 void Observers::mark_vx_block() {
   const std::size_t hists = static_cast<std::size_t>(lay.compartments) * lay.species;
+  // The cumulative histograms: the open window's, plus the closed ones'.
+  const bool add = !closed.empty();
   for (std::size_t h = 0; h < hists; ++h) {
-    vx_marks.insert(vx_marks.end(), hist_vx.begin() + h * lay.v_bins,
-                    hist_vx.begin() + (h + 1) * lay.v_bins);
-    vx_marks.push_back(hist_v_out[h * 4 + 0]);
-    vx_marks.push_back(hist_v_out[h * 4 + 1]);
+    for (std::size_t b = h * lay.v_bins; b < (h + 1) * lay.v_bins; ++b) {
+      vx_marks.push_back(hist_vx[b] + (add ? closed.hist_vx[b] : 0.0));
+    }
+    vx_marks.push_back(hist_v_out[h * 4 + 0] + (add ? closed.hist_v_out[h * 4 + 0] : 0.0));
+    vx_marks.push_back(hist_v_out[h * 4 + 1] + (add ? closed.hist_v_out[h * 4 + 1] : 0.0));
   }
   const std::size_t size = vx_mark_size();
   if (vx_marks.size() / size < 2 * kVelocityBlocks) return;
@@ -390,10 +398,95 @@ void Observers::mark_vx_block() {
   vx_block_looks *= 2;
 }
 
+void Observers::add_closed() {
+  if (closed.empty()) return;
+  auto add = [](std::vector<double>& open, const std::vector<double>& done) {
+    for (std::size_t i = 0; i < open.size(); ++i) open[i] += done[i];
+  };
+  add(prof_n, closed.prof_n);
+  add(prof_ke, closed.prof_ke);
+  add(prof_pass, closed.prof_pass);
+  add(hist_vx, closed.hist_vx);
+  add(hist_vz, closed.hist_vz);
+  add(hist_v_out, closed.hist_v_out);
+  closed = Closed{};
+}
+
+WindowTally Observers::take_window(const System& sys, double t) {
+  if (exact) flush(sys, t);
+  WindowTally w;
+  const std::size_t s = lay.species, k = lay.compartments, bins = lay.z_bins;
+  w.t0 = window_t0;
+  w.t1 = t;
+  w.looks = looks_until(t) - window_looks0;
+  w.z_lo = lay.z_lo;
+  w.z_bin = lay.z_bin;
+  w.compartment_width = lay.box_width / static_cast<double>(k);
+  auto per_bin = [&](const std::vector<double>& v) {
+    std::vector<std::vector<std::vector<double>>> out(k, std::vector<std::vector<double>>(s));
+    for (std::size_t c = 0; c < k; ++c) {
+      for (std::size_t a = 0; a < s; ++a) {
+        const auto from = v.begin() + static_cast<std::ptrdiff_t>(((c + 1) * s + a) * bins);
+        out[c][a].assign(from, from + static_cast<std::ptrdiff_t>(bins));
+      }
+    }
+    return out;
+  };
+  w.occupancy = per_bin(prof_n);
+  w.kinetic = per_bin(prof_ke);
+  w.passages = per_bin(prof_pass);
+  w.vx.assign(k, std::vector<Histogram>(s));
+  w.collisions.assign(k, std::vector<std::vector<std::uint64_t>>(s, std::vector<std::uint64_t>(s)));
+  for (std::size_t c = 0; c < k; ++c) {
+    for (std::size_t a = 0; a < s; ++a) {
+      const std::size_t hs = c * s + a;
+      Histogram& h = w.vx[c][a];
+      h.lo = -lay.v_max;
+      h.hi = lay.v_max;
+      h.counts.assign(hist_vx.begin() + static_cast<std::ptrdiff_t>(hs * lay.v_bins),
+                      hist_vx.begin() + static_cast<std::ptrdiff_t>((hs + 1) * lay.v_bins));
+      h.underflow = hist_v_out[hs * 4 + 0];
+      h.overflow = hist_v_out[hs * 4 + 1];
+      for (std::size_t b = 0; b < s; ++b) {
+        const std::size_t i = hs * s + b;
+        // Whole counts: their difference is exact.
+        w.collisions[c][a][b] =
+            collisions[i] - (window_collisions0.empty() ? 0 : window_collisions0[i]);
+      }
+    }
+  }
+  // The open sums join the closed ones; the new window starts empty.
+  if (closed.empty()) {
+    closed.prof_n.assign(prof_n.size(), 0.0);
+    closed.prof_ke.assign(prof_ke.size(), 0.0);
+    closed.prof_pass.assign(prof_pass.size(), 0.0);
+    closed.hist_vx.assign(hist_vx.size(), 0.0);
+    closed.hist_vz.assign(hist_vz.size(), 0.0);
+    closed.hist_v_out.assign(hist_v_out.size(), 0.0);
+  }
+  auto move_into = [](std::vector<double>& done, std::vector<double>& open) {
+    for (std::size_t i = 0; i < open.size(); ++i) {
+      done[i] += open[i];
+      open[i] = 0.0;
+    }
+  };
+  move_into(closed.prof_n, prof_n);
+  move_into(closed.prof_ke, prof_ke);
+  move_into(closed.prof_pass, prof_pass);
+  move_into(closed.hist_vx, hist_vx);
+  move_into(closed.hist_vz, hist_vz);
+  move_into(closed.hist_v_out, hist_v_out);
+  window_t0 = t;
+  window_looks0 = looks_until(t);
+  window_collisions0 = collisions;
+  return w;
+}
+
 Observables Observers::result(const System& sys, double t_now, double energy_now) const {
   if (exact) {
     // The flights still under way, integrated up to now on a copy.
     Observers now = *this;
+    now.add_closed();
     for (std::uint32_t i = 0; i < sys.size(); ++i) now.integrate_to(sys, i, t_now);
     if (now.com_exact) now.advance_com(t_now);
     // The whole box's profiles: the sums of the compartments'.
@@ -408,6 +501,11 @@ Observables Observers::result(const System& sys, double t_now, double energy_now
       now.prof_ke[q] = ke;
     }
     return now.result_of(t_now, energy_now, looks_at(t_now));
+  }
+  if (!closed.empty()) {
+    Observers now = *this;
+    now.add_closed();
+    return now.result_of(t_now, energy_now, static_cast<double>(samples));
   }
   return result_of(t_now, energy_now, static_cast<double>(samples));
 }

@@ -86,12 +86,25 @@ struct Observers {
   std::uint64_t samples = 0;  ///< ticks of the look clock (looks taken, in look mode)
   std::vector<double> ke_species;   ///< [species] sum over looks of sum m v^2/2
   std::vector<double> n_species;    ///< [species] sum over looks of counts
+  // The profiles and velocity histograms of the open window (since the last
+  // take_window(), or t = 0); the windows taken before it are in `closed`.
   std::vector<double> prof_n;       ///< [comp + 1][species][bin]; comp 0 = whole box (looks only;
                                     ///< exact: the sum of the others, in result())
   std::vector<double> prof_ke;      ///< same layout
+  std::vector<double> prof_pass;    ///< same layout: passages (WindowTally::passages)
   std::vector<double> hist_vx;      ///< [comp][species][bin]
   std::vector<double> hist_vz;
   std::vector<double> hist_v_out;   ///< [comp][species][4]: vx under, over, vz under, over
+  /// The sums of the windows already taken, added to the open ones by
+  /// result() and the v_x block marks (all empty until the first
+  /// take_window(): a run that never takes one keeps its sums in one place).
+  struct Closed {
+    std::vector<double> prof_n, prof_ke, prof_pass, hist_vx, hist_vz, hist_v_out;
+    bool empty() const { return prof_n.empty(); }
+  } closed;
+  double window_t0 = 0.0;      ///< s, start of the open window
+  double window_looks0 = 0.0;  ///< looks at its start
+  std::vector<std::uint64_t> window_collisions0;  ///< collisions at its start (empty: none)
   std::vector<double> hist_com;     ///< [bin]
   double com_under = 0.0, com_over = 0.0;
   /// Looks per v_x block (a power of two; 0: no blocks, e.g. a state saved
@@ -180,6 +193,12 @@ struct Observers {
   /// parabola at t): profiles, histograms, temperatures.
   void look(const System& sys, double t);
 
+  /// Closes the open window at time t (every flight integrated up to t) and
+  /// returns its sums; its profiles and histograms join `closed` and a new
+  /// window opens. The cumulative observables are unchanged but for
+  /// round-off (a sum of windows instead of one running sum).
+  WindowTally take_window(const System& sys, double t);
+
   /// The accumulated observables at time t_now, with the current total energy.
   Observables result(const System& sys, double t_now, double energy_now) const;
 
@@ -193,6 +212,12 @@ struct Observers {
   Observables result_of(double t_now, double energy_now, double looks) const;
   /// Appends the current v_x histograms as a mark, merging blocks when full.
   void mark_vx_block();
+  /// The looks up to t: taken, or their exact equivalent.
+  double looks_until(double t) const {
+    return exact ? looks_at(t) : static_cast<double>(samples);
+  }
+  /// Adds `closed` into the open sums (on a copy, for result()).
+  void add_closed();
 };
 
 }  // namespace gran

@@ -760,6 +760,8 @@ Snapshot Simulation::snapshot() const {
   return s;
 }
 
+WindowTally Simulation::take_window() { return impl_->obs.take_window(impl_->sys, impl_->t_now); }
+
 Observables Simulation::observables() const {
   return impl_->obs.result(impl_->sys, impl_->t_now, impl_->energy_at(impl_->t_now));
 }

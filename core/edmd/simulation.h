@@ -79,6 +79,10 @@ class Simulation {
   Snapshot snapshot() const;
   /// Accumulated profiles, histograms, collision statistics and energies.
   Observables observables() const;
+  /// Closes the observers' open window now and returns what it gathered
+  /// (profiles, v_x histograms and collisions since the previous call, or
+  /// t = 0), as raw sums; observables() goes on counting the whole run.
+  WindowTally take_window();
 
   /// Sum of m v^2/2 + m g z over the disks now, erg.
   double total_energy() const;

@@ -27,8 +27,9 @@ namespace {
 // observers' v_x blocks; 4: the grid's adaptive cell side (1 to 3 still
 // read: without blocks, the cell side of the first guess); 5: each disk's
 // best pair kept across cell crossings (before: not known, a full scan at
-// the next crossing).
-constexpr int kStateVersion = 5;
+// the next crossing); 6: the observers' profile passages and windows
+// (Simulation::take_window; before: none taken, no passages counted).
+constexpr int kStateVersion = 6;
 
 /// Writes each field to the state file.
 struct Saving {
@@ -229,6 +230,9 @@ void Simulation::Impl::visit_state(Visitor& v) {
     }
     if (obs.exact && !(obs.com_t <= t_now && obs.weight_since <= t_now)) {
       throw StateError("state file: exact averages ahead of the clock");
+    }
+    if (obs.window_t0 > t_now) {
+      throw StateError("state file: the open window starts after the clock");
     }
   }
 

@@ -206,6 +206,17 @@ void read_vec(StateReader& r, std::vector<std::uint64_t>& v, const char* what) {
   if (n != v.size()) throw StateError(std::string("state file: size of ") + what + " differs");
   for (std::uint64_t& x : v) x = r.u64();
 }
+// A vector that is either empty or of `size` numbers (the closed windows'
+// sums, which exist once a window was taken).
+void read_vec_or_empty(StateReader& r, std::vector<double>& v, std::size_t size,
+                       const char* what) {
+  const std::uint64_t n = r.u64();
+  if (n != 0 && n != size) {
+    throw StateError(std::string("state file: size of ") + what + " differs");
+  }
+  v.resize(n);
+  for (double& x : v) x = r.f64();
+}
 }  // namespace
 
 void write_observers(StateWriter& w, const Observers& o) {
@@ -261,6 +272,17 @@ void write_observers(StateWriter& w, const Observers& o) {
   w.f64(o.mass_total);
   w.line();
   write_vec(w, o.t_acc);
+  w.line();
+  write_vec(w, o.prof_pass);
+  w.line();
+  for (const std::vector<double>* v : {&o.closed.prof_n, &o.closed.prof_ke, &o.closed.prof_pass,
+                                       &o.closed.hist_vx, &o.closed.hist_vz, &o.closed.hist_v_out}) {
+    write_vec(w, *v);
+    w.line();
+  }
+  w.f64(o.window_t0);
+  w.f64(o.window_looks0);
+  write_vec(w, o.window_collisions0);
 }
 
 void read_observers(StateReader& r, Observers& o) {
@@ -332,6 +354,38 @@ void read_observers(StateReader& r, Observers& o) {
   if (o.exact && (!(o.weight > 0.0) || (o.com_exact && !(o.mass_total > 0.0)))) {
     throw StateError("state file: exact averages with a look rate " + std::to_string(o.weight) +
                      " or a total mass " + std::to_string(o.mass_total) + " that is not > 0");
+  }
+  // Before version 6: no passages counted, no window taken (the open window
+  // is the whole run).
+  if (r.version() < 6) return;
+  read_vec(r, o.prof_pass, "prof_pass");
+  Observers::Closed& c = o.closed;
+  read_vec_or_empty(r, c.prof_n, o.prof_n.size(), "closed prof_n");
+  read_vec_or_empty(r, c.prof_ke, o.prof_ke.size(), "closed prof_ke");
+  read_vec_or_empty(r, c.prof_pass, o.prof_pass.size(), "closed prof_pass");
+  read_vec_or_empty(r, c.hist_vx, o.hist_vx.size(), "closed hist_vx");
+  read_vec_or_empty(r, c.hist_vz, o.hist_vz.size(), "closed hist_vz");
+  read_vec_or_empty(r, c.hist_v_out, o.hist_v_out.size(), "closed hist_v_out");
+  const bool none = c.prof_n.empty();
+  for (const std::vector<double>* v : {&c.prof_ke, &c.prof_pass, &c.hist_vx, &c.hist_vz, &c.hist_v_out}) {
+    if (v->empty() != none) throw StateError("state file: the closed windows' sums are partial");
+  }
+  o.window_t0 = r.f64();
+  o.window_looks0 = r.f64();
+  const std::uint64_t nc = r.u64();
+  if (nc != 0 && nc != o.collisions.size()) {
+    throw StateError("state file: size of window_collisions0 differs");
+  }
+  o.window_collisions0.resize(nc);
+  for (std::uint64_t& x : o.window_collisions0) x = r.u64();
+  if (!std::isfinite(o.window_t0) || !std::isfinite(o.window_looks0) || o.window_t0 < 0.0 ||
+      o.window_looks0 < 0.0) {
+    throw StateError("state file: the open window's start is not a finite time >= 0");
+  }
+  for (std::size_t i = 0; i < o.window_collisions0.size(); ++i) {
+    if (o.window_collisions0[i] > o.collisions[i]) {
+      throw StateError("state file: more collisions at the window's start than now");
+    }
   }
 }
 

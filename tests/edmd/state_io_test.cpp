@@ -131,8 +131,27 @@ void drop_version_5(std::vector<std::string>& tok) {
   }
 }
 
-TEST(StateIo, ReadsVersionOneToFourStates) {
-  for (int version : {1, 2, 3, 4}) {
+// Version 6 added the observers' passages and windows (Simulation::take_window):
+// after the per-disk times, the passages (a count and that many numbers), the
+// six sums of the closed windows (each "0" while none was taken), the open
+// window's start time and looks, and its collisions at the start ("0": none).
+void drop_version_6(std::vector<std::string>& tok) {
+  const long samples = std::find(tok.begin(), tok.end(), "@samples") - tok.begin();
+  ASSERT_EQ(tok[samples - 1], "0");  // no window collisions
+  for (long k = samples - 9; k < samples - 3; ++k) ASSERT_EQ(tok[k], "0") << k;  // no window closed
+  const long end = samples - 9;  // one past the passages
+  for (long p = end - 1; p > 1; --p) {
+    if (tok[p].find_first_not_of("0123456789") != std::string::npos) continue;
+    if (p + 1 + static_cast<long>(std::stoull(tok[p])) == end) {
+      tok.erase(tok.begin() + p, tok.begin() + samples);
+      return;
+    }
+  }
+  FAIL() << "no passages before @samples";
+}
+
+TEST(StateIo, ReadsVersionOneToFiveStates) {
+  for (int version : {1, 2, 3, 4, 5}) {
     for (double base : {1.0, 0.8}) {
       SimConfig c = vibrated();
       c.drive.scale = 1.0;
@@ -148,9 +167,10 @@ TEST(StateIo, ReadsVersionOneToFourStates) {
       std::vector<std::string> tok;
       for (std::string t; in >> t;) tok.push_back(t);
       ASSERT_EQ(tok[0], "gransim-state");
-      ASSERT_EQ(tok[1], "5");
+      ASSERT_EQ(tok[1], "6");
       tok[1] = std::to_string(version);
-      drop_version_5(tok);
+      drop_version_6(tok);
+      if (version <= 4) drop_version_5(tok);
       // Version 4 added the grid's cell side: "@grid" and one number, and
       // the config's grid.cell_side, its last number.
       if (version <= 3) {
