@@ -28,7 +28,8 @@ foreach(t mean_field cvode_integrator mean_field_analysis phase_diagram)
   gran_add_test(${t}_test meanfield/${t}_test.cpp LIBS gran_meanfield)
 endforeach()
 # core/analysis
-foreach(t control_parameter residence velocity_fit krouskop_talbot regime scorecard profiles)
+foreach(t control_parameter residence velocity_fit krouskop_talbot regime scorecard profiles
+          profile_record calibration)
   gran_add_test(${t}_test analysis/${t}_test.cpp LIBS gran_analysis)
 endforeach()
 gran_add_test(spectrum_test analysis/spectrum_test.cpp LIBS gran_analysis PkgConfig::FFTW3)

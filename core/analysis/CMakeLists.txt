@@ -1,11 +1,13 @@
 # gran_analysis: occupation series, residence times, spectra, regimes, fits, profiles.
 add_library(gran_analysis STATIC
+  calibration.cpp
   chi_square.cpp
   control_parameter.cpp
   distribu_analysis.cpp
   full_empty.cpp
   krouskop_talbot.cpp
   occupation_series.cpp
+  profile_record.cpp
   profiles.cpp
   recorded_run.cpp
   regime.cpp

@@ -193,27 +193,35 @@ double spearman_correlation(const std::vector<double>& x, const std::vector<doub
 }
 
 bool EnergyClaims::gain_grows_as_light_count_falls() const {
-  return qualifying >= 4 && spearman <= -0.5;
+  return qualifying >= 4 && spearman() <= -0.5;
 }
 
 EnergyClaims energy_claims(const std::vector<FullCompartmentSample>& windows, double m1, double m2,
-                           double r, int min_windows) {
+                           double r, KTReading reading, int min_windows) {
   EnergyClaims c;
-  c.spearman = kNaN;
+  c.reading = reading;
+  for (auto& row : c.spearman_by) row[0] = row[1] = kNaN;
   if (windows.empty()) return c;
-  c.bins = bin_by_light_count(windows, m1, m2, r, KTConvention::kPrinted);
-  std::vector<double> n_light, dk1;
+  c.bins = bin_by_light_count(windows, m1, m2, r);
+  std::vector<const KTBin*> used;
   for (const KTBin& b : c.bins) {
-    const std::optional<KTBalance> pc = per_collision_balance(b, m1, m2, r);
-    c.dK1_per_collision.push_back(pc ? pc->dK1 : kNaN);
-    if (b.light <= 0 || b.samples < min_windows || !std::isfinite(b.balance.dK1)) continue;
-    ++c.qualifying;
-    if (b.balance.dK1 > 0.0) ++c.positive;
-    if (pc && pc->dK1 > 0.0) ++c.positive_per_collision;
-    n_light.push_back(b.light);
-    dk1.push_back(b.balance.dK1);
+    // dK1 is finite in every reading or in none (it needs a light temperature).
+    if (b.light <= 0 || b.samples < min_windows || !std::isfinite(b.balance().dK1)) continue;
+    used.push_back(&b);
   }
-  c.spearman = spearman_correlation(n_light, dk1);
+  c.qualifying = static_cast<int>(used.size());
+  for (int mu = 0; mu < 2; ++mu) {
+    for (int count = 0; count < 2; ++count) {
+      std::vector<double> n_light, dk1;
+      for (const KTBin* b : used) {
+        const double d = b->readings[mu][count].dK1;
+        if (d > 0.0) ++c.positive_by[mu][count];
+        n_light.push_back(b->light);
+        dk1.push_back(d);
+      }
+      c.spearman_by[mu][count] = spearman_correlation(n_light, dk1);
+    }
+  }
   return c;
 }
 

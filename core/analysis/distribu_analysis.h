@@ -87,25 +87,33 @@ VelocityMeasures velocity_measures(const FullEmptyRecord& record, double min_sam
 
 // --------------------------------------------------------- energy balance
 
-/// figdeltaE: dK1 against N~ from the full windows, eq. f21 as printed (the
-/// per-collision derivation beside it). Bins with fewer than `min_windows`
-/// windows, and N~ = 0, are left out of the claims.
+/// figdeltaE: dK1 against N~ from the full windows (core/analysis/krouskop_talbot.h),
+/// in every reading of eq. f21 and of the weights, the claims judged in
+/// `reading` (the default: the reduced mass, per participant). Bins with
+/// fewer than `min_windows` windows, and N~ = 0, are left out of the claims.
+/// The claim (scorecard item 12): dK1 > 0 in every qualifying bin, and a rank
+/// correlation of dK1 with N~ of at most -0.5 over at least 4 bins.
 struct EnergyClaims {
-  std::vector<KTBin> bins;                    ///< every N~ present (printed convention)
-  std::vector<double> dK1_per_collision;      ///< erg, per bin (NaN where undefined)
-  int qualifying = 0;                         ///< bins used by the claims
-  int positive = 0;                           ///< qualifying bins with printed dK1 > 0
-  int positive_per_collision = 0;             ///< qualifying bins with per-collision dK1 > 0
-  double spearman = 0.0;  ///< rank correlation of N~ and printed dK1 over qualifying bins (NaN < 3)
+  std::vector<KTBin> bins;  ///< every N~ present
+  KTReading reading;        ///< of the claims
+  int qualifying = 0;       ///< bins used by the claims
+  /// Per reading [mu][count]: qualifying bins with dK1 > 0, and the rank
+  /// correlation of N~ and dK1 over them (NaN for fewer than 3).
+  int positive_by[2][2] = {};
+  double spearman_by[2][2] = {};
 
+  int positive(KTReading r) const { return positive_by[int(r.mu)][int(r.count)]; }
+  double spearman(KTReading r) const { return spearman_by[int(r.mu)][int(r.count)]; }
+  int positive() const { return positive(reading); }
+  double spearman() const { return spearman(reading); }
   /// Light grains gain energy: dK1 > 0 in every qualifying bin (at least one).
-  bool light_gains() const { return qualifying > 0 && positive == qualifying; }
+  bool light_gains() const { return qualifying > 0 && positive() == qualifying; }
   /// The gain grows as N~ falls: rank correlation <= -0.5 over at least 4 bins.
   bool gain_grows_as_light_count_falls() const;
 };
 
 EnergyClaims energy_claims(const std::vector<FullCompartmentSample>& windows, double m1, double m2,
-                           double r, int min_windows = 10);
+                           double r, KTReading reading = {}, int min_windows = 10);
 
 /// Spearman's rank correlation of x and y (ties get their mean rank); NaN
 /// for fewer than 3 pairs or a constant series.

@@ -1,19 +1,22 @@
 // The paper's "full" and "empty" compartments (Section V: figpdv, figprofili,
 // figdeltaE): a run of two compartments and two species (0 light, 1 heavy) is
-// cut into windows; in each window the compartment holding more heavy grains
-// summed over the window's samples is "full", the other "empty"
-// (core/analysis/krouskop_talbot.h, split_window). The window's increments of the
-// engine's cumulative velocity histograms, compartment profiles and collision
-// counts go to that side; windows with the heavy grains split evenly go to
-// neither. Records of several runs (seeds) merge into one, so the paper's
-// statistics can pool seeds.
+// cut into windows (Simulation::take_window); in each window the compartment
+// holding more heavy grains (the larger time integral of its heavy count,
+// core/analysis/krouskop_talbot.h, split_window) is "full", the other
+// "empty". The window's v_x tallies go to each side, its profile sums to the
+// full compartment's ProfileRecord (in time blocks, for error bars), its
+// figdeltaE sample to `windows`; windows with the heavy grains split evenly
+// go to neither. Every window adds its own sums: nothing is a difference of
+// running totals. Records of several runs (seeds) merge into one, so the
+// paper's statistics can pool seeds.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include "core/analysis/krouskop_talbot.h"
+#include "core/analysis/profile_record.h"
 #include "core/edmd/observables.h"
-#include "core/edmd/sample.h"
 
 namespace gran {
 
@@ -23,28 +26,18 @@ inline constexpr int kEmpty = 1;
 struct FullEmptyRecord {
   /// vx[side][species]: v_x tallies, side kFull or kEmpty.
   Histogram vx[2][2];
-  std::vector<double> z;  ///< profile bin centres, cm (empty until the first window)
-  /// Sums over the full compartment's looks of the number density (cm^-2) and
-  /// of density times <m v^2/2>, [species][bin].
-  std::vector<std::vector<double>> density_sum, energy_sum;
-  double looks_full = 0.0;  ///< looks summed into density_sum
+  ProfileRecord full;  ///< the full compartment's profiles
   std::vector<FullCompartmentSample> windows;  ///< one per full window, for figdeltaE
   int windows_full = 0;
   int windows_split = 0;  ///< heavy grains split evenly: given to neither side
 
-  /// Adds the window between the engine's cumulative observables `before` and
-  /// `after`, with the samples taken in it and its duration (s). Throws
+  /// Adds one window, its profiles to time block `block`. Throws
   /// std::invalid_argument unless the run has two compartments of two species.
-  void add_window(const Observables& before, const Observables& after,
-                  const std::vector<OccupationSample>& samples, double duration);
+  void add_window(const WindowTally& window, std::size_t block);
 
   /// Adds another record (another seed of the same configuration). Throws
   /// std::invalid_argument when the histogram ranges or profile bins differ.
   void merge(const FullEmptyRecord& other);
-
-  /// The full compartment's time-averaged profiles (density per unit area,
-  /// <m v^2/2> where the density is non-zero); empty when no window was full.
-  Profiles full_profiles() const;
 };
 
 }  // namespace gran

@@ -19,58 +19,37 @@ void check(const Profiles& p, const char* what) {
                                   " has bins unlike z (" + std::to_string(p.z.size()) + ")");
 }
 
-double sum_above(const Profiles& p, const std::vector<double>& v, double h) {
+// A bin of species mu that holds numbers (not dropped).
+bool kept(const Profiles& p, int mu, std::size_t k) {
+  return std::isfinite(p.density[mu][k]) && std::isfinite(p.temperature[mu][k]);
+}
+
+// Sum of n_mu over the bins above h kept in p (and in `also`, when given).
+double sum_above(const Profiles& p, int mu, double h, const Profiles* also = nullptr) {
   double s = 0.0;
   for (std::size_t k = 0; k < p.z.size(); ++k)
-    if (p.z[k] > h) s += v[k];
+    if (p.z[k] > h && kept(p, mu, k) && (!also || kept(*also, mu, k))) s += p.density[mu][k];
   return s;
 }
 
-// Density-weighted mean T_mu over the bins with lo < z < hi.
-double mean_t_between(const Profiles& p, int mu, double lo, double hi) {
+// Density-weighted mean T_mu over the kept bins with lo < z < hi (and kept
+// in `also`, when given).
+double mean_t_between(const Profiles& p, int mu, double lo, double hi,
+                      const Profiles* also = nullptr) {
   double n = 0.0, nt = 0.0;
   for (std::size_t k = 0; k < p.z.size(); ++k)
-    if (p.z[k] > lo && p.z[k] < hi) {
+    if (p.z[k] > lo && p.z[k] < hi && kept(p, mu, k) && (!also || kept(*also, mu, k))) {
       n += p.density[mu][k];
       nt += p.density[mu][k] * p.temperature[mu][k];
     }
   return n > 0.0 ? nt / n : std::numeric_limits<double>::quiet_NaN();
 }
 
-double mean_t_above(const Profiles& p, int mu, double h) {
-  return mean_t_between(p, mu, h, std::numeric_limits<double>::infinity());
+double mean_t_above(const Profiles& p, int mu, double h, const Profiles* also = nullptr) {
+  return mean_t_between(p, mu, h, std::numeric_limits<double>::infinity(), also);
 }
 
 }  // namespace
-
-Profiles mean_profiles(const std::vector<const Profiles*>& list) {
-  Profiles out;
-  int used = 0;
-  for (const Profiles* p : list) {
-    if (p == nullptr || p->z.empty()) continue;
-    if (out.z.empty()) {
-      out.z = p->z;
-      out.density.assign(p->density.size(), std::vector<double>(p->z.size(), 0.0));
-      out.temperature = out.density;
-    }
-    if (p->z.size() != out.z.size() || p->density.size() != out.density.size()) continue;
-    ++used;
-    for (std::size_t mu = 0; mu < out.density.size(); ++mu) {
-      for (std::size_t b = 0; b < out.z.size(); ++b) {
-        out.density[mu][b] += p->density[mu][b];
-        out.temperature[mu][b] += p->density[mu][b] * p->temperature[mu][b];
-      }
-    }
-  }
-  for (std::size_t mu = 0; mu < out.density.size(); ++mu) {
-    for (std::size_t b = 0; b < out.z.size(); ++b) {
-      const double sum = out.density[mu][b];
-      out.temperature[mu][b] = sum > 0.0 ? out.temperature[mu][b] / sum : 0.0;
-      out.density[mu][b] = used > 0 ? sum / used : 0.0;
-    }
-  }
-  return out;
-}
 
 bool ProfileClaims::reference_lower_high_up() const {
   if (density_ratio_above.size() < 2 || temperature_ratio_above.size() < 2) return false;
@@ -89,6 +68,7 @@ ProfileClaims profile_claims(const Profiles& full, const Profiles* ref, double h
   bool seen_heavy_hotter = false, first = true;
   c.temperature_crossover_z = nan;
   for (std::size_t k = 0; k < B; ++k) {
+    if (!(kept(full, 0, k) && kept(full, 1, k))) continue;
     if (!(full.density[0][k] > 0.0 && full.density[1][k] > 0.0)) continue;
     const double t0 = full.temperature[0][k], t1 = full.temperature[1][k];
     if (first) {
@@ -100,29 +80,48 @@ ProfileClaims profile_claims(const Profiles& full, const Profiles* ref, double h
       c.temperature_crossover_z = full.z[k];
   }
   for (int mu = 0; mu < 2; ++mu) {
-    std::size_t best = 0;
-    for (std::size_t k = 1; k < B; ++k)
-      if (full.density[mu][k] > full.density[mu][best]) best = k;
-    c.density_peak_z.push_back(B ? full.z[best] : nan);
-    // ln T against z above h.
-    double sx = 0, sy = 0, sxx = 0, sxy = 0;
-    int n = 0;
+    long best = -1;
+    for (std::size_t k = 0; k < B; ++k)
+      if (kept(full, mu, k) && (best < 0 || full.density[mu][k] > full.density[mu][best]))
+        best = static_cast<long>(k);
+    c.density_peak_z.push_back(best >= 0 ? full.z[best] : nan);
+    // ln T against z above h: least squares, with the slope's standard error.
+    std::vector<double> xs, ys;
     for (std::size_t k = 0; k < B; ++k) {
-      if (!(full.z[k] > h && full.density[mu][k] > 0.0 && full.temperature[mu][k] > 0.0)) continue;
-      const double x = full.z[k], y = std::log(full.temperature[mu][k]);
-      sx += x;
-      sy += y;
-      sxx += x * x;
-      sxy += x * y;
-      ++n;
+      if (!(full.z[k] > h && kept(full, mu, k) && full.density[mu][k] > 0.0 &&
+            full.temperature[mu][k] > 0.0))
+        continue;
+      xs.push_back(full.z[k]);
+      ys.push_back(std::log(full.temperature[mu][k]));
     }
-    const double slope = n >= 3 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : nan;
-    c.decay_length.push_back(n >= 3 ? -1.0 / slope : nan);
+    const double n = static_cast<double>(xs.size());
+    double slope = nan, slope_error = nan;
+    if (xs.size() >= 3) {
+      double mx = 0, my = 0;
+      for (std::size_t i = 0; i < xs.size(); ++i) mx += xs[i] / n, my += ys[i] / n;
+      double sxx = 0, sxy = 0;
+      for (std::size_t i = 0; i < xs.size(); ++i) {
+        sxx += (xs[i] - mx) * (xs[i] - mx);
+        sxy += (xs[i] - mx) * (ys[i] - my);
+      }
+      slope = sxy / sxx;
+      if (xs.size() >= 4) {
+        double rss = 0;
+        for (std::size_t i = 0; i < xs.size(); ++i) {
+          const double e = ys[i] - my - slope * (xs[i] - mx);
+          rss += e * e;
+        }
+        slope_error = std::sqrt(rss / (n - 2.0) / sxx);
+      }
+    }
+    c.log_slope.push_back(slope);
+    c.log_slope_error.push_back(slope_error);
+    c.decay_length.push_back(std::isfinite(slope) ? -1.0 / slope : nan);
     c.temperature_base.push_back(
         mean_t_between(full, mu, -std::numeric_limits<double>::infinity(), h / 2));
     c.temperature_above.push_back(mean_t_above(full, mu, h));
   }
-  const double n0 = sum_above(full, full.density[0], h), n1 = sum_above(full, full.density[1], h);
+  const double n0 = sum_above(full, 0, h), n1 = sum_above(full, 1, h);
   c.light_fraction_above = n0 + n1 > 0.0 ? n0 / (n0 + n1) : nan;
   if (ref) {
     check(*ref, "reference");
@@ -135,9 +134,10 @@ ProfileClaims profile_claims(const Profiles& full, const Profiles* ref, double h
                                     " is centred at " + std::to_string(ref->z[k]) + ", not " +
                                     std::to_string(full.z[k]));
     for (int mu = 0; mu < 2; ++mu) {
-      const double nr = sum_above(*ref, ref->density[mu], h);
-      c.density_ratio_above.push_back(nr > 0.0 ? sum_above(full, full.density[mu], h) / nr : nan);
-      c.temperature_ratio_above.push_back(mean_t_above(full, mu, h) / mean_t_above(*ref, mu, h));
+      const double nr = sum_above(*ref, mu, h, &full);
+      c.density_ratio_above.push_back(nr > 0.0 ? sum_above(full, mu, h, ref) / nr : nan);
+      c.temperature_ratio_above.push_back(mean_t_above(full, mu, h, ref) /
+                                          mean_t_above(*ref, mu, h, &full));
     }
   }
   return c;

@@ -29,10 +29,21 @@ RecordedRun record_run(const SimConfig& config, const RecordOptions& opt) {
   r.config = config;
   Simulation sim(config);
   const double nu = config.drive.frequency;
+  if (opt.profile_blocks < 1) {
+    throw std::invalid_argument("record_run: profile_blocks = " +
+                                std::to_string(opt.profile_blocks) + ", needs >= 1");
+  }
   const bool split = opt.full_empty && config.compartments == 2 && config.species.size() == 2;
+  const bool box = opt.box_profiles && config.compartments == 1;
+  // The profiles' time blocks: equal parts of the recorded stretch.
+  const double block_cycles =
+      std::max(opt.window_cycles, (opt.cycles - opt.discard_cycles) / opt.profile_blocks);
+  auto block_of = [&](double c) {
+    const double k = std::floor((c - opt.discard_cycles) / block_cycles);
+    return static_cast<std::size_t>(std::clamp(k, 0.0, opt.profile_blocks - 1.0));
+  };
   std::vector<OccupationSample> all;
   all.reserve(static_cast<std::size_t>(opt.cycles) + 1);
-  Observables before = sim.observables();
   for (double c = 0.0; c < opt.cycles;) {
     const double c_next = std::min(opt.cycles, c + opt.window_cycles);
     std::uint64_t budget = UINT64_MAX;
@@ -52,12 +63,12 @@ RecordedRun record_run(const SimConfig& config, const RecordOptions& opt) {
       r.error = "stalled at cycle " + shortest(std::floor(sim.cycle())) + ": " + e.what();
     }
     std::vector<OccupationSample> window = sim.take_samples();
-    if (split && r.error.empty()) {
-      Observables after = sim.observables();
+    if ((split || box) && r.error.empty()) {
+      const WindowTally tally = sim.take_window();
       if (c >= opt.discard_cycles) {
-        r.full_empty.add_window(before, after, window, (c_next - c) / nu);
+        if (split) r.full_empty.add_window(tally, block_of(c));
+        if (box) r.box_profiles.add(tally, 0, block_of(c));
       }
-      before = std::move(after);
     }
     all.insert(all.end(), std::make_move_iterator(window.begin()),
                std::make_move_iterator(window.end()));

@@ -158,7 +158,7 @@ bool no_clean_oscillation(const PanelFeatures& f, const ScoreRules&) {
 }
 
 void pool_distribu(ScorecardInput& in, const std::vector<DistribuRunParts>& runs,
-                   const std::vector<const Profiles*>& references, double barrier_height,
+                   const std::vector<const ProfileRecord*>& references, double barrier_height,
                    double m1, double m2, double r) {
   if (runs.empty()) return;
   FullEmptyRecord pooled;
@@ -181,92 +181,174 @@ void pool_distribu(ScorecardInput& in, const std::vector<DistribuRunParts>& runs
   in.residence = pooled_residence(intervals);
   if (com.counts.size() >= 40) in.centre_of_mass = centre_of_mass_shape(com);
   in.velocities = velocity_measures(pooled);
-  const Profiles full = pooled.full_profiles();
-  const Profiles ref = mean_profiles(references);
+  ProfileRecord ref;
+  for (const ProfileRecord* p : references)
+    if (p) ref.merge(*p);
+  in.full_profiles = pooled.full.estimate();
+  in.reference_profiles = ref.estimate();
+  const Profiles& full = in.full_profiles.mean;
+  const Profiles& reference = in.reference_profiles.mean;
   if (!full.z.empty()) {
-    in.profiles = profile_claims(full, ref.z.empty() ? nullptr : &ref, barrier_height);
+    in.profiles =
+        profile_claims(full, reference.z.size() == full.z.size() ? &reference : nullptr,
+                       barrier_height);
   }
   in.energy = energy_claims(pooled.windows, m1, m2, r);
 }
 
 int score_total(const std::vector<ScoreItem>& items) {
   int n = 0;
-  for (const ScoreItem& i : items) n += i.pass ? 1 : 0;
+  for (const ScoreItem& i : items) n += i.scored && i.pass ? 1 : 0;
   return n;
+}
+
+int scored_items(const std::vector<ScoreItem>& items) {
+  int n = 0;
+  for (const ScoreItem& i : items) n += i.scored ? 1 : 0;
+  return n;
+}
+
+const std::vector<PanelClaim>& panel_claims() {
+  static const std::vector<PanelClaim> table = {
+      {"panels4-A", 1, "nearly equidistributed", "equidistributed", equidistributed},
+      {"panels4-B", 1, "nearly equidistributed", "equidistributed", equidistributed},
+      {"panels4-C", 2, "populations switch back and forth", "switching", switching},
+      {"panels4-D", 3, "localized in one compartment after a transient, longer than the run",
+       "localized", localized},
+      {"panels4-freq-A", 4, "the symmetric state breaks down", "broken", broken},
+      {"panels4-freq-B", 4, "the symmetric state breaks down", "broken", broken},
+      {"panels4-freq-C", 4, "the symmetric state breaks down", "broken", broken},
+      {"panels4-freq-C", 4, "the populations oscillate", "switching", switching},
+      {"panels4-freq-D", 4, "the symmetric state breaks down", "broken", broken},
+      {"panels4dp-A", 5, "no clean oscillation", "no clean oscillation", no_clean_oscillation},
+      {"panels4dp-B", 5, "no clean oscillation", "no clean oscillation", no_clean_oscillation},
+      {"panels4dp-C", 5, "no clean oscillation", "no clean oscillation", no_clean_oscillation},
+      {"panels4dp-D", 5, "no clean oscillation", "no clean oscillation", no_clean_oscillation},
+      {"snapshot", 6, "clustered", "clustered", clustered},
+  };
+  return table;
+}
+
+namespace {
+std::string range_text(double lo, double hi, int digits, const char* unit) {
+  const std::string a = significant(lo, digits), b = significant(hi, digits);
+  return (a == b ? a : a + "-" + b) + unit;
+}
+}  // namespace
+
+PanelVerdict judge_panel(const PanelClaim& claim, const std::vector<PanelFeatures>& seeds,
+                         const ScoreRules& rules) {
+  PanelVerdict v;
+  v.seeds = static_cast<int>(seeds.size());
+  if (seeds.empty()) {
+    v.measured = "not run";
+    return v;
+  }
+  v.seeds_holding = count_seeds(seeds, [&](const PanelFeatures& f) { return claim.holds(f, rules); });
+  v.holds = v.seeds_holding >= quorum(seeds.size(), rules.seed_quorum);
+  int sw_lo = seeds[0].switches, sw_hi = sw_lo;
+  double d_lo = seeds[0].decided, d_hi = d_lo, m_lo = seeds[0].mean, m_hi = m_lo;
+  for (const PanelFeatures& f : seeds) {
+    sw_lo = std::min(sw_lo, f.switches), sw_hi = std::max(sw_hi, f.switches);
+    d_lo = std::min(d_lo, f.decided), d_hi = std::max(d_hi, f.decided);
+    m_lo = std::min(m_lo, f.mean), m_hi = std::max(m_hi, f.mean);
+  }
+  v.measured = std::string(claim.rule) + " on " + std::to_string(v.seeds_holding) + "/" +
+               std::to_string(v.seeds) + " seeds: " +
+               range_text(sw_lo, sw_hi, 3, sw_hi == 1 ? " switch" : " switches") + ", " +
+               range_text(100 * d_lo, 100 * d_hi, 2, " %") +
+               " of the time with >= 80 % of the heavy grains on one side, mean heavy left "
+               "fraction " +
+               range_text(m_lo, m_hi, 2, "");
+  return v;
+}
+
+LightFirst pooled_light_first(const std::vector<PanelFeatures>& seeds) {
+  LightFirst out;
+  for (const PanelFeatures& f : seeds) {
+    out.switches += f.lead.switches;
+    out.light_first += f.lead.light_first;
+  }
+  out.median_lead = kNaN;
+  return out;
+}
+
+bool light_first_holds(const LightFirst& pooled, const ScoreRules& rules) {
+  return pooled.switches >= rules.light_first_switches_min &&
+         pooled.light_first >= rules.light_first_share_min * pooled.switches - 1e-9;
 }
 
 std::vector<ScoreItem> score(const ScorecardInput& in, const ScoreRules& rules) {
   std::vector<ScoreItem> items;
-  // A claim on a list of panels: each panel's rule on its seeds' quorum.
-  // Appends "name: k/n (features)" per panel to `text`.
-  auto panels_hold = [&](const std::vector<std::string>& names, auto rule, std::string& text) {
+  static const std::vector<PanelFeatures> none;
+  auto seeds_of = [&](const std::string& name) -> const std::vector<PanelFeatures>& {
+    const auto it = in.panels.find(name);
+    return it == in.panels.end() ? none : it->second;
+  };
+  // An item on panels: every claim of the table with its number holds on its
+  // seeds' quorum. `text` gets "name rule k/n seeds (mean/decided/switches ...)".
+  auto panels_hold = [&](int item, std::string& text) {
     bool all = true;
-    for (const std::string& name : names) {
-      const auto it = in.panels.find(name);
+    for (const PanelClaim& c : panel_claims()) {
+      if (c.item != item) continue;
+      const std::vector<PanelFeatures>& seeds = seeds_of(c.preset);
       if (!text.empty()) text += "; ";
-      if (it == in.panels.end() || it->second.empty()) {
-        text += name + " not run";
+      if (seeds.empty()) {
+        text += std::string(c.preset) + " not run";
         all = false;
         continue;
       }
-      const int k = count_seeds(it->second, [&](const PanelFeatures& f) { return rule(f, rules); });
-      const int need = quorum(it->second.size(), rules.seed_quorum);
-      all = all && k >= need;
-      text += name + " " + std::to_string(k) + "/" + std::to_string(it->second.size()) +
-              " seeds (mean/decided/switches " + seeds_text(it->second) + ")";
+      const PanelVerdict v = judge_panel(c, seeds, rules);
+      all = all && v.holds;
+      text += std::string(c.preset) + " " + c.rule + " " + std::to_string(v.seeds_holding) + "/" +
+              std::to_string(v.seeds) + " seeds (mean/decided/switches " + seeds_text(seeds) + ")";
     }
     return all;
   };
   auto add = [&](int number, const std::string& claim, bool pass, const std::string& measured) {
-    items.push_back({number, claim, pass, measured});
+    items.push_back({number, claim, pass, measured, true});
   };
 
   {
     std::string t;
-    const bool ok = panels_hold({"panels4-A", "panels4-B"}, equidistributed, t);
+    const bool ok = panels_hold(1, t);
     add(1, "panels4 A, B: nearly equidistributed", ok, t);
   }
   {
     std::string t;
-    bool ok = panels_hold({"panels4-C"}, switching, t);
-    int sw = 0, lf = 0;
-    if (const auto it = in.panels.find("panels4-C"); it != in.panels.end()) {
-      for (const PanelFeatures& f : it->second) sw += f.lead.switches, lf += f.lead.light_first;
-    }
-    const bool lead = sw >= rules.light_first_switches_min &&
-                      lf >= rules.light_first_share_min * sw - 1e-9;
-    ok = ok && lead;
-    t += "; light crossed first at " + std::to_string(lf) + " of " + std::to_string(sw) +
-         " heavy switches";
-    add(2, "panels4 C: switches back and forth, light first", ok, t);
+    bool ok = panels_hold(2, t);
+    // Light first where the paper tells it (panels4-freq-C); panels4-C's beside it.
+    const LightFirst lead = pooled_light_first(seeds_of("panels4-freq-C"));
+    const LightFirst lead_c = pooled_light_first(seeds_of("panels4-C"));
+    ok = ok && light_first_holds(lead, rules);
+    t += "; light first on panels4-freq-C at " + std::to_string(lead.light_first) + " of " +
+         std::to_string(lead.switches) + " heavy switches (on panels4-C, not judged: " +
+         std::to_string(lead_c.light_first) + " of " + std::to_string(lead_c.switches) + ")";
+    add(2, "panels4 C: switches back and forth; light first, heavy following (panels4-freq C)", ok, t);
   }
   {
     std::string t;
-    const bool ok = panels_hold({"panels4-D"}, localized, t);
+    const bool ok = panels_hold(3, t);
     add(3, "panels4 D: localized after a transient", ok, t);
   }
   {
     std::string t;
-    bool ok = panels_hold({"panels4-freq-A", "panels4-freq-B", "panels4-freq-C", "panels4-freq-D"},
-                          broken, t);
-    std::string tc;
-    ok = panels_hold({"panels4-freq-C"}, switching, tc) && ok;
-    add(4, "panels4-freq A-D: symmetric state breaks down; C switches", ok,
-        t + "; C switching: " + tc);
+    const bool ok = panels_hold(4, t);
+    add(4, "panels4-freq A-D: symmetric state breaks down; C switches", ok, t);
   }
   {
     std::string t;
-    const bool ok = panels_hold({"panels4dp-A", "panels4dp-B", "panels4dp-C", "panels4dp-D"},
-                                no_clean_oscillation, t);
+    const bool ok = panels_hold(5, t);
     add(5, "panels4dp A-D: no clean oscillation", ok, t);
   }
   {
     std::string t;
-    const bool ok = panels_hold({"snapshot"}, clustered, t);
+    const bool ok = panels_hold(6, t);
     add(6, "snapshot: clustered", ok, t);
   }
   if (!in.has_distribu) {
     for (int k = 7; k <= 12; ++k) add(k, "distribu", false, "not run");
+    items[8].scored = false;  // item 9, the calibration target
     return items;
   }
   const std::string seeds = " (" + std::to_string(in.distribu_seeds) + " seeds pooled)";
@@ -290,9 +372,11 @@ std::vector<ScoreItem> score(const ScorecardInput& in, const ScoreRules& rules) 
     const bool mean_ok = std::isfinite(r.fit.mean) && r.fit.mean >= lo && r.fit.mean <= hi;
     const bool expo = static_cast<int>(r.times.size()) >= rules.exponential_times_min &&
                       std::isfinite(r.gof_p) && r.gof_p >= rules.exponential_p_min;
+    const bool ci_holds = r.fit.ci_lo <= rules.residence_paper && rules.residence_paper <= r.fit.ci_hi;
     add(8, "distribu: mean residence ~6e3 T (factor 2), exponential", mean_ok && expo,
         "mean " + significant(r.fit.mean) + " cycles (95 % CI " + significant(r.fit.ci_lo) + " - " +
-            significant(r.fit.ci_hi) + ", " + std::to_string(r.fit.complete) + " times), cv " +
+            significant(r.fit.ci_hi) + (ci_holds ? ", which holds 6e3" : ", which excludes 6e3") +
+            "; " + std::to_string(r.fit.complete) + " times), cv " +
             significant(r.fit.cv, 2) + ", chi-square p " + significant(r.gof_p, 2) + " on " +
             std::to_string(r.gof_bins) + " bins" + seeds);
   }
@@ -311,7 +395,9 @@ std::vector<ScoreItem> score(const ScorecardInput& in, const ScoreRules& rules) 
              significant(paper.rms[s][mu], 4) + ")";
       }
     }
-    add(9, "figpdv: the four v_x^rms within 25 %", ok, t + " cm/s" + seeds);
+    add(9, "figpdv: the four v_x^rms within 25 % (calibration target, not scored)", ok,
+        t + " cm/s" + seeds);
+    items.back().scored = false;
   }
   {
     bool ok = true;
@@ -360,15 +446,27 @@ std::vector<ScoreItem> score(const ScorecardInput& in, const ScoreRules& rules) 
                     significant(at(p.density_ratio_above, 0)) + "/" + significant(at(p.density_ratio_above, 1)) +
                     ", T " + significant(at(p.temperature_ratio_above, 0)) + "/" +
                     significant(at(p.temperature_ratio_above, 1)) + " (" + yn(ref) +
-                    "); light share above h " + significant(p.light_fraction_above, 2) + seeds);
+                    "); light share above h " + significant(p.light_fraction_above, 2) +
+                    "; ln T(z) above h: slope " + significant(at(p.log_slope, 0), 2) + " +- " +
+                    significant(at(p.log_slope_error, 0), 1) + " (light), " +
+                    significant(at(p.log_slope, 1), 2) + " +- " + significant(at(p.log_slope_error, 1), 1) +
+                    " (heavy) per cm; " + std::to_string(in.full_profiles.dropped) +
+                    " species-bins with fewer than " + significant(in.full_profiles.min_passages) +
+                    " passages dropped" + seeds);
   }
   {
     const EnergyClaims& e = in.energy;
+    const KTReading literal{KTMu::kMassFraction, KTCount::kPerCollision};
+    const KTReading per_collision{KTMu::kReducedMass, KTCount::kPerCollision};
+    auto reading_text = [&](KTReading k) {
+      return std::to_string(e.positive(k)) + " of " + std::to_string(e.qualifying) +
+             ", rank correlation " + significant(e.spearman(k), 2);
+    };
     add(12, "figdeltaE: dK1 > 0, growing as N~ falls",
         e.light_gains() && e.gain_grows_as_light_count_falls(),
-        "dK1 > 0 in " + std::to_string(e.positive) + " of " + std::to_string(e.qualifying) +
-            " N~ bins (eq. f21 as printed; " + std::to_string(e.positive_per_collision) +
-            " in the per-collision derivation), rank correlation with N~ " + significant(e.spearman, 2) +
+        "dK1 > 0 in " + reading_text(e.reading) + " with N~ (eq. f21 with the reduced mass, like "
+        "pairs per participant); as printed (mass fraction, per collision): " +
+            reading_text(literal) + "; reduced mass, per collision: " + reading_text(per_collision) +
             seeds);
   }
   return items;

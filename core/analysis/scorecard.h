@@ -30,8 +30,11 @@
 //
 // ITEMS (the paper's claims):
 //   1  panels4 A and B: equidistributed.
-//   2  panels4 C: switching, and the light grains cross first at no fewer
-//      than 2/3 of the heavy switches pooled over seeds (at least 3).
+//   2  panels4 C: switching ("the populations appear to move back and
+//      forth"), and light first, heavy following where the paper tells that
+//      story, panels4-freq-C: the light grains cross first at no fewer than
+//      2/3 of its heavy switches pooled over seeds (at least 3). panels4-C's
+//      own light-first count is reported beside it, not judged.
 //   3  panels4 D: localized.
 //   4  panels4-freq A-D: broken; C also switching.
 //   5  panels4dp A-D: no clean oscillation.
@@ -40,14 +43,21 @@
 //      residence times pooled over seeds, median >= 1000 cycles) and a
 //      double-peaked centre-of-mass histogram (core/analysis/distribu_analysis.h).
 //   8  distribu: pooled ML mean residence time within a factor 2 of 6e3
-//      cycles, and exponential (chi-square p >= 0.01 on >= 15 times).
-//   9  figpdv: the four v_x^rms (full/empty, light/heavy) within 25 %.
+//      cycles, and exponential (chi-square p >= 0.01 on >= 15 times); the
+//      text says whether the 95 % interval of the mean holds 6e3.
+//   9  figpdv: the four v_x^rms (full/empty, light/heavy) within 25 %. Not
+//      scored: the calibration fits the drive's scale to these four numbers
+//      (server/cli/reproduce/fidelity_study.h), so they are reported with
+//      their residuals (ScoreItem::scored = false).
 //   10 figpdv: the three fit triples (full both species, empty light, empty
 //      heavy): each of A, beta, lambda within 25 %.
 //   11 figprofili: heavy hotter near the base, light hotter high up, light
 //      density peak above the heavy one, reference lower high up.
-//   12 figdeltaE: dK1 > 0 in every N~ bin, growing as N~ falls
-//      (core/analysis/distribu_analysis.h, EnergyClaims).
+//   12 figdeltaE: dK1 > 0 in every N~ bin, growing as N~ falls: rank
+//      correlation of dK1 with N~ <= -0.5 over >= 4 bins, eq. f21 with the
+//      reduced mass, like collisions counted per participant
+//      (core/analysis/distribu_analysis.h, EnergyClaims); the literal
+//      reading and the per-collision count are reported beside it.
 #pragma once
 
 #include <map>
@@ -117,6 +127,35 @@ bool broken(const PanelFeatures& f, const ScoreRules& rules = {});
 bool clustered(const PanelFeatures& f, const ScoreRules& rules = {});
 bool no_clean_oscillation(const PanelFeatures& f, const ScoreRules& rules = {});
 
+/// One panel's claim and the per-seed rule that tests it.
+struct PanelClaim {
+  const char* preset;
+  int item;           ///< the scorecard item it belongs to
+  const char* claim;  ///< the paper's words, short
+  const char* rule;   ///< the rule's name
+  bool (*holds)(const PanelFeatures&, const ScoreRules&);
+};
+/// The panels the scorecard judges, in item order: one row per claim (a panel
+/// with two claims, panels4-freq-C, has two rows). Items 1-6 are made of them.
+const std::vector<PanelClaim>& panel_claims();
+
+struct PanelVerdict {
+  bool holds = false;
+  int seeds_holding = 0, seeds = 0;
+  /// "switching on 4/4 seeds: 5-8 switches, 64-72 % of the time with >= 80 %
+  /// of the heavy grains on one side, mean heavy left fraction 0.4-0.6".
+  std::string measured;
+};
+/// The claim on one panel's seeds, with the seed quorum of `rules`.
+PanelVerdict judge_panel(const PanelClaim& claim, const std::vector<PanelFeatures>& seeds,
+                         const ScoreRules& rules = {});
+
+/// The heavy switches and light-first counts of several seeds, summed
+/// (median_lead NaN).
+LightFirst pooled_light_first(const std::vector<PanelFeatures>& seeds);
+/// Light first at no fewer than 2/3 of at least 3 switches (ScoreRules).
+bool light_first_holds(const LightFirst& pooled, const ScoreRules& rules = {});
+
 /// The paper's figpdv numbers.
 struct PaperVelocities {
   double rms[2][2] = {{38.29, 22.12}, {59.44, 32.40}};  ///< [side][species], cm/s
@@ -133,6 +172,8 @@ struct ScorecardInput {
   ResidenceStats residence;
   CentreOfMassShape centre_of_mass;
   VelocityMeasures velocities;
+  ProfileEstimate full_profiles;       ///< the full compartment, pooled (blocks, dropped bins)
+  ProfileEstimate reference_profiles;  ///< the single-compartment reference, pooled
   ProfileClaims profiles;
   EnergyClaims energy;
 };
@@ -146,10 +187,10 @@ struct DistribuRunParts {
 
 /// Fills in's distribu measures from runs of several seeds: the full/empty
 /// records merged, the residence times pooled (core/analysis/distribu_analysis.h), the
-/// centre-of-mass histograms summed, the references' profiles averaged
-/// (mean_profiles). Nothing is set when `runs` is empty.
+/// centre-of-mass histograms summed, the references' profile records merged.
+/// Nothing is set when `runs` is empty.
 void pool_distribu(ScorecardInput& in, const std::vector<DistribuRunParts>& runs,
-                   const std::vector<const Profiles*>& references, double barrier_height,
+                   const std::vector<const ProfileRecord*>& references, double barrier_height,
                    double m1, double m2, double r);
 
 struct ScoreItem {
@@ -157,13 +198,17 @@ struct ScoreItem {
   std::string claim;     ///< the paper's claim, short
   bool pass = false;
   std::string measured;  ///< what was measured, with its numbers
+  /// false for a calibration target (item 9): reported, not counted.
+  bool scored = true;
 };
 
 /// The twelve items, in order. A panel or measure that was not run fails its
 /// item with "not run".
 std::vector<ScoreItem> score(const ScorecardInput& input, const ScoreRules& rules = {});
 
-/// Number of items passed.
+/// Number of scored items passed.
 int score_total(const std::vector<ScoreItem>& items);
+/// Number of scored items.
+int scored_items(const std::vector<ScoreItem>& items);
 
 }  // namespace gran

@@ -16,7 +16,7 @@ add_library(gran_cli STATIC
   reproduce/reproduce_figures.cpp
   reproduce/reproduce_report.cpp
   reproduce/ed_phase.cpp
-  reproduce/drive_study.cpp
+  reproduce/fidelity_study.cpp
   reproduce/plots.cpp
   reproduce/reproduce_sweep.cpp
 )

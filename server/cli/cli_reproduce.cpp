@@ -42,17 +42,19 @@ std::string usage() {
          "figures not in --all:" +
          extra +
          "\n"
-         "  drive-study: the scorecard over base laws and drive scales (about two hours\n"
-         "  on 2 cores); ed-phase1: the event-driven regime map beside the mean-field\n"
-         "  phase1 (about ten minutes). Their runs are sweeps (docs/sweeps.md) in\n"
-         "  DIR/drive_study_runs and DIR/ed_phase1_runs: the same command resumes a\n"
+         "  fidelity-study: the drive calibrated on figpdv's speeds, validated on the\n"
+         "  paper's claims on held-out seeds, and the scorecard's sensitivity to the\n"
+         "  scale (hours on 2 cores); ed-phase1: the event-driven regime map beside the\n"
+         "  mean-field phase1 (about half an hour). Their runs are sweeps (docs/sweeps.md)\n"
+         "  in DIR/fidelity_study_runs and DIR/ed_phase1_runs: the same command resumes a\n"
          "  killed run, and under mpirun (these two figures only) the runs go over the\n"
          "  ranks\n"
          "--cycles N       run length of every event-driven run (default: distribu 3e5,\n"
-         "                 panels4, -freq, dp 1e5, snapshot 2e4, drive-variants 1e4); for drive-study the\n"
-         "                 panels' length, distribu's being 15 N\n"
+         "                 panels4, -freq, dp 1e5, snapshot 2e4, drive-variants 1e4); for\n"
+         "                 fidelity-study the panels' and the calibration's length, the\n"
+         "                 snapshot's N/5, distribu's and its reference's 3 N\n"
          "--seeds S0:S1    run every paper panel on the seeds S0..S1 (the scorecard pools\n"
-         "                 them; drive-study default 1:4, ed-phase1 1:3)\n"
+         "                 them; fidelity-study: the scan's seeds, default 1:4; ed-phase1 1:3)\n"
          "--seed S         override the presets' seed\n"
          "--drive-scale F  set drive.scale of every event-driven run (1: the printed\n"
          "                 half stroke; the presets carry the drive study's value)\n"
@@ -62,14 +64,15 @@ std::string usage() {
          "                 and --base-law, which still apply)\n"
          "--phase-grid     phase1/phase2 grid (default 20,20)\n"
          "--window W       distribu: cycles per full/empty window (default 20)\n"
-         "drive-study only:\n"
-         "--scales a,b,... drive scales of the scan, for every base law (default: fine\n"
-         "                 lists per law, server/cli/reproduce/drive_study.h)\n"
+         "fidelity-study only:\n"
+         "--scales a,b,... the scan's drive scales (default 0.21 to 1; 'none': no scan)\n"
          "--laws L,...     base laws: elastic, velocity_dependent (default both)\n"
          "--waveforms W,.. waveforms: triangle, sawtooth (default both)\n"
-         "--merge FILE     an earlier drive_study.json of other families joins the choice;\n"
-         "                 for ed-phase1 an earlier ed_phase1.json is redrawn, not re-run\n"
-         "--validation-seeds S0:S1  the winner's held-out seeds (default 101:104)\n";
+         "--calibration-seeds S0:S1  the calibration's seeds (default 1:2)\n"
+         "--validation-seeds S0:S1   the held-out seeds (default 101:104); one that the\n"
+         "                 calibration or the scan uses is refused\n"
+         "ed-phase1 only:\n"
+         "--merge FILE     an earlier ed_phase1.json is redrawn, not re-run\n";
 }
 
 double positive(const std::string& flag, const std::string& text) {
@@ -123,7 +126,12 @@ int reproduce_main(const std::vector<std::string>& args) {
       if (o.phase_nx < 2 || o.phase_ny < 2)
         throw UsageError{"--phase-grid = " + g + ": allowed NX, NY >= 2"};
     } else if (a == "--scales") {
-      for (const std::string& item : split_list(value())) o.study_scales.push_back(positive(a, item));
+      const std::string list = value();
+      if (list == "none") {
+        o.study_no_scan = true;
+      } else {
+        for (const std::string& item : split_list(list)) o.study_scales.push_back(positive(a, item));
+      }
     } else if (a == "--laws") {
       o.study_laws = split_list(value());
     } else if (a == "--waveforms") {
@@ -132,6 +140,8 @@ int reproduce_main(const std::vector<std::string>& args) {
       o.study_merge = value();
     } else if (a == "--seeds") {
       o.seeds = parse_seed_range(a, value());
+    } else if (a == "--calibration-seeds") {
+      o.study_calibration_seeds = parse_seed_range(a, value());
     } else if (a == "--validation-seeds") {
       o.study_validation_seeds = parse_seed_range(a, value());
     } else if (a == "--base-law") {

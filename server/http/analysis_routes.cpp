@@ -358,7 +358,17 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
   });
 
   route("GET", base_path + "energy", [mgr, board](const httplib::Request& req, httplib::Response& res) {
-    const Query q(req, {});
+    const Query q(req, {"mu", "count"});
+    // Eq. f21's mu and the weights of dK (core/analysis/krouskop_talbot.h).
+    KTReading reading;
+    reading.mu = q.choice("mu", "reduced_mass", {"reduced_mass", "mass_fraction"}) == "reduced_mass"
+                     ? KTMu::kReducedMass
+                     : KTMu::kMassFraction;
+    reading.count =
+        q.choice("count", "per_participant", {"per_participant", "per_collision"}) ==
+                "per_participant"
+            ? KTCount::kPerParticipant
+            : KTCount::kPerCollision;
     auto session = mgr->get(req.matches[1]);
     if (session->model() != SessionModel::kEdmd) {
       throw ApiError(409, "energy: session " + session->id() +
@@ -379,8 +389,8 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
     }
     const json bins = analyse(*board, *session, "energy", [&] {
       json list = json::array();
-      for (const KTBin& b : bin_by_light_count(w.full, w.m1, w.m2, w.r, KTConvention::kPrinted)) {
-        list.push_back(kt_bin_json(b, per_collision_balance(b, w.m1, w.m2, w.r)));
+      for (const KTBin& b : bin_by_light_count(w.full, w.m1, w.m2, w.r)) {
+        list.push_back(kt_bin_json(b, reading));
       }
       return list;
     });
@@ -398,12 +408,16 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
     j["masses"] = {w.m1, w.m2};
     j["r"] = w.r;
     j["collisions"] = {{"full", counts(w.collisions_full)}, {"both", counts(w.collisions_all)}};
+    j["mu"] = to_string(reading.mu);
+    j["count"] = to_string(reading.count);
     j["bins"] = bins;
     j["note"] =
         "windows of window_cycles driving periods; full = the compartment holding more heavy "
-        "grains over a window's samples; N~ = its mean light count; T in erg; M11, M12, M22 "
-        "collisions per second there; dE and dK1, dK2 in the printed convention of eq. f21 "
-        "(cm^2/s^2), dK*_per_collision_erg in erg per collision (docs/analysis.md)";
+        "grains over a window (time average); N~ = its time-averaged light count; T1, T2 the "
+        "exact time averages of <m v^2/2> there (erg); M11, M12, M22 collisions per second "
+        "there; dE and dK1, dK2 of eq. f21 with mu and count as given (reduced_mass: erg; "
+        "mass_fraction, the literal reading: cm^2/s^2); readings: dK1, dK2 in all four "
+        "(docs/analysis.md)";
     send_json(res, 200, j);
   });
 }

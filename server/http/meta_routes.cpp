@@ -10,6 +10,7 @@
 #include "server/http/http_server.h"
 #include "server/http/routes.h"
 #include "server/io/config_json.h"
+#include "server/io/json_reader.h"
 #include "server/io/presets.h"
 
 namespace gran {
@@ -34,7 +35,10 @@ json preset_entry(const std::string& name, const json& doc) {
     const SimConfig config = sim_config_from_json(doc);
     entry["parameters"] = to_json(config);
     entry["parameters"].erase("model");
-    entry["derived"] = {{"R", control_parameter_R(config)}, {"drive", drive_json(config)}};
+    entry["derived"] = {{"R", control_parameter_R(config)},
+                        {"R_effective", json_number(effective_control_parameter_R(config))},
+                        {"drive", drive_json(config)},
+                        {"departures", drive_departures(config, doc)}};
   } else if (doc.contains("R_MF")) {
     entry["derived"] = {{"R_MF", doc["R_MF"]}};
   } else {

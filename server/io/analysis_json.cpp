@@ -254,7 +254,16 @@ json velocity_fit_json(const RescaledDistribution& d, double min_count,
   return j;
 }
 
-json kt_bin_json(const KTBin& b, const std::optional<KTBalance>& per_collision) {
+json kt_bin_json(const KTBin& b, KTReading reading) {
+  const KTBalance& k = b.balance(reading);
+  json readings = json::object();
+  for (KTMu mu : {KTMu::kReducedMass, KTMu::kMassFraction}) {
+    for (KTCount count : {KTCount::kPerParticipant, KTCount::kPerCollision}) {
+      const KTBalance& r = b.balance({mu, count});
+      readings[to_string(KTReading{mu, count})] = {{"dK1", json_number(r.dK1)},
+                                                   {"dK2", json_number(r.dK2)}};
+    }
+  }
   return {{"N_light_full", b.light},
           {"windows", b.samples},
           {"seconds", b.duration},
@@ -264,14 +273,13 @@ json kt_bin_json(const KTBin& b, const std::optional<KTBalance>& per_collision) 
           {"M12", b.M12},
           {"M22", b.M22},
           {"dE",
-           {{"11", json_number(b.balance.dE11)},
-            {"12", json_number(b.balance.dE12)},
-            {"21", json_number(b.balance.dE21)},
-            {"22", json_number(b.balance.dE22)}}},
-          {"dK1", json_number(b.balance.dK1)},
-          {"dK2", json_number(b.balance.dK2)},
-          {"dK1_per_collision_erg", per_collision ? json_number(per_collision->dK1) : json()},
-          {"dK2_per_collision_erg", per_collision ? json_number(per_collision->dK2) : json()}};
+           {{"11", json_number(k.dE11)},
+            {"12", json_number(k.dE12)},
+            {"21", json_number(k.dE21)},
+            {"22", json_number(k.dE22)}}},
+          {"dK1", json_number(k.dK1)},
+          {"dK2", json_number(k.dK2)},
+          {"readings", readings}};
 }
 
 }  // namespace gran

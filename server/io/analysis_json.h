@@ -83,10 +83,11 @@ nlohmann::json velocity_fit_json(const RescaledDistribution& dist, double min_co
 
 /// One bin of dK against N~ (figdeltaE; `gransim reproduce --figure distribu`
 /// and GET /api/sessions/{id}/analysis/energy): N_light_full, windows,
-/// seconds, T1, T2, the rates M11, M12, M22 (per second), dE (the four dE_mn)
-/// and dK1, dK2 of the printed convention, dK1/dK2_per_collision_erg (null
-/// without a light temperature).
-nlohmann::json kt_bin_json(const KTBin& bin, const std::optional<KTBalance>& per_collision);
+/// seconds, T1, T2 (erg), the rates M11, M12, M22 (per second), dE (the four
+/// dE_mn) and dK1, dK2 in `reading`, and `readings`: dK1, dK2 in each of the
+/// four readings of core/analysis/krouskop_talbot.h, keyed
+/// "reduced_mass/per_participant" and so on.
+nlohmann::json kt_bin_json(const KTBin& bin, KTReading reading);
 
 /// The law fitted by velocity_fit_json(), as text.
 extern const char* const kVelocityLawText;

@@ -2,7 +2,9 @@
 
 #include <string>
 
+#include "core/analysis/control_parameter.h"
 #include "core/edmd/drive.h"
+#include "core/util/format.h"
 #include "server/io/json_reader.h"
 #include "server/io/presets.h"
 
@@ -143,8 +145,38 @@ json drive_json(const SimConfig& c) {
           {"amplitude_printed", c.drive.amplitude},
           {"scale", c.drive.scale},
           {"amplitude_effective", c.drive.effective_amplitude()},
+          {"amplitude_triangle_equivalent", triangle_equivalent_amplitude(c.drive)},
           {"base_speed_max", base.max_speed()},
-          {"base_law", to_string(c.restitution.base_law)}};
+          {"base_law", to_string(c.restitution.base_law)},
+          {"R_caption", json_number(control_parameter_R(c))},
+          {"R_effective", json_number(effective_control_parameter_R(c))}};
+}
+
+std::vector<std::string> drive_departures(const SimConfig& c, const json& preset) {
+  std::vector<std::string> out;
+  if (c.drive.waveform == Waveform::kSawtooth) {
+    out.push_back("the base follows an asymmetric sawtooth (rises, drops back at once); the "
+                  "text says a symmetric sawtooth, the triangle");
+  } else if (c.drive.waveform != Waveform::kTriangle) {
+    out.push_back(std::string("the base follows a ") + to_string(c.drive.waveform) +
+                  " wave; the text says a symmetric sawtooth, the triangle");
+  }
+  if (c.drive.scale != 1.0 && c.drive.scale != 0.5) {
+    out.push_back("the drive amplitude is scaled by " + shortest(c.drive.scale) +
+                  ", a fitted number (the text's A is half the stroke, scale 1, or the whole "
+                  "stroke, 0.5)");
+  }
+  const json* caption = preset.is_object() && preset.contains("caption") ? &preset["caption"] : nullptr;
+  if (caption && caption->is_object() && caption->contains("amplitude_printed") &&
+      (*caption)["amplitude_printed"].is_number()) {
+    const double printed = (*caption)["amplitude_printed"].get<double>();
+    const double sigma = c.mean_diameter();
+    if (printed != c.drive.amplitude) {
+      out.push_back("A = " + significant(c.drive.amplitude / sigma, 3) + " sigma, not the caption's " +
+                    significant(printed / sigma, 3) + " sigma: our conjecture, not the authors'");
+    }
+  }
+  return out;
 }
 
 }  // namespace gran

@@ -71,11 +71,9 @@ class EdmdEngine final : public SessionEngine {
     const bool last_chunk = to_target <= max_cycles;
     const StopReason why = sim_.advance(t_end, budget);
     std::vector<OccupationSample> taken = sim_.take_samples();
-    if (windows_on_) {
-      window_samples_.insert(window_samples_.end(), taken.begin(), taken.end());
-      if (sim_.cycle() >= window_end_ - 1e-9 * std::max(1.0, std::fabs(window_end_))) {
-        close_window();
-      }
+    if (windows_on_ &&
+        sim_.cycle() >= window_end_ - 1e-9 * std::max(1.0, std::fabs(window_end_))) {
+      close_window();
     }
     pending_.insert(pending_.end(), std::make_move_iterator(taken.begin()),
                     std::make_move_iterator(taken.end()));
@@ -125,6 +123,7 @@ class EdmdEngine final : public SessionEngine {
   json config() const override { return to_json(requested_); }
   json derived() const override {
     return {{"R", control_parameter_R(requested_)},
+            {"R_effective", json_number(effective_control_parameter_R(requested_))},
             {"period", 1.0 / requested_.drive.frequency},
             {"sigma", requested_.mean_diameter()},
             {"drive", drive_json(requested_)}};
@@ -204,8 +203,8 @@ class EdmdEngine final : public SessionEngine {
     windows_on_ = c.compartments == 2 && c.species.size() == 2;
     record_ = EnergyWindows{};
     full_windows_.clear();
-    window_samples_.clear();
     if (!windows_on_) return;
+    sim_.take_window();  // what the engine gathered before now is not counted
     window_cycles_ = sample_every_ * std::max(1.0, std::round(kEnergyWindowCycles / sample_every_));
     const double now = sim_.cycle();
     // Begun off a window boundary (a restore, an r change): not counted. A
@@ -215,30 +214,26 @@ class EdmdEngine final : public SessionEngine {
     window_counted_ = std::fabs(now - nearest * window_cycles_) <= 1e-6 * std::max(1.0, now);
     const double k = window_counted_ ? nearest : std::floor(now / window_cycles_);
     window_end_ = (k + 1.0) * window_cycles_;
-    window_t0_ = sim_.time();
-    window_before_ = sim_.observables().collisions;
     record_.since_cycle = window_counted_ ? now : std::numeric_limits<double>::quiet_NaN();
     record_.until_cycle = record_.since_cycle;
   }
 
   /// Ends the open energy window at the engine's current time.
   void close_window() {
-    CollisionTally now = sim_.observables().collisions;
-    if (window_counted_ && !window_samples_.empty()) {
-      const WindowSplit w =
-          split_window(window_samples_, window_before_, now, sim_.time() - window_t0_);
+    const WindowTally tally = sim_.take_window();
+    if (window_counted_ && tally.looks > 0.0) {
+      const WindowSplit w = split_window(tally);
       ++record_.closed;
       if (std::isnan(record_.since_cycle)) record_.since_cycle = window_end_ - window_cycles_;
       record_.until_cycle = sim_.cycle();
       const int pairs[3][2] = {{0, 0}, {0, 1}, {1, 1}};
       for (int p = 0; p < 3; ++p) {
         const auto [a, b] = pairs[p];
-        for (std::size_t c = 0; c < now.size(); ++c) {
-          record_.collisions_all[p] += static_cast<double>(now[c][a][b] - window_before_[c][a][b]);
+        for (const auto& comp : tally.collisions) {
+          record_.collisions_all[p] += static_cast<double>(comp[a][b]);
         }
         if (w.full >= 0) {
-          record_.collisions_full[p] +=
-              static_cast<double>(now[w.full][a][b] - window_before_[w.full][a][b]);
+          record_.collisions_full[p] += static_cast<double>(tally.collisions[w.full][a][b]);
         }
       }
       if (w.full < 0) {
@@ -252,9 +247,6 @@ class EdmdEngine final : public SessionEngine {
       }
     }
     window_counted_ = true;
-    window_before_ = std::move(now);
-    window_t0_ = sim_.time();
-    window_samples_.clear();
     window_end_ = (std::floor(sim_.cycle() / window_cycles_ + 1e-9) + 1.0) * window_cycles_;
   }
 
@@ -267,10 +259,7 @@ class EdmdEngine final : public SessionEngine {
   bool windows_on_ = false;
   double window_cycles_ = 0.0;
   double window_end_ = 0.0;  // cycle at which the open window ends
-  double window_t0_ = 0.0;   // s, its start
   bool window_counted_ = false;
-  CollisionTally window_before_;
-  std::vector<OccupationSample> window_samples_;
   std::deque<FullCompartmentSample> full_windows_;
   EnergyWindows record_;
 };

@@ -44,8 +44,9 @@ inline constexpr std::uint64_t kMaxSamplesPerChunk = 20000;
 /// two species (species 1 light, species 2 heavy, as in the presets) cuts its
 /// run into windows of `window_cycles` (kEnergyWindowCycles rounded to whole
 /// sample intervals), aligned to multiples of it from t = 0; at the end of
-/// each it reads the engine's cumulative collision counts and splits the
-/// window with split_window() (as `gransim reproduce --figure distribu`
+/// each it takes the engine's window (Simulation::take_window: collisions and
+/// the exact time integrals of counts and energies per compartment) and
+/// splits it with split_window() (as `gransim reproduce --figure distribu`
 /// does). The record begins when the engine is built or restored, or when
 /// restitution.r changes (the formula depends on r); a window begun before
 /// that is not counted.

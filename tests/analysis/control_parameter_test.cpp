@@ -43,4 +43,29 @@ TEST(ControlParameter, FollowsEachFactorOfEquationR) {
   EXPECT_EQ(gran::control_parameter_R(981, 6, 0.2, 47, 1.0, 90, 0.5, 40), 0.0);
 }
 
+// R at the effective drive: the caption's formula with the amplitude of the
+// triangle whose base moves as fast as this drive's while it moves. The
+// triangle at scale 1 is the caption itself; a scale s divides R by s^2;
+// the sawtooth rises at half the triangle's speed (2 A nu against 4 A nu), so
+// its R is 4 times the triangle's at the same scale; the sine's mean |v| is
+// the triangle's.
+TEST(ControlParameter, EffectiveRUsesTheTriangleEquivalentAmplitude) {
+  gran::SimConfig c;
+  c.box.width = 40.0;
+  c.drive.waveform = gran::Waveform::kTriangle;
+  c.drive.scale = 1.0;
+  const double R = gran::control_parameter_R(c);
+  EXPECT_DOUBLE_EQ(gran::effective_control_parameter_R(c), R);
+  c.drive.scale = 0.5;
+  EXPECT_NEAR(gran::effective_control_parameter_R(c), 4.0 * R, 1e-12 * R);
+  EXPECT_DOUBLE_EQ(gran::control_parameter_R(c), R);  // the caption's R stays the caption's
+  c.drive.waveform = gran::Waveform::kSawtooth;
+  EXPECT_NEAR(gran::triangle_equivalent_amplitude(c.drive), 0.25 * c.drive.amplitude, 1e-15);
+  EXPECT_NEAR(gran::effective_control_parameter_R(c), 16.0 * R, 1e-12 * R);
+  c.drive.waveform = gran::Waveform::kSine;
+  EXPECT_NEAR(gran::effective_control_parameter_R(c), 4.0 * R, 1e-12 * R);
+  c.drive.waveform = gran::Waveform::kNone;
+  EXPECT_TRUE(std::isinf(gran::effective_control_parameter_R(c)));
+}
+
 }  // namespace

@@ -218,6 +218,21 @@ TEST(Scorecard, ProfileStatements) {
   EXPECT_FALSE(s.reference_lower_high_up());  // no reference: not shown
   const ProfileClaims hotter_ref = profile_claims(ref, &full, h);
   EXPECT_FALSE(hotter_ref.reference_lower_high_up());
+  // T rises with height for neither species here: ln T's slopes are -1/20
+  // and -1/3 per cm (exact exponentials, so to round-off).
+  EXPECT_NEAR(c.log_slope[0], -1.0 / 20.0, 1e-9);
+  EXPECT_NEAR(c.log_slope[1], -1.0 / 3.0, 1e-9);
+  EXPECT_NEAR(c.log_slope_error[0], 0.0, 1e-9);
+  // A dropped (NaN) bin is left out of everything, on both sides of a
+  // ratio: a wild value there changes nothing.
+  Profiles holed = full, holed_ref = ref;
+  holed.density[1][30] = holed.temperature[1][30] = std::nan("");
+  holed_ref.temperature[1][30] = 1e9;
+  const ProfileClaims d = profile_claims(holed, &holed_ref, h);
+  EXPECT_TRUE(d.light_hotter_high_up());
+  EXPECT_TRUE(d.reference_lower_high_up());
+  EXPECT_TRUE(std::isfinite(d.temperature_above[1]));
+  EXPECT_TRUE(std::isfinite(d.temperature_ratio_above[1]));
 }
 
 TEST(DistribuAnalysis, SpearmanCorrelation) {
@@ -249,13 +264,13 @@ TEST(DistribuAnalysis, EnergyClaims) {
   const EnergyClaims c = energy_claims(w, m1, m2, r);
   EXPECT_EQ(c.qualifying, 10);
   EXPECT_TRUE(c.light_gains());
-  EXPECT_TRUE(c.gain_grows_as_light_count_falls()) << c.spearman;
+  EXPECT_TRUE(c.gain_grows_as_light_count_falls()) << c.spearman();
   // Equal temperatures: the light grains lose on average (dE_11 < 0, dE_12 < 0).
   for (FullCompartmentSample& s : w) s.T2 = s.T1;
   const EnergyClaims cold = energy_claims(w, m1, m2, r);
   EXPECT_FALSE(cold.light_gains());
   // Too few windows per bin: no claim at all.
-  const EnergyClaims thin = energy_claims(w, m1, m2, r, 100);
+  const EnergyClaims thin = energy_claims(w, m1, m2, r, {}, 100);
   EXPECT_EQ(thin.qualifying, 0);
   EXPECT_FALSE(thin.light_gains());
 }
@@ -267,6 +282,9 @@ TEST(Scorecard, ItemsFailWhenNotRunAndPassOnThePapersBehaviour) {
   ASSERT_EQ(none.size(), 12u);
   EXPECT_EQ(score_total(none), 0);
   for (const ScoreItem& i : none) EXPECT_NE(i.measured.find("not run"), std::string::npos);
+  // Item 9, the calibration's target, is reported, not scored.
+  EXPECT_EQ(scored_items(none), 11);
+  EXPECT_FALSE(none[8].scored);
 
   ScorecardInput in;
   for (unsigned seed = 1; seed <= 4; ++seed) {
@@ -284,6 +302,19 @@ TEST(Scorecard, ItemsFailWhenNotRunAndPassOnThePapersBehaviour) {
   const std::vector<ScoreItem> items = score(in);
   for (int k = 0; k < 6; ++k) EXPECT_TRUE(items[k].pass) << items[k].number << ": " << items[k].measured;
   for (int k = 6; k < 12; ++k) EXPECT_FALSE(items[k].pass);  // no distribu
+  EXPECT_EQ(score_total(items), 6);
+  // Item 2 judges "light first" on panels4-freq-C, where the paper tells it:
+  // heavy grains leading there fail it, whatever panels4-C shows.
+  {
+    ScorecardInput heavy_first = in;
+    for (unsigned seed = 1; seed <= 4; ++seed)
+      heavy_first.panels["panels4-freq-C"][seed - 1] =
+          panel_features(telegraph(20000, 3000, -200, false, seed + 20));
+    const std::vector<ScoreItem> h = score(heavy_first);
+    EXPECT_FALSE(h[1].pass) << h[1].measured;
+    EXPECT_TRUE(h[3].pass) << h[3].measured;  // still broken and switching
+    EXPECT_NE(h[1].measured.find("on panels4-C, not judged"), std::string::npos);
+  }
   // Swap the symmetric and the locked behaviour: items 1, 3 and 6 fail.
   std::swap(in.panels["panels4-A"], in.panels["panels4-D"]);
   std::swap(in.panels["snapshot"], in.panels["panels4-B"]);

@@ -3,7 +3,7 @@
 // mpirun) starts it: bad input before any run, the same bits with --jobs 1
 // and 2 and under mpirun -np 2, resuming after a kill or damage, the
 // refusal of a different sweep in DIR; and gransim reproduce's multi-run
-// figures (ed-phase1, the drive study), whose runs are sweeps too: resumed
+// figures (ed-phase1, the fidelity study), whose runs are sweeps too: resumed
 // and under mpirun they give the same figure files. Every run is 40-150 cycles of the
 // snapshot preset (90 disks, ~10-40 ms each), so the file takes a few
 // seconds. Every comparison is exact: a point is a plain function of its
@@ -276,35 +276,46 @@ TEST(ReproduceSweeps, EdPhaseResumesAndRunsUnderMpirun) {
 #endif
 }
 
-// The drive study on one family, one scale, one seed and one validation seed
-// at its shortest runs (1000 panel cycles, 15000 for distribu): its batches
-// of runs are sweeps in OUT/drive_study_runs. With half of every batch's
+// The fidelity study on one family at its shortest runs (1000 cycles; one
+// calibration seed, one validation seed, one scale of the scan): its batches
+// of runs are sweeps in OUT/fidelity_study_runs. With half of every batch's
 // point files removed (as a kill would leave them unwritten) the same
-// command runs those again and scores the same: drive_study.json equal but
-// for the wall time.
-TEST(ReproduceSweeps, DriveStudyResumesToTheSameScores) {
+// command runs those again and scores the same: fidelity_study.json equal
+// but for the wall time. The seeds the calibration and the scan used are
+// recorded, and none of them is a validation seed.
+TEST(ReproduceSweeps, FidelityStudyResumesToTheSameScores) {
   const std::string args =
-      "--figure drive-study --cycles 1000 --seeds 1:1 --validation-seeds 2:2 --laws elastic "
-      "--waveforms triangle --scales 0.5 --quiet --jobs 2";
-  const fs::path dir = fresh_dir("ds");
+      "--figure fidelity-study --cycles 1000 --seeds 1:1 --calibration-seeds 3:3 "
+      "--validation-seeds 2:2 --laws elastic --waveforms triangle --scales 0.5 --quiet --jobs 2";
+  const fs::path dir = fresh_dir("fs");
   Result r = reproduce(args, dir);
   ASSERT_EQ(r.code, 0) << r.err;
-  json a = json::parse(read_text(dir / "drive_study.json"));
+  json a = json::parse(read_text(dir / "fidelity_study.json"));
   EXPECT_GT(a.at("runs").get<int>(), 15);  // 13 panels, distribu and its reference at least
+  const std::vector<std::uint64_t> fit = a.at("options").at("fit_seeds_used");
+  EXPECT_EQ(fit, (std::vector<std::uint64_t>{1, 3}));  // the scan's and the calibration's
+  for (const json& m : a.at("validation")) EXPECT_EQ(m.at("seeds"), json::array({2}));
   int removed = 0;
-  for (const auto& batch : fs::directory_iterator(dir / "drive_study_runs")) {
+  for (const auto& batch : fs::directory_iterator(dir / "fidelity_study_runs")) {
     const json index = json::parse(read_text(batch.path() / "index.json"));
     for (const json& p : index.at("points"))
       if (p.at("id").get<int>() % 2 == 1) removed += fs::remove(batch.path() / p.at("file").get<std::string>());
   }
   EXPECT_GT(removed, 7);
-  fs::remove(dir / "drive_study.json");
+  fs::remove(dir / "fidelity_study.json");
   r = reproduce(args, dir);
   ASSERT_EQ(r.code, 0) << r.err;
-  json b = json::parse(read_text(dir / "drive_study.json"));
+  json b = json::parse(read_text(dir / "fidelity_study.json"));
   a.erase("wall_seconds");
   b.erase("wall_seconds");
   EXPECT_TRUE(a == b);
+  // A validation seed that the calibration or the scan uses is refused,
+  // naming the seed.
+  r = reproduce("--figure fidelity-study --cycles 1000 --seeds 1:2 --calibration-seeds 5:6 "
+                "--validation-seeds 2:3 --quiet",
+                fresh_dir("fs_overlap"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("seed 2 is also a scan seed"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -83,6 +83,36 @@ TEST(ConfigJson, ErrorMessageSaysWhatIsAllowed) {
   }
 }
 
+// The departures from the text that a preset's drive makes, and the readings
+// that are not departures (A as half or whole stroke, the base's law).
+TEST(ConfigJson, NamesTheDrivesDeparturesFromTheText) {
+  using namespace gran;
+  const nlohmann::json preset = {{"caption", {{"amplitude_printed", 0.4}}}};
+  SimConfig c;
+  c.drive.waveform = Waveform::kTriangle;
+  c.drive.amplitude = 0.4;
+  for (double scale : {1.0, 0.5}) {
+    c.drive.scale = scale;
+    for (BaseLaw law : {BaseLaw::kElastic, BaseLaw::kVelocityDependent}) {
+      c.restitution.base_law = law;
+      EXPECT_TRUE(drive_departures(c, preset).empty()) << scale;
+    }
+  }
+  c.drive.waveform = Waveform::kSawtooth;
+  c.drive.scale = 0.6;
+  c.drive.amplitude = 0.2;
+  const std::vector<std::string> d = drive_departures(c, preset);
+  ASSERT_EQ(d.size(), 3u);
+  EXPECT_NE(d[0].find("asymmetric sawtooth"), std::string::npos) << d[0];
+  EXPECT_NE(d[1].find("0.6, a fitted number"), std::string::npos) << d[1];
+  EXPECT_NE(d[2].find("A = 0.4 sigma, not the caption's 0.8 sigma"), std::string::npos) << d[2];
+  // Without a printed amplitude in the caption there is nothing to depart from.
+  EXPECT_EQ(drive_departures(c, nlohmann::json::object()).size(), 2u);
+  const nlohmann::json drive = drive_json(c);
+  EXPECT_NEAR(drive["R_effective"].get<double>(),
+              drive["R_caption"].get<double>() * 4.0 / (0.6 * 0.6), 1e-9 * drive["R_effective"].get<double>());
+}
+
 }  // namespace
 
 // An unknown key's message lists the parameters one may write there, not the

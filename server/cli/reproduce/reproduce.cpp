@@ -14,7 +14,7 @@
 
 #include "core/util/format.h"
 #include "core/util/parallel.h"
-#include "server/cli/reproduce/drive_study.h"
+#include "server/cli/reproduce/fidelity_study.h"
 #include "server/cli/reproduce/ed_phase.h"
 #include "server/cli/reproduce/reproduce_figures.h"
 #include "server/cli/reproduce/reproduce_report.h"
@@ -55,12 +55,12 @@ std::string run_line(const EdResult& r) {
 std::optional<std::vector<ScoreItem>> scorecard_of(const std::vector<EdResult>& ed) {
   ScorecardInput in;
   std::vector<DistribuRunParts> parts;
-  std::vector<const Profiles*> refs;
+  std::vector<const ProfileRecord*> refs;
   double h = 0.0, m1 = 0.0, m2 = 0.0, r = 0.0;
   for (const EdResult& e : ed) {
     if (!e.spec.variant.empty()) continue;
     if (e.spec.reference) {
-      if (e.error.empty()) refs.push_back(&e.profiles);
+      if (e.error.empty()) refs.push_back(&e.reference_profiles);
       continue;
     }
     if (e.has_distribu) {
@@ -90,7 +90,7 @@ std::vector<std::string> reproduce_all_figures() {
           "mft_solut", "phase1",  "phase2",       "drive-variants", "regime-axis"};
 }
 
-std::vector<std::string> reproduce_extra_figures() { return {"drive-study", "ed-phase1"}; }
+std::vector<std::string> reproduce_extra_figures() { return {"fidelity-study", "ed-phase1"}; }
 
 double default_cycles(const std::string& figure) {
   if (figure == "distribu") return 300000.0;
@@ -148,13 +148,13 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
   // on every rank at once.
   if (mpi_launched()) {
     for (const std::string& f : figures)
-      if (f != "drive-study" && f != "ed-phase1")
+      if (f != "fidelity-study" && f != "ed-phase1")
         throw std::invalid_argument("--figure = " + f + ": under mpirun gransim reproduce runs "
-                                    "drive-study and ed-phase1 (their runs are sweeps); run " +
+                                    "fidelity-study and ed-phase1 (their runs are sweeps); run " +
                                     f + " without mpirun");
     if (!single_panels.empty())
       throw std::invalid_argument("--figure = " + single_panels.front() +
-                                  ": under mpirun allowed drive-study, ed-phase1");
+                                  ": under mpirun allowed fidelity-study, ed-phase1");
   }
   fs::create_directories(opt.out);
   const PresetStore store(opt.presets_dir.empty() ? default_presets_dir() : opt.presets_dir);
@@ -169,45 +169,43 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
     std::fprintf(stderr, "gransim reproduce: [%7.1f s] %s\n", w, s.c_str());
   };
 
-  // The drive study runs first, alone: it uses every job itself.
-  if (wants("drive-study")) {
-    DriveStudyOptions& so = res.study_options;
+  // The fidelity study runs first, alone: it uses every job itself.
+  if (wants("fidelity-study")) {
+    FidelityStudyOptions& so = res.study_options;
     so.out = opt.out;
     so.presets_dir = opt.presets_dir;
     so.jobs = jobs;
     so.progress = opt.progress;
     if (opt.cycles) {
-      so.panel_cycles = *opt.cycles;
-      so.distribu_cycles = 15.0 * *opt.cycles;
+      so.panel_cycles = so.calibration_cycles = *opt.cycles;
+      so.snapshot_cycles = std::max(1000.0, *opt.cycles / 5.0);
+      so.distribu_cycles = 3.0 * *opt.cycles;
     }
-    if (!opt.study_laws.empty() || !opt.study_waveforms.empty()) {
-      for (const std::string& name : opt.study_laws)
-        if (name != "elastic" && name != "velocity_dependent")
-          throw std::invalid_argument("--laws = " + name +
-                                      ": allowed elastic, velocity_dependent");
-      for (const std::string& name : opt.study_waveforms)
-        if (name != "triangle" && name != "sawtooth")
-          throw std::invalid_argument("--waveforms = " + name + ": allowed triangle, sawtooth");
-      std::vector<StudyFamily> kept;
-      for (const StudyFamily& f : so.families) {
-        const bool law = opt.study_laws.empty() ||
-                         std::find(opt.study_laws.begin(), opt.study_laws.end(),
-                                   to_string(f.law)) != opt.study_laws.end();
-        const bool wave = opt.study_waveforms.empty() ||
-                          std::find(opt.study_waveforms.begin(), opt.study_waveforms.end(),
-                                    to_string(f.waveform)) != opt.study_waveforms.end();
-        if (law && wave) kept.push_back(f);
-      }
-      so.families = kept;
+    for (const std::string& name : opt.study_laws)
+      if (name != "elastic" && name != "velocity_dependent")
+        throw std::invalid_argument("--laws = " + name + ": allowed elastic, velocity_dependent");
+    for (const std::string& name : opt.study_waveforms)
+      if (name != "triangle" && name != "sawtooth")
+        throw std::invalid_argument("--waveforms = " + name + ": allowed triangle, sawtooth");
+    std::vector<StudyFamily> kept;
+    for (const StudyFamily& f : so.families) {
+      const bool law = opt.study_laws.empty() ||
+                       std::find(opt.study_laws.begin(), opt.study_laws.end(), to_string(f.law)) !=
+                           opt.study_laws.end();
+      const bool wave = opt.study_waveforms.empty() ||
+                        std::find(opt.study_waveforms.begin(), opt.study_waveforms.end(),
+                                  to_string(f.waveform)) != opt.study_waveforms.end();
+      if (law && wave) kept.push_back(f);
     }
-    if (!opt.study_scales.empty())
-      for (StudyFamily& f : so.families) f.scales = opt.study_scales;
-    if (!opt.seeds.empty()) so.seeds = opt.seeds;
+    so.families = kept;
+    if (opt.study_no_scan) so.scan_scales.clear();
+    if (!opt.study_scales.empty()) so.scan_scales = opt.study_scales;
+    if (!opt.seeds.empty()) so.scan_seeds = opt.seeds;
+    if (!opt.study_calibration_seeds.empty()) so.calibration_seeds = opt.study_calibration_seeds;
     if (!opt.study_validation_seeds.empty()) so.validation_seeds = opt.study_validation_seeds;
-    so.merge = opt.study_merge;
-    res.study = run_drive_study(so);
+    res.study = run_fidelity_study(so);
     if (reproduce_writes_files())
-      res.drawn["drive-study"] = figure_drive_study(*res.study, opt.out);
+      res.drawn["fidelity-study"] = figure_fidelity_study(*res.study, opt.out);
   }
 
   // Specs.

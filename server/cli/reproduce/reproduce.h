@@ -19,8 +19,8 @@
 //   regime-axis    event-driven and mean-field labels (core/analysis/regime.h) on one
 //                  R axis (runs mean-field points at the event-driven R's)
 // and, not in --all (long):
-//   drive-study    the scorecard over base laws and drive scales
-//                  (server/cli/reproduce/drive_study.h)
+//   fidelity-study the drive calibrated on the paper's numbers and validated
+//                  on its claims (server/cli/reproduce/fidelity_study.h)
 //   ed-phase1      the event-driven regime map, m2/m1 against R, beside the
 //                  mean-field phase1 (server/cli/reproduce/ed_phase.h)
 //
@@ -66,17 +66,21 @@ struct ReproduceOptions {
   /// keeps the plain file stem); empty: the presets' seed. The drive study
   /// and ed-phase1 use them as their seeds.
   std::vector<std::uint64_t> seeds;
-  // drive-study only (empty: the study's defaults, server/cli/reproduce/drive_study.h)
-  std::vector<double> study_scales;
+  // fidelity-study only (empty: the study's defaults,
+  // server/cli/reproduce/fidelity_study.h); --seeds are its scan seeds.
+  std::vector<double> study_scales;          ///< the scan's scales
+  bool study_no_scan = false;                ///< --scales none
   std::vector<std::string> study_laws;       ///< restitution.base_law names
   std::vector<std::string> study_waveforms;  ///< drive.waveform names
-  std::filesystem::path study_merge;         ///< an earlier drive_study.json to join the choice
+  std::vector<std::uint64_t> study_calibration_seeds;
   std::vector<std::uint64_t> study_validation_seeds;
+  /// ed-phase1: an earlier ed_phase1.json, redrawn instead of run.
+  std::filesystem::path study_merge;
 };
 
 /// The figure names of --all, in report order.
 std::vector<std::string> reproduce_all_figures();
-/// Figures accepted by --figure but not run by --all (long: drive-study,
+/// Figures accepted by --figure but not run by --all (long: fidelity-study,
 /// ed-phase1).
 std::vector<std::string> reproduce_extra_figures();
 

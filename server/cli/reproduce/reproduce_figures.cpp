@@ -243,10 +243,15 @@ FigureOut figure_velocities(const EdResult& r, const fs::path& dir) {
 }
 
 FigureOut figure_profiles(const EdResult& r, const EdResult* ref, const fs::path& dir) {
-  if (!r.has_distribu || r.distribu.full_profiles.z.empty()) return {"", "no full-compartment profiles"};
-  const Profiles& p = r.distribu.full_profiles;
+  if (!r.has_distribu || r.distribu.full_profiles.mean.z.empty())
+    return {"", "no full-compartment profiles"};
+  const ProfileEstimate& e = r.distribu.full_profiles;
+  const ProfileEstimate reference =
+      ref != nullptr ? ref->reference_profiles.estimate() : ProfileEstimate{};
   Figure f;
-  f.title = "figprofili: the full compartment (solid) and the single-compartment reference (dashed)";
+  f.title = "figprofili: the full compartment (points, +- 1 s.e. over " + std::to_string(e.blocks) +
+            " time blocks) and the single-compartment reference (dashed); bins with fewer than " +
+            significant(e.min_passages) + " passages dropped";
   f.cols = 2;
   f.width = 1400;
   f.height = 560;
@@ -262,24 +267,33 @@ FigureOut figure_profiles(const EdResult& r, const EdResult* ref, const fs::path
   T.logy = true;
   const char* sp[2] = {"light", "heavy"};
   const char* col[2] = {kLightColour, kHeavyColour};
-  auto positive = [](const std::vector<double>& z, const std::vector<double>& y, std::vector<double>& xo,
-                     std::vector<double>& yo) {
+  // The kept bins (finite and > 0, for the log axis), with their errors.
+  auto kept = [](const std::vector<double>& z, const std::vector<double>& y,
+                 const std::vector<double>* err, const std::string& title, const char* colour) {
+    PlotSeries s;
+    s.title = title;
+    s.color = colour;
+    s.style = err ? PlotStyle::kErrorBars : PlotStyle::kLines;
     for (std::size_t b = 0; b < z.size(); ++b) {
-      if (y[b] > 0.0) xo.push_back(z[b]), yo.push_back(y[b]);
+      if (!(std::isfinite(y[b]) && y[b] > 0.0)) continue;
+      s.x.push_back(z[b]);
+      s.y.push_back(y[b]);
+      if (err) s.yerr.push_back(std::isfinite((*err)[b]) ? (*err)[b] : 0.0);
     }
+    return s;
   };
   for (int mu = 0; mu < 2; ++mu) {
-    std::vector<double> x, y, xt, yt;
-    positive(p.z, p.density[mu], x, y);
-    positive(p.z, p.temperature[mu], xt, yt);
-    n.series.push_back(line(std::string(sp[mu]), x, y, col[mu]));
-    T.series.push_back(line(std::string(sp[mu]), xt, yt, col[mu]));
-    if (ref != nullptr && ref->profiles.z.size() == p.z.size() && ref->profiles.density.size() > 1) {
-      std::vector<double> rx, ry, rxt, ryt;
-      positive(ref->profiles.z, ref->profiles.density[mu], rx, ry);
-      positive(ref->profiles.z, ref->profiles.temperature[mu], rxt, ryt);
-      n.series.push_back(line(std::string(sp[mu]) + ", reference", rx, ry, col[mu], 2));
-      T.series.push_back(line(std::string(sp[mu]) + ", reference", rxt, ryt, col[mu], 2));
+    n.series.push_back(kept(e.mean.z, e.mean.density[mu], &e.density_error[mu], sp[mu], col[mu]));
+    T.series.push_back(
+        kept(e.mean.z, e.mean.temperature[mu], &e.temperature_error[mu], sp[mu], col[mu]));
+    if (reference.mean.z.size() == e.mean.z.size() && reference.mean.density.size() > 1) {
+      PlotSeries rn = kept(reference.mean.z, reference.mean.density[mu], nullptr,
+                           std::string(sp[mu]) + ", reference", col[mu]);
+      PlotSeries rt = kept(reference.mean.z, reference.mean.temperature[mu], nullptr,
+                           std::string(sp[mu]) + ", reference", col[mu]);
+      rn.dash = rt.dash = 2;
+      n.series.push_back(rn);
+      T.series.push_back(rt);
     }
   }
   const std::string barrier = "set arrow from " + significant(h, 6) +
@@ -287,7 +301,7 @@ FigureOut figure_profiles(const EdResult& r, const EdResult* ref, const fs::path
                               ", graph 1 nohead dt 3 lc rgb '#777777'";
   n.commands.push_back(barrier);
   T.commands.push_back(barrier);
-  n.xrange = T.xrange = std::make_pair(std::min(0.0, p.z.front()), p.z.back());
+  n.xrange = T.xrange = std::make_pair(std::min(0.0, e.mean.z.front()), e.mean.z.back());
   n.commands.push_back("set label 'barrier top' at " + significant(h, 6) + ", graph 0.95 offset 0.5,0");
   f.panels.push_back(n);
   f.panels.push_back(T);
@@ -303,28 +317,27 @@ FigureOut figure_energy(const EdResult& r, const fs::path& dir) {
   f.width = 1400;
   f.height = 540;
   PlotPanel a, b;
-  a.title = "eq. f21 as printed";
+  a.title = "eq. f21, mu = reduced mass, like pairs per participant (the default)";
   a.xlabel = "N~ (light grains in the full compartment)";
-  a.ylabel = "Delta K (cm^2/s^2)";
-  b.title = "per-collision derivation (core/analysis/krouskop_talbot.h)";
+  a.ylabel = "Delta K (erg)";
+  b.title = "eq. f21 read literally: mu = mass fraction, M per collision";
   b.xlabel = a.xlabel;
-  b.ylabel = "Delta K_1 (erg)";
-  std::vector<double> n, k1, k2, nb, kb;
-  for (std::size_t i = 0; i < e.bins.size(); ++i) {
-    const KTBin& bin = e.bins[i];
+  b.ylabel = "Delta K (cm^2/s^2)";
+  const KTReading literal{KTMu::kMassFraction, KTCount::kPerCollision};
+  std::vector<double> n, k1, k2, l1, l2;
+  for (const KTBin& bin : e.bins) {
     if (bin.samples < 10 || bin.light <= 0) continue;  // the claims' bins
     n.push_back(bin.light);
-    k1.push_back(bin.balance.dK1);
-    k2.push_back(bin.balance.dK2);
-    if (std::isfinite(e.dK1_per_collision[i])) {
-      nb.push_back(bin.light);
-      kb.push_back(e.dK1_per_collision[i]);
-    }
+    k1.push_back(bin.balance().dK1);
+    k2.push_back(bin.balance().dK2);
+    l1.push_back(bin.balance(literal).dK1);
+    l2.push_back(bin.balance(literal).dK2);
   }
   a.series.push_back(points("Delta K_1 (light)", n, k1, kLightColour, 6));
   a.series.push_back(points("Delta K_2 (heavy)", n, k2, kHeavyColour, 4));
   a.commands.push_back("set xzeroaxis lt -1");
-  b.series.push_back(points("Delta K_1 (light)", nb, kb, kLightColour, 6));
+  b.series.push_back(points("Delta K_1 (light)", n, l1, kLightColour, 6));
+  b.series.push_back(points("Delta K_2 (heavy)", n, l2, kHeavyColour, 4));
   b.commands.push_back("set xzeroaxis lt -1");
   f.panels.push_back(a);
   f.panels.push_back(b);
@@ -398,47 +411,66 @@ FigureOut figure_phase(const PhaseResult& ph, const fs::path& dir) {
   return draw(f, dir, "fig_" + ph.name);
 }
 
-FigureOut figure_drive_study(const DriveStudyResult& study, const fs::path& dir) {
+FigureOut figure_fidelity_study(const FidelityStudyResult& study, const fs::path& dir) {
   Figure f;
-  f.width = 1100;
+  f.cols = 2;
+  f.width = 1500;
   f.height = 650;
-  PlotPanel p;
-  p.title = "The drive study: scorecard (12 items) against drive.scale";
-  p.xlabel = "drive.scale (the base's half stroke / the printed A)";
-  p.ylabel = "items passed";
-  p.logx = true;
-  p.yrange = std::make_pair(0.0, 12.5);
   const char* colours[4] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
-  int k = 0;
-  for (Waveform wave : {Waveform::kTriangle, Waveform::kSawtooth}) {
-    for (BaseLaw law : {BaseLaw::kElastic, BaseLaw::kVelocityDependent}) {
-      for (bool erratum : {false, true}) {
-        std::vector<double> x, y;
-        for (const DriveCandidate& c : study.scan) {
-          if (c.law != law || c.waveform != wave || c.distribu_erratum != erratum) continue;
-          x.push_back(c.scale);
-          y.push_back(c.score);
-        }
-        if (!x.empty()) {
-          PlotSeries s = line(std::string(to_string(wave)) + ", " + to_string(law) +
-                                  " base, distribu A = " + (erratum ? "0.4 sigma" : "0.8 sigma"),
-                              x, y, colours[k % 4], erratum ? 2 : 0);
-          s.style = PlotStyle::kLinesPoints;
-          s.point = erratum ? 6 : 7;
-          p.series.push_back(s);
-        }
+  PlotPanel c;
+  c.title = "Calibration: figpdv's four v_x^rms, sum of squared log ratios (distribu at 0.8 sigma)";
+  c.xlabel = "distribu's drive.scale d";
+  c.ylabel = "sum_k ln^2(v_k / v_k paper)";
+  c.logx = true;
+  c.logy = true;
+  for (std::size_t k = 0; k < study.calibrations.size(); ++k) {
+    const FamilyCalibration& cal = study.calibrations[k];
+    std::vector<double> x, y;
+    for (const CalibrationPoint& p : cal.points) {
+      const double j = calibration_cost(p, {38.29, 22.12, 59.44, 32.40});
+      if (std::isfinite(j) && j > 0.0) x.push_back(p.scale), y.push_back(j);
+    }
+    PlotSeries s = line(family_name(cal.family), x, y, colours[k % 4]);
+    s.style = PlotStyle::kLinesPoints;
+    c.series.push_back(s);
+    if (std::isfinite(cal.cost) && cal.cost > 0.0)
+      c.series.push_back(points("", {cal.fit.scale}, {cal.cost}, colours[k % 4], 3));
+  }
+  c.commands.push_back("set format x '%g'");
+  f.panels.push_back(c);
+  PlotPanel p;
+  p.title = "Sensitivity: scorecard against drive.scale (scan seeds; the calibrated scale marked)";
+  p.xlabel = "drive.scale (the base's half stroke / the printed A)";
+  p.ylabel = "scored items passed";
+  p.logx = true;
+  p.yrange = std::make_pair(0.0, 11.5);
+  for (std::size_t k = 0; k < study.calibrations.size(); ++k) {
+    const StudyFamily& fam = study.calibrations[k].family;
+    for (bool conjecture : {false, true}) {
+      std::vector<double> x, y;
+      for (const ScoredModel& m : study.scan) {
+        if (family_name(m.model.family) != family_name(fam) ||
+            m.model.distribu_conjecture != conjecture)
+          continue;
+        x.push_back(m.model.scale);
+        y.push_back(m.score);
       }
-      ++k;
+      if (x.empty()) continue;
+      PlotSeries s = line(family_name(fam) + ", distribu " + (conjecture ? "0.4" : "0.8") + " sigma",
+                          x, y, colours[k % 4], conjecture ? 2 : 0);
+      s.style = PlotStyle::kLinesPoints;
+      s.point = conjecture ? 6 : 7;
+      p.series.push_back(s);
     }
   }
-  if (study.winner >= 0) {
-    const DriveCandidate& w = study.candidates[study.winner];
-    p.series.push_back(points("chosen: " + w.name, {w.scale}, {double(w.score)}, "#000000", 3));
+  for (const ScoredModel& m : study.validation) {
+    if (m.model.null_baseline) continue;
+    p.series.push_back(points("", {m.model.scale}, {double(m.score)}, "#000000", 3));
   }
   p.commands.push_back("set format x '%g'");
   p.key = "top right";
   f.panels.push_back(p);
-  return draw(f, dir, "fig_drive_study");
+  return draw(f, dir, "fig_fidelity_study");
 }
 
 }  // namespace gran

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/meanfield/phase_diagram.h"
-#include "server/cli/reproduce/drive_study.h"
+#include "server/cli/reproduce/fidelity_study.h"
 #include "server/cli/reproduce/plots.h"
 #include "server/cli/reproduce/reproduce_runs.h"
 
@@ -51,8 +51,8 @@ FigureOut figure_velocities(const EdResult& run, const std::filesystem::path& di
 FigureOut figure_profiles(const EdResult& run, const EdResult* reference,
                           const std::filesystem::path& dir);
 
-/// figdeltaE: dK1 and dK2 against N~ (eq. f21 as printed), and dK1 in the
-/// per-collision derivation.
+/// figdeltaE: dK1 and dK2 against N~, eq. f21 with the reduced mass (the
+/// default) and read literally.
 FigureOut figure_energy(const EdResult& run, const std::filesystem::path& dir);
 
 /// mft_solut: n of each species in the left compartment against t/tau_s.
@@ -62,8 +62,8 @@ FigureOut figure_mean_field(const std::vector<const MfResult*>& runs,
 /// phase1 / phase2: the grid's regimes and the transition points.
 FigureOut figure_phase(const PhaseResult& phase, const std::filesystem::path& dir);
 
-/// The drive study: score against drive.scale per base law and distribu
-/// reading.
-FigureOut figure_drive_study(const DriveStudyResult& study, const std::filesystem::path& dir);
+/// The fidelity study: the calibration's cost against distribu's scale per
+/// family, and the scan's score against drive.scale per model.
+FigureOut figure_fidelity_study(const FidelityStudyResult& study, const std::filesystem::path& dir);
 
 }  // namespace gran

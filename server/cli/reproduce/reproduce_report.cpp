@@ -149,10 +149,12 @@ void distribu_section(std::ostringstream& md, const ReproductionResults& res, co
   velocity_row(md, "empty, light", "v_rms 59.44 cm/s; A 0.8, beta 1.1, lambda 1.35", v.side[kEmpty][0]);
   velocity_row(md, "empty, heavy", "v_rms 32.40 cm/s; A 1.03, beta 1.6, lambda 0.98", v.side[kEmpty][1]);
   const EdResult* ref = find_run(res, "distribu_reference");
-  if (!d.full_profiles.z.empty()) {
+  const ProfileEstimate reference =
+      ref ? ref->reference_profiles.estimate() : ProfileEstimate{};
+  if (!d.full_profiles.mean.z.empty()) {
     try {
       const ProfileClaims c = profile_claims(
-          d.full_profiles, ref && !ref->profiles.z.empty() ? &ref->profiles : nullptr,
+          d.full_profiles.mean, reference.mean.z.empty() ? nullptr : &reference.mean,
           r.config.barrier.height);
       auto yn = [](bool b) { return std::string(b ? "yes" : "no"); };
       md << "| T2 > T1 near the base (z < h/2, density-weighted) | yes | "
@@ -161,8 +163,15 @@ void distribu_section(std::ostringstream& md, const ReproductionResults& res, co
       md << "| light hotter high up (z > h) | yes | " << yn(c.light_hotter_high_up()) << " ("
          << significant(c.temperature_above[0]) << " vs " << significant(c.temperature_above[1])
          << " erg; first bin with T1 > T2 at z = " << significant(c.temperature_crossover_z)
-         << " cm; decay lengths " << significant(c.decay_length[0]) << " / " << significant(c.decay_length[1])
          << " cm) |\n";
+      auto slope = [&](int mu) {
+        return significant(c.log_slope[mu], 2) + " +- " + significant(c.log_slope_error[mu], 1) +
+               " per cm (" + (c.log_slope[mu] < 0.0 ? "decays" : "rises") + ")";
+      };
+      md << "| T(z) above h | light: slower exponential decay than heavy | d ln T/dz light "
+         << slope(0) << ", heavy " << slope(1) << "; " << d.full_profiles.dropped
+         << " species-bins with fewer than " << significant(d.full_profiles.min_passages)
+         << " passages dropped |\n";
       md << "| density peak of light above heavy | yes | " << yn(c.light_peak_above_heavy())
          << " (light at z = " << significant(c.density_peak_z[0]) << " cm, heavy at "
          << significant(c.density_peak_z[1]) << " cm) |\n";
@@ -179,10 +188,14 @@ void distribu_section(std::ostringstream& md, const ReproductionResults& res, co
     }
   }
   const EnergyClaims& e = d.energy;
-  md << "| dK1 > 0 (light gain), larger at small N~ | yes | dK1 > 0 in " << e.positive << " of "
-     << e.qualifying << " N~ bins with at least 10 windows (eq. f21 as printed; "
-     << e.positive_per_collision << " in the per-collision derivation), rank correlation with N~ "
-     << significant(e.spearman, 2) << " |\n\n";
+  const KTReading literal{KTMu::kMassFraction, KTCount::kPerCollision};
+  md << "| dK1 > 0 (light gain), larger at small N~ | yes | dK1 > 0 in " << e.positive() << " of "
+     << e.qualifying << " N~ bins with at least 10 windows, rank correlation with N~ "
+     << significant(e.spearman(), 2)
+     << " (eq. f21 with the reduced mass, like pairs per participant); read literally "
+        "(mass fraction, per collision): "
+     << e.positive(literal) << " of " << e.qualifying << ", " << significant(e.spearman(literal), 2)
+     << " |\n\n";
 }
 
 }  // namespace
@@ -215,10 +228,12 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
     md << "## Scorecard at this drive\n\n"
        << "The twelve items of `core/analysis/scorecard.h` (docs/reproduction.md) on these runs"
        << (seeds.empty() ? " (one seed per panel, the presets')" : " (seeds " + seeds + ")")
-       << ": " << score_total(*res.scorecard) << " of 12.\n\n"
+       << ": " << score_total(*res.scorecard) << " of the " << scored_items(*res.scorecard)
+       << " scored (item 9 is the calibration's target).\n\n"
        << "| item | claim | passes | measured |\n| --- | --- | --- | --- |\n";
     for (const ScoreItem& i : *res.scorecard)
-      md << "| " << i.number << " | " << i.claim << " | " << (i.pass ? "yes" : "**no**") << " | "
+      md << "| " << i.number << " | " << i.claim << " | "
+         << (!i.scored ? (i.pass ? "yes (not scored)" : "no (not scored)") : i.pass ? "yes" : "**no**") << " | "
          << i.measured << " |\n";
     md << "\n";
   }
@@ -253,9 +268,10 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
     if (f == "distribu") {
       if (const EdResult* r = find_run(res, "distribu")) distribu_section(md, res, *r);
     }
-    if (f == "drive-study" && res.study) {
-      figure_line(md, res, "drive-study", "the drive study: score against drive.scale");
-      md << drive_study_markdown(*res.study, res.study_options) << "\n";
+    if (f == "fidelity-study" && res.study) {
+      figure_line(md, res, "fidelity-study",
+                  "the fidelity study: calibration cost and the scan's score against drive.scale");
+      md << fidelity_study_markdown(*res.study, res.study_options) << "\n";
     }
     if (f == "ed-phase1" && res.ed_phase) {
       md << ed_phase_markdown(*res.ed_phase);

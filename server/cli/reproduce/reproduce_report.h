@@ -1,7 +1,7 @@
 // gransim reproduce's report: DIR/report.md from the typed results of the
 // runners (server/cli/reproduce/reproduce_runs.h), the figures drawn of them
 // (server/cli/reproduce/reproduce_figures.h), the scorecard at the presets' drive
-// (core/analysis/scorecard.h) and the drive study (server/cli/reproduce/drive_study.h).
+// (core/analysis/scorecard.h) and the fidelity study (server/cli/reproduce/fidelity_study.h).
 #pragma once
 
 #include <map>
@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "core/analysis/scorecard.h"
-#include "server/cli/reproduce/drive_study.h"
 #include "server/cli/reproduce/ed_phase.h"
 #include "server/cli/reproduce/reproduce.h"
 #include "server/cli/reproduce/reproduce_figures.h"
@@ -27,8 +26,8 @@ struct ReproductionResults {
   std::vector<MfResult> mf;
   std::vector<PhaseResult> phases;
   std::vector<MfResult> axis_mf;  ///< regime-axis: mean-field points at the ED R's
-  std::optional<DriveStudyResult> study;
-  DriveStudyOptions study_options;
+  std::optional<FidelityStudyResult> study;
+  FidelityStudyOptions study_options;
   std::optional<EdPhaseResult> ed_phase;
   /// The scorecard on the paper panels at the presets' drive (when every
   /// panel it judges was run), and the seeds it pooled.

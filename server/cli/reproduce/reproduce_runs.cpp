@@ -224,25 +224,55 @@ DistribuResult measure_distribu(const EdResult& r, const FullEmptyRecord& record
       }
     repro_write_csv(dir / (stem + "_vx.csv"), "side_empty,species,u,density,error,v_rms", rows);
   }
-  d.full_profiles = record.full_profiles();
+  d.full_profiles = record.full.estimate();
   d.energy = energy_claims(record.windows, r.config.species[0].mass, r.config.species[1].mass,
                            r.config.restitution.r);
   {
-    std::vector<std::vector<double>> rows;
-    for (std::size_t k = 0; k < d.energy.bins.size(); ++k) {
-      const KTBin& b = d.energy.bins[k];
-      rows.push_back({double(b.light), double(b.samples), b.duration, b.T1, b.T2, b.M11, b.M12,
-                      b.M22, b.balance.dK1, b.balance.dK2, d.energy.dK1_per_collision[k]});
+    // dK1, dK2 in each reading (core/analysis/krouskop_talbot.h), the default first.
+    std::string header = "N_light_full,windows,seconds,T1,T2,M11_per_s,M12_per_s,M22_per_s";
+    for (const KTReading& k : kKTReadings) {
+      std::string name = to_string(k);
+      std::replace(name.begin(), name.end(), '/', '_');
+      header += ",dK1_" + name + ",dK2_" + name;
     }
-    repro_write_csv(dir / (stem + "_dK.csv"),
-                    "N_light_full,windows,seconds,T1,T2,M11_per_s,M12_per_s,M22_per_s,dK1_printed,"
-                    "dK2_printed,dK1_per_collision_erg",
-                    rows);
+    std::vector<std::vector<double>> rows;
+    for (const KTBin& b : d.energy.bins) {
+      std::vector<double> row{double(b.light), double(b.samples), b.duration, b.T1, b.T2,
+                              b.M11, b.M12, b.M22};
+      for (const KTReading& k : kKTReadings) {
+        row.push_back(b.balance(k).dK1);
+        row.push_back(b.balance(k).dK2);
+      }
+      rows.push_back(row);
+    }
+    repro_write_csv(dir / (stem + "_dK.csv"), header, rows);
   }
   d.windows_full = record.windows_full;
   d.windows_split = record.windows_split;
   d.record = record;
   return d;
+}
+
+// A ProfileEstimate: z, density, temperature, their errors and passages
+// (NaN, a dropped bin, as null).
+ojson profile_estimate_json(const ProfileEstimate& e) {
+  auto rows = [](const std::vector<std::vector<double>>& v) {
+    ojson a = ojson::array();
+    for (const std::vector<double>& row : v) {
+      ojson r = ojson::array();
+      for (double x : row) r.push_back(json_number<ojson>(x));
+      a.push_back(r);
+    }
+    return a;
+  };
+  return {{"z", e.mean.z},
+          {"density", rows(e.mean.density)},
+          {"density_error", rows(e.density_error)},
+          {"temperature", rows(e.mean.temperature)},
+          {"temperature_error", rows(e.temperature_error)},
+          {"passages", rows(e.passages)},
+          {"blocks", e.blocks},
+          {"min_passages", e.min_passages}};
 }
 
 ojson distribu_json(const DistribuResult& d) {
@@ -255,14 +285,7 @@ ojson distribu_json(const DistribuResult& d) {
       v[std::string(side[s]) + "_" + sp[mu]] = velocity_json(d.velocities.side[s][mu]);
   v["full_both"] = velocity_json(d.velocities.full_both);
   ojson dk = ojson::array();
-  for (std::size_t k = 0; k < d.energy.bins.size(); ++k) {
-    const KTBin& b = d.energy.bins[k];
-    dk.push_back({{"N_light_full", b.light},
-                  {"windows", b.samples},
-                  {"dK1", json_number<ojson>(b.balance.dK1)},
-                  {"dK2", json_number<ojson>(b.balance.dK2)},
-                  {"dK1_per_collision_erg", json_number<ojson>(d.energy.dK1_per_collision[k])}});
-  }
+  for (const KTBin& b : d.energy.bins) dk.push_back(ojson::parse(kt_bin_json(b, {}).dump()));
   return {{"com_x",
            {{"peak_left", d.com_shape.peak_left},
             {"peak_right", d.com_shape.peak_right},
@@ -284,10 +307,7 @@ ojson distribu_json(const DistribuResult& d) {
                                  {"mean_log_ratio_low_f", json_number<ojson>(d.spectrum.mean_log_ratio_low_f)}}
                          : ojson{{"error", d.spectrum.why}}},
           {"velocity", v},
-          {"profiles_full",
-           {{"z", d.full_profiles.z},
-            {"density", d.full_profiles.density},
-            {"temperature", d.full_profiles.temperature}}},
+          {"profiles_full", profile_estimate_json(d.full_profiles)},
           {"dK", dk},
           {"windows_full", d.windows_full},
           {"windows_split", d.windows_split}};
@@ -329,6 +349,7 @@ EdResult run_ed(const EdSpec& spec, const PresetStore& store, const ReproduceOpt
     ro.cycles = spec.cycles;
     ro.window_cycles = spec.distribu ? opt.window_cycles : std::max(1.0, spec.cycles / 200.0);
     ro.full_empty = spec.distribu;
+    ro.box_profiles = spec.reference;
     ro.discard_cycles = spec.distribu ? std::min(1000.0, 0.05 * spec.cycles) : 0.0;
     int png_done = 0;
     ro.on_window = [&](const Simulation& sim) {
@@ -394,7 +415,7 @@ EdResult run_ed(const EdSpec& spec, const PresetStore& store, const ReproduceOpt
       r.distribu = measure_distribu(r, run.full_empty, obs, opt.out);
       r.has_distribu = true;
     }
-    r.profiles = obs.profiles;
+    r.reference_profiles = std::move(run.box_profiles);
   } catch (const std::exception& e) {
     if (r.error.empty()) r.error = e.what();
   }
@@ -430,11 +451,7 @@ EdResult run_ed(const EdSpec& spec, const PresetStore& store, const ReproduceOpt
     j["regime"] = {{"label", nullptr}, {"error", r.regime_error}};
   }
   if (r.has_distribu) j["analyses"] = distribu_json(r.distribu);
-  if (spec.reference) {
-    j["profiles"] = {{"z", r.profiles.z},
-                     {"density", r.profiles.density},
-                     {"temperature", r.profiles.temperature}};
-  }
+  if (spec.reference) j["profiles"] = profile_estimate_json(r.reference_profiles.estimate());
   try {
     repro_write_text(opt.out / (spec.stem + ".json"), j.dump(1) + "\n");
   } catch (const std::exception& e) {

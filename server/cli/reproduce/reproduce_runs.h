@@ -61,7 +61,7 @@ struct DistribuResult {
   bool com_ok = false;
   CentreOfMassShape com_shape;
   VelocityMeasures velocities;
-  Profiles full_profiles;
+  ProfileEstimate full_profiles;
   EnergyClaims energy;
   int windows_full = 0, windows_split = 0;
 };
@@ -90,7 +90,7 @@ struct EdResult {
   double light_moves = kReproNaN, heavy_moves = kReproNaN;
   bool has_distribu = false;
   DistribuResult distribu;
-  Profiles profiles;  ///< whole-box profiles (used for the reference)
+  ProfileRecord reference_profiles;  ///< the reference: its one compartment, window by window
 };
 
 /// Runs spec and writes STEM_series.csv, STEM.json, STEM.png (and
