@@ -17,6 +17,7 @@ add_library(gran_cli STATIC
   reproduce/reproduce_report.cpp
   reproduce/ed_phase.cpp
   reproduce/fidelity_study.cpp
+  reproduce/reproduce_claims.cpp
   reproduce/plots.cpp
   reproduce/reproduce_sweep.cpp
 )

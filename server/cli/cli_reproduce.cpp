@@ -64,6 +64,9 @@ std::string usage() {
          "                 and --base-law, which still apply)\n"
          "--phase-grid     phase1/phase2 grid (default 20,20)\n"
          "--window W       distribu: cycles per full/empty window (default 20)\n"
+         "--write-claims   write each preset's claims (\"reproduces\") from the scorecard\n"
+         "                 into its file, with this command, the commit and the seeds, and\n"
+         "                 DIR/claims.json (needs --all)\n"
          "fidelity-study only:\n"
          "--scales a,b,... the scan's drive scales (default 0.21 to 1; 'none': no scan)\n"
          "--laws L,...     base laws: elastic, velocity_dependent (default both)\n"
@@ -91,6 +94,8 @@ int positive_int(const std::string& flag, const std::string& text) {
 
 int reproduce_main(const std::vector<std::string>& args) {
   ReproduceOptions o;
+  o.command_line = "gransim reproduce";
+  for (const std::string& a : args) o.command_line += " " + a;
   bool all = false;
   for (std::size_t k = 0; k < args.size(); ++k) {
     const std::string& a = args[k];
@@ -150,6 +155,8 @@ int reproduce_main(const std::vector<std::string>& args) {
       o.window_cycles = positive(a, value());
     } else if (a == "--out") {
       o.out = value();
+    } else if (a == "--write-claims") {
+      o.write_claims = true;
     } else if (a == "--quiet") {
       o.progress = false;
     } else {

@@ -15,12 +15,14 @@
 #include "core/util/format.h"
 #include "core/util/parallel.h"
 #include "server/cli/reproduce/fidelity_study.h"
+#include "server/cli/reproduce/reproduce_claims.h"
 #include "server/cli/reproduce/ed_phase.h"
 #include "server/cli/reproduce/reproduce_figures.h"
 #include "server/cli/reproduce/reproduce_report.h"
 #include "server/cli/reproduce/reproduce_runs.h"
 #include "server/cli/reproduce/reproduce_sweep.h"
 #include "server/cli/sweep_mpi.h"
+#include "server/io/config_json.h"
 
 namespace gran {
 
@@ -50,9 +52,9 @@ std::string run_line(const EdResult& r) {
          significant(static_cast<double>(r.events), 3) + " events, " + significant(r.wall, 3) + " s";
 }
 
-// The scorecard on the paper panels of this reproduction (every seed run),
-// when every panel it judges is there.
-std::optional<std::vector<ScoreItem>> scorecard_of(const std::vector<EdResult>& ed) {
+// The scorecard's input from the paper panels of this reproduction (every
+// seed run), when every panel it judges and distribu are there.
+std::optional<ScorecardInput> scorecard_input_of(const std::vector<EdResult>& ed) {
   ScorecardInput in;
   std::vector<DistribuRunParts> parts;
   std::vector<const ProfileRecord*> refs;
@@ -74,13 +76,10 @@ std::optional<std::vector<ScoreItem>> scorecard_of(const std::vector<EdResult>& 
     if (e.features_ok) in.panels[e.spec.preset].push_back(e.features);
   }
   pool_distribu(in, parts, refs, h, m1, m2, r);
-  for (const char* p : {"panels4-A", "panels4-B", "panels4-C", "panels4-D", "panels4-freq-A",
-                        "panels4-freq-B", "panels4-freq-C", "panels4-freq-D", "panels4dp-A",
-                        "panels4dp-B", "panels4dp-C", "panels4dp-D", "snapshot"}) {
-    if (!in.panels.count(p)) return std::nullopt;
-  }
+  for (const PanelClaim& c : panel_claims())
+    if (!in.panels.count(c.preset)) return std::nullopt;
   if (!in.has_distribu) return std::nullopt;
-  return score(in);
+  return in;
 }
 
 }  // namespace
@@ -425,7 +424,26 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
   }
   for (const PhaseResult& p : res.phases) res.drawn[p.name] = figure_phase(p, opt.out);
 
-  res.scorecard = scorecard_of(res.ed);
+  const std::optional<ScorecardInput> card = scorecard_input_of(res.ed);
+  if (card) res.scorecard = score(*card);
+  if (opt.write_claims) {
+    if (!card) {
+      throw std::invalid_argument("--write-claims: the scorecard needs every paper panel and "
+                                  "distribu; run --all");
+    }
+    ClaimsSource source;
+    source.command = opt.command_line;
+    const fs::path presets = opt.presets_dir.empty() ? default_presets_dir() : opt.presets_dir;
+    source.commit = source_commit(presets);
+    source.seeds = opt.seeds;
+    for (const EdResult& r : res.ed) {
+      if (r.spec.variant.empty() && !r.spec.reference && r.error.empty())
+        source.drives[r.spec.preset] = drive_json(r.config);
+    }
+    std::map<std::string, nlohmann::ordered_json> claims = preset_claims(*card, *res.scorecard);
+    add_mean_field_claims(claims, res.mf, res.phases);
+    write_claims(claims, source, presets, opt.out);
+  }
 
   ReproduceSummary& sum = res.summary;
   for (const EdResult& r : res.ed) {

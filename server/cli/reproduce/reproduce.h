@@ -66,6 +66,12 @@ struct ReproduceOptions {
   /// keeps the plain file stem); empty: the presets' seed. The drive study
   /// and ed-phase1 use them as their seeds.
   std::vector<std::uint64_t> seeds;
+  /// Write each judged preset's claims ("reproduces") from the scorecard
+  /// into its file in presets_dir (or the default), and DIR/claims.json
+  /// (server/cli/reproduce/reproduce_claims.h). Needs every panel and distribu.
+  bool write_claims = false;
+  /// The command line, as the claims' measured_by records it.
+  std::string command_line;
   // fidelity-study only (empty: the study's defaults,
   // server/cli/reproduce/fidelity_study.h); --seeds are its scan seeds.
   std::vector<double> study_scales;          ///< the scan's scales

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/util/format.h"
+#include "server/cli/reproduce/reproduce_claims.h"
 
 namespace gran {
 
@@ -281,10 +282,6 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
       md << "## mft_solut (mean field, m2/m1 = 8, N1/N2 = 70/20)\n\n";
       figure_line(md, res, "mft_solut", "mft_solut");
       md << "| panel | R_MF | paper | measured | verdict |\n| --- | --- | --- | --- | --- |\n";
-      const std::map<std::string, std::string> want = {{"mft_solut-A", "symmetric"},
-                                                       {"mft_solut-B", "oscillating"},
-                                                       {"mft_solut-C", "oscillating"},
-                                                       {"mft_solut-D", "asymmetric"}};
       double pB = kReproNaN, pC = kReproNaN;
       for (const MfResult& m : res.mf) {
         if (m.spec.stem == "mft_solut-B") pB = m.period;
@@ -301,7 +298,7 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
         if (m.regime == "oscillating")
           md << ", period " << significant(m.period, 4) << " tau_s, amplitude " << significant(m.amplitude, 3);
         md << " | "
-           << (want.count(m.spec.stem) && want.at(m.spec.stem) == m.regime ? "agrees" : "differs");
+           << (paper_mean_field_regime(m.spec.stem) == m.regime ? "agrees" : "differs");
         if (m.spec.stem == "mft_solut-C" && std::isfinite(pB) && std::isfinite(pC))
           md << (pC > pB ? " (period longer than B's)" : " (period NOT longer than B's)");
         md << " |\n";
