@@ -236,7 +236,7 @@ const std::string kMpirun = "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 '" GRA
 
 // ed-phase1 on 7 x 11 points, one seed, 100 cycles (~10 ms a run): its runs
 // are a sweep in OUT/ed_phase1_runs whose point files carry each run's R
-// and label; a killed reproduce resumed, and one under mpirun -np 2, write
+// (the caption's and the effective one) and label; a killed reproduce resumed, and one under mpirun -np 2, write
 // the same ed_phase1.json; another run length in the same OUT is refused
 // with the directory to delete.
 TEST(ReproduceSweeps, EdPhaseResumesAndRunsUnderMpirun) {
@@ -254,6 +254,10 @@ TEST(ReproduceSweeps, EdPhaseResumesAndRunsUnderMpirun) {
     const json run = json::parse(read_text(whole / "ed_phase1_runs" / p.at("file").get<std::string>()));
     EXPECT_EQ(figure[k].at("seeds").at(0), run.at("label")) << k;
     EXPECT_EQ(figure[k].at("R"), run.at("R")) << k;
+    // The axis beside R_MF: R at the drive as it acts, >= the caption's R
+    // for every drive weaker than the printed one.
+    EXPECT_EQ(figure[k].at("R_effective"), run.at("R_effective")) << k;
+    EXPECT_GE(run.at("R_effective").get<double>(), run.at("R").get<double>()) << k;
   }
   const std::string expected = read_text(whole / "ed_phase1.json");
   reproduce(args + " --jobs 1", cut, "timeout -s KILL 0.4 ");

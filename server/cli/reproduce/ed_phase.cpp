@@ -17,6 +17,7 @@
 #include "core/util/parallel.h"
 #include "core/analysis/recorded_run.h"
 #include "server/io/config_json.h"
+#include "server/io/json_reader.h"
 #include "server/io/mean_field_json.h"
 #include "server/cli/reproduce/plots.h"
 #include "server/io/presets.h"
@@ -74,6 +75,9 @@ EdPhaseResult run_ed_phase(const EdPhaseOptions& opt) {
         p.mass_ratio = e.at("m2_m1").get<double>();
         p.width_sigma = e.at("Lx_sigma").get<double>();
         p.R = e.at("R").get<double>();
+        p.R_effective = e.contains("R_effective") && e["R_effective"].is_number()
+                            ? e["R_effective"].get<double>()
+                            : kReproNaN;
         p.seed_labels = e.at("seeds").get<std::vector<std::string>>();
         if (e.at("error").is_string()) p.error = e["error"].get<std::string>();
         res.points.push_back(p);
@@ -96,8 +100,8 @@ EdPhaseResult run_ed_phase(const EdPhaseOptions& opt) {
     spec.axes = {mass, width};
     spec.seeds = opt.seeds;
     spec.length.cycles = opt.cycles;
-    spec.analysis = "gransim reproduce ed-phase1 1: record_run, 20000 events per cycle at most, "
-                    "the scorecard's label (ed_phase_label)";
+    spec.analysis = "gransim reproduce ed-phase1 2: record_run, 20000 events per cycle at most, "
+                    "the scorecard's label (ed_phase_label), R both ways";
     const double cycles = opt.cycles;
     spec.runner = [cycles](const SweepPoint& point, std::ostream& out) {
       const SimConfig cfg = sim_config_from_json(point.doc);
@@ -113,6 +117,7 @@ EdPhaseResult run_ed_phase(const EdPhaseOptions& opt) {
         error = e.what();
       }
       const ojson j{{"R", control_parameter_R(cfg)},
+                    {"R_effective", effective_control_parameter_R(cfg)},
                     {"label", label},
                     {"error", error.empty() ? ojson() : ojson(error)},
                     {"cycles", run.cycles},
@@ -131,6 +136,7 @@ EdPhaseResult run_ed_phase(const EdPhaseOptions& opt) {
       const nlohmann::json& f = got.files[k];
       if (f.is_object()) {
         p.R = f.at("R").get<double>();
+        p.R_effective = f.at("R_effective").get<double>();
         p.seed_labels[tasks[k].seed] = f.at("label").get<std::string>();
         if (f.at("error").is_string()) p.error = f["error"].get<std::string>();
       } else {
@@ -163,23 +169,25 @@ EdPhaseResult run_ed_phase(const EdPhaseOptions& opt) {
   for (const EdPhasePoint& p : res.points) {
     const int code = static_cast<int>(std::find(std::begin(kLabels), std::end(kLabels), p.label) -
                                       std::begin(kLabels));
-    rows.push_back({p.mass_ratio, p.width_sigma, p.R, static_cast<double>(code)});
+    rows.push_back({p.mass_ratio, p.width_sigma, p.R, p.R_effective, static_cast<double>(code)});
     j.push_back({{"m2_m1", p.mass_ratio},
                  {"Lx_sigma", p.width_sigma},
                  {"R", p.R},
+                 {"R_effective", json_number<ojson>(p.R_effective)},
                  {"label", p.label},
                  {"seeds", p.seed_labels},
                  {"error", p.error.empty() ? ojson() : ojson(p.error)}});
   }
   repro_write_csv(opt.out / "ed_phase1.csv",
-                  "m2_m1,Lx_sigma,R,label_0sym_1switch_2locked_3partial_4mixed", rows);
+                  "m2_m1,Lx_sigma,R,R_effective,label_0sym_1switch_2locked_3partial_4mixed", rows);
   repro_write_text(opt.out / "ed_phase1.json", j.dump(1) + "\n");
   return res;
 }
 
 FigureOut figure_ed_phase(const EdPhaseResult& res, const std::filesystem::path& dir) {
   Figure f;
-  f.title = "Event-driven regimes (left, R of eq. R) beside the mean-field phase1 (right, R_{MF})";
+  f.title = "Event-driven regimes (left, R at the drive as it acts) beside the mean-field "
+            "phase1 (right, R_{MF})";
   f.cols = 2;
   f.width = 1500;
   f.height = 650;
@@ -187,7 +195,7 @@ FigureOut figure_ed_phase(const EdPhaseResult& res, const std::filesystem::path&
   a.title = "event-driven, " + std::to_string(res.options.seeds.size()) + " seeds per point, " +
             significant(res.options.cycles, 3) + " cycles";
   a.xlabel = "m_2 / m_1";
-  a.ylabel = "R";
+  a.ylabel = "R_{effective} (eq. R at the triangle-equivalent amplitude)";
   a.logy = true;
   for (int k = 0; k < 5; ++k) {
     PlotSeries s;
@@ -198,7 +206,7 @@ FigureOut figure_ed_phase(const EdPhaseResult& res, const std::filesystem::path&
     for (const EdPhasePoint& p : res.points) {
       if (p.label != kLabels[k]) continue;
       s.x.push_back(p.mass_ratio);
-      s.y.push_back(p.R);
+      s.y.push_back(std::isfinite(p.R_effective) ? p.R_effective : p.R);
     }
     if (!s.x.empty()) a.series.push_back(s);
   }
@@ -220,7 +228,7 @@ std::string ed_phase_markdown(const EdPhaseResult& res) {
     md << res.points.size() << " points of " << res.options.reuse.string()
        << " (an earlier run, redrawn; the mean field recomputed).\n\n";
   }
-  md << "| m2/m1 \\ Lx/sigma (R) |";
+  md << "| m2/m1 \\ Lx/sigma (R caption / effective) |";
   for (double w : res.options.widths_sigma) md << " " << significant(w, 3) << " |";
   md << "\n| --- |";
   for (std::size_t k = 0; k < res.options.widths_sigma.size(); ++k) md << " --- |";
@@ -230,7 +238,8 @@ std::string ed_phase_markdown(const EdPhaseResult& res) {
     for (double w : res.options.widths_sigma) {
       for (const EdPhasePoint& p : res.points) {
         if (p.mass_ratio != ratio || p.width_sigma != w) continue;
-        md << " " << p.label << " (" << significant(p.R, 3) << ") |";
+        md << " " << p.label << " (" << significant(p.R, 3) << " / " << significant(p.R_effective, 3)
+           << ") |";
       }
     }
     md << "\n";
@@ -241,7 +250,9 @@ std::string ed_phase_markdown(const EdPhaseResult& res) {
   for (double ratio : res.options.mass_ratios) {
     std::string at;
     for (const EdPhasePoint& p : res.points)
-      if (p.mass_ratio == ratio && p.label == "switching") at += (at.empty() ? "" : ", ") + significant(p.R, 3);
+      if (p.mass_ratio == ratio && p.label == "switching")
+        at += (at.empty() ? "" : ", ") + significant(p.R, 3) + " (effective " +
+              significant(p.R_effective, 3) + ")";
     if (!at.empty()) {
       md << (any ? "; " : "") << "m2/m1 = " << significant(ratio, 3) << ": R = " << at;
       any = true;

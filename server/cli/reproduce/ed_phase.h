@@ -41,6 +41,9 @@ struct EdPhaseOptions {
 
 struct EdPhasePoint {
   double mass_ratio = 0.0, width_sigma = 0.0, R = 0.0;
+  /// R at the drive as it acts (core/analysis/control_parameter.h), the axis
+  /// of the map beside the mean field's R_MF; NaN from an earlier file without it.
+  double R_effective = 0.0;
   std::vector<std::string> seed_labels;
   std::string label;  ///< the majority's, or "mixed"
   std::string error;
