@@ -7,8 +7,10 @@ import { test } from 'node:test';
 import { fileURLToPath } from 'node:url';
 
 const root = process.env.GRAN_SOURCE_DIR ?? join(dirname(fileURLToPath(import.meta.url)), '../..');
-const { controlParameter, controlParameterR, fmt, meanDiameter, sampleCounts } =
-  await import(join(root, 'web/js/physics.js'));
+const {
+  EDMD_DEFAULTS, controlParameter, controlParameterR, effectiveR, fmt, meanDiameter, sampleCounts,
+  triangleEquivalentAmplitude,
+} = await import(join(root, 'web/js/physics.js'));
 
 const presetsDir = join(root, 'assets/presets');
 const presets = readdirSync(presetsDir)
@@ -37,6 +39,36 @@ test('R follows eq. (R) in each ingredient', () => {
   assert.ok(Math.abs(scaled({ box: { width: 80 } }) - 0.25) < 1e-12);
   assert.ok(Math.abs(scaled({ barrier: { height: 12 } }) - 2) < 1e-12);
   assert.ok(Math.abs(scaled({ restitution: { r: 1 } })) < 1e-12);
+});
+
+// The effective R (core/analysis/control_parameter.h): the triangle at scale
+// 1 is the caption's R, a scale s divides it by s^2, the sawtooth rises at
+// half the triangle's speed (R x 4), the sine's mean speed is the triangle's.
+test('the effective R uses the triangle-equivalent amplitude', () => {
+  const base = { gravity: 981, barrier: { height: 6 },
+    drive: { waveform: 'triangle', amplitude: 0.2, frequency: 47, scale: 1 },
+    restitution: { r: 0.85 }, box: { width: 40 },
+    species: [{ count: 60, diameter: 0.5 }, { count: 30, diameter: 0.5 }] };
+  const R = controlParameterR(base);
+  const with_ = (drive) => effectiveR({ ...base, drive: { ...base.drive, ...drive } }) / R;
+  assert.ok(Math.abs(with_({}) - 1) < 1e-12);
+  assert.ok(Math.abs(with_({ scale: 0.5 }) - 4) < 1e-12);
+  assert.ok(Math.abs(with_({ waveform: 'sawtooth', scale: 0.5 }) - 16) < 1e-12);
+  assert.ok(Math.abs(with_({ waveform: 'sine', scale: 0.5 }) - 4) < 1e-12);
+  assert.equal(with_({ waveform: 'none' }), Infinity);
+  assert.equal(triangleEquivalentAmplitude({ waveform: 'sawtooth', amplitude: 0.2, scale: 0.6 }), 0.06);
+});
+
+// The page's defaults are the engine's (core/edmd/config.h, DriveDef).
+test('the page\'s drive defaults are the engine\'s', () => {
+  const header = readFileSync(join(root, 'core/edmd/config.h'), 'utf8');
+  const drive = header.slice(header.indexOf('struct DriveDef'), header.indexOf('};', header.indexOf('struct DriveDef')));
+  const wave = /Waveform waveform = Waveform::k(\w+);/.exec(drive)[1].toLowerCase();
+  const scale = Number(/double scale = ([0-9.]+);/.exec(drive)[1]);
+  const amplitude = Number(/double amplitude = ([0-9.]+);/.exec(drive)[1]);
+  assert.equal(EDMD_DEFAULTS.drive.waveform, wave);
+  assert.equal(EDMD_DEFAULTS.drive.scale, scale);
+  assert.equal(EDMD_DEFAULTS.drive.amplitude, amplitude);
 });
 
 test('sigma is the number-weighted mean diameter', () => {

@@ -3,7 +3,9 @@
 // snapshot live, change nu and A while a session runs, download the data.
 import { api, urls } from './api.js';
 import { OccupationChart } from './chart.js';
-import { controlParameter, controlParameterR, fmt, meanDiameter, sampleCounts } from './physics.js';
+import {
+  EDMD_DEFAULTS, controlParameter, controlParameterR, effectiveR, fmt, meanDiameter, sampleCounts,
+} from './physics.js';
 import { SnapshotView } from './snapshot.js';
 
 const $ = (id) => document.getElementById(id);
@@ -150,6 +152,7 @@ function choosePreset(name) {
   $('preset-description').textContent = summary.description ?? doc.description ?? '';
   const paper = doc.paper ?? summary.paper;
   $('preset-paper').textContent = paper ? `Paper: ${paper}` : '';
+  showDepartures(summary);
   showReproduces(summary.reproduces ?? []);
   buildForm();
   updateControlParameter();
@@ -158,23 +161,56 @@ function choosePreset(name) {
     { detail: { name, model: state.preset.model } }));
 }
 
+// How the preset's drive departs from the paper's text (/api/presets,
+// derived.departures), in the words of server/io/config_json.h.
+function showDepartures(summary) {
+  const box = $('preset-departures');
+  box.replaceChildren();
+  const departures = summary.derived?.departures;
+  if (summary.model === 'meanfield' || !Array.isArray(departures)) return;
+  const head = el('p', { class: departures.length ? 'departs' : 'follows' });
+  head.textContent = departures.length
+    ? 'This preset departs from the paper\'s text:'
+    : 'This preset\'s drive follows the paper\'s text.';
+  box.append(head);
+  if (!departures.length) return;
+  const list = el('ul');
+  for (const d of departures) {
+    const li = el('li');
+    li.textContent = d;
+    list.append(li);
+  }
+  box.append(list);
+}
+
+const CLAIM_MARKS = {
+  yes: 'reproduced',
+  no: 'not reproduced',
+  'calibration target': 'calibrated on it',
+  'not judged': 'reported',
+};
+
 // What the paper reports and whether this preset, at the default drive,
-// shows it: one line per claim (docs/reproduction.md has the runs).
+// shows it: one line per claim, written by the run that measured it
+// (gransim reproduce --write-claims; docs/reproduction.md has the runs).
 function showReproduces(claims) {
   const list = $('preset-reproduces');
   list.replaceChildren();
   for (const c of claims) {
-    const item = el('li', { class: c.ours === 'yes' ? 'yes' : 'no' });
+    const item = el('li', { class: c.ours === 'yes' ? 'yes' : c.ours === 'no' ? 'no' : 'other' });
     const mark = el('span', { class: 'mark' });
-    mark.textContent = c.ours === 'yes' ? 'reproduced' : 'not reproduced';
+    mark.textContent = CLAIM_MARKS[c.ours] ?? c.ours;
     const text = el('span');
     text.textContent = ` ${c.claim}: ${c.measured}`;
     item.append(mark, text);
     list.append(item);
   }
-  if (claims.length) {
+  const by = claims.find((c) => c.measured_by)?.measured_by;
+  if (by) {
     const src = el('li', { class: 'source' });
-    src.textContent = 'At the default drive; the runs and figures are in docs/reproduction.md.';
+    const seeds = by.seeds?.length ? `seeds ${by.seeds.join(', ')}` : 'the preset\'s seed';
+    src.textContent = `Measured on ${seeds} by "${by.command}" at commit ${by.commit}; ` +
+      'the runs and figures are in docs/reproduction.md.';
     list.append(src);
   }
 }
@@ -299,15 +335,19 @@ function updateControlParameter() {
   $('cp-value').textContent = fmt(cp.value);
   const caption = state.preset?.caption?.[cp.name];
   $('cp-caption').textContent = caption !== undefined ? `(paper's caption: ${caption})` : '';
+  // R at the drive as it acts, the one to set beside the mean field's R_MF.
+  $('cp-effective').textContent = doc.model === 'meanfield' ? ''
+    : `R at the drive as it acts: ${fmt(effectiveR(doc))} (A = the triangle's half stroke that ` +
+      'moves the base as fast)';
   $('cp-drive').textContent = doc.model === 'meanfield' ? '' : driveNote(doc);
 }
 
 /** "base: half stroke 0.066 cm = 0.33 × A (A = 0.2 cm printed), up to 12.4 cm/s, elastic". */
 function driveNote(doc) {
-  const A = Number(doc.drive?.amplitude ?? 0.2);
-  const s = Number(doc.drive?.scale ?? 1);
-  const nu = Number(doc.drive?.frequency ?? 47);
-  const wave = doc.drive?.waveform ?? 'triangle';
+  const A = Number(doc.drive?.amplitude ?? EDMD_DEFAULTS.drive.amplitude);
+  const s = Number(doc.drive?.scale ?? EDMD_DEFAULTS.drive.scale);
+  const nu = Number(doc.drive?.frequency ?? EDMD_DEFAULTS.drive.frequency);
+  const wave = doc.drive?.waveform ?? EDMD_DEFAULTS.drive.waveform;
   const per = { triangle: 4, sawtooth: 2, sine: 2 * Math.PI, none: 0 }[wave] ?? 0;
   const law = doc.restitution?.base_law ?? 'elastic';
   return `base: half stroke ${fmt(s * A, 3)} cm = ${fmt(s, 3)} × A (A = ${fmt(A, 3)} cm printed), ` +

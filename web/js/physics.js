@@ -7,7 +7,7 @@ export const EDMD_DEFAULTS = Object.freeze({
   box: { width: 17.0, height: 41.2 },
   barrier: { height: 6.0, thickness: 0.0 },
   restitution: { r: 0.85 },
-  drive: { amplitude: 0.2, frequency: 47.0 },
+  drive: { waveform: 'sawtooth', amplitude: 0.2, frequency: 47.0, scale: 0.6 },
 });
 
 /** Number-weighted mean diameter of a species list (sigma of eq. R). */
@@ -44,6 +44,31 @@ export function controlParameterR(cfg) {
   const crowding = (N * sigma) / Lx;
   const R = ((g * h) / (drive * drive)) * (1 - r * r) * crowding * crowding;
   return Number.isFinite(R) ? R : NaN;
+}
+
+/**
+ * The amplitude of the triangle wave (the paper's symmetric sawtooth, A = half
+ * the stroke) whose base moves as fast on average, while it moves, as this
+ * drive's (core/analysis/control_parameter.h): the triangle and the sine
+ * scale * A, the sawtooth scale * A / 2 (it rises at 2 scale A nu), none 0.
+ */
+export function triangleEquivalentAmplitude(drive) {
+  const A = Number(drive?.amplitude ?? EDMD_DEFAULTS.drive.amplitude);
+  const s = Number(drive?.scale ?? EDMD_DEFAULTS.drive.scale);
+  const wave = drive?.waveform ?? EDMD_DEFAULTS.drive.waveform;
+  const factor = { triangle: 1, sine: 1, sawtooth: 0.5, none: 0 }[wave];
+  return factor === undefined ? NaN : factor * s * A;
+}
+
+/**
+ * Eq. (R) at the drive as it acts: the caption's formula with the
+ * triangle-equivalent amplitude (the R to set beside the mean field's R_MF).
+ * Infinite without a moving base, NaN when undefined.
+ */
+export function effectiveR(cfg) {
+  const a = triangleEquivalentAmplitude(cfg.drive);
+  if (a === 0) return Infinity;
+  return controlParameterR({ ...cfg, drive: { ...(cfg.drive ?? {}), amplitude: a } });
 }
 
 /** The control parameter shown for a config of either model. */
