@@ -331,7 +331,7 @@ TEST(AnalysisApi, EnergyBinsTheWindowsOfAnEdmdSession) {
     SCOPED_TRACE(b.dump());
     if (b["N_light_full"] == 0) {
       EXPECT_TRUE(b["T1"].is_null());
-      EXPECT_TRUE(b["dK1_per_collision_erg"].is_null());
+      EXPECT_TRUE(b["readings"]["reduced_mass/per_participant"]["dK1"].is_null());
       continue;
     }
     const double T1 = b["T1"], T2 = b["T2"];
@@ -354,7 +354,30 @@ TEST(AnalysisApi, EnergyBinsTheWindowsOfAnEdmdSession) {
     if (!std::isnan(k.dK2)) {
       EXPECT_NEAR(b["dK2"].get<double>(), k.dK2, 1e-9 * std::fabs(k.dK2));
     }
+    // Every reading of eq. f21 and of the weights, reported beside it.
+    for (const gran::KTReading& reading : gran::kKTReadings) {
+      const gran::KTBalance kr = gran::krouskop_talbot_balance(m1, m2, T1, T2, b["M11"], b["M12"],
+                                                               b["M22"], rr, reading);
+      const json& got = b["readings"][gran::to_string(reading)];
+      if (!std::isnan(kr.dK1)) {
+        EXPECT_NEAR(got["dK1"].get<double>(), kr.dK1, 1e-9 * std::fabs(kr.dK1));
+      }
+    }
   }
+  EXPECT_EQ(r.body["mu"], "reduced_mass");
+  EXPECT_EQ(r.body["count"], "per_participant");
+
+  // ?mu= and ?count= pick the reading of dE and dK; another value is a 400
+  // naming the parameter.
+  const Reply literal = get(g, path(id, "energy", "mu=mass_fraction&count=per_collision"));
+  ASSERT_EQ(literal.status, 200) << literal.text;
+  EXPECT_EQ(literal.body["mu"], "mass_fraction");
+  for (const json& b : literal.body["bins"]) {
+    if (b["dK1"].is_null()) continue;
+    EXPECT_EQ(b["dK1"], b["readings"]["mass_fraction/per_collision"]["dK1"]);
+  }
+  expect_error(get(g, path(id, "energy", "mu=printed")), 400, "mu");
+  expect_error(get(g, path(id, "energy", "count=twice")), 400, "count");
 
   // The formula depends on r: a change of restitution.r starts the record
   // again, and the answer says how many windows there are under it.
