@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/analysis/control_parameter.h"
 #include "core/util/format.h"
 #include "server/cli/reproduce/reproduce_claims.h"
 
@@ -107,7 +108,9 @@ void velocity_row(std::ostringstream& md, const std::string& what, const std::st
 
 void distribu_section(std::ostringstream& md, const ReproductionResults& res, const EdResult& r) {
   md << "## distribu and its analyses (figresidence, figpdv, figprofili, figdeltaE)\n\n";
-  md << "Run: " << run_cell(r) << ", R = " << significant(r.R, 3) << "; " << drive_cell(r.config) << ". "
+  md << "Run: " << run_cell(r) << ", R = " << significant(r.R, 3) << " (caption's formula at the printed A; "
+     << significant(effective_control_parameter_R(r.config), 3) << " at the drive as it acts); "
+     << drive_cell(r.config) << ". "
      << temps_cell(r) << ".";
   if (!r.error.empty()) md << " **" << r.error << "**";
   md << "\n\n";
@@ -244,14 +247,14 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
     if (!any) return;
     md << "## " << title << "\n\n";
     figure_line(md, res, fig, fig);
-    md << "| run | R | paper | measured regime | verdict | T light / heavy; v_x^rms light / heavy "
-          "| run |\n";
+    md << "| run | R caption / effective | paper | measured regime | verdict | T light / heavy; "
+          "v_x^rms light / heavy | run |\n";
     md << "| --- | --- | --- | --- | --- | --- | --- |\n";
     for (const EdResult& r : res.ed) {
       if (r.spec.figure != fig || r.spec.reference) continue;
       md << "| " << r.spec.stem << (r.spec.variant.empty() ? "" : " (" + r.spec.variant + ")")
-         << " | " << significant(r.R, 3) << " | "
-         << (r.spec.variant.empty() ? r.paper : "(not a paper panel)") << " | " << regime_cell(r)
+         << " | " << significant(r.R, 3) << " / " << significant(effective_control_parameter_R(r.config), 3)
+         << " | " << (r.spec.variant.empty() ? r.paper : "(not a paper panel)") << " | " << regime_cell(r)
          << " | " << verdict(r) << " | " << temps_cell(r) << " | " << run_cell(r) << " |\n";
     }
     md << "\n";
