@@ -262,7 +262,8 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
       ref.stem = "distribu_reference";
       ref.distribu = false;
       ref.reference = true;
-      ref.cycles = std::min(s.cycles, 20000.0);
+      // As long as distribu: its profiles high up are as well sampled.
+      ref.cycles = s.cycles;
       add_ed(ref);
     } else if (f == "drive-variants") {
       for (const std::string p : {"C", "D"}) {

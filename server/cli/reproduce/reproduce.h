@@ -34,7 +34,7 @@
 // Single-compartment reference (distribu): compartments = 1 with the same N
 // in a box of width Lx/2, the width of the full compartment, so that the
 // number per unit width is the same as in a full compartment holding every
-// grain.
+// grain. It runs as long as distribu.
 #pragma once
 
 #include <cstdint>
