@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/analysis/chi_square.h"
+#include "core/util/task.h"
 
 namespace gran {
 
@@ -135,6 +136,8 @@ VelocityStats velocity_stats(const Histogram& h, double min_samples) {
   try {
     v.fit = fit_velocity_law(v.distribution);
     v.fitted = true;
+  } catch (const TaskStopped&) {
+    throw;  // a cancelled or late task is not a fit that failed
   } catch (const std::exception& e) {
     v.fit_error = e.what();
   }
@@ -169,6 +172,8 @@ VelocityMeasures velocity_measures(const FullEmptyRecord& record, double min_sam
   try {
     m.full_both.fit = fit_velocity_law(both);
     m.full_both.fitted = true;
+  } catch (const TaskStopped&) {
+    throw;
   } catch (const std::exception& e) {
     m.full_both.fit_error = e.what();
   }

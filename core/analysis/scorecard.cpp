@@ -7,6 +7,7 @@
 
 #include "core/analysis/residence.h"
 #include "core/util/format.h"
+#include "core/util/task.h"
 
 namespace gran {
 
@@ -133,6 +134,8 @@ PanelFeatures panel_features(const OccupationSeries& series, double discard) {
     o.discard = 0.0;
     f.regime = classify_regime(clock, fh, o).regime;
     f.regime_ok = true;
+  } catch (const TaskStopped&) {
+    throw;  // a cancelled or late task is not a regime that failed
   } catch (const std::exception&) {
     f.regime_ok = false;
   }

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <exception>
 
+#include "core/util/task.h"
+
 namespace gran {
 
 namespace {
@@ -60,6 +62,8 @@ SweepRecord sweep_record(const SimConfig& config, const std::vector<OccupationSa
     r.regime = to_string(g.regime);
     r.regime_confidence = g.confidence;
     r.switches = g.switches;
+  } catch (const TaskStopped&) {
+    throw;  // a cancelled or late task is not a regime that failed
   } catch (const std::exception& e) {
     r.regime_error = e.what();
   }

@@ -39,7 +39,8 @@ struct SweepRecord {
 };
 
 /// The record of one run of `config`: its samples and its final observables.
-/// Never throws for a series the regime cannot classify (regime_error says why).
+/// Never throws for a series the regime cannot classify (regime_error says why);
+/// a cancelled or late task (core/util/task.h) stops it with TaskStopped.
 SweepRecord sweep_record(const SimConfig& config, const std::vector<OccupationSample>& samples,
                          const Observables& observables);
 

@@ -11,6 +11,8 @@
 
 #include "core/analysis/distribu_analysis.h"
 #include "core/analysis/profiles.h"
+#include "core/analysis/sweep_record.h"
+#include "core/util/task.h"
 
 namespace gran {
 namespace {
@@ -356,6 +358,30 @@ TEST(Scorecard, VelocityItemsUseTheirTolerance) {
   items = score(in);
   EXPECT_FALSE(items[8].pass);
   EXPECT_FALSE(items[9].pass);
+}
+
+// A cancelled task (granserve stopping) stops the regime's analysis: it is
+// not recorded as a regime that failed. A sweep point whose record said
+// "cancelled" was once saved as done and not run again after a restart
+// (SweepApi.SweepsSurviveARestartAndResume).
+TEST(Scorecard, ACancelledTaskStopsTheAnalysesInsteadOfFailingThem) {
+  const OccupationSeries s = telegraph(20000, 3000, 200, false, 3);
+  TaskControl control;
+  control.cancelled = true;
+  TaskScope scope(control);
+  EXPECT_THROW(panel_features(s), TaskStopped);
+  SimConfig c;
+  std::vector<OccupationSample> samples;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    OccupationSample o;
+    o.t = s.t[i];
+    o.cycle = s.cycle[i];
+    o.counts = {{static_cast<int>(s.count(i, 0, 0)), static_cast<int>(s.count(i, 0, 1))},
+                {static_cast<int>(s.count(i, 1, 0)), static_cast<int>(s.count(i, 1, 1))}};
+    o.kinetic = {{0.0, 0.0}, {0.0, 0.0}};
+    samples.push_back(o);
+  }
+  EXPECT_THROW(sweep_record(c, samples, Observables{}), TaskStopped);
 }
 
 }  // namespace
