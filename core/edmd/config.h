@@ -75,9 +75,10 @@ struct RestitutionDef {
   RestitutionLaw law = RestitutionLaw::kVelocityDependent;
   double r = 0.85;     ///< restitution above v0 (or the constant value)
   double v0 = 0.0;     ///< cm/s; 0 means the paper's sqrt(g sigma)
-  /// The base's law. The default is the drive study's winner
-  /// (docs/reproduction.md, "The drive"); kElastic is the printed reading.
-  BaseLaw base_law = BaseLaw::kElastic;
+  /// The base's law. The default is the fidelity study's winner, the paper's
+  /// alpha(Vn) "for all types of collision" (docs/reproduction.md); kElastic,
+  /// the other reading of the text, is the printed reading's.
+  BaseLaw base_law = BaseLaw::kVelocityDependent;
   double base = 1.0;   ///< restitution of the base in its own frame (kConstant only)
 };
 
@@ -85,15 +86,17 @@ enum class Waveform { kTriangle, kSawtooth, kSine, kNone };
 const char* to_string(Waveform waveform);
 
 struct DriveDef {
-  /// The drive study's choice (docs/reproduction.md, "The drive"): the
-  /// sawtooth, rising through the stroke and dropping back, at scale 0.6.
+  /// The fidelity study's winner (docs/reproduction.md): the sawtooth, rising
+  /// through the stroke and dropping back, a departure from the text's
+  /// symmetric sawtooth (the triangle), which is kTriangle.
   Waveform waveform = Waveform::kSawtooth;
   double amplitude = 0.2;   ///< A, cm, as printed: R (eq. R) is computed from it
   double frequency = 47.0;  ///< nu, Hz
   /// Calibration factor: the base moves with half stroke scale * amplitude.
-  /// 1 is the printed reading; the default is the drive study's fitted value
-  /// (docs/reproduction.md, "The drive").
-  double scale = 0.6;
+  /// 1 is the printed reading (0.5 the whole-stroke one); the default is the
+  /// fidelity study's value, fitted to figpdv's four v_x^rms
+  /// (docs/reproduction.md).
+  double scale = 0.7482;
   /// The half stroke the base really moves with, cm.
   double effective_amplitude() const { return scale * amplitude; }
 };

@@ -1,13 +1,17 @@
 // The paper's panels4 sequence at the default drive (the presets as they
-// ship, i.e. the drive study's choice of waveform, base law and drive.scale:
-// docs/reproduction.md, "The drive"): panel A (Lx = 160 sigma, R = 5.8)
+// ship, i.e. the fidelity study's choice of waveform, base law and
+// drive.scale: docs/reproduction.md): panel A (Lx = 160 sigma, R = 5.8)
 // nearly equidistributed, panel C (80 sigma, R = 23.4) switching back and
 // forth, panel D (62 sigma, R = 39) localized in one compartment after a
 // transient, judged by the scorecard's own rules (core/analysis/scorecard.h) on a seed
 // the drive was not chosen on.
 //
-// Seeds and length. The study chose the drive on seeds 1-4 and checked it
-// on 101-104; these tests use seed 202, which neither used. Panel A runs the
+// Seeds and length. The study calibrated the drive on seeds 1-2, scanned it
+// on 1-4 and validated it on 101-104; these tests use seed 202, which none
+// used (and which was fixed before this drive was chosen). On 101-104 D was
+// localized on 2 of 4 seeds (the others clustered 99 % of the time with one
+// switch), short of the scorecard's quorum of 3: docs/reproduction.md says
+// so, and this test holds D to what it shows on seed 202. Panel A runs the
 // scorecard's 2e4 cycles. C and D run 1e5 cycles, the length of the
 // reproduced panels (server/cli/reproduce/reproduce.cpp): at the default drive a
 // switching population stays about 1e4 cycles on one side (distribu's mean

@@ -86,7 +86,7 @@ TEST(Reproduce, DriveOptionsSetTheScaleAndTheBaseLawButNotR) {
 }
 
 // --printed runs the printed reading: triangle, scale 1, elastic base, and
-// distribu at its caption's amplitude (the preset carries the erratum's).
+// distribu at its caption's amplitude (the preset carries our conjecture's).
 TEST(Reproduce, PrintedRestoresThePrintedDriveAndDistribusCaptionAmplitude) {
   gran::ReproduceOptions o;
   o.figures = {"distribu"};

@@ -47,7 +47,7 @@ TEST(HttpApi, PresetsListEveryPresetWithItsDerivedR) {
           << p["name"];
     }
   }
-  EXPECT_EQ(captioned, 13);  // panels4 A-D, panels4dp A-D, mft_solut A-D, distribu's erratum
+  EXPECT_EQ(captioned, 13);  // panels4 A-D, panels4dp A-D, mft_solut A-D, distribu's printed A
   const Reply d = get(g, "/api/presets/panels4-D");
   ASSERT_EQ(d.status, 200);
   EXPECT_EQ(d.body["caption"], json({{"R", 39.0}}));

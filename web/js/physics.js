@@ -7,7 +7,7 @@ export const EDMD_DEFAULTS = Object.freeze({
   box: { width: 17.0, height: 41.2 },
   barrier: { height: 6.0, thickness: 0.0 },
   restitution: { r: 0.85 },
-  drive: { waveform: 'sawtooth', amplitude: 0.2, frequency: 47.0, scale: 0.6 },
+  drive: { waveform: 'sawtooth', amplitude: 0.2, frequency: 47.0, scale: 0.7482 },
 });
 
 /** Number-weighted mean diameter of a species list (sigma of eq. R). */

@@ -54,7 +54,7 @@ struct ReproduceOptions {
   std::optional<double> drive_scale;
   std::string base_law;
   /// The printed reading of the drive on every ED run: triangle, scale 1,
-  /// elastic base, and a caption's amplitude_printed (distribu's erratum).
+  /// elastic base, and a caption's amplitude_printed (distribu's 0.8 sigma).
   bool printed = false;
   std::optional<std::uint64_t> seed;  ///< overrides the presets' seeds
   std::filesystem::path out;          ///< output directory (created)
