@@ -117,11 +117,11 @@ struct FidelityStudyOptions {
   std::vector<double> calibration_scales = {0.1, 0.141, 0.2, 0.283, 0.4, 0.566};
   int calibration_rounds = 3;
   /// The sensitivity scan's scales (empty: no scan).
-  /// A ladder of factors 2^(1/4) up to the printed 1, so that a model reading
+  /// A ladder of factors sqrt 2 up to the printed 1, so that a model reading
   /// distribu as 0.4 sigma (half the scale) reuses the distribu runs of the
-  /// scales from 0.5 up.
-  std::vector<double> scan_scales = {0.25, 0.2973, 0.3536, 0.4204, 0.5,
-                                     0.5946, 0.7071, 0.8409, 1.0};
+  /// scales from 0.5 up. 5 scales x 8 models x (13 panels + distribu and its
+  /// reference) x 4 seeds: about 2 h on 2 cores.
+  std::vector<double> scan_scales = {0.25, 0.3536, 0.5, 0.7071, 1.0};
 };
 
 struct FidelityStudyResult {
