@@ -321,23 +321,24 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
   }
   run_pool(tasks, jobs);
 
-  // Regime axis: mean-field points at the event-driven R's (same counts and masses).
+  // Regime axis: mean-field points at the event-driven runs' effective R
+  // (R_MF = R at the drive as it acts; same mass ratio).
   if (wants("regime-axis")) {
     std::vector<MfSpec> specs;
     std::set<std::string> seen;
     for (const EdResult& r : res.ed) {
-      if (!std::isfinite(r.R) || r.spec.reference || r.config.species.size() != 2) continue;
+      if (!std::isfinite(r.R_effective) || r.spec.reference || r.config.species.size() != 2) continue;
       const double ratio = r.config.species[1].mass / r.config.species[0].mass;
-      const std::string key = significant(r.R, 4) + "/" + significant(ratio, 3);
+      const std::string key = significant(r.R_effective, 4) + "/" + significant(ratio, 3);
       if (!seen.insert(key).second) continue;
       MfSpec s;
       s.figure = "regime-axis";
       s.stem = "axis";
       s.preset = "mft_solut-B";
       // The mean-field convention's counts (mft_solut: 70/20), the run's mass ratio.
-      s.sets = {"R_MF=" + significant(r.R, 6), "species.1.mass=" + significant(ratio, 6)};
+      s.sets = {"R_MF=" + significant(r.R_effective, 6), "species.1.mass=" + significant(ratio, 6)};
       s.variant = "m2/m1 = " + significant(ratio, 3);
-      s.R = r.R;
+      s.R = r.R_effective;
       s.mass_ratio = ratio;
       s.write_series = false;
       specs.push_back(s);
@@ -358,14 +359,15 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
     for (const EdResult& r : res.ed) {
       if (!r.regime_ok || r.config.species.size() != 2) continue;
       const double ratio = r.config.species[1].mass / r.config.species[0].mass;
-      rows.push_back({0.0, r.R, ratio, code(to_string(r.regime.regime)), r.regime.confidence});
+      rows.push_back({0.0, r.R_effective, ratio, code(to_string(r.regime.regime)), r.regime.confidence});
     }
     for (const MfResult& m : res.axis_mf) {
       if (!m.error.empty()) continue;
       rows.push_back({1.0, m.R_MF, m.spec.mass_ratio, code(m.regime), m.converged ? 1.0 : 0.5});
     }
     repro_write_csv(opt.out / "regime_axis.csv",
-                    "model_0ed_1mf,R,m2_m1,regime_0sym_1bist_2osc_3asym,confidence", rows);
+                    "model_0ed_1mf,R_effective_or_R_MF,m2_m1,regime_0sym_1bist_2osc_3asym,confidence",
+                    rows);
   }
 
   // The event-driven regime map beside the mean-field phase1 (not in --all).

@@ -99,7 +99,9 @@ const EdResult* find_run(const ReproductionResults& res, const std::string& stem
 void velocity_row(std::ostringstream& md, const std::string& what, const std::string& paper,
                   const VelocityStats& v) {
   md << "| " << what << " | " << paper << " | ";
-  md << (std::isfinite(v.v_rms) ? "v_rms " + significant(v.v_rms, 4) + " cm/s" : std::string("too few samples"));
+  md << (std::isfinite(v.v_rms) ? "v_rms " + significant(v.v_rms, 4) + " cm/s"
+         : v.fitted             ? std::string("each species rescaled by its own v_rms")
+                                : std::string("too few samples"));
   if (v.fitted)
     md << ", A " << significant(v.fit.law.A) << ", beta " << significant(v.fit.law.beta) << ", lambda "
        << significant(v.fit.law.lambda);
@@ -324,14 +326,18 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
     if (f == "regime-axis") {
       md << "## Event-driven and mean-field regimes on one R axis\n\n";
       md << "Mean-field points: the mft_solut convention (N1/N2 = 70/20, docs/mean-field.md) with "
-            "the event-driven run's mass ratio, at R_MF = R; see regime_axis.csv.\n\n";
-      md << "| R | m2/m1 | event-driven runs | mean field |\n| --- | --- | --- | --- |\n";
+            "the event-driven run's mass ratio, at R_MF = the run's R at the drive as it acts "
+            "(the caption's R in brackets); see regime_axis.csv.\n\n";
+      md << "| R effective (caption) | m2/m1 | event-driven runs | mean field |\n| --- | --- | --- | --- |\n";
       std::map<std::pair<double, double>, std::string> edl, mfl;
+      std::map<std::pair<double, double>, double> caption_R;
       for (const EdResult& r : res.ed) {
         if (!r.regime_ok || r.spec.reference || r.config.species.size() != 2) continue;
         const double ratio =
             std::round(100 * r.config.species[1].mass / r.config.species[0].mass) / 100;
-        std::string& s = edl[{std::round(r.R * 1000) / 1000, ratio}];
+        const std::pair<double, double> key{std::round(r.R_effective * 1000) / 1000, ratio};
+        caption_R[key] = r.R;
+        std::string& s = edl[key];
         s += (s.empty() ? "" : ", ") + std::string(to_string(r.regime.regime)) + " (" +
              r.spec.stem + ")";
       }
@@ -344,7 +350,8 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
                 : "error: " + m.error;
       }
       for (const auto& [key, s] : edl)
-        md << "| " << significant(key.first, 4) << " | " << significant(key.second, 3) << " | " << s << " | "
+        md << "| " << significant(key.first, 4) << " (" << significant(caption_R[key], 3) << ") | "
+           << significant(key.second, 3) << " | " << s << " | "
            << (mfl.count(key) ? mfl[key] : "") << " |\n";
       md << "\n";
     }

@@ -345,12 +345,16 @@ EdResult run_ed(const EdSpec& spec, const PresetStore& store, const ReproduceOpt
     r.config = build_config(spec, store, opt, r.paper);
     r.seed = r.config.seed;
     r.R = control_parameter_R(r.config);
+    r.R_effective = effective_control_parameter_R(r.config);
     RecordOptions ro;
     ro.cycles = spec.cycles;
-    ro.window_cycles = spec.distribu ? opt.window_cycles : std::max(1.0, spec.cycles / 200.0);
+    // distribu and its reference alike: windows of --window cycles, the first
+    // 5 % (at most 1000 cycles) dropped as the transient.
+    const bool profiled = spec.distribu || spec.reference;
+    ro.window_cycles = profiled ? opt.window_cycles : std::max(1.0, spec.cycles / 200.0);
     ro.full_empty = spec.distribu;
     ro.box_profiles = spec.reference;
-    ro.discard_cycles = spec.distribu ? std::min(1000.0, 0.05 * spec.cycles) : 0.0;
+    ro.discard_cycles = profiled ? std::min(1000.0, 0.05 * spec.cycles) : 0.0;
     int png_done = 0;
     ro.on_window = [&](const Simulation& sim) {
       if (spec.pngs > 1 && png_done < spec.pngs - 1 &&
@@ -431,6 +435,7 @@ EdResult run_ed(const EdSpec& spec, const PresetStore& store, const ReproduceOpt
           {"events", r.events},
           {"wall_seconds", r.wall},
           {"R", json_number<ojson>(r.R)},
+          {"R_effective", json_number<ojson>(r.R_effective)},
           {"drive", ojson::parse(drive_json(r.config).dump())},
           {"temperature_erg", r.temperature},
           {"vx_rms_cm_s", r.vx_rms},

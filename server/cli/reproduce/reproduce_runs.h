@@ -70,7 +70,8 @@ struct EdResult {
   EdSpec spec;
   SimConfig config;
   std::string paper;
-  double R = kReproNaN;
+  double R = kReproNaN;            ///< eq. R at the printed amplitude (the caption's)
+  double R_effective = kReproNaN;  ///< eq. R at the drive as it acts (control_parameter.h)
   std::uint64_t seed = 0;
   std::uint64_t events = 0;
   double cycles_done = 0.0;
