@@ -49,28 +49,41 @@ TEST(Presets, EveryPresetLoadsAndMatchesItsCaption) {
   EXPECT_EQ(checked, 12);  // 4 panels4 + 4 panels4dp + 4 mft_solut captions
 }
 
-// Every preset says what the paper reports and whether the default shows it
-// (docs/reproduction.md), one line per claim, so the page never claims what
-// the run will not show.
-TEST(Presets, EveryPresetSaysWhatItReproducesClaimByClaim) {
+// Every preset says what the paper reports and whether the default shows it,
+// one line per claim, so the page never claims what the run will not show.
+// The lines are the committed report's, docs/figures/claims.json, which
+// `gransim reproduce --all --seeds 101:104 --write-claims` wrote together
+// with them: a claim typed by hand, a report regenerated without its
+// presets, or a preset's drive changed without measuring again fails here.
+TEST(Presets, EveryPresetsClaimsAreTheCommittedReports) {
+  const json report = gran::read_json_file(fs::path(GRAN_SOURCE_DIR) / "docs/figures/claims.json");
   for (const std::string& name : store().names()) {
     SCOPED_TRACE(name);
     const json doc = store().load(name);
     ASSERT_TRUE(doc.contains("reproduces"));
     ASSERT_TRUE(doc["reproduces"].is_array());
     EXPECT_FALSE(doc["reproduces"].empty());
+    ASSERT_TRUE(report.contains(name)) << "no claims of " << name << " in docs/figures/claims.json";
+    EXPECT_EQ(doc["reproduces"], report[name]);
     for (const json& c : doc["reproduces"]) {
       EXPECT_FALSE(c.at("claim").get<std::string>().empty());
       EXPECT_FALSE(c.at("measured").get<std::string>().empty());
       const std::string ours = c.at("ours").get<std::string>();
-      EXPECT_TRUE(ours == "yes" || ours == "no") << ours;
+      EXPECT_TRUE(ours == "yes" || ours == "no" || ours == "not judged" ||
+                  ours == "calibration target")
+          << ours;
+      const json& by = c.at("measured_by");
+      EXPECT_EQ(by.at("command").get<std::string>().rfind("gransim reproduce", 0), 0u);
+      EXPECT_FALSE(by.at("commit").get<std::string>().empty());
+      // Measured at the drive the preset has now.
+      if (doc["model"] == "edmd") {
+        EXPECT_EQ(by.at("drive"), gran::drive_json(gran::sim_config_from_json(doc)));
+      }
     }
   }
-  // The claims the default does not reproduce say so.
-  const json c = store().load("panels4-C")["reproduces"];
-  ASSERT_EQ(c.size(), 2u);
-  EXPECT_EQ(c[0]["ours"], "yes");  // switching: tests/panels4_test.cpp
-  EXPECT_EQ(c[1]["ours"], "no");   // light first
+  for (const auto& [name, claims] : report.items()) {
+    EXPECT_TRUE(store().contains(name)) << name << " is in the report but not a preset";
+  }
 }
 
 TEST(Presets, SimulationPresetsUseTheCaptionParameters) {
@@ -83,10 +96,11 @@ TEST(Presets, SimulationPresetsUseTheCaptionParameters) {
   EXPECT_DOUBLE_EQ(c.drive.frequency, 50.0);
   EXPECT_NEAR(c.species[1].mass / c.species[0].mass, 8.0, 1e-3);  // 5.236e-1 / 6.545e-2
   const gran::SimConfig d = gran::sim_config_from_json(store().load("distribu"));
-  // distribu's caption prints A = 0.8 sigma; the preset carries the drive
-  // study's erratum reading 0.4 sigma and says so beside the caption.
+  // distribu's caption prints A = 0.8 sigma; the preset carries our
+  // conjecture, 0.4 sigma, and says so beside the caption.
   EXPECT_DOUBLE_EQ(d.drive.amplitude, 0.4 * sigma);
-  EXPECT_TRUE(store().load("distribu")["caption"].contains("erratum"));
+  EXPECT_DOUBLE_EQ(store().load("distribu")["caption"]["amplitude_printed"].get<double>(), 0.8 * sigma);
+  EXPECT_TRUE(store().load("distribu")["caption"].contains("conjecture"));
   const gran::SimConfig dp = gran::sim_config_from_json(store().load("panels4dp-A"));
   EXPECT_DOUBLE_EQ(dp.species[1].mass, 2 * dp.species[0].mass);
 }
