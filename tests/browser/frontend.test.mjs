@@ -78,11 +78,16 @@ test('the page runs a preset session: chart points from the stream and a live sn
       // The control parameter as the paper prints it for panels4-C.
       await page.waitForFunction(() => document.getElementById('cp-value').textContent === '23.4');
 
-      // Editing A updates R as you type: R ~ 1/A^2.
+      // Editing A updates R as you type: R ~ 1/A^2. Beside it the R at the
+      // drive as it acts, the server's R_effective for the preset.
       await page.fill('[data-path="drive.amplitude"]', '0.4');
       assert.equal(await page.textContent('#cp-value'), '5.85');
       await page.fill('[data-path="drive.amplitude"]', '0.2');
       assert.equal(await page.textContent('#cp-value'), '23.4');
+      const derived = (await apiCaller(server.base)('GET', `/api/presets/${PRESET}`)).body.derived;
+      const effective = Number(/as it acts: ([0-9.e+]+)/.exec(await page.textContent('#cp-effective'))?.[1]);
+      assert.ok(Math.abs(effective - derived.R_effective) <= 0.005 * derived.R_effective,
+        `page ${effective}, server ${derived.R_effective}`);
 
       // granserve may start with a default session, which the page shows.
       const shown = await page.evaluate(() => window.granserve?.sessionId ?? null);
@@ -351,22 +356,35 @@ test('a late history of the previous session never takes the stream back', { tim
 test('each preset says on the page what it reproduces, claim by claim', { timeout: 120000 },
   async () => {
     const browser = await launchBrowser({ width: 1400, height: 950 });
+    const call = apiCaller(server.base);
     try {
       const page = await browser.context.newPage();
       await page.goto(`${server.base}/`);
       await page.waitForSelector('#preset option[value="panels4-C"]', { state: 'attached' });
-      await page.selectOption('#preset', 'panels4-C');
-      const items = page.locator('#preset-reproduces li');
-      await items.first().waitFor();
-      const texts = await items.allTextContents();
-      // One line per claim of the preset file, plus the pointer to the docs.
-      assert.equal(texts.length, 3, texts.join('\n'));
-      assert.match(texts[0], /^reproduced populations switch back and forth/);
-      assert.match(texts[1], /^not reproduced light grains first/);
-      assert.match(texts[2], /docs\/reproduction\.md/);
-      await page.selectOption('#preset', 'panels4-D');
-      await page.waitForFunction(() =>
-        document.querySelector('#preset-reproduces li')?.textContent.includes('localized'));
+      const marks = { yes: 'reproduced', no: 'not reproduced', 'calibration target': 'calibrated on it',
+        'not judged': 'reported' };
+      for (const name of ['panels4-C', 'distribu']) {
+        const preset = (await call('GET', `/api/presets/${name}`)).body;
+        await page.selectOption('#preset', name);
+        const items = page.locator('#preset-reproduces li');
+        await page.waitForFunction((n) => document.querySelectorAll('#preset-reproduces li').length === n,
+          preset.reproduces.length + 1);
+        const texts = await items.allTextContents();
+        // One line per claim of the preset file, as the file has it, then who
+        // measured them (the command, the commit, the seeds).
+        preset.reproduces.forEach((c, k) => {
+          assert.ok(texts[k].startsWith(`${marks[c.ours]} ${c.claim}: ${c.measured}`), texts[k]);
+        });
+        const by = preset.reproduces[0].measured_by;
+        assert.ok(texts.at(-1).includes(by.command) && texts.at(-1).includes(by.commit), texts.at(-1));
+        assert.ok(texts.at(-1).includes(`seeds ${by.seeds.join(', ')}`), texts.at(-1));
+        // The drive's departures from the text, in words, beside the preset.
+        const departures = await page.locator('#preset-departures li').allTextContents();
+        assert.deepEqual(departures, preset.derived.departures);
+        const head = await page.locator('#preset-departures p').textContent();
+        assert.match(head, preset.derived.departures.length ? /departs from the paper's text/
+          : /follows the paper's text/);
+      }
       mkdirSync(artifacts, { recursive: true });
       await page.locator('.setup').screenshot({ path: join(artifacts, 'frontend-reproduces.png') });
     } finally {

@@ -249,8 +249,8 @@ FigureOut figure_profiles(const EdResult& r, const EdResult* ref, const fs::path
   const ProfileEstimate reference =
       ref != nullptr ? ref->reference_profiles.estimate() : ProfileEstimate{};
   Figure f;
-  f.title = "figprofili: the full compartment (points, +- 1 s.e. over " + std::to_string(e.blocks) +
-            " time blocks) and the single-compartment reference (dashed); bins with fewer than " +
+  f.title = "figprofili: full compartment (points, 1 s.e. over " + std::to_string(e.blocks) +
+            " time blocks), single-compartment reference (dashed); bins under " +
             significant(e.min_passages) + " passages dropped";
   f.cols = 2;
   f.width = 1400;
@@ -303,6 +303,7 @@ FigureOut figure_profiles(const EdResult& r, const EdResult* ref, const fs::path
   T.commands.push_back(barrier);
   n.xrange = T.xrange = std::make_pair(std::min(0.0, e.mean.z.front()), e.mean.z.back());
   n.commands.push_back("set label 'barrier top' at " + significant(h, 6) + ", graph 0.95 offset 0.5,0");
+  T.key = "bottom right";  // T rises with height: the top right holds data
   f.panels.push_back(n);
   f.panels.push_back(T);
   return draw(f, dir, "fig_profiles");
@@ -318,7 +319,7 @@ FigureOut figure_energy(const EdResult& r, const fs::path& dir) {
   f.height = 540;
   PlotPanel a, b;
   a.title = "eq. f21, mu = reduced mass, like pairs per participant (the default)";
-  a.xlabel = "N~ (light grains in the full compartment)";
+  a.xlabel = "Ñ (light grains in the full compartment)";  // gnuplot reads ~ as an overprint
   a.ylabel = "Delta K (erg)";
   b.title = "eq. f21 read literally: mu = mass fraction, M per collision";
   b.xlabel = a.xlabel;
