@@ -235,6 +235,19 @@ void write_claims(const std::map<std::string, ojson>& claims, const ClaimsSource
   std::ofstream o(out / "claims.json");
   o << all.dump(2) << "\n";
   if (!o) throw std::runtime_error("--write-claims: cannot write " + (out / "claims.json").string());
+  // The same as a table, for docs/reproduction.md.
+  std::ostringstream md;
+  md << "<!-- Written by `" << source.command << "` at commit " << source.commit
+     << " (DIR/claims.md). -->\n| preset | the paper's claim | ours | measured |\n| --- | --- | --- | --- |\n";
+  for (const auto& [preset, list] : claims) {
+    for (const ojson& c : list) {
+      md << "| " << preset << " | " << c["claim"].get<std::string>() << " | "
+         << c["ours"].get<std::string>() << " | " << c["measured"].get<std::string>() << " |\n";
+    }
+  }
+  std::ofstream m(out / "claims.md");
+  m << md.str();
+  if (!m) throw std::runtime_error("--write-claims: cannot write " + (out / "claims.md").string());
 }
 
 }  // namespace gran

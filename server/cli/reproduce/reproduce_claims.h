@@ -60,7 +60,8 @@ std::string paper_mean_field_regime(const std::string& stem);
 std::string source_commit(const std::filesystem::path& dir);
 
 /// Writes each preset's claims with `source` into PRESETS/NAME.json (its
-/// other keys and their order kept) and all of them into OUT/claims.json.
+/// other keys and their order kept), all of them into OUT/claims.json, and
+/// the same as a markdown table into OUT/claims.md.
 void write_claims(const std::map<std::string, nlohmann::ordered_json>& claims,
                   const ClaimsSource& source, const std::filesystem::path& presets_dir,
                   const std::filesystem::path& out);
