@@ -237,6 +237,11 @@ std::string range_text(double lo, double hi, int digits, const char* unit) {
   const std::string a = significant(lo, digits), b = significant(hi, digits);
   return (a == b ? a : a + "-" + b) + unit;
 }
+
+// A percentage as a reader writes it: 2 digits below 10 %, whole above.
+std::string percent(double p) {
+  return p < 9.95 ? significant(p, 2) : std::to_string(static_cast<long>(std::lround(p)));
+}
 }  // namespace
 
 PanelVerdict judge_panel(const PanelClaim& claim, const std::vector<PanelFeatures>& seeds,
@@ -259,7 +264,10 @@ PanelVerdict judge_panel(const PanelClaim& claim, const std::vector<PanelFeature
   v.measured = std::string(claim.rule) + " on " + std::to_string(v.seeds_holding) + "/" +
                std::to_string(v.seeds) + " seeds: " +
                range_text(sw_lo, sw_hi, 3, sw_hi == 1 ? " switch" : " switches") + ", " +
-               range_text(100 * d_lo, 100 * d_hi, 2, " %") +
+               (percent(100 * d_lo) == percent(100 * d_hi)
+                    ? percent(100 * d_lo)
+                    : percent(100 * d_lo) + "-" + percent(100 * d_hi)) +
+               " %" +
                " of the time with >= 80 % of the heavy grains on one side, mean heavy left "
                "fraction " +
                range_text(m_lo, m_hi, 2, "");

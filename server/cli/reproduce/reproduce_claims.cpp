@@ -95,7 +95,7 @@ std::map<std::string, ojson> preset_claims(const ScorecardInput& in,
     add("distribu", claim("plateaus of thousands of cycles, double-peaked centre of mass",
                           yes_no(i->pass),
                           std::to_string(r.times.size()) + " complete residence times, median " +
-                              significant(r.median, 2) + " cycles; the centre of mass " +
+                              significant(r.median, 3) + " cycles; the centre of mass " +
                               (in.centre_of_mass.double_peaked ? "double-peaked" : "not double-peaked") +
                               pooled));
   }
