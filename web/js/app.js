@@ -337,8 +337,8 @@ function updateControlParameter() {
   $('cp-caption').textContent = caption !== undefined ? `(paper's caption: ${caption})` : '';
   // R at the drive as it acts, the one to set beside the mean field's R_MF.
   $('cp-effective').textContent = doc.model === 'meanfield' ? ''
-    : `R at the drive as it acts: ${fmt(effectiveR(doc))} (A = the triangle's half stroke that ` +
-      'moves the base as fast)';
+    : `R at the drive as it acts: ${fmt(effectiveR(doc))} (with A the half stroke of the ` +
+      'triangle that moves the base as fast); compare it with the mean field\'s R_MF';
   $('cp-drive').textContent = doc.model === 'meanfield' ? '' : driveNote(doc);
 }
 
