@@ -11,6 +11,7 @@
 
 #include "core/edmd/config.h"
 #include "core/edmd/simulation.h"
+#include "tests/support/bouncing_disk.h"
 
 namespace gran {
 namespace {
@@ -22,28 +23,18 @@ namespace {
 // v_z is uniform on [-v0, v0] (v0 = sqrt(2 g (z_max - r))), and the mean
 // kinetic energy at height z is m v_x^2 / 2 + m g (z_max - z).
 TEST(ExactAverages, ABouncingDiskSpendsTheClosedFormTimeInEachBin) {
-  SimConfig c;
-  c.species = {{"a", 1, 2.0, 1.0}};
-  c.compartments = 1;
-  c.box.width = 10.0;
-  c.box.height = 200.0;
-  c.drive.waveform = Waveform::kNone;
-  c.drive.amplitude = 0.0;
-  c.drive.frequency = 0.0;
-  c.restitution.base_law = BaseLaw::kElastic;
-  c.initial.temperature = 2e4;
+  const SimConfig c = test::bouncing_disk();
   SamplingDef s;
   s.dt = 0.01;
   Simulation sim(c, s);
   double px = 0.0, pz = 0.0;
   sim.momentum(px, pz);
   const double m = 2.0, r = 0.5, g = c.gravity;
-  const double vx = px / m, vz = pz / m;
-  const double z0 = sim.snapshot().disks[0].z;
-  const double z_max = z0 + vz * vz / (2.0 * g);
+  const double vx = px / m;
+  const test::Orbit orbit = test::orbit_of(sim, m, r);
+  const double z_max = orbit.z_max, period = orbit.period;
   ASSERT_LT(z_max, c.box.height - r);  // no top-wall bounce
   ASSERT_GT(z_max - r, 5.0);           // many bins
-  const double period = 2.0 * std::sqrt(2.0 * (z_max - r) / g);
   const double t_end = 2000 * period;
   sim.advance(t_end);
   const Observables o = sim.observables();

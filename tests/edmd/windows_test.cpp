@@ -10,6 +10,7 @@
 
 #include "core/edmd/config.h"
 #include "core/edmd/simulation.h"
+#include "tests/support/bouncing_disk.h"
 
 namespace gran {
 namespace {
@@ -106,27 +107,15 @@ TEST(Windows, AnEmptyBinIsExactlyZero) {
 // bring every flight up to date (the v_x block marks, about 200 in this run):
 // each such cut adds one passage to one bin, a few per bin on average.
 TEST(Windows, CountTwoPassagesPerBinAndBounce) {
-  SimConfig c;
-  c.species = {{"a", 1, 2.0, 1.0}};
-  c.compartments = 1;
+  SimConfig c = test::bouncing_disk();
   c.box.periodic_x = true;
-  c.box.width = 10.0;
   c.grid.cell_side = 2.0;  // the density's guess for one disk is wider than the box
-  c.box.height = 200.0;
-  c.drive.waveform = Waveform::kNone;
-  c.drive.amplitude = 0.0;
-  c.drive.frequency = 0.0;
-  c.restitution.base_law = BaseLaw::kElastic;
-  c.initial.temperature = 2e4;
   SamplingDef s;
   s.dt = 0.01;
   Simulation sim(c, s);
-  double px = 0.0, pz = 0.0;
-  sim.momentum(px, pz);
-  const double g = c.gravity, r = 0.5, vz = pz / 2.0;
-  const double z0 = sim.snapshot().disks[0].z;
-  const double z_max = z0 + vz * vz / (2.0 * g);
-  const double period = 2.0 * std::sqrt(2.0 * (z_max - r) / g);
+  const double r = 0.5;
+  const test::Orbit orbit = test::orbit_of(sim, 2.0, r);
+  const double z_max = orbit.z_max, period = orbit.period;
   const int bounces = 300;
   sim.advance(bounces * period);
   const WindowTally w = sim.take_window();
