@@ -60,6 +60,7 @@
 //      reading and the per-collision count are reported beside it.
 #pragma once
 
+#include <array>
 #include <map>
 #include <string>
 #include <vector>
@@ -161,6 +162,9 @@ struct PaperVelocities {
   double rms[2][2] = {{38.29, 22.12}, {59.44, 32.40}};  ///< [side][species], cm/s
   VelocityLaw full_both{0.9, 1.38, 1.14};
   VelocityLaw empty[2] = {{0.8, 1.1, 1.35}, {1.03, 1.6, 0.98}};
+  /// The four v_x^rms in the calibration's order (core/analysis/calibration.h):
+  /// full light, full heavy, empty light, empty heavy.
+  std::array<double, 4> speeds() const { return {rms[0][0], rms[0][1], rms[1][0], rms[1][1]}; }
 };
 
 /// What the scorecard judges: every panel's seeds, and the distribu measures

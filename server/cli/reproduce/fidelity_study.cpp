@@ -41,7 +41,7 @@ constexpr double kMaxEventsPerCycle = 20000.0;
 constexpr double kConjectureAmplitudeSigma = 0.4;
 
 // The paper's figpdv v_x^rms in the order of CalibrationPoint::v.
-constexpr std::array<double, 4> kPaperSpeeds = {38.29, 22.12, 59.44, 32.40};
+const std::array<double, 4> kPaperSpeeds = PaperVelocities{}.speeds();
 const char* const kSpeedNames[4] = {"full light", "full heavy", "empty light", "empty heavy"};
 
 std::array<double, 4> speeds_of(const VelocityMeasures& v) {

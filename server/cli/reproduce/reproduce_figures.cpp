@@ -428,7 +428,7 @@ FigureOut figure_fidelity_study(const FidelityStudyResult& study, const fs::path
     const FamilyCalibration& cal = study.calibrations[k];
     std::vector<double> x, y;
     for (const CalibrationPoint& p : cal.points) {
-      const double j = calibration_cost(p, {38.29, 22.12, 59.44, 32.40});
+      const double j = calibration_cost(p, PaperVelocities{}.speeds());
       if (std::isfinite(j) && j > 0.0) x.push_back(p.scale), y.push_back(j);
     }
     PlotSeries s = line(family_name(cal.family), x, y, colours[k % 4]);
