@@ -6,20 +6,18 @@
 namespace gran {
 
 const char* to_string(EventKind kind) {
-  switch (kind) {
-    case EventKind::kNone: return "none";
-    case EventKind::kDiskDisk: return "disk_disk";
-    case EventKind::kWallLeft: return "wall_left";
-    case EventKind::kWallRight: return "wall_right";
-    case EventKind::kWallTop: return "wall_top";
-    case EventKind::kBase: return "base";
-    case EventKind::kBarrier: return "barrier";
-    case EventKind::kCellLeft: return "cell_left";
-    case EventKind::kCellRight: return "cell_right";
-    case EventKind::kCellDown: return "cell_down";
-    case EventKind::kCellUp: return "cell_up";
+  const int k = static_cast<int>(kind);
+  return k >= 0 && k < kEventKinds ? kEventKindNames[k] : "?";
+}
+
+bool from_string(const std::string& name, EventKind& kind) {
+  for (int k = 0; k < kEventKinds; ++k) {
+    if (name == kEventKindNames[k]) {
+      kind = static_cast<EventKind>(k);
+      return true;
+    }
   }
-  return "?";
+  return false;
 }
 
 // ---------------------------------------------------------------- EventHeap

@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "core/util/fast_floor.h"
@@ -40,10 +41,28 @@ enum class EventKind : std::uint8_t {
   kCellRight,
   kCellDown,
   kCellUp,
+  // A new kind goes here, before kCount, with its name in kEventKindNames:
+  // a saved disk's event stores its kind's number, so the numbers of the
+  // kinds above never change (tests/edmd/event_queue_test.cpp holds them).
+  kCount,  ///< the number of kinds, not a kind
 };
 
-/// Short lower-case name ("disk_disk", "wall_left", ...).
+/// The number of event kinds: the size of every table indexed by kind.
+inline constexpr int kEventKinds = static_cast<int>(EventKind::kCount);
+
+/// Each kind's short lower-case name, in enumerator order: what state files
+/// (version 7 on) and the observables' events_by_kind call it.
+inline constexpr const char* kEventKindNames[] = {
+    "none",      "disk_disk",  "wall_left", "wall_right", "wall_top", "base",
+    "barrier",   "cell_left",  "cell_right", "cell_down", "cell_up",
+};
+static_assert(sizeof(kEventKindNames) / sizeof(kEventKindNames[0]) == kEventKinds,
+              "every EventKind needs its name in kEventKindNames");
+
+/// Short lower-case name ("disk_disk", "wall_left", ...); "?" for kCount.
 const char* to_string(EventKind kind);
+/// The kind of a name of kEventKindNames; false for another text.
+bool from_string(const std::string& name, EventKind& kind);
 
 /// A scheduled event, as a prediction makes it and a handler reads it.
 struct Event {

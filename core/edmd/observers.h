@@ -53,8 +53,6 @@ struct ObserverLayout {
   bool periodic_z = false;  ///< then z_bins * z_bin == box_height
 };
 
-inline constexpr int kEventKinds = static_cast<int>(EventKind::kCellUp) + 1;
-
 /// Time blocks of the v_x histograms, for errors that respect the
 /// correlation between looks (core/analysis/velocity_fit.h,
 /// blocked_fit_errors): the observers keep the cumulative v_x histograms at

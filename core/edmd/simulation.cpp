@@ -496,7 +496,8 @@ void Simulation::Impl::process(std::uint32_t i) {
     case EventKind::kWallTop: done = on_top_wall(i, e); break;
     case EventKind::kBase: done = on_base(i, e); break;
     case EventKind::kBarrier: done = on_barrier(i, e); break;
-    case EventKind::kNone: return;
+    case EventKind::kNone:
+    case EventKind::kCount: return;  // never scheduled
   }
   if (done) return;
   ++sys.kin[i].counter;

@@ -28,8 +28,10 @@ namespace {
 // read: without blocks, the cell side of the first guess); 5: each disk's
 // best pair kept across cell crossings (before: not known, a full scan at
 // the next crossing); 6: the observers' profile passages and windows
-// (Simulation::take_window; before: none taken, no passages counted).
-constexpr int kStateVersion = 6;
+// (Simulation::take_window; before: none taken, no passages counted); 7: the
+// event counts by kind name (before: the eleven kinds of then, by position),
+// so that a new event kind keeps every saved state readable.
+constexpr int kStateVersion = 7;
 
 /// Writes each field to the state file.
 struct Saving {

@@ -217,6 +217,34 @@ void read_vec_or_empty(StateReader& r, std::vector<double>& v, std::size_t size,
   v.resize(n);
   for (double& x : v) x = r.f64();
 }
+// The event counts by kind. Version 7 on: the number of kinds, then each
+// kind's name and count; a kind this build does not know is an error, one the
+// file lacks counts 0. Before: the counts of the eleven kinds of then, in
+// their order (kLegacyKinds).
+void read_event_counts(StateReader& r, Observers& o) {
+  static const char* const kLegacyKinds[] = {"none",      "disk_disk", "wall_left",  "wall_right",
+                                             "wall_top",  "base",      "barrier",    "cell_left",
+                                             "cell_right", "cell_down", "cell_up"};
+  constexpr std::uint64_t kLegacy = sizeof(kLegacyKinds) / sizeof(kLegacyKinds[0]);
+  const std::uint64_t n = r.u64();
+  if (r.version() < 7 && n != kLegacy) {
+    throw StateError("state file: " + std::to_string(n) + " event kinds, a version " +
+                     std::to_string(r.version()) + " state has " + std::to_string(kLegacy));
+  }
+  if (n > 4 * static_cast<std::uint64_t>(kEventKinds) + kLegacy) {
+    throw StateError("state file: " + std::to_string(n) + " event kinds");
+  }
+  for (int e = 0; e < kEventKinds; ++e) o.event_counts[e] = 0;
+  for (std::uint64_t k = 0; k < n; ++k) {
+    const std::string name = r.version() < 7 ? kLegacyKinds[k] : r.str();
+    const std::uint64_t count = r.u64();
+    EventKind kind;
+    if (!from_string(name, kind)) {
+      throw StateError("state file: event kind '" + name + "' is unknown to this build");
+    }
+    o.event_counts[static_cast<int>(kind)] = count;
+  }
+}
 }  // namespace
 
 void write_observers(StateWriter& w, const Observers& o) {
@@ -238,8 +266,12 @@ void write_observers(StateWriter& w, const Observers& o) {
   w.f64(o.com_under);
   w.f64(o.com_over);
   w.line();
+  // By name (version 7 on): a build with a kind more still reads the file.
   w.u64(kEventKinds);
-  for (int e = 0; e < kEventKinds; ++e) w.u64(o.event_counts[e]);
+  for (int e = 0; e < kEventKinds; ++e) {
+    w.str(kEventKindNames[e]);
+    w.u64(o.event_counts[e]);
+  }
   w.line();
   write_vec(w, o.collisions);
   w.line();
@@ -303,10 +335,7 @@ void read_observers(StateReader& r, Observers& o) {
   o.samples = r.u64();
   o.com_under = r.f64();
   o.com_over = r.f64();
-  if (r.u64() != static_cast<std::uint64_t>(kEventKinds)) {
-    throw StateError("state file: event kinds differ from this build");
-  }
-  for (int e = 0; e < kEventKinds; ++e) o.event_counts[e] = r.u64();
+  read_event_counts(r, o);
   read_vec(r, o.collisions, "collisions");
   read_vec(r, o.ke_species, "ke_species");
   read_vec(r, o.n_species, "n_species");

@@ -214,5 +214,24 @@ TEST(EventQueue, EventRecordIsCompactAndExactAndKindsHaveNames) {
   EXPECT_STREQ(to_string(EventKind::kCellUp), "cell_up");
 }
 
+// A saved disk's event stores its kind's number: the kinds of states
+// written so far keep their numbers and names, whatever kinds are added
+// (before EventKind::kCount). Every name reads back as its kind.
+TEST(EventKinds, KeepTheirNumbersAndNamesAndReadBack) {
+  const char* const saved[] = {"none",     "disk_disk", "wall_left",  "wall_right",
+                               "wall_top", "base",      "barrier",    "cell_left",
+                               "cell_right", "cell_down", "cell_up"};
+  for (int k = 0; k < 11; ++k) EXPECT_STREQ(kEventKindNames[k], saved[k]) << k;
+  EXPECT_EQ(static_cast<int>(EventKind::kCellUp), 10);
+  for (int k = 0; k < kEventKinds; ++k) {
+    EventKind back = EventKind::kCount;
+    ASSERT_TRUE(from_string(kEventKindNames[k], back)) << kEventKindNames[k];
+    EXPECT_EQ(static_cast<int>(back), k);
+  }
+  EventKind none = EventKind::kNone;
+  EXPECT_FALSE(from_string("cell_sideways", none));
+  EXPECT_STREQ(to_string(EventKind::kCount), "?");
+}
+
 }  // namespace
 }  // namespace gran

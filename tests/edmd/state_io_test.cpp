@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 #include <limits>
+#include <fstream>
 #include <sstream>
 
 #include "core/edmd/event_queue.h"
@@ -150,8 +151,22 @@ void drop_version_6(std::vector<std::string>& tok) {
   FAIL() << "no passages before @samples";
 }
 
-TEST(StateIo, ReadsVersionOneToFiveStates) {
-  for (int version : {1, 2, 3, 4, 5}) {
+// Version 7 wrote the event counts by kind name: after "@observers" and its
+// sixteen numbers, the number of kinds, then a name ("9:disk_disk") before
+// each count. Dropping the names makes the positional list of before.
+void drop_version_7(std::vector<std::string>& tok) {
+  const auto obs = std::find(tok.begin(), tok.end(), "@observers");
+  ASSERT_NE(obs, tok.end());
+  const auto count = obs + 17;
+  ASSERT_EQ(*count, "11");
+  for (int k = 0; k < 11; ++k) {
+    ASSERT_NE((count + 1 + k)->find(':'), std::string::npos) << *(count + 1 + k);
+    tok.erase(count + 1 + k);
+  }
+}
+
+TEST(StateIo, ReadsVersionOneToSixStates) {
+  for (int version : {1, 2, 3, 4, 5, 6}) {
     for (double base : {1.0, 0.8}) {
       SimConfig c = vibrated();
       c.drive.scale = 1.0;
@@ -167,9 +182,10 @@ TEST(StateIo, ReadsVersionOneToFiveStates) {
       std::vector<std::string> tok;
       for (std::string t; in >> t;) tok.push_back(t);
       ASSERT_EQ(tok[0], "gransim-state");
-      ASSERT_EQ(tok[1], "6");
+      ASSERT_EQ(tok[1], "7");
       tok[1] = std::to_string(version);
-      drop_version_6(tok);
+      drop_version_7(tok);
+      if (version <= 5) drop_version_6(tok);
       if (version <= 4) drop_version_5(tok);
       // Version 4 added the grid's cell side: "@grid" and one number, and
       // the config's grid.cell_side, its last number.
@@ -219,6 +235,57 @@ TEST(StateIo, ReadsVersionOneToFiveStates) {
       EXPECT_LT(worst, 1e-6) << "version " << version;
     }
   }
+}
+
+// A state written before the event counts went by name (version 6: the
+// fuzz corpus's, written on 2026-12-22 before the change) loads and runs on;
+// in a version-7 file a kind this build does not know is refused by name,
+// and a kind the file does not list counts 0 (a file from before that kind).
+TEST(StateIo, EventCountsByNameKeepOldStatesReadable) {
+  std::ifstream old(std::string(GRAN_SOURCE_DIR) + "/tests/fuzz/corpus/state/windows.state");
+  ASSERT_TRUE(old.good());
+  Simulation b = Simulation::load(old);
+  b.advance(b.time() + 0.05);
+  EXPECT_TRUE(b.check_invariants().empty());
+  EXPECT_GT(b.observables().events_by_kind.size(), 0u);
+
+  Simulation a(vibrated());
+  a.advance(10 / 47.0);
+  std::stringstream saved;
+  a.save(saved);
+  const std::string text = saved.str();
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    const std::size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    return t;
+  };
+  std::istringstream unknown(replace(" 7:cell_up ", " 8:cell_out "));
+  try {
+    Simulation::load(unknown);
+    ADD_FAILURE() << "an unknown kind was accepted";
+  } catch (const StateError& e) {
+    EXPECT_NE(std::string(e.what()).find("'cell_out' is unknown"), std::string::npos) << e.what();
+  }
+  // The last kind left out: 10 kinds listed, cell_up counts 0.
+  const std::size_t at = text.find(" 7:cell_up ");
+  ASSERT_NE(at, std::string::npos);
+  std::string fewer = text;
+  const std::size_t count_end = fewer.find_first_of(" \n", at + 11);
+  fewer.erase(at, count_end - at);
+  const std::size_t n_at = fewer.rfind(" 11 ", fewer.find("4:none"));
+  ASSERT_NE(n_at, std::string::npos);
+  fewer.replace(n_at, 4, " 10 ");
+  std::istringstream in(fewer);
+  const Simulation c = Simulation::load(in);
+  bool seen = false;
+  for (const auto& [name, count] : c.observables().events_by_kind) {
+    if (name != "cell_up") continue;
+    seen = true;
+    EXPECT_EQ(count, 0u);
+  }
+  EXPECT_TRUE(seen);
 }
 
 // A state file is input: crafted values are refused with a StateError, not
