@@ -21,39 +21,19 @@ ConfigError::ConfigError(std::vector<ConfigIssue> issues, const std::string& sub
     : std::invalid_argument("invalid " + subject + ": " + join_issues(issues)),
       issues_(std::move(issues)) {}
 
-const char* to_string(RestitutionLaw law) {
-  switch (law) {
-    case RestitutionLaw::kVelocityDependent: return "velocity_dependent";
-    case RestitutionLaw::kConstant: return "constant";
-  }
-  return "?";
+const char* to_string(RestitutionLaw law) { return name_in(kRestitutionLawNames, law); }
+const char* to_string(BaseLaw law) { return name_in(kBaseLawNames, law); }
+const char* to_string(Waveform waveform) { return name_in(kWaveformNames, waveform); }
+const char* to_string(InitialLayout layout) { return name_in(kInitialLayoutNames, layout); }
+bool from_string(const std::string& name, RestitutionLaw& law) {
+  return value_in(kRestitutionLawNames, name, law);
 }
-
-const char* to_string(BaseLaw law) {
-  switch (law) {
-    case BaseLaw::kElastic: return "elastic";
-    case BaseLaw::kConstant: return "constant";
-    case BaseLaw::kVelocityDependent: return "velocity_dependent";
-  }
-  return "?";
+bool from_string(const std::string& name, BaseLaw& law) { return value_in(kBaseLawNames, name, law); }
+bool from_string(const std::string& name, Waveform& waveform) {
+  return value_in(kWaveformNames, name, waveform);
 }
-
-const char* to_string(Waveform waveform) {
-  switch (waveform) {
-    case Waveform::kTriangle: return "triangle";
-    case Waveform::kSawtooth: return "sawtooth";
-    case Waveform::kSine: return "sine";
-    case Waveform::kNone: return "none";
-  }
-  return "?";
-}
-
-const char* to_string(InitialLayout layout) {
-  switch (layout) {
-    case InitialLayout::kRandom: return "random";
-    case InitialLayout::kLattice: return "lattice";
-  }
-  return "?";
+bool from_string(const std::string& name, InitialLayout& layout) {
+  return value_in(kInitialLayoutNames, name, layout);
 }
 
 namespace {

@@ -13,6 +13,35 @@
 
 namespace gran {
 
+/// One value of an enum and its name in presets, state files and messages.
+/// Each enum below has one table of them, which to_string and from_string
+/// read (and the JSON codec's choices), so a value's name is written once.
+template <class E>
+struct Named {
+  E value;
+  const char* name;
+};
+
+/// The name of `value` in `table` ("?" when absent).
+template <class E, std::size_t N>
+constexpr const char* name_in(const Named<E> (&table)[N], E value) {
+  for (const Named<E>& n : table)
+    if (n.value == value) return n.name;
+  return "?";
+}
+
+/// The value named `name` in `table`; false when none is.
+template <class E, std::size_t N>
+bool value_in(const Named<E> (&table)[N], const std::string& name, E& value) {
+  for (const Named<E>& n : table) {
+    if (name == n.name) {
+      value = n.value;
+      return true;
+    }
+  }
+  return false;
+}
+
 /// One problem with a configuration: the dotted key path, the value as the
 /// user gave it, and what is allowed.
 struct ConfigIssue {
@@ -61,7 +90,10 @@ struct BarrierDef {
 };
 
 enum class RestitutionLaw { kVelocityDependent, kConstant };
+inline constexpr Named<RestitutionLaw> kRestitutionLawNames[] = {
+    {RestitutionLaw::kVelocityDependent, "velocity_dependent"}, {RestitutionLaw::kConstant, "constant"}};
 const char* to_string(RestitutionLaw law);
+bool from_string(const std::string& name, RestitutionLaw& law);
 
 /// The restitution of a grain-base collision, in the base's frame.
 enum class BaseLaw {
@@ -69,7 +101,11 @@ enum class BaseLaw {
   kConstant,           ///< e = restitution.base
   kVelocityDependent,  ///< e = alpha(Vn) with the disks' r and v0, Vn = vz - v_base
 };
+inline constexpr Named<BaseLaw> kBaseLawNames[] = {{BaseLaw::kElastic, "elastic"},
+                                                   {BaseLaw::kConstant, "constant"},
+                                                   {BaseLaw::kVelocityDependent, "velocity_dependent"}};
 const char* to_string(BaseLaw law);
+bool from_string(const std::string& name, BaseLaw& law);
 
 struct RestitutionDef {
   RestitutionLaw law = RestitutionLaw::kVelocityDependent;
@@ -83,7 +119,12 @@ struct RestitutionDef {
 };
 
 enum class Waveform { kTriangle, kSawtooth, kSine, kNone };
+inline constexpr Named<Waveform> kWaveformNames[] = {{Waveform::kTriangle, "triangle"},
+                                                    {Waveform::kSawtooth, "sawtooth"},
+                                                    {Waveform::kSine, "sine"},
+                                                    {Waveform::kNone, "none"}};
 const char* to_string(Waveform waveform);
+bool from_string(const std::string& name, Waveform& waveform);
 
 struct DriveDef {
   /// The fidelity study's winner (docs/reproduction.md): the sawtooth, rising
@@ -102,7 +143,10 @@ struct DriveDef {
 };
 
 enum class InitialLayout { kRandom, kLattice };
+inline constexpr Named<InitialLayout> kInitialLayoutNames[] = {{InitialLayout::kRandom, "random"},
+                                                              {InitialLayout::kLattice, "lattice"}};
 const char* to_string(InitialLayout layout);
+bool from_string(const std::string& name, InitialLayout& layout);
 
 struct InitialDef {
   double temperature = 100.0;  ///< erg: <m v^2/2> per particle, Maxwellian

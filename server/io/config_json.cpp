@@ -67,19 +67,16 @@ SimConfig sim_config_from_json(const json& doc) {
   in.number("gravity", c.gravity);
   if (const json* rest = in.get("restitution")) {
     ObjectReader r(*rest, "restitution");
-    const int law = r.choice("law", {"velocity_dependent", "constant"});
-    if (law >= 0) c.restitution.law = static_cast<RestitutionLaw>(law);
+    r.choice("law", kRestitutionLawNames, c.restitution.law);
     r.number("r", c.restitution.r);
     r.number("v0", c.restitution.v0);
-    const int base_law = r.choice("base_law", {"elastic", "constant", "velocity_dependent"});
-    if (base_law >= 0) c.restitution.base_law = static_cast<BaseLaw>(base_law);
+    r.choice("base_law", kBaseLawNames, c.restitution.base_law);
     r.number("base", c.restitution.base);
     r.finish();
   }
   if (const json* drive = in.get("drive")) {
     ObjectReader d(*drive, "drive");
-    const int wave = d.choice("waveform", {"triangle", "sawtooth", "sine", "none"});
-    if (wave >= 0) c.drive.waveform = static_cast<Waveform>(wave);
+    d.choice("waveform", kWaveformNames, c.drive.waveform);
     d.number("amplitude", c.drive.amplitude);
     d.number("frequency", c.drive.frequency);
     d.number("scale", c.drive.scale);
@@ -88,8 +85,7 @@ SimConfig sim_config_from_json(const json& doc) {
   if (const json* init = in.get("initial")) {
     ObjectReader i(*init, "initial");
     i.number("temperature", c.initial.temperature);
-    const int layout = i.choice("layout", {"random", "lattice"});
-    if (layout >= 0) c.initial.layout = static_cast<InitialLayout>(layout);
+    i.choice("layout", kInitialLayoutNames, c.initial.layout);
     i.finish();
   }
   in.unsigned_integer("seed", c.seed);

@@ -114,6 +114,10 @@ void ObjectReader::string(const char* key, std::string& out) {
 }
 
 int ObjectReader::choice(const char* key, std::initializer_list<const char*> choices) {
+  return choice(key, std::vector<const char*>(choices));
+}
+
+int ObjectReader::choice(const char* key, const std::vector<const char*>& choices) {
   const nlohmann::json* v = get(key);
   if (!v) return -1;
   std::string allowed;

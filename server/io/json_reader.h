@@ -13,6 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/edmd/config.h"
+
 namespace gran {
 
 /// A problem with one field of a JSON document. field() is the dotted path.
@@ -75,6 +77,16 @@ class ObjectReader {
   void string(const char* key, std::string& out);
   /// A string that must be one of `choices`; returns its index, or -1 if absent.
   int choice(const char* key, std::initializer_list<const char*> choices);
+  int choice(const char* key, const std::vector<const char*>& choices);
+  /// A string that must name a value of an enum's table (core/edmd/config.h,
+  /// Named); `out` takes it, and stays as it was when the key is absent.
+  template <class E, std::size_t N>
+  void choice(const char* key, const Named<E> (&table)[N], E& out) {
+    std::vector<const char*> names;
+    for (const Named<E>& n : table) names.push_back(n.name);
+    const int k = choice(key, names);
+    if (k >= 0) out = table[k].value;
+  }
   /// Marks keys as known without reading them (metadata); finish() does not
   /// list them among the keys "allowed here".
   void ignore(std::initializer_list<const char*> keys);

@@ -87,4 +87,25 @@ TEST(SimConfig, BaseRestitutionNeedsTheConstantLaw) {
   EXPECT_TRUE(config.validate().empty());
 }
 
+// Each enum's names are one table: every value's name reads back as the
+// value, and another text is refused.
+template <class E, std::size_t N>
+void expect_round_trip(const gran::Named<E> (&table)[N]) {
+  for (const gran::Named<E>& n : table) {
+    EXPECT_STREQ(to_string(n.value), n.name);
+    E back{};
+    ASSERT_TRUE(from_string(n.name, back)) << n.name;
+    EXPECT_EQ(back, n.value);
+  }
+  E none{};
+  EXPECT_FALSE(from_string("bogus", none));
+}
+
+TEST(SimConfig, EnumNamesReadBack) {
+  expect_round_trip(gran::kRestitutionLawNames);
+  expect_round_trip(gran::kBaseLawNames);
+  expect_round_trip(gran::kWaveformNames);
+  expect_round_trip(gran::kInitialLayoutNames);
+}
+
 }  // namespace

@@ -108,10 +108,11 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
   if (opt.drive_scale && !(*opt.drive_scale > 0.0 && *opt.drive_scale <= 10.0))
     throw std::invalid_argument("--drive-scale = " + shortest(*opt.drive_scale) +
                                 ": allowed a number in (0, 10]");
-  if (!opt.base_law.empty() && opt.base_law != "elastic" && opt.base_law != "constant" &&
-      opt.base_law != "velocity_dependent")
-    throw std::invalid_argument("--base-law = " + opt.base_law +
-                                ": allowed elastic, constant, velocity_dependent");
+  if (BaseLaw law; !opt.base_law.empty() && !from_string(opt.base_law, law)) {
+    std::string allowed;
+    for (const Named<BaseLaw>& n : kBaseLawNames) allowed += (allowed.empty() ? "" : ", ") + std::string(n.name);
+    throw std::invalid_argument("--base-law = " + opt.base_law + ": allowed " + allowed);
+  }
   if (opt.cycles && !(*opt.cycles > 0.0))
     throw std::invalid_argument("--cycles = " + shortest(*opt.cycles) + ": allowed > 0");
   if (!(opt.window_cycles > 0.0))
@@ -180,12 +181,22 @@ ReproduceSummary run_reproduction(const ReproduceOptions& opt) {
       so.snapshot_cycles = std::max(1000.0, *opt.cycles / 5.0);
       so.distribu_cycles = 3.0 * *opt.cycles;
     }
-    for (const std::string& name : opt.study_laws)
-      if (name != "elastic" && name != "velocity_dependent")
-        throw std::invalid_argument("--laws = " + name + ": allowed elastic, velocity_dependent");
-    for (const std::string& name : opt.study_waveforms)
-      if (name != "triangle" && name != "sawtooth")
-        throw std::invalid_argument("--waveforms = " + name + ": allowed triangle, sawtooth");
+    // --laws and --waveforms pick among the study's families.
+    auto check_names = [&](const char* flag, const std::vector<std::string>& names, auto name_of) {
+      std::vector<std::string> allowed;
+      for (const StudyFamily& f : so.families)
+        if (std::find(allowed.begin(), allowed.end(), name_of(f)) == allowed.end())
+          allowed.push_back(name_of(f));
+      for (const std::string& name : names) {
+        if (std::find(allowed.begin(), allowed.end(), name) != allowed.end()) continue;
+        std::string list;
+        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        throw std::invalid_argument(std::string(flag) + " = " + name + ": allowed " + list);
+      }
+    };
+    check_names("--laws", opt.study_laws, [](const StudyFamily& f) { return std::string(to_string(f.law)); });
+    check_names("--waveforms", opt.study_waveforms,
+                [](const StudyFamily& f) { return std::string(to_string(f.waveform)); });
     std::vector<StudyFamily> kept;
     for (const StudyFamily& f : so.families) {
       const bool law = opt.study_laws.empty() ||
