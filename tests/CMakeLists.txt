@@ -18,11 +18,13 @@ target_link_libraries(gran_test_support PUBLIC gran_io gran_edmd PRIVATE gran_wa
 
 # tests/<folder> mirrors core/<folder> and server/<folder>.
 # core/edmd
-foreach(t event_queue simulation state_io observers exact_averages windows kinetic_theory predict drive collide
+foreach(t event_queue cell_grid simulation state_io observers exact_averages windows kinetic_theory predict drive collide
           base_law config)
   gran_add_test(${t}_test edmd/${t}_test.cpp LIBS gran_edmd)
 endforeach()
 gran_add_test(invariants_test edmd/invariants_test.cpp LIBS gran_edmd gran_test_support)
+# core/util
+gran_add_test(format_test util/format_test.cpp LIBS gran_util)
 # core/meanfield
 foreach(t mean_field cvode_integrator mean_field_analysis phase_diagram)
   gran_add_test(${t}_test meanfield/${t}_test.cpp LIBS gran_meanfield)
@@ -35,7 +37,7 @@ endforeach()
 gran_add_test(spectrum_test analysis/spectrum_test.cpp LIBS gran_analysis PkgConfig::FFTW3)
 gran_add_test(panels4_test analysis/panels4_test.cpp LIBS gran_analysis gran_test_support)
 # server/io
-foreach(t config_json json_path presets mean_field_json timeseries_io)
+foreach(t config_json json_path presets mean_field_json timeseries_io atomic_file)
   gran_add_test(${t}_test io/${t}_test.cpp LIBS gran_io)
 endforeach()
 # server/render

@@ -77,7 +77,12 @@ TEST(AnalysisApi, EveryAnalysisAnswersOnAShortRun) {
               1e-9 * r.body["total_power"].get<double>() + 1e-300);
   // Sampled every quarter cycle on the cycle clock.
   EXPECT_NEAR(r.body["dt"].get<double>(), 0.25, 1e-9);
-  if (!r.body["lorentzian"].is_null()) {
+  // The synthetic signal and the Lorentzian exist exactly when there is a
+  // mean residence time to build them from; then they have the spectrum's bins.
+  const bool has_mean = r.body["mean_residence"].is_number();
+  EXPECT_EQ(r.body["lorentzian"].is_null(), !has_mean);
+  EXPECT_EQ(r.body["synthetic"].is_null(), !has_mean);
+  if (has_mean) {
     EXPECT_EQ(r.body["lorentzian"]["psd"].size(), r.body["f"].size());
     EXPECT_EQ(r.body["synthetic"]["psd"].size(), r.body["f"].size());
   }

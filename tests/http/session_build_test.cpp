@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -105,17 +106,21 @@ TEST(SessionBuild, AFailedBuildLeavesAFailedSessionWithItsReason) {
 TEST(SessionBuild, DeletingWhileBuildingWaitsForTheBuildAndEnds) {
   Gate gate;
   const EngineSpec spec = small_spec();
+  std::atomic<bool> built{false};
   auto s = std::make_unique<Session>("s3", "test", spec, [&] {
     gate.wait();
-    return make_engine(spec);
+    auto engine = make_engine(spec);
+    built = true;
+    return engine;
   });
   std::thread opener([&] {
     std::this_thread::sleep_for(50ms);
     gate.release();
   });
   s.reset();  // joins the worker once its build is done
+  // The session ended only after its build did (not by abandoning it).
+  EXPECT_TRUE(built.load());
   opener.join();
-  SUCCEED();
 }
 
 }  // namespace
