@@ -92,4 +92,10 @@ std::vector<double> series_clock(const OccupationSeries& s, bool use_cycles) {
   return s.cycle;
 }
 
+std::string two_compartments_problem(const std::string& analysis, int compartments) {
+  if (compartments == 2) return "";
+  return analysis + " needs two compartments (left and right); the series has " +
+         std::to_string(compartments);
+}
+
 }  // namespace gran

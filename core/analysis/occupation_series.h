@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "core/edmd/sample.h"
@@ -31,6 +32,11 @@ struct OccupationSeries {
 /// The series of the engine's samples (t in s, cycles kept). Throws
 /// std::invalid_argument when the samples disagree on the shape.
 OccupationSeries series_from_samples(const std::vector<OccupationSample>& samples);
+
+/// The rule of every series analysis (residence, spectrum, regime; the
+/// sessions' and gransim analyze's alike): left and right, i.e. two
+/// compartments. "" when `compartments` is 2, else what is wrong.
+std::string two_compartments_problem(const std::string& analysis, int compartments);
 
 /// Fraction of species mu in compartment 0 (the left one) at each sample:
 /// n_0 / sum_a n_a. Throws when a sample holds no grain of mu.

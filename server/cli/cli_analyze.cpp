@@ -131,9 +131,9 @@ struct SeriesChoice {
 SeriesChoice load_series(const Args& a) {
   SeriesChoice c;
   c.series = read_occupation_series_file(a.str("input", ""));
-  if (c.series.compartments != 2)
-    throw UsageError{"the series has " + std::to_string(c.series.compartments) +
-                     " compartments; analyze needs 2 (left and right)"};
+  if (const std::string why = two_compartments_problem("analyze", c.series.compartments);
+      !why.empty())
+    throw UsageError{why};
   c.species = static_cast<int>(a.integer("species", c.series.species, 1, c.series.species)) - 1;
   const std::string clock = a.str("clock", "t");
   if (clock != "t" && clock != "cycle")

@@ -3,7 +3,6 @@ add_library(gran_http STATIC
   http_server.cpp
   api_errors.cpp
   analysis_routes.cpp
-  analysis_tasks.cpp
   movie_routes.cpp
   phase_routes.cpp
   sweep_routes.cpp

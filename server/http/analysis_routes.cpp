@@ -19,11 +19,12 @@
 #include "core/analysis/profiles.h"
 #include "server/io/analysis_json.h"
 #include "server/io/observables_json.h"
-#include "server/http/analysis_tasks.h"
+#include "server/sessions/analysis_tasks.h"
 #include "server/http/api_errors.h"
 #include "server/http/http_query.h"
 #include "server/sessions/sample_series.h"
 #include "server/sessions/session.h"
+#include "server/sessions/session_analysis.h"
 #include "server/sessions/session_manager.h"
 
 namespace gran {
@@ -31,61 +32,6 @@ namespace gran {
 namespace {
 
 using nlohmann::json;
-
-/// Windows with a full compartment the energy analysis needs.
-constexpr std::size_t kMinEnergyWindows = 8;
-
-/// The session's series, copied under its lock (never waiting for the engine).
-struct SessionSeries {
-  SeriesLayout layout;
-  OccupationSeries series;
-};
-
-SessionSeries copy_series(const Session& session) {
-  SessionSeries s;
-  std::vector<double> rows;
-  // In pieces, so that the session's lock is never held for long: the worker
-  // appends its samples between two pieces. Samples taken meanwhile join in.
-  constexpr std::uint64_t kPiece = 1 << 15;
-  std::uint64_t next = 0;
-  for (;;) {
-    const std::size_t before = rows.size();
-    next = session.copy_rows(next, kPiece, rows, &s.layout);
-    if (rows.size() - before < kPiece * static_cast<std::size_t>(s.layout.width())) break;
-  }
-  const int K = s.layout.compartments;
-  const int S = s.layout.species_count();
-  const std::size_t width = static_cast<std::size_t>(s.layout.width());
-  const std::size_t n = width ? rows.size() / width : 0;
-  const bool edmd = s.layout.model == SessionModel::kEdmd;
-  const int off = s.layout.counts_offset();
-  s.series.compartments = K;
-  s.series.species = S;
-  s.series.t.reserve(n);
-  s.series.cycle.reserve(n);
-  s.series.counts.reserve(n * static_cast<std::size_t>(K * S));
-  for (std::size_t i = 0; i < n; ++i) {
-    const double* row = rows.data() + i * width;
-    s.series.t.push_back(row[0]);
-    s.series.cycle.push_back(edmd ? row[1] : row[0]);  // the mean field: t in tau_s
-    for (int k = 0; k < K * S; ++k) s.series.counts.push_back(row[off + k]);
-  }
-  return s;
-}
-
-/// 409 unless the series has two compartments and at least `need` samples.
-void require_samples(const Session& session, const SessionSeries& s, std::size_t need,
-                     const std::string& analysis) {
-  if (s.layout.compartments != 2) {
-    throw ApiError(409, analysis + " needs two compartments (left and right); session " +
-                            session.id() + " has " + std::to_string(s.layout.compartments));
-  }
-  if (s.series.size() < need) {
-    throw ApiError(409, analysis + " needs at least " + std::to_string(need) +
-                            " samples; session " + session.id() + " has " +
-                            std::to_string(s.series.size()) + " (run it longer)");
-  }
-}
 
 /// species (1-based, default the last: the heavy one), threshold, clock.
 SeriesPick pick_of(const Query& q, const SeriesLayout& layout) {
@@ -108,61 +54,8 @@ Censoring censoring_of(const Query& q) {
                                                                    : Censoring::kDropCensored;
 }
 
-/// Runs an analysis of the session's data on this thread, listed in `tasks`
-/// and bounded by them (cancelled when granserve stops, stopped past
-/// --analysis-seconds: 503); what the core refuses about the data
-/// (std::invalid_argument, a series never decided) is a 409.
-template <class Fn>
-json analyse(AnalysisTasks& tasks, const Session& session, const std::string& analysis, Fn fn) {
-  try {
-    AnalysisTasks::Ticket ticket(tasks, session.id(), analysis);
-    return fn();
-  } catch (const ApiError&) {
-    throw;
-  } catch (const DomainError&) {
-    throw;
-  } catch (const TaskStopped& e) {
-    if (e.reason == TaskStopped::Reason::kCancelled) {
-      throw ApiError(503, analysis + ": cancelled, granserve is stopping");
-    }
-    throw ApiError(503, analysis + " took longer than " + shortest(tasks.max_seconds()) +
-                            " s, the limit of --analysis-seconds");
-  } catch (const std::exception& e) {
-    throw ApiError(409, analysis + ": the session's data cannot be analysed: " + e.what());
-  }
-}
-
 json base(const Session& session, const std::string& analysis) {
   return {{"id", session.id()}, {"analysis", analysis}};
-}
-
-/// The observables of an edmd session with time averages, else 409.
-json edmd_observables(Session& session, const std::string& analysis) {
-  if (session.model() != SessionModel::kEdmd) {
-    throw ApiError(409, analysis + " needs particles: session " + session.id() +
-                            " runs the mean-field model, which has no velocities or profiles");
-  }
-  json obs = session.observables();  // a copy made by the worker; the fit runs here
-  if (obs.value("samples", 0) == 0) {
-    throw ApiError(
-        409, analysis + " needs time averages; session " + session.id() + " has none yet (run it)");
-  }
-  return obs;
-}
-
-/// The compartment holding most heavy grains (the last species) on average
-/// over the series; -1 when the series is empty.
-int full_compartment(const SessionSeries& s) {
-  const int K = s.series.compartments, S = s.series.species;
-  if (s.series.size() == 0 || S == 0) return -1;
-  int best = 0;
-  double best_sum = -1.0;
-  for (int a = 0; a < K; ++a) {
-    double sum = 0.0;
-    for (std::size_t i = 0; i < s.series.size(); ++i) sum += s.series.count(i, a, S - 1);
-    if (sum > best_sum) best = a, best_sum = sum;
-  }
-  return best;
 }
 
 }  // namespace
@@ -187,7 +80,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
     const Censoring censoring = censoring_of(q);
     const int bins = static_cast<int>(q.integer("bins", 20, 1, 100000));
     require_samples(*session, s, 2, "residence");
-    json j = analyse(*board, *session, "residence",
+    json j = run_analysis(*board, *session, "residence",
                      [&] { return residence_json(s.series, pick, confidence, censoring, bins); });
     j["id"] = session->id();
     send_json(res, 200, j);
@@ -217,7 +110,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
     r.censoring = censoring_of(q);
     r.deterministic = session->model() == SessionModel::kMeanField;
     require_samples(*session, s, 16, "spectrum");
-    json j = analyse(*board, *session, "spectrum", [&] { return spectrum_json(s.series, pick, r); });
+    json j = run_analysis(*board, *session, "spectrum", [&] { return spectrum_json(s.series, pick, r); });
     j["id"] = session->id();
     send_json(res, 200, j);
   });
@@ -234,7 +127,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
     // classify_regime needs 32 samples after the discard.
     const auto need = static_cast<std::size_t>(std::ceil(32.0 / (1.0 - o.discard) - 1e-9));
     require_samples(*session, s, need, "regime");
-    json j = analyse(*board, *session, "regime", [&] { return regime_json(s.series, pick, o); });
+    json j = run_analysis(*board, *session, "regime", [&] { return regime_json(s.series, pick, o); });
     j["id"] = session->id();
     j["model"] = to_string(s.layout.model);
     send_json(res, 200, j);
@@ -260,7 +153,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
     const json& vx = obs.at("vx");
     const std::vector<std::string> names = obs.at("species").get<std::vector<std::string>>();
     // The fits and their jackknife refits are the analysis' work.
-    analyse(*board, *session, "velocity", [&] {
+    run_analysis(*board, *session, "velocity", [&] {
     for (std::size_t c = 0; c < vx.size(); ++c) {
       for (std::size_t m = 0; m < vx[c].size(); ++m) {
         json one = {{"compartment", c + 1},
@@ -297,21 +190,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
         "above", barrier, [height](double x) { return x >= 0.0 && x < height; },
         "a height in cm in [0, box.height = " + shortest(height) + ")");
     std::shared_ptr<Session> reference;
-    if (q.has("reference")) {
-      const std::string rid = q.text("reference", "");
-      try {
-        reference = mgr->get(rid);
-      } catch (const DomainError&) {
-        throw ApiError(400, "reference = \"" + rid + "\": no such session", "reference");
-      }
-      if (reference->layout().compartments != 1 || reference->model() != SessionModel::kEdmd) {
-        throw ApiError(400,
-                       "reference = \"" + rid +
-                           "\": allowed an edmd session with compartments = 1 "
-                           "(the single-compartment reference run)",
-                       "reference");
-      }
-    }
+    if (q.has("reference")) reference = profile_reference(*mgr, q.text("reference", ""));
     const SessionSeries s = copy_series(*session);
     require_samples(*session, s, 1, "profiles");
     const json obs = edmd_observables(*session, "profiles");
@@ -346,7 +225,9 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
                        {"temperature_base", json_numbers(c.temperature_base)},
                        {"temperature_above", json_numbers(c.temperature_above)}};
       } catch (const std::invalid_argument& e) {
-        if (reference) throw ApiError(400, "reference: " + std::string(e.what()), "reference");
+        if (reference) {
+          throw DomainError(ErrorKind::kBadInput, "reference: " + std::string(e.what()), "reference");
+        }
         j["claims"] = nullptr;
         j["claims_error"] = e.what();
       }
@@ -370,24 +251,8 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
             ? KTCount::kPerParticipant
             : KTCount::kPerCollision;
     auto session = mgr->get(req.matches[1]);
-    if (session->model() != SessionModel::kEdmd) {
-      throw ApiError(409, "energy: session " + session->id() +
-                              " runs the mean-field model, which has no collisions");
-    }
-    const EnergyWindows w = session->energy_windows();
-    if (!w.unavailable.empty()) {
-      throw ApiError(409, "energy: session " + session->id() + ": " + w.unavailable);
-    }
-    if (w.full.size() < kMinEnergyWindows) {
-      throw ApiError(409, "energy: dK1, dK2 against N~ need at least " +
-                              std::to_string(kMinEnergyWindows) + " windows of " +
-                              shortest(w.window_cycles) +
-                              " cycles with a full compartment; session " + session->id() +
-                              " has " + std::to_string(w.full.size()) + " (of " +
-                              std::to_string(w.closed) + " windows, " + std::to_string(w.split) +
-                              " with the heavy grains split evenly): run it longer");
-    }
-    const json bins = analyse(*board, *session, "energy", [&] {
+    const EnergyWindows w = analysable_energy_windows(*session);
+    const json bins = run_analysis(*board, *session, "energy", [&] {
       json list = json::array();
       for (const KTBin& b : bin_by_light_count(w.full, w.m1, w.m2, w.r)) {
         list.push_back(kt_bin_json(b, reading));

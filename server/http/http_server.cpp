@@ -21,7 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/http/routes.h"
-#include "server/http/analysis_tasks.h"
+#include "server/sessions/analysis_tasks.h"
 #include "server/http/api_errors.h"
 #include "server/http/connection_guard.h"
 #include "server/http/http_query.h"

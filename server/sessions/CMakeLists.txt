@@ -10,6 +10,8 @@ add_library(gran_sessions STATIC
   replay.cpp
   row_store.cpp
   session_manager.cpp
+  analysis_tasks.cpp
+  session_analysis.cpp
   job_files.cpp
   phase_jobs.cpp
   sweep_jobs.cpp

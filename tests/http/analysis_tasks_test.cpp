@@ -3,7 +3,7 @@
 // throw and refuses new ones, and a deadline stops it. The analyses of
 // core/analysis reach their checkpoints: a spectrum of a cancelled task
 // stops instead of computing.
-#include "server/http/analysis_tasks.h"
+#include "server/sessions/analysis_tasks.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "server/http/analysis_tasks.h"
+#include "server/sessions/analysis_tasks.h"
 
 namespace gran {
 
