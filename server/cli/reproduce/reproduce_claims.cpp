@@ -228,13 +228,9 @@ void write_claims(const std::map<std::string, ojson>& claims, const ClaimsSource
     text << in.rdbuf();
     ojson doc = ojson::parse(text.str());
     doc["reproduces"] = entries;
-    std::ofstream o(file);
-    o << doc.dump(2) << "\n";
-    if (!o) throw std::runtime_error("--write-claims: cannot write " + file.string());
+    repro_write_text(file, doc.dump(2) + "\n");
   }
-  std::ofstream o(out / "claims.json");
-  o << all.dump(2) << "\n";
-  if (!o) throw std::runtime_error("--write-claims: cannot write " + (out / "claims.json").string());
+  repro_write_text(out / "claims.json", all.dump(2) + "\n");
   // The same as a table, for docs/reproduction.md.
   std::ostringstream md;
   md << "<!-- Written by `" << source.command << "` at commit " << source.commit
@@ -245,9 +241,7 @@ void write_claims(const std::map<std::string, ojson>& claims, const ClaimsSource
          << c["ours"].get<std::string>() << " | " << c["measured"].get<std::string>() << " |\n";
     }
   }
-  std::ofstream m(out / "claims.md");
-  m << md.str();
-  if (!m) throw std::runtime_error("--write-claims: cannot write " + (out / "claims.md").string());
+  repro_write_text(out / "claims.md", md.str());
 }
 
 }  // namespace gran

@@ -17,6 +17,7 @@
 #include "core/analysis/recorded_run.h"
 #include "core/edmd/simulation.h"
 #include "server/io/analysis_json.h"
+#include "server/io/atomic_file.h"
 #include "server/io/config_json.h"
 #include "server/io/json_path.h"
 #include "server/io/mean_field_json.h"
@@ -316,10 +317,7 @@ ojson distribu_json(const DistribuResult& d) {
 }  // namespace
 
 void repro_write_text(const fs::path& path, const std::string& text) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot open " + path.string() + " for writing");
-  f << text;
-  if (!f) throw std::runtime_error("writing " + path.string() + " failed");
+  write_file_atomically(path, text);
 }
 
 void repro_write_csv(const fs::path& path, const std::string& header,

@@ -142,7 +142,8 @@ PhaseResult run_phase(const std::string& name, const PresetStore& store,
 
 
 
-/// Writes `text` to `path`; throws std::runtime_error naming the path.
+/// Writes `text` to `path` atomically (server/io/atomic_file.h); throws
+/// std::runtime_error naming the path.
 void repro_write_text(const std::filesystem::path& path, const std::string& text);
 
 /// CSV with a header line and rows of numbers (NaN written empty).
