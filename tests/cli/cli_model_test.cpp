@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -50,7 +52,7 @@ std::string field_error(F&& f, std::string* field = nullptr) {
 }
 
 fs::path temp_file(const std::string& name) {
-  return fs::temp_directory_path() / ("gran_cli_model_test_" + name);
+  return fs::temp_directory_path() / ("gran_cli_model_test_" + std::to_string(::getpid()) + "_" + name);
 }
 
 std::vector<json> read_lines(const fs::path& file) {

@@ -1,6 +1,8 @@
 // server/cli/reproduce/plots.h: the gnuplot scripts of gransim reproduce's figures.
 #include "server/cli/reproduce/plots.h"
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -52,7 +54,8 @@ TEST(Plots, ScriptHoldsItsDataAndQuotesTitles) {
 }
 
 TEST(Plots, DrawsAPngWhenGnuplotIsThere) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "gran_plots_test";
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                        ("gran_plots_test_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   Figure f;

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -23,9 +25,21 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
+// Every directory a test asked for, removed when the test program ends; the
+// pid keeps two suites on one machine apart.
+struct RemovedAtExit {
+  std::vector<fs::path> dirs;
+  ~RemovedAtExit() {
+    for (const fs::path& d : dirs) fs::remove_all(d);
+  }
+};
+
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("gran_reproduce_test_" + name);
+  static RemovedAtExit at_exit;
+  const fs::path d =
+      fs::temp_directory_path() / ("gran_reproduce_test_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(d);
+  at_exit.dirs.push_back(d);
   return d;
 }
 

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -32,9 +34,22 @@ std::string read_text(const fs::path& file) {
   return s.str();
 }
 
+// Every directory a test asked for, removed when the test program ends. The
+// pid keeps two test programs on one machine (two checkouts' suites at
+// once) out of each other's directories.
+struct RemovedAtExit {
+  std::vector<fs::path> dirs;
+  ~RemovedAtExit() {
+    for (const fs::path& d : dirs) fs::remove_all(d);
+  }
+};
+
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("gran_sweep_test_" + name);
+  static RemovedAtExit at_exit;
+  const fs::path dir =
+      fs::temp_directory_path() / ("gran_sweep_test_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(dir);
+  at_exit.dirs.push_back(dir);
   return dir;
 }
 
