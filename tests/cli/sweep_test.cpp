@@ -40,7 +40,10 @@ std::string read_text(const fs::path& file) {
 struct RemovedAtExit {
   std::vector<fs::path> dirs;
   ~RemovedAtExit() {
-    for (const fs::path& d : dirs) fs::remove_all(d);
+    for (const fs::path& d : dirs) {
+      fs::remove_all(d);
+      fs::remove(d.string() + ".stderr");  // what the command printed (reproduce(), sweep())
+    }
   }
 };
 
