@@ -23,6 +23,7 @@ foreach(t event_queue cell_grid simulation state_io observers exact_averages win
   gran_add_test(${t}_test edmd/${t}_test.cpp LIBS gran_edmd)
 endforeach()
 gran_add_test(invariants_test edmd/invariants_test.cpp LIBS gran_edmd gran_test_support)
+gran_add_test(golden_hash_test edmd/golden_hash_test.cpp LIBS gran_edmd gran_test_support)
 # core/util
 gran_add_test(format_test util/format_test.cpp LIBS gran_util)
 # core/meanfield
