@@ -1,12 +1,9 @@
 // /api/phase-diagrams: the HTTP face of PhaseJobs (server/sessions/phase_jobs.h).
-// Eigen (through phase_jobs.h) before httplib: <resolv.h>, which httplib
-// pulls in, defines a macro _res, a name Eigen's headers use.
-#include "server/sessions/phase_jobs.h"
-
+#include "server/http/api_errors.h"
 #include "server/http/http_query.h"
 #include "server/http/routes.h"
-#include "server/http/api_errors.h"
 #include "server/io/json_reader.h"
+#include "server/sessions/phase_jobs.h"
 
 namespace gran {
 

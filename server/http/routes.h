@@ -7,6 +7,7 @@
 //   analysis_routes.cpp  /api/sessions/{id}/analysis/..., /api/analyses
 //   movie_routes.cpp     /api/sessions/{id}/movie
 //   phase_routes.cpp     /api/phase-diagrams
+//   sweep_routes.cpp     /api/sweeps
 #pragma once
 
 #include <cstdint>

@@ -1,12 +1,9 @@
 // /api/sweeps: the HTTP face of SweepJobs (server/sessions/sweep_jobs.h).
-// Eigen (through the sweep record's headers) before httplib: <resolv.h>,
-// which httplib pulls in, defines a macro _res, a name Eigen's headers use.
-#include "server/sessions/sweep_jobs.h"
-
+#include "server/http/api_errors.h"
 #include "server/http/http_query.h"
 #include "server/http/routes.h"
-#include "server/http/api_errors.h"
 #include "server/io/json_reader.h"
+#include "server/sessions/sweep_jobs.h"
 
 namespace gran {
 

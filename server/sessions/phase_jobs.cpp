@@ -1,10 +1,3 @@
-// Eigen (through core/meanfield/phase_diagram.h) before httplib (through
-// server/sessions/phase_jobs.h): <resolv.h>, which httplib pulls in, defines a macro
-// _res, a name Eigen's headers use.
-#include "core/meanfield/phase_diagram.h"
-#include "core/util/parallel.h"
-#include "server/io/mean_field_json.h"
-
 #include "server/sessions/phase_jobs.h"
 
 #include <algorithm>
@@ -14,8 +7,11 @@
 #include <string>
 #include <utility>
 
+#include "core/meanfield/phase_diagram.h"
+#include "core/util/parallel.h"
 #include "server/io/errors.h"
 #include "server/io/json_reader.h"
+#include "server/io/mean_field_json.h"
 
 namespace gran {
 
