@@ -10,6 +10,8 @@ option(GRAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(GRAN_WERROR "Treat compiler warnings as errors" OFF)
 option(GRAN_BUILD_TESTS "Build the tests and benchmarks" ON)
 option(GRAN_CLANG_TIDY "Run clang-tidy (.clang-tidy) on every source the build compiles; warnings fail" OFF)
+option(GRAN_VALIDATE "Check the engine's invariants inside the event loop (Box2D's B2_VALIDATE): check_invariants() every GRAN_VALIDATE_EVERY events, abort with the list on a violation" OFF)
+set(GRAN_VALIDATE_EVERY 1000 CACHE STRING "Events between two invariant checks of a GRAN_VALIDATE build")
 option(GRAN_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; with GRAN_SANITIZE)" OFF)
 if(GRAN_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "GRAN_FUZZ needs clang (libFuzzer): configure with CXX=clang++; "

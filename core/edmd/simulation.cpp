@@ -45,6 +45,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "core/edmd/collide.h"
@@ -671,6 +673,9 @@ StopReason Simulation::Impl::advance(double t_end, std::uint64_t max_events) {
         check_cell_side();
         next_check += check_every;
       }
+#ifdef GRAN_VALIDATE_EVERY
+      if (n_events % GRAN_VALIDATE_EVERY == 0) validate();
+#endif
     }
     if (++stall_count >= stall_window) {
       if (t_now - stall_t < 1e-12) {
@@ -793,6 +798,24 @@ std::size_t Simulation::memory_bytes() const {
   return sizeof(Impl) + m.sys.memory_bytes() + m.grid.memory_bytes() + m.queue.memory_bytes() +
          m.ev.capacity() * sizeof(EventRecord) + m.ev_pair.capacity() * sizeof(Impl::BestPair) +
          m.col_bar_lo.capacity() * 4 + obs_bytes;
+}
+
+// A GRAN_VALIDATE build calls this inside the loop: a violation is our bug
+// (states and configs are checked when they come in), so it aborts with the
+// list, as an assert would, rather than throw into a catch-all that a
+// session or a sweep turns into an ordinary error.
+void Simulation::Impl::validate() {
+  // Its own clock of the last check: t_prev_check is part of the state (and
+  // of state_hash), and a validation build must follow the same bits.
+  EngineView v = view();
+  v.t_previous_check = t_validated;
+  const std::vector<std::string> problems = gran::check_invariants(v);
+  t_validated = t_now;
+  if (problems.empty()) return;
+  std::fprintf(stderr, "GRAN_VALIDATE: invariants broken after event %llu (t = %.17g s):\n",
+               static_cast<unsigned long long>(n_events), t_now);
+  for (const std::string& p : problems) std::fprintf(stderr, "  %s\n", p.c_str());
+  std::abort();
 }
 
 std::vector<std::string> Simulation::check_invariants() const {

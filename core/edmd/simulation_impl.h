@@ -78,6 +78,7 @@ struct Simulation::Impl {
   double t_now = 0.0;
   std::uint64_t n_events = 0;
   double t_prev_check = 0.0;
+  double t_validated = 0.0;  // GRAN_VALIDATE's last check; not state (not in the visitor)
 
   // Drive: cycle(t) = cyc_ref + nu (t - t_ref).
   double cyc_ref = 0.0, t_ref = 0.0, nu = 0.0;
@@ -170,6 +171,9 @@ struct Simulation::Impl {
     for (std::uint32_t i = 0; i < sys.size(); ++i) e += sys.kinetic(i, t);
     return e;
   }
+  /// GRAN_VALIDATE builds: check_invariants() now; abort with the list on a violation.
+  void validate();
+
   EngineView view() const {
     EngineView v;
     v.sys = &sys;
