@@ -48,6 +48,7 @@ CalibrationFit fit_calibration(const std::vector<CalibrationPoint>& in,
   // The points within a factor span of the best one, at least its three nearest.
   const double s_best = pts[best].scale;
   std::vector<const CalibrationPoint*> use;
+  use.reserve(pts.size());
   for (const CalibrationPoint& p : pts) use.push_back(&p);
   std::sort(use.begin(), use.end(), [&](const CalibrationPoint* a, const CalibrationPoint* b) {
     return std::fabs(std::log(a->scale / s_best)) < std::fabs(std::log(b->scale / s_best));

@@ -251,7 +251,7 @@ void install_movie_routes(const AddRoute& route, MovieRoutes context) {
     res.set_header("X-Movie-Size", std::to_string(movie.width) + "x" + std::to_string(movie.height));
     res.set_header("X-Movie-Codec", movie.codec);
     res.status = 200;
-    res.set_content(std::move(movie.bytes), mime_type(spec.format));
+    res.set_content(movie.bytes, mime_type(spec.format));  // httplib 0.11 copies
   });
 }
 

@@ -230,7 +230,7 @@ void install_session_routes(const AddRoute& route, SessionRoutes context) {
     }
     res.set_header("Cache-Control", "no-store");
     res.status = 200;
-    res.set_content(std::move(bytes), "image/png");
+    res.set_content(bytes, "image/png");  // httplib 0.11 copies
   });
 
   route("GET", sid + "/state", [ctx](const httplib::Request& req, httplib::Response& res) {

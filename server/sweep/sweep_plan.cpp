@@ -77,6 +77,7 @@ std::vector<nlohmann::json> range_values(const std::string& key, const std::stri
   bool integers = !log && integral_text(parts[0]) && integral_text(parts[1]);
   for (double x : v) integers = integers && x == std::floor(x) && std::fabs(x) < 9e15;
   std::vector<nlohmann::json> out;
+  out.reserve(v.size());
   for (double x : v) out.push_back(integers ? nlohmann::json(static_cast<long long>(x)) : nlohmann::json(x));
   return out;
 }

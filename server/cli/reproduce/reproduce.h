@@ -49,39 +49,39 @@ namespace gran {
 struct ReproduceOptions {
   std::vector<std::string> figures;   ///< figure or panel names (see above)
   std::optional<double> cycles;       ///< run length of every event-driven run
-  int jobs = 0;                       ///< worker threads; 0: hardware_concurrency()
   /// drive.scale and restitution.base_law of every ED run (unset: the presets')
   std::optional<double> drive_scale;
   std::string base_law;
-  /// The printed reading of the drive on every ED run: triangle, scale 1,
-  /// elastic base, and a caption's amplitude_printed (distribu's 0.8 sigma).
-  bool printed = false;
   std::optional<std::uint64_t> seed;  ///< overrides the presets' seeds
   std::filesystem::path out;          ///< output directory (created)
   std::filesystem::path presets_dir;  ///< empty: default_presets_dir()
-  int phase_nx = 0, phase_ny = 0;     ///< phase grid; 0: the default (20 x 20)
-  double window_cycles = 20.0;        ///< distribu: window of the full/empty split
-  bool progress = true;               ///< one stderr line per finished run
   /// Seeds of every paper panel (each panel runs once per seed; the first
   /// keeps the plain file stem); empty: the presets' seed. The drive study
   /// and ed-phase1 use them as their seeds.
   std::vector<std::uint64_t> seeds;
-  /// Write each judged preset's claims ("reproduces") from the scorecard
-  /// into its file in presets_dir (or the default), and DIR/claims.json
-  /// (server/cli/reproduce/reproduce_claims.h). Needs every panel and distribu.
-  bool write_claims = false;
   /// The command line, as the claims' measured_by records it.
   std::string command_line;
   // fidelity-study only (empty: the study's defaults,
   // server/cli/reproduce/fidelity_study.h); --seeds are its scan seeds.
   std::vector<double> study_scales;          ///< the scan's scales
-  bool study_no_scan = false;                ///< --scales none
   std::vector<std::string> study_laws;       ///< restitution.base_law names
   std::vector<std::string> study_waveforms;  ///< drive.waveform names
   std::vector<std::uint64_t> study_calibration_seeds;
   std::vector<std::uint64_t> study_validation_seeds;
   /// ed-phase1: an earlier ed_phase1.json, redrawn instead of run.
   std::filesystem::path study_merge;
+  double window_cycles = 20.0;        ///< distribu: window of the full/empty split
+  int jobs = 0;                       ///< worker threads; 0: hardware_concurrency()
+  int phase_nx = 0, phase_ny = 0;     ///< phase grid; 0: the default (20 x 20)
+  /// The printed reading of the drive on every ED run: triangle, scale 1,
+  /// elastic base, and a caption's amplitude_printed (distribu's 0.8 sigma).
+  bool printed = false;
+  bool progress = true;               ///< one stderr line per finished run
+  /// Write each judged preset's claims ("reproduces") from the scorecard
+  /// into its file in presets_dir (or the default), and DIR/claims.json
+  /// (server/cli/reproduce/reproduce_claims.h). Needs every panel and distribu.
+  bool write_claims = false;
+  bool study_no_scan = false;                ///< --scales none
 };
 
 /// The figure names of --all, in report order.
