@@ -8,6 +8,7 @@
 // every call here but the id ones does nothing.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -27,6 +28,14 @@ struct JobBase {
   bool deleted = false;          ///< DELETEd: its file is gone, not to be written again
   std::string error;
   double seconds = 0.0;          ///< wall time of its run, once ended
+  std::chrono::steady_clock::time_point started;  ///< when its run began
+
+  /// Its wall time so far: running, since `started`; otherwise `seconds`.
+  double elapsed() const {
+    return state == "running"
+               ? std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()
+               : seconds;
+  }
 };
 
 class JobFiles {

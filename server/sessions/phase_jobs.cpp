@@ -16,7 +16,6 @@
 namespace gran {
 
 using nlohmann::json;
-using Clock = std::chrono::steady_clock;
 
 struct PhaseJobs::Job : JobBase {
   json doc;  // the resolved document (preset + config)
@@ -24,7 +23,13 @@ struct PhaseJobs::Job : JobBase {
   std::atomic<int> runs{0};
   std::atomic<bool> cancel{false};
   nlohmann::ordered_json result;
-  Clock::time_point started;
+
+  void request_cancel() { cancel = true; }  // a running job stops before its next run
+  void save_fields(nlohmann::ordered_json& out) const {
+    out["document"] = doc;
+    out["runs"] = runs.load();
+    out["result"] = state == "done" ? result : nlohmann::ordered_json();
+  }
 };
 
 namespace {
@@ -100,81 +105,38 @@ PhaseSweep server_sweep(const json& doc) {
 
 }  // namespace
 
-PhaseJobs::PhaseJobs(const PresetStore& presets, std::string data_dir, int max_jobs)
-    : presets_(presets), files_(std::move(data_dir), "phase-diagrams", 'p', "phase diagram"),
-      max_jobs_(max_jobs) {
-  worker_ = std::thread([this] { worker_main(); });
-}
+/// The status of `job` (under the table's lock), with its result once done.
+json status_of(const PhaseJobs::Job& job, bool with_result);
 
-PhaseJobs::~PhaseJobs() {
-  {
-    std::lock_guard lock(mu_);
-    stopping_ = true;
-    for (auto& [n, job] : jobs_) job->cancel = true;
-  }
-  cv_.notify_all();
-  worker_.join();
-}
+PhaseJobs::PhaseJobs(const PresetStore& presets, std::string data_dir, int max_jobs)
+    : presets_(presets),
+      table_(std::move(data_dir),
+             {"phase-diagrams", 'p', "phase diagram", "phase-diagram jobs", "/api/phase-diagrams",
+              "max_jobs"},
+             max_jobs, [this](Job& job, JobTable<Job>::Lock& lock) { return run(job, lock); }) {}
+
+PhaseJobs::~PhaseJobs() = default;
 
 json PhaseJobs::create(const json& body) {
   if (!body.is_object()) throw DomainError(ErrorKind::kBadInput, "expected a JSON object");
   auto job = std::make_shared<Job>();
   job->doc = resolve_document(presets_, body, job->preset);
   job->sweep = server_sweep(job->doc);
-  std::lock_guard lock(mu_);
-  if (static_cast<int>(jobs_.size()) >= max_jobs_) {
-    throw DomainError(ErrorKind::kTooMany, "too many phase-diagram jobs: " + std::to_string(max_jobs_) +
-                            " are kept; DELETE /api/phase-diagrams/{id} one that is done");
-  }
-  job->number = next_number_++;
-  job->id = files_.id_of(job->number);
-  files_.save_next(next_number_);
-  jobs_[job->number] = job;
-  queue_.push_back(job);
-  save_locked(*job);
-  cv_.notify_all();
-  return status_locked(*job, false);
-}
-
-std::shared_ptr<PhaseJobs::Job> PhaseJobs::find_locked(const std::string& id) const {
-  if (auto it = jobs_.find(files_.number_of(id)); it != jobs_.end()) return it->second;
-  throw DomainError(ErrorKind::kNotFound, "no phase diagram \"" + id + "\"; GET /api/phase-diagrams lists them", "id");
+  return table_.add(job, [](const Job& j) { return status_of(j, false); });
 }
 
 json PhaseJobs::get(const std::string& id) const {
-  std::lock_guard lock(mu_);
-  return status_locked(*find_locked(id), true);
+  return table_.with(id, [](const Job& job) { return status_of(job, true); });
 }
 
 json PhaseJobs::list() const {
-  std::lock_guard lock(mu_);
-  json list = json::array();
-  for (const auto& [n, job] : jobs_) list.push_back(status_locked(*job, false));
-  return list;
+  return table_.list([](const Job& job) { return status_of(job, false); });
 }
 
-void PhaseJobs::remove(const std::string& id) {
-  std::lock_guard lock(mu_);
-  const std::shared_ptr<Job> job = find_locked(id);
-  job->cancel = true;  // a running job stops before its next run
-  jobs_.erase(job->number);
-  std::erase(queue_, job);
-  files_.remove(job->id);
-  job->deleted = true;  // the worker saves it no more
-}
-
-void PhaseJobs::save_locked(const Job& job) const {
-  if (!files_.enabled() || job.deleted) return;
-  nlohmann::ordered_json doc = JobFiles::header(job);
-  doc["document"] = job.doc;
-  doc["runs"] = job.runs.load();
-  doc["result"] = job.state == "done" ? job.result : nlohmann::ordered_json();
-  files_.save(job, doc);
-}
+void PhaseJobs::remove(const std::string& id) { table_.remove(id); }
 
 int PhaseJobs::restore_all(std::ostream& log) {
-  std::lock_guard lock(mu_);
-  const JobFiles::Restored restored = files_.restore_each(log, [&](const json& doc, const JobBase& header) {
+  return table_.restore_all(log, [](const json& doc, const JobBase& header) {
     auto job = std::make_shared<Job>();
     static_cast<JobBase&>(*job) = header;
     job->doc = doc.at("document");
@@ -196,20 +158,13 @@ int PhaseJobs::restore_all(std::ostream& log) {
       job->result = nlohmann::ordered_json::parse(result.dump());
       job->runs = doc.at("runs").get<int>();
     }
-    jobs_[job->number] = job;
-    if (job->state == "queued") queue_.push_back(job);
+    return job;
   });
-  next_number_ = std::max(next_number_, restored.next);
-  cv_.notify_all();
-  return restored.jobs;
 }
 
-json PhaseJobs::status_locked(const Job& job, bool with_result) const {
+json status_of(const PhaseJobs::Job& job, bool with_result) {
   const int grid_runs = job.sweep.nx * job.sweep.ny;
   const int runs = job.runs.load();
-  const double seconds = job.state == "running"
-                             ? std::chrono::duration<double>(Clock::now() - job.started).count()
-                             : job.seconds;
   json s = {{"id", job.id},
             {"state", job.state},
             {"preset", job.preset.empty() ? json() : json(job.preset)},
@@ -221,46 +176,29 @@ json PhaseJobs::status_locked(const Job& job, bool with_result) const {
              {{"runs", runs},
               {"grid_runs", grid_runs},
               {"grid_fraction", std::min(1.0, static_cast<double>(runs) / grid_runs)}}},
-            {"seconds", seconds},
+            {"seconds", job.elapsed()},
             {"error", job.error.empty() ? json() : json(job.error)}};
   if (with_result && job.state == "done") s["result"] = job.result;
   return s;
 }
 
-void PhaseJobs::worker_main() {
-  std::unique_lock lock(mu_);
-  for (;;) {
-    cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
-    if (stopping_) return;
-    const std::shared_ptr<Job> job = queue_.front();
-    queue_.pop_front();
-    job->state = "running";
-    job->started = Clock::now();
-    PhaseSweep sweep = job->sweep;
-    sweep.runs_done = &job->runs;
-    sweep.cancel = &job->cancel;
-    lock.unlock();
-
-    std::string error;
-    nlohmann::ordered_json result;
-    bool cancelled = false;
-    try {
-      result = phase_document_json(compute_phase_diagram(sweep), job->preset, job->doc);
-    } catch (const PhaseSweepCancelled&) {
-      cancelled = true;
-    } catch (const std::exception& e) {
-      error = e.what();
-    }
-
-    lock.lock();
-    job->seconds = std::chrono::duration<double>(Clock::now() - job->started).count();
-    job->state = cancelled ? "cancelled" : error.empty() ? "done" : "failed";
-    job->error = error;
-    job->result = std::move(result);
-    // granserve stopping is not a cancel: the job stays queued on disk and
-    // runs again after a restart.
-    if (!(stopping_ && cancelled)) save_locked(*job);
+JobOutcome PhaseJobs::run(Job& job, JobTable<Job>::Lock& lock) {
+  PhaseSweep sweep = job.sweep;
+  sweep.runs_done = &job.runs;
+  sweep.cancel = &job.cancel;
+  lock.unlock();
+  JobOutcome out;
+  nlohmann::ordered_json result;
+  try {
+    result = phase_document_json(compute_phase_diagram(sweep), job.preset, job.doc);
+  } catch (const PhaseSweepCancelled&) {
+    out.cancelled = true;
+  } catch (const std::exception& e) {
+    out.error = e.what();
   }
+  lock.lock();
+  job.result = std::move(result);
+  return out;
 }
 
 }  // namespace gran

@@ -16,20 +16,13 @@
 // phase diagram is one computation, not points that could resume).
 #pragma once
 
-#include <condition_variable>
-#include <cstdint>
-#include <deque>
-#include <map>
-#include <memory>
-#include <mutex>
 #include <ostream>
 #include <string>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "server/io/presets.h"
-#include "server/sessions/job_files.h"
+#include "server/sessions/job_table.h"
 
 namespace gran {
 
@@ -63,26 +56,15 @@ class PhaseJobs {
   /// Returns how many jobs came back.
   int restore_all(std::ostream& log);
 
-  int max_jobs() const { return max_jobs_; }
+  int max_jobs() const { return table_.max_jobs(); }
+
+  struct Job;  ///< a JobTable job (phase_jobs.cpp)
 
  private:
-  struct Job;
-  void worker_main();
-  nlohmann::json status_locked(const Job& job, bool with_result) const;
-  std::shared_ptr<Job> find_locked(const std::string& id) const;
-  /// Writes DATA/phase-diagrams/ID.json (nothing without a data dir).
-  void save_locked(const Job& job) const;
+  JobOutcome run(Job& job, JobTable<Job>::Lock& lock);
 
   const PresetStore& presets_;
-  const JobFiles files_;
-  const int max_jobs_;
-  mutable std::mutex mu_;
-  std::condition_variable cv_;
-  std::map<std::uint64_t, std::shared_ptr<Job>> jobs_;  // by number, p1 first
-  std::deque<std::shared_ptr<Job>> queue_;
-  std::uint64_t next_number_ = 1;
-  bool stopping_ = false;
-  std::thread worker_;
+  JobTable<Job> table_;  // last: its worker stops first
 };
 
 }  // namespace gran

@@ -19,16 +19,17 @@
 namespace gran {
 
 using nlohmann::json;
-using Clock = std::chrono::steady_clock;
 
 struct SweepJobs::Job : JobBase {
   SweepSpec spec;
   std::vector<SweepPoint> points;
-  std::vector<SweepEntry> entries;  // under mu_
+  std::vector<SweepEntry> entries;  // under the table's lock
   std::size_t done = 0, failed = 0;
   TaskControl control;
   int jobs = 1;  ///< threads running its points
-  Clock::time_point started;
+
+  void request_cancel() { control.cancelled = true; }  // the running point stops at its next chunk
+  void save_fields(nlohmann::ordered_json& doc) const;
 };
 
 namespace {
@@ -144,22 +145,17 @@ RunLength body_length(ObjectReader& in) {
 
 }  // namespace
 
+/// The status of `job` (under the table's lock), with its points table.
+json status_of(const SweepJobs::Job& job, bool with_points);
+
 SweepJobs::SweepJobs(const PresetStore& presets, std::string data_dir, int max_sweeps,
                      int max_points)
-    : presets_(presets), files_(std::move(data_dir), "sweeps", 's', "sweep"), max_sweeps_(max_sweeps),
-      max_points_(max_points) {
-  worker_ = std::thread([this] { worker_main(); });
-}
+    : presets_(presets),
+      max_points_(max_points),
+      table_(std::move(data_dir), {"sweeps", 's', "sweep", "sweeps", "/api/sweeps", "max_sweeps"},
+             max_sweeps, [this](Job& job, JobTable<Job>::Lock& lock) { return run(job, lock); }) {}
 
-SweepJobs::~SweepJobs() {
-  {
-    std::lock_guard lock(mu_);
-    stopping_ = true;
-    for (auto& [n, job] : jobs_) job->control.cancelled = true;
-  }
-  cv_.notify_all();
-  worker_.join();
-}
+SweepJobs::~SweepJobs() = default;
 
 json SweepJobs::create(const json& body) {
   if (!body.is_object()) throw DomainError(ErrorKind::kBadInput, "expected a JSON object");
@@ -206,61 +202,28 @@ json SweepJobs::create(const json& body) {
     throw bad_axes(e);
   }
   job->entries.resize(job->points.size());
-  std::lock_guard lock(mu_);
-  if (static_cast<int>(jobs_.size()) >= max_sweeps_) {
-    throw DomainError(ErrorKind::kTooMany, "too many sweeps: " + std::to_string(max_sweeps_) +
-                                               " are kept (max_sweeps); DELETE /api/sweeps/{id} "
-                                               "one that is done");
-  }
-  job->number = next_number_++;
-  job->id = files_.id_of(job->number);
-  files_.save_next(next_number_);
-  jobs_[job->number] = job;
-  queue_.push_back(job);
-  save_locked(*job);
-  cv_.notify_all();
-  return status_locked(*job, false);
-}
-
-std::shared_ptr<SweepJobs::Job> SweepJobs::find_locked(const std::string& id) const {
-  if (auto it = jobs_.find(files_.number_of(id)); it != jobs_.end()) return it->second;
-  throw DomainError(ErrorKind::kNotFound, "no sweep \"" + id + "\"; GET /api/sweeps lists them",
-                    "id");
+  return table_.add(job, [](const Job& j) { return status_of(j, false); });
 }
 
 json SweepJobs::get(const std::string& id) const {
-  std::lock_guard lock(mu_);
-  return status_locked(*find_locked(id), true);
+  return table_.with(id, [](const Job& job) { return status_of(job, true); });
 }
 
 std::string SweepJobs::csv(const std::string& id) const {
-  std::lock_guard lock(mu_);
-  const std::shared_ptr<Job> job = find_locked(id);
-  return sweep_points_csv(job->spec, job->points, job->entries);
+  return table_.with(id, [](const Job& job) {
+    return sweep_points_csv(job.spec, job.points, job.entries);
+  });
 }
 
 json SweepJobs::list() const {
-  std::lock_guard lock(mu_);
-  json list = json::array();
-  for (const auto& [n, job] : jobs_) list.push_back(status_locked(*job, false));
-  return list;
+  return table_.list([](const Job& job) { return status_of(job, false); });
 }
 
-void SweepJobs::remove(const std::string& id) {
-  std::lock_guard lock(mu_);
-  const std::shared_ptr<Job> job = find_locked(id);
-  job->control.cancelled = true;  // the running point stops at its next chunk
-  jobs_.erase(job->number);
-  std::erase(queue_, job);
-  files_.remove(job->id);
-  job->deleted = true;  // the worker saves it no more
-}
+void SweepJobs::remove(const std::string& id) { table_.remove(id); }
 
-json SweepJobs::status_locked(const Job& job, bool with_points) const {
+json status_of(const SweepJobs::Job& job, bool with_points) {
   const std::size_t total = job.points.size();
-  const double seconds = job.state == "running"
-                             ? std::chrono::duration<double>(Clock::now() - job.started).count()
-                             : job.seconds;
+  const double seconds = job.elapsed();
   const nlohmann::ordered_json identity = job.spec.identity();
   json s = {{"id", job.id},
             {"state", job.state},
@@ -288,11 +251,10 @@ json SweepJobs::status_locked(const Job& job, bool with_points) const {
   return s;
 }
 
-void SweepJobs::save_locked(const Job& job) const {
-  if (!files_.enabled() || job.deleted) return;
-  nlohmann::ordered_json points = nlohmann::ordered_json::array();
-  for (std::size_t k = 0; k < job.entries.size(); ++k) {
-    const SweepEntry& e = job.entries[k];
+void SweepJobs::Job::save_fields(nlohmann::ordered_json& doc) const {
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const SweepEntry& e = entries[k];
     PointOutcome o;
     o.id = k;
     o.ok = e.status == "done";
@@ -303,18 +265,15 @@ void SweepJobs::save_locked(const Job& job) const {
     nlohmann::ordered_json p = outcome_json(o);
     // A point not finished is pending after a restart.
     p["status"] = e.status == "done" || e.status == "failed" ? e.status : "pending";
-    points.push_back(std::move(p));
+    list.push_back(std::move(p));
   }
-  nlohmann::ordered_json doc = JobFiles::header(job);
-  doc["sweep"] = job.spec.identity();
-  doc["jobs"] = job.jobs;
-  doc["points"] = std::move(points);
-  files_.save(job, doc);
+  doc["sweep"] = spec.identity();
+  doc["jobs"] = jobs;
+  doc["points"] = std::move(list);
 }
 
 int SweepJobs::restore_all(std::ostream& log) {
-  std::lock_guard lock(mu_);
-  const JobFiles::Restored restored = files_.restore_each(log, [&](const json& doc, const JobBase& header) {
+  return table_.restore_all(log, [](const json& doc, const JobBase& header) {
     auto job = std::make_shared<Job>();
     static_cast<JobBase&>(*job) = header;
     const json& sweep = doc.at("sweep");
@@ -349,77 +308,58 @@ int SweepJobs::restore_all(std::ostream& log) {
       e.record = o.record;
       (status == "done" ? job->done : job->failed) += 1;
     }
-    jobs_[job->number] = job;
-    if (job->state == "queued") queue_.push_back(job);
+    return job;
   });
-  next_number_ = std::max(next_number_, restored.next);
-  cv_.notify_all();
-  return restored.jobs;
 }
 
-void SweepJobs::worker_main() {
-  std::unique_lock lock(mu_);
-  for (;;) {
-    cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
-    if (stopping_) return;
-    const std::shared_ptr<Job> job = queue_.front();
-    queue_.pop_front();
-    job->state = "running";
-    job->started = Clock::now();
-    // job->jobs threads take the points in order, one at a time; a point's
-    // record does not depend on which thread ran it.
-    bool cancelled = false;
-    std::string error;
-    std::size_t next = 0;
-    lock.unlock();
-    parallel_for(static_cast<std::size_t>(job->jobs), job->jobs, [&](std::size_t) {
-      std::unique_lock mine(mu_);
-      for (;;) {
-        if (job->control.cancelled) cancelled = true;
-        // Points done before a restart (restore_all) are not run again.
-        while (next < job->points.size() && (job->entries[next].status == "done" ||
-                                             job->entries[next].status == "failed"))
-          ++next;
-        if (cancelled || !error.empty() || next >= job->points.size()) return;
-        const std::size_t k = next++;
-        job->entries[k].status = "running";
-        mine.unlock();
-        PointOutcome o;
-        bool stopped = false;
-        std::string why;
-        try {
-          TaskScope scope(job->control);
-          o = run_point(job->spec, job->points[k], nullptr);
-        } catch (const TaskStopped&) {
-          stopped = true;
-        } catch (const std::exception& e) {
-          why = e.what();
-        }
-        mine.lock();
-        SweepEntry& e = job->entries[k];
-        if (stopped || !why.empty()) {
-          e.status = "pending";
-          cancelled = cancelled || stopped;
-          if (error.empty()) error = why;
-          continue;
-        }
-        e.status = o.ok ? "done" : "failed";
-        e.message = o.message;
-        e.wall_seconds = o.wall_seconds;
-        e.has_record = o.has_record;
-        e.record = o.record;
-        (o.ok ? job->done : job->failed) += 1;
-        save_locked(*job);
+JobOutcome SweepJobs::run(Job& job, JobTable<Job>::Lock& lock) {
+  // job.jobs threads take the points in order, one at a time; a point's
+  // record does not depend on which thread ran it.
+  JobOutcome out;
+  std::size_t next = 0;
+  lock.unlock();
+  parallel_for(static_cast<std::size_t>(job.jobs), job.jobs, [&](std::size_t) {
+    std::unique_lock mine(table_.mutex());
+    for (;;) {
+      if (job.control.cancelled) out.cancelled = true;
+      // Points done before a restart (restore_all) are not run again.
+      while (next < job.points.size() &&
+             (job.entries[next].status == "done" || job.entries[next].status == "failed"))
+        ++next;
+      if (out.cancelled || !out.error.empty() || next >= job.points.size()) return;
+      const std::size_t k = next++;
+      job.entries[k].status = "running";
+      mine.unlock();
+      PointOutcome o;
+      bool stopped = false;
+      std::string why;
+      try {
+        TaskScope scope(job.control);
+        o = run_point(job.spec, job.points[k], nullptr);
+      } catch (const TaskStopped&) {
+        stopped = true;
+      } catch (const std::exception& e) {
+        why = e.what();
       }
-    });
-    lock.lock();
-    job->seconds = std::chrono::duration<double>(Clock::now() - job->started).count();
-    job->state = cancelled ? "cancelled" : !error.empty() ? "failed" : "done";
-    job->error = error;
-    // granserve stopping is not a cancel: the sweep stays queued on disk
-    // and runs on after a restart.
-    if (!(stopping_ && cancelled)) save_locked(*job);
-  }
+      mine.lock();
+      SweepEntry& e = job.entries[k];
+      if (stopped || !why.empty()) {
+        e.status = "pending";
+        out.cancelled = out.cancelled || stopped;
+        if (out.error.empty()) out.error = why;
+        continue;
+      }
+      e.status = o.ok ? "done" : "failed";
+      e.message = o.message;
+      e.wall_seconds = o.wall_seconds;
+      e.has_record = o.has_record;
+      e.record = o.record;
+      (o.ok ? job.done : job.failed) += 1;
+      table_.save_locked(job);
+    }
+  });
+  lock.lock();
+  return out;
 }
 
 }  // namespace gran

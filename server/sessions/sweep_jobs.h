@@ -19,20 +19,13 @@
 // that were not done, so that a restart loses at most the points running.
 #pragma once
 
-#include <condition_variable>
-#include <cstdint>
-#include <deque>
 #include <ostream>
-#include <map>
-#include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "server/io/presets.h"
-#include "server/sessions/job_files.h"
+#include "server/sessions/job_table.h"
 
 namespace gran {
 
@@ -68,28 +61,17 @@ class SweepJobs {
   /// Returns how many sweeps came back.
   int restore_all(std::ostream& log);
 
-  int max_sweeps() const { return max_sweeps_; }
+  int max_sweeps() const { return table_.max_jobs(); }
   int max_points() const { return max_points_; }
 
+  struct Job;  ///< a JobTable job (sweep_jobs.cpp)
+
  private:
-  struct Job;
-  void worker_main();
-  nlohmann::json status_locked(const Job& job, bool with_points) const;
-  std::shared_ptr<Job> find_locked(const std::string& id) const;
-  /// Writes DATA/sweeps/ID.json (nothing without a data dir); a failure
-  /// goes to stderr and the sweep runs on.
-  void save_locked(const Job& job) const;
+  JobOutcome run(Job& job, JobTable<Job>::Lock& lock);
 
   const PresetStore& presets_;
-  const JobFiles files_;
-  const int max_sweeps_, max_points_;
-  mutable std::mutex mu_;
-  std::condition_variable cv_;
-  std::map<std::uint64_t, std::shared_ptr<Job>> jobs_;  // by number, s1 first
-  std::deque<std::shared_ptr<Job>> queue_;
-  std::uint64_t next_number_ = 1;
-  bool stopping_ = false;
-  std::thread worker_;
+  const int max_points_;
+  JobTable<Job> table_;  // last: its worker stops first
 };
 
 }  // namespace gran
