@@ -7,6 +7,7 @@ add_library(gran_analysis STATIC
   full_empty.cpp
   krouskop_talbot.cpp
   occupation_series.cpp
+  paper_numbers.cpp
   profile_record.cpp
   profiles.cpp
   recorded_run.cpp

@@ -384,9 +384,12 @@ std::vector<ScoreItem> score(const ScorecardInput& in, const ScoreRules& rules) 
     const bool expo = static_cast<int>(r.times.size()) >= rules.exponential_times_min &&
                       std::isfinite(r.gof_p) && r.gof_p >= rules.exponential_p_min;
     const bool ci_holds = r.fit.ci_lo <= rules.residence_paper && rules.residence_paper <= r.fit.ci_hi;
-    add(8, "distribu: mean residence ~6e3 T (factor 2), exponential", mean_ok && expo,
+    const std::string paper = paper_residence_text(rules.residence_paper);
+    add(8, "distribu: mean residence ~" + paper + " T (factor " + significant(rules.residence_factor) +
+               "), exponential",
+        mean_ok && expo,
         "mean " + significant(r.fit.mean) + " cycles (95 % CI " + significant(r.fit.ci_lo) + " - " +
-            significant(r.fit.ci_hi) + (ci_holds ? ", which holds 6e3" : ", which excludes 6e3") +
+            significant(r.fit.ci_hi) + (ci_holds ? ", which holds " : ", which excludes ") + paper +
             "; " + std::to_string(r.fit.complete) + " times), cv " +
             significant(r.fit.cv, 2) + ", chi-square p " + significant(r.gof_p, 2) + " on " +
             std::to_string(r.gof_bins) + " bins" + seeds);

@@ -68,6 +68,7 @@
 #include "core/analysis/distribu_analysis.h"
 #include "core/analysis/occupation_series.h"
 #include "core/analysis/regime.h"
+#include "core/analysis/paper_numbers.h"
 
 namespace gran {
 
@@ -113,7 +114,7 @@ struct ScoreRules {
   int light_first_switches_min = 3;
   int plateau_times_min = 8;
   double plateau_median_min = 1000.0;  ///< cycles
-  double residence_paper = 6000.0;     ///< cycles
+  double residence_paper = kPaperMeanResidenceCycles;  ///< cycles
   double residence_factor = 2.0;
   int exponential_times_min = 15;
   double exponential_p_min = 0.01;
@@ -156,16 +157,6 @@ PanelVerdict judge_panel(const PanelClaim& claim, const std::vector<PanelFeature
 LightFirst pooled_light_first(const std::vector<PanelFeatures>& seeds);
 /// Light first at no fewer than 2/3 of at least 3 switches (ScoreRules).
 bool light_first_holds(const LightFirst& pooled, const ScoreRules& rules = {});
-
-/// The paper's figpdv numbers.
-struct PaperVelocities {
-  double rms[2][2] = {{38.29, 22.12}, {59.44, 32.40}};  ///< [side][species], cm/s
-  VelocityLaw full_both{0.9, 1.38, 1.14};
-  VelocityLaw empty[2] = {{0.8, 1.1, 1.35}, {1.03, 1.6, 0.98}};
-  /// The four v_x^rms in the calibration's order (core/analysis/calibration.h):
-  /// full light, full heavy, empty light, empty heavy.
-  std::array<double, 4> speeds() const { return {rms[0][0], rms[0][1], rms[1][0], rms[1][1]}; }
-};
 
 /// What the scorecard judges: every panel's seeds, and the distribu measures
 /// pooled over its seeds.

@@ -14,6 +14,8 @@
 namespace gran {
 
 namespace {
+const PaperVelocities kPaper;  // figpdv (core/analysis/paper_numbers.h)
+
 
 using ojson = nlohmann::ordered_json;
 namespace fs = std::filesystem;
@@ -102,16 +104,21 @@ std::map<std::string, ojson> preset_claims(const ScorecardInput& in,
   if (const ScoreItem* i = item(items, 8)) {
     const bool holds = r.fit.ci_lo <= rules.residence_paper && rules.residence_paper <= r.fit.ci_hi;
     add("distribu",
-        claim("mean residence time about 6e3 T, exponential", yes_no(i->pass),
+        claim("mean residence time about " + paper_residence_text() + " T, exponential",
+              yes_no(i->pass),
               significant(r.fit.mean, 3) + " T (95 % CI " + significant(r.fit.ci_lo, 2) + "-" +
-                  significant(r.fit.ci_hi, 2) + ", " + (holds ? "holding" : "excluding") +
-                  " 6e3; a factor 2 is allowed), cv " + significant(r.fit.cv, 2) +
+                  significant(r.fit.ci_hi, 2) + ", " + (holds ? "holding " : "excluding ") +
+                  paper_residence_text(rules.residence_paper) + "; a factor " +
+                  significant(rules.residence_factor) + " is allowed), cv " + significant(r.fit.cv, 2) +
                   ", chi-square p " + significant(r.gof_p, 2) + pooled));
   }
   if (item(items, 9)) {
     const VelocityMeasures& v = in.velocities;
     add("distribu",
-        claim("v_x^rms 38.3 / 22.1 cm/s (full), 59.4 / 32.4 (empty), light / heavy",
+        claim("v_x^rms " + significant(kPaper.rms[kFull][0], 3) + " / " +
+                  significant(kPaper.rms[kFull][1], 3) + " cm/s (full), " +
+                  significant(kPaper.rms[kEmpty][0], 3) + " / " +
+                  significant(kPaper.rms[kEmpty][1], 3) + " (empty), light / heavy",
               "calibration target",
               significant(v.side[kFull][0].v_rms, 3) + " / " + significant(v.side[kFull][1].v_rms, 3) +
                   " (full), " + significant(v.side[kEmpty][0].v_rms, 3) + " / " +

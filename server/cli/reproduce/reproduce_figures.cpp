@@ -141,7 +141,7 @@ FigureOut figure_residence(const EdResult& r, const fs::path& dir) {
   f.height = 520;
   PlotPanel h;
   h.title = std::to_string(d.residence.times.size()) + " complete times, ML mean " +
-            significant(d.residence.fit.mean, 3) + " T (paper: about 6e3 T)";
+            significant(d.residence.fit.mean, 3) + " T (paper: about " + paper_residence_text() + " T)";
   h.xlabel = "tau / T";
   h.ylabel = "count";
   if (d.residence.times.size() >= 2) {
@@ -229,7 +229,7 @@ FigureOut figure_velocities(const EdResult& r, const fs::path& dir) {
   if (v.full_both.fitted) add_law("fit, full", v.full_both.fit.law, "#000000", 1);
   if (v.side[kEmpty][0].fitted) add_law("fit, empty light", v.side[kEmpty][0].fit.law, kLightColour, 1);
   if (v.side[kEmpty][1].fitted) add_law("fit, empty heavy", v.side[kEmpty][1].fit.law, kHeavyColour, 1);
-  add_law("paper, full", VelocityLaw{0.9, 1.38, 1.14}, "#000000", 4);
+  add_law("paper, full", PaperVelocities{}.full_both, "#000000", 4);
   std::vector<double> gx, gy;
   for (int i = -250; i <= 250; ++i) {
     const double u = i / 50.0;

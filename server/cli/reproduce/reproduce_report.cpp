@@ -127,7 +127,8 @@ void distribu_section(std::ostringstream& md, const ReproductionResults& res, co
   md << "| quantity | paper | measured |\n| --- | --- | --- |\n";
   md << "| regime of N2 | plateaus for thousands of cycles, stochastic switching | "
      << regime_cell(r) << " |\n";
-  md << "| mean residence time (80 % of heavy) | about 6e3 T, exponential | ";
+  md << "| mean residence time (80 % of heavy) | about " << paper_residence_text()
+     << " T, exponential | ";
   if (std::isfinite(rs.fit.mean))
     md << significant(rs.fit.mean, 3) << " T (95 % CI " << significant(rs.fit.ci_lo, 3) << " - "
        << significant(rs.fit.ci_hi, 3) << "), " << rs.fit.complete << " complete intervals, median "
@@ -149,11 +150,17 @@ void distribu_section(std::ostringstream& md, const ReproductionResults& res, co
      << " (peaks " << significant(d.com_shape.peak_left) << ", " << significant(d.com_shape.peak_right)
      << ", middle " << significant(d.com_shape.middle) << ") |\n";
   const VelocityMeasures& v = d.velocities;
-  velocity_row(md, "full, light", "v_rms 38.29 cm/s", v.side[kFull][0]);
-  velocity_row(md, "full, heavy", "v_rms 22.12 cm/s", v.side[kFull][1]);
-  velocity_row(md, "full, both species", "A 0.9, beta 1.38, lambda 1.14", v.full_both);
-  velocity_row(md, "empty, light", "v_rms 59.44 cm/s; A 0.8, beta 1.1, lambda 1.35", v.side[kEmpty][0]);
-  velocity_row(md, "empty, heavy", "v_rms 32.40 cm/s; A 1.03, beta 1.6, lambda 0.98", v.side[kEmpty][1]);
+  const PaperVelocities paper;
+  const auto rms = [&](int side, int species) {
+    return "v_rms " + shortest(paper.rms[side][species]) + " cm/s";
+  };
+  velocity_row(md, "full, light", rms(kFull, 0), v.side[kFull][0]);
+  velocity_row(md, "full, heavy", rms(kFull, 1), v.side[kFull][1]);
+  velocity_row(md, "full, both species", paper_law_text(paper.full_both), v.full_both);
+  velocity_row(md, "empty, light", rms(kEmpty, 0) + "; " + paper_law_text(paper.empty[0]),
+               v.side[kEmpty][0]);
+  velocity_row(md, "empty, heavy", rms(kEmpty, 1) + "; " + paper_law_text(paper.empty[1]),
+               v.side[kEmpty][1]);
   const EdResult* ref = find_run(res, "distribu_reference");
   const ProfileEstimate reference =
       ref ? ref->reference_profiles.estimate() : ProfileEstimate{};
