@@ -12,6 +12,7 @@ add_library(gran_cli STATIC
   sweep.cpp
   sweep_mpi.cpp
   reproduce/reproduce.cpp
+  reproduce/figure_table.cpp
   reproduce/reproduce_runs.cpp
   reproduce/reproduce_figures.cpp
   reproduce/reproduce_report.cpp

@@ -8,6 +8,7 @@
 
 #include "core/analysis/control_parameter.h"
 #include "core/util/format.h"
+#include "server/cli/reproduce/figure_table.h"
 #include "server/cli/reproduce/reproduce_claims.h"
 
 namespace gran {
@@ -213,6 +214,118 @@ void distribu_section(std::ostringstream& md, const ReproductionResults& res, co
 
 }  // namespace
 
+void report_ed_figure(std::ostringstream& md, const ReproductionResults& res,
+                      const std::string& fig, const std::string& title) {
+  bool any = false;
+  for (const EdResult& r : res.ed) any = any || (r.spec.figure == fig && !r.spec.reference);
+  if (!any) return;
+  md << "## " << title << "\n\n";
+  figure_line(md, res, fig, fig);
+  md << "| run | R caption / effective | paper | measured regime | verdict | T light / heavy; "
+        "v_x^rms light / heavy | run |\n";
+  md << "| --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const EdResult& r : res.ed) {
+    if (r.spec.figure != fig || r.spec.reference) continue;
+    md << "| " << r.spec.stem << (r.spec.variant.empty() ? "" : " (" + r.spec.variant + ")")
+       << " | " << significant(r.R, 3) << " / " << significant(effective_control_parameter_R(r.config), 3)
+       << " | " << (r.spec.variant.empty() ? r.paper : "(not a paper panel)") << " | " << regime_cell(r)
+       << " | " << verdict(r) << " | " << temps_cell(r) << " | " << run_cell(r) << " |\n";
+  }
+  md << "\n";
+}
+
+void report_distribu(std::ostringstream& md, const ReproductionResults& res) {
+  if (const EdResult* r = find_run(res, "distribu")) distribu_section(md, res, *r);
+}
+
+void report_fidelity_study(std::ostringstream& md, const ReproductionResults& res) {
+  if (!res.study) return;
+  figure_line(md, res, "fidelity-study",
+              "the fidelity study: calibration cost and the scan's score against drive.scale");
+  md << fidelity_study_markdown(*res.study, res.study_options) << "\n";
+}
+
+void report_ed_phase(std::ostringstream& md, const ReproductionResults& res) {
+  if (!res.ed_phase) return;
+  md << ed_phase_markdown(*res.ed_phase);
+  figure_line(md, res, "ed-phase1", "ed-phase1 beside the mean-field phase1");
+}
+
+void report_mean_field(std::ostringstream& md, const ReproductionResults& res,
+                       const std::string& fig, const std::string& title) {
+  md << "## " << title << "\n\n";
+  figure_line(md, res, fig, fig);
+  md << "| panel | R_MF | paper | measured | verdict |\n| --- | --- | --- | --- | --- |\n";
+  double pB = kReproNaN, pC = kReproNaN;
+  for (const MfResult& m : res.mf) {
+    if (m.spec.stem == fig + "-B") pB = m.period;
+    if (m.spec.stem == fig + "-C") pC = m.period;
+  }
+  for (const MfResult& m : res.mf) {
+    if (m.spec.figure != fig) continue;
+    md << "| " << m.spec.stem << " | " << significant(m.R_MF) << " | " << m.paper << " | ";
+    if (!m.error.empty()) {
+      md << "error: " << m.error << " | |\n";
+      continue;
+    }
+    md << "**" << m.regime << "**" << (m.converged ? "" : " (not converged)");
+    if (m.regime == "oscillating")
+      md << ", period " << significant(m.period, 4) << " tau_s, amplitude " << significant(m.amplitude, 3);
+    md << " | " << (paper_mean_field_regime(m.spec.stem) == m.regime ? "agrees" : "differs");
+    if (m.spec.stem == fig + "-C" && std::isfinite(pB) && std::isfinite(pC))
+      md << (pC > pB ? " (period longer than B's)" : " (period NOT longer than B's)");
+    md << " |\n";
+  }
+  md << "\n";
+}
+
+void report_phase(std::ostringstream& md, const ReproductionResults& res, const std::string& f) {
+  for (const PhaseResult& p : res.phases) {
+    if (p.name != f) continue;
+    md << "## " << f << " (mean field, " << p.nx << " x " << p.ny << " grid, " << p.runs
+       << " runs, " << significant(p.wall) << " s)\n\n";
+    figure_line(md, res, f, f);
+    md << "Paper: " << p.paper << "\n\n";
+    if (!p.error.empty()) md << "error: " << p.error << "\n\n";
+    for (const std::string& s : p.statements) md << "- measured: " << s << "\n";
+    for (const std::string& s : p.verdicts) md << "- " << s << "\n";
+    md << "\n";
+  }
+}
+
+void report_regime_axis(std::ostringstream& md, const ReproductionResults& res) {
+  md << "## Event-driven and mean-field regimes on one R axis\n\n";
+  md << "Mean-field points: the mft_solut convention (N1/N2 = 70/20, docs/mean-field.md) with "
+        "the event-driven run's mass ratio, at R_MF = the run's R at the drive as it acts "
+        "(the caption's R in brackets); see regime_axis.csv.\n\n";
+  md << "| R effective (caption) | m2/m1 | event-driven runs | mean field |\n| --- | --- | --- | --- |\n";
+  std::map<std::pair<double, double>, std::string> edl, mfl;
+  std::map<std::pair<double, double>, double> caption_R;
+  for (const EdResult& r : res.ed) {
+    if (!r.regime_ok || r.spec.reference || r.config.species.size() != 2) continue;
+    const double ratio =
+        std::round(100 * r.config.species[1].mass / r.config.species[0].mass) / 100;
+    const std::pair<double, double> key{std::round(r.R_effective * 1000) / 1000, ratio};
+    caption_R[key] = r.R;
+    std::string& s = edl[key];
+    s += (s.empty() ? "" : ", ") + std::string(to_string(r.regime.regime)) + " (" +
+         r.spec.stem + ")";
+  }
+  for (const MfResult& m : res.axis_mf) {
+    const double ratio = std::round(100 * m.spec.mass_ratio) / 100;
+    mfl[{std::round(m.spec.R * 1000) / 1000, ratio}] =
+        m.error.empty()
+            ? m.regime +
+                  (m.regime == "oscillating" ? " (period " + significant(m.period, 3) + " tau_s)" : "")
+            : "error: " + m.error;
+  }
+  for (const auto& [key, s] : edl)
+    md << "| " << significant(key.first, 4) << " (" << significant(caption_R[key], 3) << ") | "
+       << significant(key.second, 3) << " | " << s << " | "
+       << (mfl.count(key) ? mfl[key] : "") << " |\n";
+  md << "\n";
+}
+
 std::string reproduction_markdown(const ReproductionResults& res, const ReproduceOptions& opt) {
   std::ostringstream md;
   md << "# Reproduction report\n\n";
@@ -250,118 +363,9 @@ std::string reproduction_markdown(const ReproductionResults& res, const Reproduc
          << i.measured << " |\n";
     md << "\n";
   }
-  auto ed_table = [&](const std::string& fig, const std::string& title) {
-    bool any = false;
-    for (const EdResult& r : res.ed) any = any || (r.spec.figure == fig && !r.spec.reference);
-    if (!any) return;
-    md << "## " << title << "\n\n";
-    figure_line(md, res, fig, fig);
-    md << "| run | R caption / effective | paper | measured regime | verdict | T light / heavy; "
-          "v_x^rms light / heavy | run |\n";
-    md << "| --- | --- | --- | --- | --- | --- | --- |\n";
-    for (const EdResult& r : res.ed) {
-      if (r.spec.figure != fig || r.spec.reference) continue;
-      md << "| " << r.spec.stem << (r.spec.variant.empty() ? "" : " (" + r.spec.variant + ")")
-         << " | " << significant(r.R, 3) << " / " << significant(effective_control_parameter_R(r.config), 3)
-         << " | " << (r.spec.variant.empty() ? r.paper : "(not a paper panel)") << " | " << regime_cell(r)
-         << " | " << verdict(r) << " | " << temps_cell(r) << " | " << run_cell(r) << " |\n";
-    }
-    md << "\n";
-  };
   for (const std::string& f : res.figures) {
-    if (f == "snapshot") ed_table("snapshot", "snapshot");
-    if (f == "panels4")
-      ed_table("panels4", "panels4 (m2/m1 = 8, nu = 47 Hz, Lx = 160, 120, 80, 62 sigma)");
-    if (f == "panels4-freq")
-      ed_table("panels4-freq", "panels4-freq (Lx = 68 sigma, nu = 37, 47, 50, 52 Hz)");
-    if (f == "panels4dp") ed_table("panels4dp", "panels4dp (m2/m1 = 2)");
-    if (f == "drive-variants")
-      ed_table("drive-variants",
-               "drive-variants (not in the paper: waveform and a dissipative base)");
-    if (f == "distribu") {
-      if (const EdResult* r = find_run(res, "distribu")) distribu_section(md, res, *r);
-    }
-    if (f == "fidelity-study" && res.study) {
-      figure_line(md, res, "fidelity-study",
-                  "the fidelity study: calibration cost and the scan's score against drive.scale");
-      md << fidelity_study_markdown(*res.study, res.study_options) << "\n";
-    }
-    if (f == "ed-phase1" && res.ed_phase) {
-      md << ed_phase_markdown(*res.ed_phase);
-      figure_line(md, res, "ed-phase1", "ed-phase1 beside the mean-field phase1");
-    }
-    if (f == "mft_solut") {
-      md << "## mft_solut (mean field, m2/m1 = 8, N1/N2 = 70/20)\n\n";
-      figure_line(md, res, "mft_solut", "mft_solut");
-      md << "| panel | R_MF | paper | measured | verdict |\n| --- | --- | --- | --- | --- |\n";
-      double pB = kReproNaN, pC = kReproNaN;
-      for (const MfResult& m : res.mf) {
-        if (m.spec.stem == "mft_solut-B") pB = m.period;
-        if (m.spec.stem == "mft_solut-C") pC = m.period;
-      }
-      for (const MfResult& m : res.mf) {
-        if (m.spec.figure != "mft_solut") continue;
-        md << "| " << m.spec.stem << " | " << significant(m.R_MF) << " | " << m.paper << " | ";
-        if (!m.error.empty()) {
-          md << "error: " << m.error << " | |\n";
-          continue;
-        }
-        md << "**" << m.regime << "**" << (m.converged ? "" : " (not converged)");
-        if (m.regime == "oscillating")
-          md << ", period " << significant(m.period, 4) << " tau_s, amplitude " << significant(m.amplitude, 3);
-        md << " | "
-           << (paper_mean_field_regime(m.spec.stem) == m.regime ? "agrees" : "differs");
-        if (m.spec.stem == "mft_solut-C" && std::isfinite(pB) && std::isfinite(pC))
-          md << (pC > pB ? " (period longer than B's)" : " (period NOT longer than B's)");
-        md << " |\n";
-      }
-      md << "\n";
-    }
-    if (f == "phase1" || f == "phase2") {
-      for (const PhaseResult& p : res.phases) {
-        if (p.name != f) continue;
-        md << "## " << f << " (mean field, " << p.nx << " x " << p.ny << " grid, " << p.runs
-           << " runs, " << significant(p.wall) << " s)\n\n";
-        figure_line(md, res, f, f);
-        md << "Paper: " << p.paper << "\n\n";
-        if (!p.error.empty()) md << "error: " << p.error << "\n\n";
-        for (const std::string& s : p.statements) md << "- measured: " << s << "\n";
-        for (const std::string& s : p.verdicts) md << "- " << s << "\n";
-        md << "\n";
-      }
-    }
-    if (f == "regime-axis") {
-      md << "## Event-driven and mean-field regimes on one R axis\n\n";
-      md << "Mean-field points: the mft_solut convention (N1/N2 = 70/20, docs/mean-field.md) with "
-            "the event-driven run's mass ratio, at R_MF = the run's R at the drive as it acts "
-            "(the caption's R in brackets); see regime_axis.csv.\n\n";
-      md << "| R effective (caption) | m2/m1 | event-driven runs | mean field |\n| --- | --- | --- | --- |\n";
-      std::map<std::pair<double, double>, std::string> edl, mfl;
-      std::map<std::pair<double, double>, double> caption_R;
-      for (const EdResult& r : res.ed) {
-        if (!r.regime_ok || r.spec.reference || r.config.species.size() != 2) continue;
-        const double ratio =
-            std::round(100 * r.config.species[1].mass / r.config.species[0].mass) / 100;
-        const std::pair<double, double> key{std::round(r.R_effective * 1000) / 1000, ratio};
-        caption_R[key] = r.R;
-        std::string& s = edl[key];
-        s += (s.empty() ? "" : ", ") + std::string(to_string(r.regime.regime)) + " (" +
-             r.spec.stem + ")";
-      }
-      for (const MfResult& m : res.axis_mf) {
-        const double ratio = std::round(100 * m.spec.mass_ratio) / 100;
-        mfl[{std::round(m.spec.R * 1000) / 1000, ratio}] =
-            m.error.empty()
-                ? m.regime +
-                      (m.regime == "oscillating" ? " (period " + significant(m.period, 3) + " tau_s)" : "")
-                : "error: " + m.error;
-      }
-      for (const auto& [key, s] : edl)
-        md << "| " << significant(key.first, 4) << " (" << significant(caption_R[key], 3) << ") | "
-           << significant(key.second, 3) << " | " << s << " | "
-           << (mfl.count(key) ? mfl[key] : "") << " |\n";
-      md << "\n";
-    }
+    const FigureEntry* entry = find_figure(f);
+    if (entry != nullptr && entry->report != nullptr) entry->report(*entry, md, res);
   }
   if (!res.single_panels.empty()) {
     md << "## Single panels\n\n| run | R | paper | measured | verdict | temperatures | run |\n| "

@@ -6,6 +6,7 @@
 
 #include <map>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,22 @@ struct ReproductionResults {
   std::map<std::string, FigureOut> drawn;  ///< figure key -> PNG or why not
   ReproduceSummary summary;
 };
+
+/// Sections of the report, one per kind of figure; the figure table
+/// (server/cli/reproduce/figure_table.h) calls them in its order.
+/// The runs of `figure`, one table row each, under "## title".
+void report_ed_figure(std::ostringstream& md, const ReproductionResults& res,
+                      const std::string& figure, const std::string& title);
+/// distribu and its analyses (figresidence, figpdv, figprofili, figdeltaE).
+void report_distribu(std::ostringstream& md, const ReproductionResults& res);
+void report_fidelity_study(std::ostringstream& md, const ReproductionResults& res);
+void report_ed_phase(std::ostringstream& md, const ReproductionResults& res);
+/// The mean-field panels of `figure` (mft_solut).
+void report_mean_field(std::ostringstream& md, const ReproductionResults& res,
+                       const std::string& figure, const std::string& title);
+/// The phase diagram `name` (phase1, phase2).
+void report_phase(std::ostringstream& md, const ReproductionResults& res, const std::string& name);
+void report_regime_axis(std::ostringstream& md, const ReproductionResults& res);
 
 /// The paper's statement beside ours, figure by figure.
 std::string reproduction_markdown(const ReproductionResults& results,
