@@ -64,7 +64,7 @@ foreach(t http_server http_api http_stream analysis_api analysis_tasks session_b
 endforeach()
 gran_add_test(movie_api_test http/movie_api_test.cpp LIBS gran_http ${GRAN_TEST_MOVIE})
 # server/cli
-foreach(t cli_model reproduce plots)
+foreach(t cli_model cli_analyze reproduce plots)
   gran_add_test(${t}_test cli/${t}_test.cpp LIBS gran_cli)
 endforeach()
 # gransim sweep through the binary (and mpirun -np 2 when built with MPI).

@@ -2,7 +2,9 @@
 // [--threshold 0.8] [--out FILE] [...]: the analyses of core/ on a time series
 // (gransim run / meanfield NDJSON or CSV, server/io/timeseries_io.h) or on
 // velocity samples, printed as JSON. docs/analysis.md documents every field.
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -18,6 +20,7 @@
 #include "core/analysis/spectrum.h"
 #include "core/analysis/velocity_fit.h"
 #include "server/io/analysis_json.h"
+#include "server/io/analysis_table.h"
 #include "server/cli/cli.h"
 #include "server/io/timeseries_io.h"
 
@@ -25,40 +28,48 @@ namespace gran {
 
 namespace {
 
-const char* kUsage =
-    "usage: gransim analyze ANALYSIS --input FILE [options]\n"
-    "\n"
-    "ANALYSIS is one of:\n"
-    "  residence     residence times of the hardened signal, exponential ML fit and CI\n"
-    "  spectrum      Welch PSD of the hardened signal, synthetic dichotomic signal, Lorentzian\n"
-    "  regime        symmetric | bistable | asymmetric | oscillating, with a confidence\n"
-    "  velocity-fit  v_x rescaled by v_rms, fit of A/(exp(b|u|^l)+exp(-b|u|^l))\n"
-    "\n"
-    "input: residence, spectrum, regime read gransim run/meanfield NDJSON or CSV\n"
-    "  (t,left_1,left_2,right_1,right_2); velocity-fit reads one v_x a line, a\n"
-    "  JSON histogram {\"lo\":..,\"hi\":..,\"counts\":[..]}, or a gransim run file\n"
-    "  (its summary's observables.vx). FILE '-' is stdin.\n"
-    "\n"
-    "options:\n"
-    "  --input FILE        the input (required)\n"
-    "  --out FILE          write the JSON there instead of stdout\n"
-    "  --threshold Q       hardening threshold in (0.5, 1] (default 0.8)\n"
-    "  --species I         species, 1-based (default: the last, the heavy one)\n"
-    "  --clock t|cycle     time column: t (default) or the cycle count (gransim run only)\n"
-    "  --confidence C      residence: confidence of the interval (default 0.95)\n"
-    "  --censoring last|drop  residence: right-censored last interval in the likelihood\n"
-    "                      (default) or complete intervals only\n"
-    "  --bins N            residence histogram bins (default 20); velocity bins (default 60)\n"
-    "  --segment L         spectrum: Welch segment length (default: power of 2 <= n/8)\n"
-    "  --overlap F         spectrum: segment overlap in [0, 1) (default 0.5)\n"
-    "  --window hann|rectangular  spectrum window (default hann)\n"
-    "  --seed S            spectrum: seed of the synthetic dichotomic signal (default 1)\n"
-    "  --discard F         regime: leading fraction dropped as transient (default 0.1)\n"
-    "  --segments K        regime: Welch segments (default 4)\n"
-    "  --u-max U           velocity-fit: histogram range [-U, U] in v/v_rms (default 6)\n"
-    "  --min-count N       velocity-fit: least counts of a fitted bin (default 5)\n"
-    "  --compartment C     velocity-fit of a gransim run file: compartment, 1-based\n"
-    "                      (default: every compartment); --species likewise\n";
+/// "--min-count" of the parameter "min_count".
+std::string cli_flag(std::string name) {
+  for (char& c : name)
+    if (c == '_') c = '-';
+  return "--" + name;
+}
+
+/// The usage text: the series analyses and their options from the table
+/// (server/io/analysis_table.h), then velocity-fit, gransim analyze's own.
+std::string usage() {
+  std::string u =
+      "usage: gransim analyze ANALYSIS --input FILE [options]\n"
+      "\n"
+      "ANALYSIS is one of:\n";
+  auto pad = [](std::string s, std::size_t w) { return s.size() < w ? s + std::string(w - s.size(), ' ') : s + " "; };
+  for (const AnalysisEntry& e : analysis_table())
+    if (e.on_series()) u += "  " + pad(e.name, 14) + e.summary + "\n";
+  u += "  " + pad("velocity-fit", 14) + "v_x rescaled by v_rms, fit of A/(exp(b|u|^l)+exp(-b|u|^l))\n";
+  u += "\n"
+       "input: the series analyses read gransim run/meanfield NDJSON or CSV\n"
+       "  (t,left_1,left_2,right_1,right_2); velocity-fit reads one v_x a line, a\n"
+       "  JSON histogram {\"lo\":..,\"hi\":..,\"counts\":[..]}, or a gransim run file\n"
+       "  (its summary's observables.vx). FILE '-' is stdin.\n"
+       "\n"
+       "options of every analysis:\n"
+       "  --input FILE        the input (required)\n"
+       "  --out FILE          write the JSON there instead of stdout\n";
+  std::vector<std::string> seen;
+  for (const AnalysisEntry& e : analysis_table()) {
+    if (!e.on_series()) continue;
+    std::string head = "\noptions of " + std::string(e.name) + " (GET .../analysis/" + e.name + "):\n";
+    u += head;
+    for (const AnalysisParam& p : e.params) u += "  " + pad(cli_flag(p.name) + " V", 20) + p.help + "\n";
+  }
+  u += "\noptions of velocity-fit:\n"
+       "  --bins N            velocity bins of samples (default 60)\n"
+       "  --u-max U           histogram range [-U, U] in v/v_rms of samples (default 6)\n"
+       "  --min-count N       least counts of a fitted bin (default 5)\n"
+       "  --compartment C     of a gransim run file: compartment, 1-based\n"
+       "                      (default: every compartment); --species likewise\n";
+  return u;
+}
 
 struct Args {
   std::string analysis;
@@ -90,29 +101,37 @@ struct Args {
   }
 };
 
+/// The options `analysis` takes (as flag names without the dashes).
+std::vector<std::string> allowed_options(const std::string& analysis) {
+  std::vector<std::string> out = {"input", "out"};
+  if (analysis == "velocity-fit") {
+    for (const char* k : {"bins", "u-max", "min-count", "compartment", "species"}) out.push_back(k);
+    return out;
+  }
+  for (const AnalysisParam& p : find_analysis(analysis)->params) out.push_back(cli_flag(p.name).substr(2));
+  return out;
+}
+
 Args parse(const std::vector<std::string>& argv) {
-  static const std::map<std::string, std::vector<std::string>> kAllowed = {
-      {"residence",
-       {"input", "out", "threshold", "species", "clock", "confidence", "censoring", "bins"}},
-      {"spectrum",
-       {"input", "out", "threshold", "species", "clock", "segment", "overlap", "window", "seed",
-        "confidence", "censoring"}},
-      {"regime", {"input", "out", "threshold", "species", "clock", "discard", "segments"}},
-      {"velocity-fit", {"input", "out", "bins", "u-max", "min-count", "compartment", "species"}},
-  };
+  std::vector<std::string> names;
+  for (const AnalysisEntry& e : analysis_table())
+    if (e.on_series()) names.push_back(e.name);
+  names.push_back("velocity-fit");
   Args a;
-  if (argv.empty()) throw UsageError{std::string("missing ANALYSIS\n\n") + kUsage};
+  if (argv.empty()) throw UsageError{std::string("missing ANALYSIS\n\n") + usage()};
   a.analysis = argv[0];
-  auto allowed = kAllowed.find(a.analysis);
-  if (allowed == kAllowed.end())
-    throw UsageError{"unknown analysis '" + a.analysis +
-                     "' (allowed: residence, spectrum, regime, velocity-fit)\n\n" + kUsage};
+  if (std::find(names.begin(), names.end(), a.analysis) == names.end()) {
+    std::string list;
+    for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw UsageError{"unknown analysis '" + a.analysis + "' (allowed: " + list + ")\n\n" + usage()};
+  }
+  const std::vector<std::string> allowed = allowed_options(a.analysis);
   for (std::size_t i = 1; i < argv.size(); ++i) {
     const std::string& s = argv[i];
     if (s.rfind("--", 0) != 0) throw UsageError{"unexpected argument '" + s + "'"};
     const std::string key = s.substr(2);
     bool ok = false;
-    for (const std::string& k : allowed->second) ok = ok || k == key;
+    for (const std::string& k : allowed) ok = ok || k == key;
     if (!ok) throw UsageError{"option --" + key + " is not one of analyze " + a.analysis + "'s"};
     if (i + 1 >= argv.size()) throw UsageError{"option --" + key + " needs a value"};
     a.opt[key] = argv[++i];
@@ -121,85 +140,54 @@ Args parse(const std::vector<std::string>& argv) {
   return a;
 }
 
-struct SeriesChoice {
-  OccupationSeries series;
-  int species = 0;  // 0-based
-  bool cycles = false;
-  double threshold = 0.8;
+/// An analysis' parameters from the command line (server/io/analysis_table.h):
+/// --name with '_' as '-'; a bad value is a UsageError naming the flag.
+class ArgParams : public ParamSource {
+ public:
+  explicit ArgParams(const Args& a) : a_(a) {}
+  bool has(const std::string& name) const override { return a_.has(key(name)); }
+  double real(const std::string& name, double fallback, const std::function<bool(double)>& ok,
+              const std::string& allowed) const override {
+    const double x = a_.real(key(name), fallback);
+    if (has(name) && !ok(x)) refuse(name, "allowed " + allowed);
+    return x;
+  }
+  long long integer(const std::string& name, long long fallback, long long lo,
+                    long long hi) const override {
+    return a_.integer(key(name), fallback, lo, hi);
+  }
+  std::string choice(const std::string& name, const std::string& fallback,
+                     const std::vector<std::string>& options) const override {
+    const std::string v = a_.str(key(name), fallback);
+    std::string list;
+    for (const std::string& o : options) {
+      if (v == o) return v;
+      list += (list.empty() ? "" : ", ") + o;
+    }
+    refuse(name, "allowed " + list);
+  }
+  [[noreturn]] void refuse(const std::string& name, const std::string& message) const override {
+    throw UsageError{cli_flag(name) + " = '" + a_.str(key(name), "") + "': " + message};
+  }
+
+ private:
+  static std::string key(const std::string& name) { return cli_flag(name).substr(2); }
+  const Args& a_;
 };
 
-SeriesChoice load_series(const Args& a) {
-  SeriesChoice c;
-  c.series = read_occupation_series_file(a.str("input", ""));
-  if (const std::string why = two_compartments_problem("analyze", c.series.compartments);
-      !why.empty())
+nlohmann::json run_series_analysis(const AnalysisEntry& entry, const Args& a) {
+  const OccupationSeries series = read_occupation_series_file(a.str("input", ""));
+  if (const std::string why = two_compartments_problem("analyze", series.compartments); !why.empty())
     throw UsageError{why};
-  c.species = static_cast<int>(a.integer("species", c.series.species, 1, c.series.species)) - 1;
-  const std::string clock = a.str("clock", "t");
-  if (clock != "t" && clock != "cycle")
-    throw UsageError{"--clock = '" + clock + "': allowed t, cycle"};
-  c.cycles = clock == "cycle";
-  c.threshold = a.real("threshold", 0.8);
-  if (!(c.threshold > 0.5 && c.threshold <= 1.0))
-    throw UsageError{"--threshold = " + a.str("threshold", "") + ": must be in (0.5, 1]"};
-  return c;
-}
-
-SeriesPick pick_of(const SeriesChoice& c) {
-  SeriesPick p;
-  p.species = c.species;
-  p.cycles = c.cycles;
-  p.threshold = c.threshold;
-  return p;
-}
-
-Censoring censoring_of(const Args& a) {
-  const std::string s = a.str("censoring", "last");
-  if (s == "last") return Censoring::kLastRightCensored;
-  if (s == "drop") return Censoring::kDropCensored;
-  throw UsageError{"--censoring = '" + s + "': allowed last, drop"};
-}
-
-double confidence_of(const Args& a) {
-  const double c = a.real("confidence", 0.95);
-  if (!(c > 0.0 && c < 1.0))
-    throw UsageError{"--confidence = " + a.str("confidence", "") + ": must be in (0, 1)"};
-  return c;
-}
-
-nlohmann::json run_residence(const Args& a) {
-  const SeriesChoice c = load_series(a);
-  const double confidence = confidence_of(a);
-  const Censoring censoring = censoring_of(a);
-  const int bins = static_cast<int>(a.integer("bins", 20, 1, 100000));
-  return residence_json(c.series, pick_of(c), confidence, censoring, bins);
-}
-
-nlohmann::json run_spectrum(const Args& a) {
-  const SeriesChoice c = load_series(a);
-  SpectrumRequest r;
-  r.welch.segment = static_cast<std::size_t>(a.integer("segment", 0, 0, 1L << 40));
-  r.welch.overlap = a.real("overlap", 0.5);
-  const std::string win = a.str("window", "hann");
-  if (win == "hann") {
-    r.welch.window = Window::kHann;
-  } else if (win == "rectangular") {
-    r.welch.window = Window::kRectangular;
-  } else {
-    throw UsageError{"--window = '" + win + "': allowed hann, rectangular"};
-  }
-  r.confidence = confidence_of(a);
-  r.censoring = censoring_of(a);
-  r.seed = static_cast<std::uint64_t>(a.integer("seed", 1, 0, 1L << 62));
-  return spectrum_json(c.series, pick_of(c), r);
-}
-
-nlohmann::json run_regime(const Args& a) {
-  const SeriesChoice c = load_series(a);
-  SeriesRegimeOptions o;
-  o.discard = a.real("discard", o.discard);
-  o.segments = static_cast<int>(a.integer("segments", o.segments, 1, 1000000));
-  return regime_json(c.series, pick_of(c), o);
+  SeriesContext context;
+  context.default_clock = "t";
+  const ArgParams params(a);
+  const std::function<nlohmann::json()> work = entry.prepare(series, params, context);
+  if (series.size() < entry.min_samples(params))
+    throw UsageError{"analyze " + std::string(entry.name) + ": the series has " +
+                     std::to_string(series.size()) + " samples, " + entry.name + " needs " +
+                     std::to_string(entry.min_samples(params))};
+  return work();
 }
 
 nlohmann::json velocity_json(const RescaledDistribution& d, const Args& a,
@@ -259,15 +247,13 @@ nlohmann::json run_velocity_fit(const Args& a) {
 int analyze_main(const std::vector<std::string>& argv) {
   for (const std::string& s : argv)
     if (s == "--help" || s == "-h") {
-      std::fputs(kUsage, stdout);
+      std::fputs(usage().c_str(), stdout);
       return 0;
     }
   const Args a = parse(argv);
-  nlohmann::json out;
-  if (a.analysis == "residence") out = run_residence(a);
-  if (a.analysis == "spectrum") out = run_spectrum(a);
-  if (a.analysis == "regime") out = run_regime(a);
-  if (a.analysis == "velocity-fit") out = run_velocity_fit(a);
+  const AnalysisEntry* entry = find_analysis(a.analysis);
+  const nlohmann::json out =
+      entry != nullptr ? run_series_analysis(*entry, a) : run_velocity_fit(a);
   const std::string text = out.dump(2) + "\n";
   if (a.has("out")) {
     std::ofstream f(a.str("out", ""));

@@ -18,6 +18,7 @@
 #include "core/analysis/occupation_series.h"
 #include "core/analysis/profiles.h"
 #include "server/io/analysis_json.h"
+#include "server/io/analysis_table.h"
 #include "server/io/observables_json.h"
 #include "server/sessions/analysis_tasks.h"
 #include "server/http/api_errors.h"
@@ -33,27 +34,6 @@ namespace {
 
 using nlohmann::json;
 
-/// species (1-based, default the last: the heavy one), threshold, clock.
-SeriesPick pick_of(const Query& q, const SeriesLayout& layout) {
-  SeriesPick p;
-  const int S = layout.species_count();
-  p.species = static_cast<int>(q.integer("species", S, 1, S)) - 1;
-  p.threshold = q.real(
-      "threshold", 0.8, [](double x) { return x > 0.5 && x <= 1.0; }, "a number in (0.5, 1]");
-  p.cycles = q.choice("clock", "cycle", {"cycle", "t"}) == "cycle";
-  return p;
-}
-
-double confidence_of(const Query& q) {
-  return q.real(
-      "confidence", 0.95, [](double x) { return x > 0.0 && x < 1.0; }, "a number in (0, 1)");
-}
-
-Censoring censoring_of(const Query& q) {
-  return q.choice("censoring", "last", {"last", "drop"}) == "last" ? Censoring::kLastRightCensored
-                                                                   : Censoring::kDropCensored;
-}
-
 json base(const Session& session, const std::string& analysis) {
   return {{"id", session.id()}, {"analysis", analysis}};
 }
@@ -68,73 +48,33 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
 
   route("GET", "/api/analyses", [board](const httplib::Request& req, httplib::Response& res) {
     check_query(req, {});
-    send_json(res, 200, {{"running", board->list()}, {"limit_seconds", board->max_seconds()}});
+    send_json(res, 200, {{"running", board->list()},
+                         {"limit_seconds", board->max_seconds()},
+                         {"kinds", analysis_kinds_json()}});
   });
 
-  route("GET", base_path + "residence", [mgr, board](const httplib::Request& req, httplib::Response& res) {
-    const Query q(req, {"species", "threshold", "clock", "confidence", "censoring", "bins"});
-    auto session = mgr->get(req.matches[1]);
-    const SessionSeries s = copy_series(*session);
-    const SeriesPick pick = pick_of(q, s.layout);
-    const double confidence = confidence_of(q);
-    const Censoring censoring = censoring_of(q);
-    const int bins = static_cast<int>(q.integer("bins", 20, 1, 100000));
-    require_samples(*session, s, 2, "residence");
-    json j = run_analysis(*board, *session, "residence",
-                     [&] { return residence_json(s.series, pick, confidence, censoring, bins); });
-    j["id"] = session->id();
-    send_json(res, 200, j);
-  });
-
-  route("GET", base_path + "spectrum", [mgr, board](const httplib::Request& req, httplib::Response& res) {
-    const Query q(req, {"species", "threshold", "clock", "segment", "overlap", "window", "seed",
-                        "confidence", "censoring"});
-    auto session = mgr->get(req.matches[1]);
-    const SessionSeries s = copy_series(*session);
-    const SeriesPick pick = pick_of(q, s.layout);
-    SpectrumRequest r;
-    r.welch.segment = static_cast<std::size_t>(q.integer("segment", 0, 0, 1LL << 40));
-    if (r.welch.segment != 0 && r.welch.segment < 8) {
-      throw ApiError(
-          400,
-          "segment = \"" + q.text("segment", "") + "\": allowed 0 (automatic) or an integer >= 8",
-          "segment");
-    }
-    r.welch.overlap = q.real(
-        "overlap", 0.5, [](double x) { return x >= 0.0 && x < 1.0; }, "a number in [0, 1)");
-    r.welch.window = q.choice("window", "hann", {"hann", "rectangular"}) == "hann"
-                         ? Window::kHann
-                         : Window::kRectangular;
-    r.seed = static_cast<std::uint64_t>(q.integer("seed", 1, 0, 1LL << 62));
-    r.confidence = confidence_of(q);
-    r.censoring = censoring_of(q);
-    r.deterministic = session->model() == SessionModel::kMeanField;
-    require_samples(*session, s, 16, "spectrum");
-    json j = run_analysis(*board, *session, "spectrum", [&] { return spectrum_json(s.series, pick, r); });
-    j["id"] = session->id();
-    send_json(res, 200, j);
-  });
-
-  route("GET", base_path + "regime", [mgr, board](const httplib::Request& req, httplib::Response& res) {
-    const Query q(req, {"species", "threshold", "clock", "discard", "segments"});
-    auto session = mgr->get(req.matches[1]);
-    const SessionSeries s = copy_series(*session);
-    const SeriesPick pick = pick_of(q, s.layout);
-    SeriesRegimeOptions o;
-    o.discard = q.real(
-        "discard", o.discard, [](double x) { return x >= 0.0 && x < 1.0; }, "a number in [0, 1)");
-    o.segments = static_cast<int>(q.integer("segments", o.segments, 1, 1000000));
-    // classify_regime needs 32 samples after the discard.
-    const auto need = static_cast<std::size_t>(std::ceil(32.0 / (1.0 - o.discard) - 1e-9));
-    require_samples(*session, s, need, "regime");
-    json j = run_analysis(*board, *session, "regime", [&] { return regime_json(s.series, pick, o); });
-    j["id"] = session->id();
-    j["model"] = to_string(s.layout.model);
-    send_json(res, 200, j);
-  });
+  // The analyses of the occupation series: one route each, from the table.
+  for (const AnalysisEntry& a : analysis_table()) {
+    if (!a.on_series()) continue;
+    const AnalysisEntry* entry = &a;
+    route("GET", base_path + a.name, [mgr, board, entry](const httplib::Request& req, httplib::Response& res) {
+      const Query q(req, entry->param_names());
+      const QueryParams params(q);
+      auto session = mgr->get(req.matches[1]);
+      const SessionSeries s = copy_series(*session);
+      SeriesContext context;
+      context.deterministic = session->model() == SessionModel::kMeanField;
+      const std::function<json()> work = entry->prepare(s.series, params, context);
+      require_samples(*session, s, entry->min_samples(params), entry->name);
+      json j = run_analysis(*board, *session, entry->name, work);
+      j["id"] = session->id();
+      j["model"] = to_string(s.layout.model);
+      send_json(res, 200, j);
+    });
+  }
 
   route("GET", base_path + "velocity", [mgr, board](const httplib::Request& req, httplib::Response& res) {
-    const Query q(req, {"min_count"});
+    const Query q(req, find_analysis("velocity")->param_names());
     const double min_count = q.real(
         "min_count", 5.0, [](double x) { return x >= 0.0; }, "a number >= 0");
     auto session = mgr->get(req.matches[1]);
@@ -179,7 +119,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
   });
 
   route("GET", base_path + "profiles", [mgr](const httplib::Request& req, httplib::Response& res) {
-    const Query q(req, {"above", "reference"});
+    const Query q(req, find_analysis("profiles")->param_names());
     auto session = mgr->get(req.matches[1]);
     const json config = session->describe()["config"];
     const double barrier =
@@ -239,7 +179,7 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
   });
 
   route("GET", base_path + "energy", [mgr, board](const httplib::Request& req, httplib::Response& res) {
-    const Query q(req, {"mu", "count"});
+    const Query q(req, find_analysis("energy")->param_names());
     // Eq. f21's mu and the weights of dK (core/analysis/krouskop_talbot.h).
     KTReading reading;
     reading.mu = q.choice("mu", "reduced_mass", {"reduced_mass", "mass_fraction"}) == "reduced_mass"

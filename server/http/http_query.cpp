@@ -30,13 +30,17 @@ std::vector<std::string> url_query_keys(const httplib::Request& req) {
 }  // namespace
 
 void check_query(const httplib::Request& req, std::initializer_list<const char*> allowed) {
+  check_query(req, std::vector<std::string>(allowed.begin(), allowed.end()));
+}
+
+void check_query(const httplib::Request& req, const std::vector<std::string>& allowed) {
   for (const std::string& key : url_query_keys(req)) {
     if (key == "_") continue;
     bool known = false;
-    for (const char* a : allowed) known = known || key == a;
+    for (const std::string& a : allowed) known = known || key == a;
     if (!known) {
       std::string list;
-      for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+      for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
       throw ApiError(400, "unknown query parameter \"" + key + "\": allowed " +
                               (list.empty() ? "none" : list), key);
     }
@@ -59,6 +63,10 @@ Query::Query(const httplib::Request& req, std::initializer_list<const char*> all
   check_query(req, allowed);
 }
 
+Query::Query(const httplib::Request& req, const std::vector<std::string>& allowed) : req_(req) {
+  check_query(req, allowed);
+}
+
 std::int64_t Query::integer(const char* name, std::int64_t fallback, std::int64_t lo,
                             std::int64_t hi) const {
   return has(name) ? parse_integer(name, req_.get_param_value(name), lo, hi) : fallback;
@@ -73,6 +81,31 @@ std::string Query::choice(const char* name, const std::string& fallback,
     list += (list.empty() ? "" : ", ") + std::string(o);
   }
   throw ApiError(400, std::string(name) + " = \"" + v + "\": allowed " + list, name);
+}
+
+double QueryParams::real(const std::string& name, double fallback,
+                         const std::function<bool(double)>& ok, const std::string& allowed) const {
+  return q_.real(name.c_str(), fallback, ok, allowed);
+}
+
+long long QueryParams::integer(const std::string& name, long long fallback, long long lo,
+                               long long hi) const {
+  return q_.integer(name.c_str(), fallback, lo, hi);
+}
+
+std::string QueryParams::choice(const std::string& name, const std::string& fallback,
+                                const std::vector<std::string>& options) const {
+  const std::string v = q_.text(name.c_str(), fallback);
+  std::string list;
+  for (const std::string& o : options) {
+    if (v == o) return v;
+    list += (list.empty() ? "" : ", ") + o;
+  }
+  throw ApiError(400, name + " = \"" + v + "\": allowed " + list, name);
+}
+
+void QueryParams::refuse(const std::string& name, const std::string& message) const {
+  throw ApiError(400, name + " = \"" + q_.text(name.c_str(), "") + "\": " + message, name);
 }
 
 }  // namespace gran

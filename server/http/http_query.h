@@ -9,18 +9,22 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 #include <httplib.h>
 
 #include "server/http/api_errors.h"
+#include "server/io/analysis_table.h"
 
 namespace gran {
 
 /// ApiError 400 naming the first key of the URL's query outside `allowed`
 /// and listing the allowed ones ("_", a cache-buster, is always allowed).
 void check_query(const httplib::Request& req, std::initializer_list<const char*> allowed);
+void check_query(const httplib::Request& req, const std::vector<std::string>& allowed);
 
 /// `text` as an integer in [lo, hi], else ApiError 400 'name = "text":
 /// allowed an integer from lo to hi' naming `name` (a parameter or header).
@@ -33,6 +37,7 @@ class Query {
  public:
   /// Checks the keys at once (check_query).
   Query(const httplib::Request& req, std::initializer_list<const char*> allowed);
+  Query(const httplib::Request& req, const std::vector<std::string>& allowed);
 
   bool has(const char* name) const { return req_.has_param(name); }
   std::string text(const char* name, const std::string& fallback) const {
@@ -59,6 +64,24 @@ class Query {
 
  private:
   const httplib::Request& req_;
+};
+
+/// An analysis' parameters from a query (server/io/analysis_table.h): bad
+/// values are ApiError 400 naming the parameter.
+class QueryParams : public ParamSource {
+ public:
+  explicit QueryParams(const Query& q) : q_(q) {}
+  bool has(const std::string& name) const override { return q_.has(name.c_str()); }
+  double real(const std::string& name, double fallback, const std::function<bool(double)>& ok,
+              const std::string& allowed) const override;
+  long long integer(const std::string& name, long long fallback, long long lo,
+                    long long hi) const override;
+  std::string choice(const std::string& name, const std::string& fallback,
+                     const std::vector<std::string>& options) const override;
+  [[noreturn]] void refuse(const std::string& name, const std::string& message) const override;
+
+ private:
+  const Query& q_;
 };
 
 }  // namespace gran

@@ -7,6 +7,7 @@ add_library(gran_io STATIC
   config_json.cpp
   mean_field_json.cpp
   analysis_json.cpp
+  analysis_table.cpp
   timeseries_io.cpp
   observables_json.cpp
   presets.cpp

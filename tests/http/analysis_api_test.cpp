@@ -10,14 +10,19 @@
 #include "core/analysis/krouskop_talbot.h"
 #include "core/analysis/occupation_series.h"
 #include "server/io/analysis_json.h"
+#include "server/io/analysis_table.h"
 #include "tests/support/api_test_support.h"
 
 namespace {
 
 using namespace gran_test;
 
-const char* const kAnalyses[] = {"residence", "spectrum", "regime",
-                                 "velocity",  "profiles", "energy"};
+/// Every analysis of the table (server/io/analysis_table.h).
+std::vector<std::string> analyses() {
+  std::vector<std::string> out;
+  for (const gran::AnalysisEntry& a : gran::analysis_table()) out.emplace_back(a.name);
+  return out;
+}
 
 /// A session of `body` (by default the snapshot preset, sampled 4 times a
 /// cycle) run for `cycles` cycles to the end.
@@ -150,13 +155,14 @@ TEST(AnalysisApi, ResidenceIsTheSameAnalysisAsTheCli) {
   const json expected = gran::residence_json(s, pick, 0.9, gran::Censoring::kDropCensored, 7);
   Reply r = get(g, path(id, "residence", "threshold=0.6&confidence=0.9&censoring=drop&bins=7"));
   ASSERT_EQ(r.status, 200) << r.text;
-  r.body.erase("id");
+  r.body.erase("id");     // the route's: the session
+  r.body.erase("model");  // and its model
   EXPECT_EQ(r.body, json::parse(expected.dump())) << r.text;
 }
 
 TEST(AnalysisApi, UnknownSessionIs404) {
   ServerGuard g;
-  for (const char* a : kAnalyses) {
+  for (const std::string& a : analyses()) {
     expect_error(get(g, path("s99", a)), 404, "id");
   }
 }
@@ -180,7 +186,7 @@ TEST(AnalysisApi, BadParameterIs400NamingIt) {
     expect_error(get(g, path(id, analysis, query)), 400, query.substr(0, query.find('=')));
   }
   // Unknown parameters are named too.
-  for (const char* a : kAnalyses) {
+  for (const std::string& a : analyses()) {
     expect_error(get(g, path(id, a, "colour=red")), 400, "colour");
   }
   // The reference must be a single-compartment run.
@@ -190,7 +196,7 @@ TEST(AnalysisApi, BadParameterIs400NamingIt) {
 TEST(AnalysisApi, TooFewSamplesIs409) {
   ServerGuard g;
   const std::string idle = run_session(g, 0);
-  for (const char* a : kAnalyses) {
+  for (const std::string& a : analyses()) {
     SCOPED_TRACE(a);
     expect_error(get(g, path(idle, a)), 409);
   }
@@ -226,10 +232,33 @@ TEST(AnalysisApi, OpenApiDocumentNamesEveryAnalysis) {
   const Reply r = get(g, "/api/openapi.json");
   ASSERT_EQ(r.status, 200);
   EXPECT_TRUE(r.body["paths"].contains("/api/analyses"));
-  for (const char* a : kAnalyses) {
+  for (const std::string& a : analyses()) {
     const std::string p = std::string("/api/sessions/{id}/analysis/") + a;
     ASSERT_TRUE(r.body["paths"].contains(p)) << p;
-    EXPECT_TRUE(r.body["paths"][p].contains("get")) << p;
+    ASSERT_TRUE(r.body["paths"][p].contains("get")) << p;
+    // The document's query parameters are the table's, in its order.
+    std::vector<std::string> documented;
+    for (const json& q : r.body["paths"][p]["get"].value("parameters", json::array()))
+      if (q.value("in", "") == "query") documented.push_back(q.value("name", ""));
+    EXPECT_EQ(documented, gran::find_analysis(a)->param_names()) << p;
+  }
+}
+
+TEST(AnalysisApi, TheListNamesEveryKindWithItsParameters) {
+  ServerGuard g;
+  const Reply r = get(g, "/api/analyses");
+  ASSERT_EQ(r.status, 200) << r.text;
+  ASSERT_EQ(r.body["kinds"].size(), gran::analysis_table().size()) << r.text;
+  for (std::size_t k = 0; k < gran::analysis_table().size(); ++k) {
+    const gran::AnalysisEntry& a = gran::analysis_table()[k];
+    const json& kind = r.body["kinds"][k];
+    EXPECT_EQ(kind["name"], a.name);
+    std::vector<std::string> names;
+    for (const json& p : kind["params"]) {
+      names.push_back(p["name"].get<std::string>());
+      EXPECT_FALSE(p["help"].get<std::string>().empty()) << a.name;
+    }
+    EXPECT_EQ(names, a.param_names()) << a.name;
   }
 }
 
