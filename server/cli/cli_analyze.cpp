@@ -42,7 +42,7 @@ std::string usage() {
       "usage: gransim analyze ANALYSIS --input FILE [options]\n"
       "\n"
       "ANALYSIS is one of:\n";
-  auto pad = [](std::string s, std::size_t w) { return s.size() < w ? s + std::string(w - s.size(), ' ') : s + " "; };
+  auto pad = [](const std::string& s, std::size_t w) { return s.size() < w ? s + std::string(w - s.size(), ' ') : s + " "; };
   for (const AnalysisEntry& e : analysis_table())
     if (e.on_series()) u += "  " + pad(e.name, 14) + e.summary + "\n";
   u += "  " + pad("velocity-fit", 14) + "v_x rescaled by v_rms, fit of A/(exp(b|u|^l)+exp(-b|u|^l))\n";
@@ -158,7 +158,7 @@ class ArgParams : public ParamSource {
   }
   std::string choice(const std::string& name, const std::string& fallback,
                      const std::vector<std::string>& options) const override {
-    const std::string v = a_.str(key(name), fallback);
+    std::string v = a_.str(key(name), fallback);
     std::string list;
     for (const std::string& o : options) {
       if (v == o) return v;

@@ -95,7 +95,7 @@ long long QueryParams::integer(const std::string& name, long long fallback, long
 
 std::string QueryParams::choice(const std::string& name, const std::string& fallback,
                                 const std::vector<std::string>& options) const {
-  const std::string v = q_.text(name.c_str(), fallback);
+  std::string v = q_.text(name.c_str(), fallback);
   std::string list;
   for (const std::string& o : options) {
     if (v == o) return v;

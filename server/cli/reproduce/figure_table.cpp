@@ -297,13 +297,13 @@ const FigureEntry kFigures[] = {
      .caption = "not in the paper: waveform and a dissipative base", .plan = plan_drive_variants,
      .report = report_runs},
     {.name = "regime-axis", .in_all = true,
-     .caption = "event-driven and mean-field regimes on one R axis", .stage = S::kAfter,
+     .stage = S::kAfter, .caption = "event-driven and mean-field regimes on one R axis",
      .run = run_regime_axis, .report = report_axis},
     {.name = "fidelity-study", .under_mpi = true,
-     .caption = "calibration on figpdv, validation on held-out seeds", .stage = S::kFirst,
+     .stage = S::kFirst, .caption = "calibration on figpdv, validation on held-out seeds",
      .run = run_fidelity, .report = report_fidelity},
     {.name = "ed-phase1", .under_mpi = true,
-     .caption = "the event-driven regime map beside phase1", .stage = S::kAfter,
+     .stage = S::kAfter, .caption = "the event-driven regime map beside phase1",
      .run = run_ed_phase1, .report = report_ed_phase1},
 };
 

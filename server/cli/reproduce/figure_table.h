@@ -46,7 +46,7 @@ struct FigureContext {
   ReproductionResults& results;
 };
 
-enum class FigureStage {
+enum class FigureStage : unsigned char {
   kPooled,  ///< its runs go on the shared pool (plan)
   kFirst,   ///< run alone before the pool, using every job (the fidelity study)
   kAfter,   ///< run after the pool, reading its results (regime-axis, ed-phase1)
@@ -59,10 +59,10 @@ struct FigureEntry {
   bool in_all = false;            ///< run by --all (the others are long)
   bool under_mpi = false;         ///< its runs are sweeps over the ranks: allowed under mpirun
   bool mean_field = false;        ///< its panels are mean-field runs
+  FigureStage stage = FigureStage::kPooled;  ///< beside the bools: no padding
   double cycles = 0.0;            ///< default run length of its event-driven runs
   const char* panels = nullptr;   ///< its panels are PANELS-A..D
   const char* caption = "";       ///< the paper's parameters, for headings and plot titles
-  FigureStage stage = FigureStage::kPooled;
   void (*plan)(const FigureEntry&, FigurePlan&) = nullptr;    ///< queues pooled runs
   void (*run)(const FigureEntry&, FigureContext&) = nullptr;  ///< kFirst / kAfter work
   void (*draw)(const FigureEntry&, ReproductionResults&, const ReproduceOptions&) = nullptr;
