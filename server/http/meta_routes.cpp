@@ -1,4 +1,4 @@
-// /api/health, /api/openapi.json, /api/presets and /api/presets/{name}.
+// /api/health, /api/openapi.json, /api/schema, /api/presets and /api/presets/{name}.
 #include <string>
 
 #include <httplib.h>
@@ -59,6 +59,11 @@ void install_meta_routes(const AddRoute& route, const PresetStore& presets) {
     check_query(req, {});
     res.status = 200;
     res.set_content(openapi_json_text(), "application/json");
+  });
+
+  route("GET", "/api/schema", [](const httplib::Request& req, httplib::Response& res) {
+    check_query(req, {});
+    send_json(res, 200, config_schema_json());
   });
 
   route("GET", "/api/presets", [&presets](const httplib::Request& req, httplib::Response& res) {

@@ -6,6 +6,7 @@
 #include "core/edmd/drive.h"
 #include "core/util/format.h"
 #include "server/io/json_reader.h"
+#include "server/io/mean_field_json.h"
 #include "server/io/presets.h"
 
 namespace gran {
@@ -173,6 +174,30 @@ std::vector<std::string> drive_departures(const SimConfig& c, const json& preset
     }
   }
   return out;
+}
+
+namespace {
+
+template <class E, std::size_t N>
+nlohmann::json names_of(const Named<E> (&table)[N]) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Named<E>& n : table) out.push_back(n.name);
+  return out;
+}
+
+}  // namespace
+
+nlohmann::json config_schema_json() {
+  nlohmann::json edmd_defaults = to_json(SimConfig{});
+  return {{"edmd",
+           {{"defaults", edmd_defaults},
+            {"choices",
+             {{"drive.waveform", names_of(kWaveformNames)},
+              {"restitution.law", names_of(kRestitutionLawNames)},
+              {"restitution.base_law", names_of(kBaseLawNames)},
+              {"initial.layout", names_of(kInitialLayoutNames)}}}}},
+          {"meanfield", {{"defaults", mean_field_params_to_json(MeanFieldParams{})}}},
+          {"metadata_keys", preset_metadata_keys()}};
 }
 
 }  // namespace gran

@@ -38,6 +38,14 @@ nlohmann::json drive_json(const SimConfig& config);
 /// (caption.amplitude_printed in `preset`, when it has one).
 std::vector<std::string> drive_departures(const SimConfig& config, const nlohmann::json& preset);
 
+/// GET /api/schema: what a client needs to build a config without copying
+/// the server's knowledge. "edmd": {"defaults" (to_json of a default
+/// SimConfig), "choices" (the allowed names of each enumerated key, from the
+/// Named tables of core/edmd/config.h)}; "meanfield": {"defaults"};
+/// "metadata_keys": the preset keys that are not the model's
+/// (preset_metadata_keys()).
+nlohmann::json config_schema_json();
+
 /// Throws FieldError if config.validate() reports anything.
 void throw_if_invalid(const SimConfig& config);
 

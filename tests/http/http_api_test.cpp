@@ -10,6 +10,7 @@
 
 #include "core/analysis/control_parameter.h"
 #include "server/io/config_json.h"
+#include "server/io/json_path.h"
 #include "server/io/presets.h"
 #include "tests/support/api_test_support.h"
 
@@ -60,6 +61,39 @@ TEST(HttpApi, PresetsListEveryPresetWithItsDerivedR) {
   EXPECT_FALSE(one.body["parameters"].contains("reproduces"));
   EXPECT_EQ(one.body["model"], "edmd");
   expect_error(get(g, "/api/presets/no-such"), 404, "name");
+}
+
+// The page builds its form from GET /api/schema instead of a copy of the
+// engine's defaults and names: the defaults are the engine's (they read back
+// as a default SimConfig) and every listed choice is accepted by a create.
+TEST(HttpApi, SchemaServesTheEnginesDefaultsAndAllowedNames) {
+  ServerGuard g;
+  const Reply r = get(g, "/api/schema");
+  ASSERT_EQ(r.status, 200) << r.text;
+  const json& defaults = r.body["edmd"]["defaults"];
+  EXPECT_EQ(json::parse(gran::to_json(gran::sim_config_from_json(defaults)).dump()), defaults);
+  EXPECT_EQ(defaults, json::parse(gran::to_json(gran::SimConfig{}).dump()));
+  const json& choices = r.body["edmd"]["choices"];
+  ASSERT_EQ(choices["drive.waveform"].size(), std::size(gran::kWaveformNames));
+  ASSERT_EQ(choices["restitution.base_law"].size(), std::size(gran::kBaseLawNames));
+  ASSERT_EQ(choices["restitution.law"].size(), std::size(gran::kRestitutionLawNames));
+  for (const auto& [key, names] : choices.items()) {
+    for (const json& name : names) {
+      SCOPED_TRACE(key + " = " + name.get<std::string>());
+      json config = json::object();
+      gran::set_at_path(config, key, name);
+      if (key == "restitution.base_law" && name == "constant") config["restitution"]["base"] = 0.9;
+      const Reply c = post(g, "/api/sessions", json{{"preset", "snapshot"}, {"config", config}});
+      EXPECT_EQ(c.status, 201) << c.text;
+      if (c.status == 201) {
+        EXPECT_EQ(del(g, "/api/sessions/" + c.body["id"].get<std::string>()).status, 204);
+      }
+    }
+  }
+  std::vector<std::string> meta = r.body["metadata_keys"];
+  EXPECT_EQ(meta, gran::preset_metadata_keys());
+  EXPECT_TRUE(r.body["meanfield"]["defaults"].contains("R_MF")) << r.text;
+  expect_error(get(g, "/api/schema?x=1"), 400, "x");
 }
 
 TEST(HttpApi, StartsWithAReadyDefaultSession) {
