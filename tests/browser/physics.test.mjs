@@ -1,16 +1,26 @@
 // web/js/physics.js: the page's eq. (R) against the captions of the paper's
-// figures, read from the same preset files the server uses.
+// figures, read from the same preset files the server uses, with the engine's
+// defaults taken from a running granserve (GET /api/schema) as the page does.
 import assert from 'node:assert/strict';
 import { readdirSync, readFileSync } from 'node:fs';
-import { dirname, join } from 'node:path';
-import { test } from 'node:test';
-import { fileURLToPath } from 'node:url';
+import { join } from 'node:path';
+import { after, test } from 'node:test';
+import { apiCaller, root, startServer, stopServer } from './harness.mjs';
 
-const root = process.env.GRAN_SOURCE_DIR ?? join(dirname(fileURLToPath(import.meta.url)), '../..');
 const {
-  EDMD_DEFAULTS, controlParameter, controlParameterR, effectiveR, fmt, meanDiameter, sampleCounts,
-  triangleEquivalentAmplitude,
+  controlParameter, controlParameterR, edmdDefault, effectiveR, fmt, meanDiameter, sampleCounts,
+  setEdmdDefaults, triangleEquivalentAmplitude,
 } = await import(join(root, 'web/js/physics.js'));
+
+// Started before any test is defined: every test below needs the defaults.
+const server = await startServer();
+const call = apiCaller(server.base);
+after(async () => assert.equal(await stopServer(server.proc), 0, server.stderr()));
+{
+  const { status, body } = await call('GET', '/api/schema');
+  assert.equal(status, 200);
+  setEdmdDefaults(body.edmd.defaults);
+}
 
 const presetsDir = join(root, 'assets/presets');
 const presets = readdirSync(presetsDir)
@@ -59,16 +69,53 @@ test('the effective R uses the triangle-equivalent amplitude', () => {
   assert.equal(triangleEquivalentAmplitude({ waveform: 'sawtooth', amplitude: 0.2, scale: 0.6 }), 0.06);
 });
 
-// The page's defaults are the engine's (core/edmd/config.h, DriveDef).
-test('the page\'s drive defaults are the engine\'s', () => {
-  const header = readFileSync(join(root, 'core/edmd/config.h'), 'utf8');
-  const drive = header.slice(header.indexOf('struct DriveDef'), header.indexOf('};', header.indexOf('struct DriveDef')));
-  const wave = /Waveform waveform = Waveform::k(\w+);/.exec(drive)[1].toLowerCase();
-  const scale = Number(/double scale = ([0-9.]+);/.exec(drive)[1]);
-  const amplitude = Number(/double amplitude = ([0-9.]+);/.exec(drive)[1]);
-  assert.equal(EDMD_DEFAULTS.drive.waveform, wave);
-  assert.equal(EDMD_DEFAULTS.drive.scale, scale);
-  assert.equal(EDMD_DEFAULTS.drive.amplitude, amplitude);
+// The page computes R and the effective R of a preset file (which leaves out
+// what it does not change) with the server's defaults; the server computes
+// both from the parsed config (GET /api/presets, derived). Same formula, same
+// doubles: the only difference allowed is the order of a few products.
+test('the page\'s R of every preset file is the server\'s', async () => {
+  const { status, body } = await call('GET', '/api/presets');
+  assert.equal(status, 200);
+  const served = new Map(body.presets.map((p) => [p.name, p]));
+  let compared = 0;
+  for (const { name, doc } of presets.filter((p) => p.doc.model === 'edmd')) {
+    const derived = served.get(name)?.derived;
+    assert.ok(derived, `${name} is served with its derived values`);
+    const close = (a, b) => Math.abs(a - b) <= 1e-12 * Math.max(1, Math.abs(b));
+    assert.ok(close(controlParameterR(doc), derived.R), `${name}: page R ${controlParameterR(doc)}, server ${derived.R}`);
+    const eff = effectiveR(doc);
+    if (derived.R_effective === null) assert.ok(!Number.isFinite(eff), `${name}: page R_eff ${eff}, server none`);
+    else assert.ok(close(eff, derived.R_effective), `${name}: page R_eff ${eff}, server ${derived.R_effective}`);
+    compared += 1;
+  }
+  assert.ok(compared >= 13, `every event-driven preset compared (${compared})`);
+});
+
+// A body that leaves things out (as a script's would): the page fills them
+// with the served defaults, the server with its own; R and the effective R of
+// the session the server creates must be the page's.
+test('the page\'s R of a partial body is the one of the session it creates', async () => {
+  const bodies = [{}, { drive: { frequency: 30 } }, { drive: { waveform: 'triangle', scale: 1 } },
+    { box: { width: 40 }, restitution: { r: 0.9 } }, { drive: { waveform: 'none' } },
+    { species: [{ count: 10, diameter: 0.4 }, { count: 5, diameter: 0.8, mass: 1 }] }];
+  for (const partial of bodies) {
+    const body = partial;
+    const created = await call('POST', '/api/sessions', { model: 'edmd', config: partial });
+    assert.equal(created.status, 201, JSON.stringify(created.body));
+    const { R, R_effective: eff } = created.body.derived;
+    const close = (a, b) => Math.abs(a - b) <= 1e-12 * Math.max(1, Math.abs(b));
+    const what = JSON.stringify(partial);
+    assert.ok(close(controlParameterR(body), R), `${what}: page R ${controlParameterR(body)}, server ${R}`);
+    if (eff === null) assert.equal(effectiveR(body), Infinity, what);
+    else assert.ok(close(effectiveR(body), eff), `${what}: page R_eff ${effectiveR(body)}, server ${eff}`);
+    assert.equal((await call('DELETE', `/api/sessions/${created.body.id}`)).status, 204);
+  }
+});
+
+test('the defaults are read before use and cannot be changed by a caller', () => {
+  const wave = edmdDefault('drive.waveform');
+  assert.ok(['triangle', 'sawtooth', 'sine', 'none'].includes(wave), wave);
+  assert.throws(() => { edmdDefault('drive').waveform = 'none'; }, TypeError);
 });
 
 test('sigma is the number-weighted mean diameter', () => {

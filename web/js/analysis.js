@@ -8,9 +8,10 @@
 // app.js announces the selected session with a `granserve:session` event
 // {detail: {id, model} | null}; nothing here touches the simulation.
 import uPlot from '../node_modules/uplot/dist/uPlot.esm.js';
+import { api } from './api.js';
+import { fmt } from './physics.js';
 
 const $ = (id) => document.getElementById(id);
-const enc = encodeURIComponent;
 const COLOURS = { light: '#1f4080', heavy: '#111111', fit: '#d55e00', other: '#009e73',
   third: '#cc79a7' };
 const SPECIES = [COLOURS.light, COLOURS.heavy, COLOURS.other, COLOURS.third];
@@ -18,25 +19,7 @@ const SPECIES = [COLOURS.light, COLOURS.heavy, COLOURS.other, COLOURS.third];
 let current = null;  // {id, model}
 const plots = {};    // box id -> uPlot
 
-async function getJson(path) {
-  const res = await fetch(path);
-  const text = await res.text();
-  let body = null;
-  try {
-    body = text ? JSON.parse(text) : null;
-  } catch {
-    body = null;
-  }
-  if (!res.ok) {
-    const e = new Error(body?.error?.message ?? `HTTP ${res.status}`);
-    e.status = res.status;
-    throw e;
-  }
-  return body;
-}
-
 const positive = (v) => (v != null && v > 0 ? v : null);
-const fmt = (v, d = 3) => (v == null || !Number.isFinite(v) ? '–' : Number(v.toPrecision(d)).toString());
 
 function boxWidth(el) {
   return Math.max(260, (el.clientWidth || 420) - 4);
@@ -210,13 +193,31 @@ function plotEnergy(e) {
     `(${e.windows.split} split evenly), printed convention of eq. f21`, 'plotted');
 }
 
-const ANALYSES = [
-  { id: 'residence', path: 'residence', plot: plotResidence, withThreshold: true },
-  { id: 'spectrum', path: 'spectrum', plot: plotSpectrum, withThreshold: true },
-  { id: 'velocity', path: 'velocity', plot: plotVelocity, edmd: true },
-  { id: 'density', path: 'profiles', plot: plotProfiles, edmd: true, also: ['temperature'] },
-  { id: 'energy', path: 'energy', plot: plotEnergy, edmd: true },
-];
+// How the page shows each analysis the server lists (GET /api/analyses,
+// "kinds", from server/io/analysis_table.h): its boxes and its plot. A kind
+// the page has no view for is not fetched; the regime goes to the status line.
+const VIEWS = {
+  residence: { boxes: ['residence'], plot: plotResidence },
+  spectrum: { boxes: ['spectrum'], plot: plotSpectrum },
+  velocity: { boxes: ['velocity'], plot: plotVelocity },
+  profiles: { boxes: ['density', 'temperature'], plot: plotProfiles },
+  energy: { boxes: ['energy'], plot: plotEnergy },
+};
+
+let kinds = null;  // the server's list, fetched once
+
+async function analysisKinds() {
+  kinds ??= (await api.analyses()).kinds ?? [];
+  return kinds;
+}
+
+/** Only the occupation series exists for the mean field: no particles. */
+const needsParticles = (kind) => kind.reads !== 'series';
+
+/** The threshold, for the kinds that take one. */
+function paramsOf(kind, threshold) {
+  return kind.params.some((p) => p.name === 'threshold') ? { threshold } : {};
+}
 
 /** Fetches and plots every analysis of the current session. */
 export async function refresh() {
@@ -224,20 +225,28 @@ export async function refresh() {
   if (!cur) return;
   const threshold = $('an-threshold').value || '0.8';
   $('an-status').textContent = 'analysing…';
-  const jobs = ANALYSES.map(async (a) => {
-    const boxes = [a.id, ...(a.also ?? [])];
-    if (a.edmd && cur.model === 'meanfield') return;  // hidden by select()
-    const q = a.withThreshold ? `?threshold=${enc(threshold)}` : '';
+  let list;
+  try {
+    list = await analysisKinds();
+  } catch (e) {
+    $('an-status').textContent = e.message;
+    return;
+  }
+  const jobs = list.filter((k) => VIEWS[k.name]).map(async (k) => {
+    const view = VIEWS[k.name];
+    if (needsParticles(k) && cur.model === 'meanfield') return;  // hidden by select()
     try {
-      const body = await getJson(`/api/sessions/${enc(cur.id)}/analysis/${a.path}${q}`);
+      const body = await api.analysis(cur.id, k.name, paramsOf(k, threshold));
       if (current !== cur) return;
-      a.plot(body);
+      view.plot(body);
     } catch (e) {
       if (current !== cur) return;
-      for (const b of boxes) note(b, e.message, e.status === 409 ? 'unavailable' : 'error');
+      for (const b of view.boxes) note(b, e.message, e.status === 409 ? 'unavailable' : 'error');
     }
   });
-  const regime = getJson(`/api/sessions/${enc(cur.id)}/analysis/regime?threshold=${enc(threshold)}`)
+  const regimeKind = list.find((k) => k.name === 'regime');
+  const regime = (regimeKind ? api.analysis(cur.id, 'regime', paramsOf(regimeKind, threshold))
+    : Promise.reject(new Error('the server lists no regime analysis')))
     .then((g) => `${g.regime} (confidence ${fmt(g.confidence, 2)}): ${g.reason}`)
     .catch((e) => e.message);
   await Promise.all(jobs);
@@ -245,22 +254,28 @@ export async function refresh() {
   if (current === cur) $('an-status').textContent = `Regime: ${text}`;
 }
 
-function select(detail) {
+async function select(detail) {
   current = detail && detail.id ? { id: detail.id, model: detail.model ?? 'edmd' } : null;
   $('analysis-view').hidden = !current;
   for (const id of Object.keys(plots)) {
     plots[id].destroy();
     delete plots[id];
   }
-  // The mean-field model has no particles: the boxes of particle analyses
-  // are hidden, not shown empty.
-  const particleBoxes = new Set(ANALYSES.filter((a) => a.edmd).flatMap((a) => [a.id, ...(a.also ?? [])]));
-  for (const el of document.querySelectorAll('#analysis-view .an-box')) {
-    el.dataset.state = 'empty';
-    el.querySelector('.an-note').textContent = 'Press “Analyse”.';
-    el.hidden = current?.model === 'meanfield' && particleBoxes.has(el.id.replace(/^an-/, ''));
+  for (const box of document.querySelectorAll('#analysis-view .an-box')) {
+    box.dataset.state = 'empty';
+    box.querySelector('.an-note').textContent = 'Press “Analyse”.';
+    box.hidden = false;
   }
   $('an-status').textContent = '';
+  // The mean-field model has no particles: the boxes of particle analyses
+  // are hidden, not shown empty.
+  if (current?.model !== 'meanfield') return;
+  const mine = current;
+  const list = await analysisKinds().catch(() => []);
+  if (current !== mine) return;
+  for (const k of list.filter((x) => needsParticles(x) && VIEWS[x.name])) {
+    for (const b of VIEWS[k.name].boxes) $(`an-${b}`).hidden = true;
+  }
 }
 
 function init() {

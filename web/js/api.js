@@ -41,8 +41,16 @@ async function request(method, path, body) {
 
 const enc = encodeURIComponent;
 
+/** "?a=1&b=2" of the defined entries of `params` ("" when none). */
+function query(params = {}) {
+  const q = Object.entries(params).filter(([, v]) => v !== undefined && v !== null && v !== '')
+    .map(([k, v]) => `${enc(k)}=${enc(v)}`).join('&');
+  return q ? `?${q}` : '';
+}
+
 export const api = {
   health: () => request('GET', '/api/health'),
+  schema: () => request('GET', '/api/schema'),
   presets: async () => {
     const r = await request('GET', '/api/presets');
     return Array.isArray(r) ? r : (r?.presets ?? []);
@@ -68,6 +76,9 @@ export const api = {
   sweepCreate: (body) => request('POST', '/api/sweeps', body),
   sweep: (id) => request('GET', `/api/sweeps/${enc(id)}`),
   sweepDelete: (id) => request('DELETE', `/api/sweeps/${enc(id)}`),
+  analyses: () => request('GET', '/api/analyses'),
+  analysis: (id, name, params) =>
+    request('GET', `/api/sessions/${enc(id)}/analysis/${enc(name)}${query(params)}`),
 };
 
 /** URLs the page links to or loads directly. */

@@ -14,6 +14,8 @@
 // app.js announces them with `granserve:preset` {name, model} and
 // `granserve:session` {id, model} | null.
 import { api } from './api.js';
+import { pollJob } from './jobs.js';
+import { fmt } from './physics.js';
 
 const $ = (id) => document.getElementById(id);
 const POLL_MS = 300;
@@ -40,7 +42,6 @@ let sessionModel = null;
 let job = null;        // {id} of the job being followed; a new object per job
 let downloadUrl = null;
 
-const fmt = (v, d = 3) => (v == null || !Number.isFinite(v) ? '–' : Number(v.toPrecision(d)).toString());
 
 /** A regime's colour (magenta flags a regime this page does not know). */
 const colourOf = (regime) => REGIME_COLOURS[regime] ?? '#ff00ff';
@@ -114,47 +115,40 @@ async function compute() {
   follow(mine, status);
 }
 
-/** Shows `status` of job `mine` and polls again until it ends. */
+/** Shows `status` of job `mine` and follows it until it ends. */
 async function follow(mine, status) {
-  for (;;) {
+  let last;
+  try {
+    last = await pollJob({ status, fetch: api.phaseJob, isCurrent: () => job === mine,
+      onStatus: showProgress, interval: POLL_MS });
+  } catch (e) {
     if (job !== mine) return;
-    showProgress(status);
-    if (status.state === 'done') {
-      job = null;
-      setState('drawing', 'drawing…');
-      try {
-        draw(status.result);
-        setState('drawn', `done: ${status.result.grid.length} grid points, ` +
-          `${status.progress?.runs ?? status.result.runs} runs in ${fmt(status.seconds)} s`);
-      } catch (e) {
-        showError(`cannot draw the result: ${e.message}`);
-        setState('error', '');
-      }
-      // The result is here now: free the job's place on the server.
-      api.phaseCancel(status.id).catch((e) => showError(`DELETE ${status.id}: ${e.message}`));
-      return;
-    }
-    if (status.state === 'failed' || status.state === 'cancelled') {
-      job = null;
-      const err = status.error;
-      if (status.state === 'failed') {
-        showError(`job ${status.id} failed: ${err?.message ?? err ?? 'no reason given'}`);
-      }
-      setState(status.state, status.state === 'cancelled' ? `job ${status.id} cancelled` : '');
-      return;
-    }
-    await new Promise((r) => setTimeout(r, POLL_MS));
-    if (job !== mine) return;
-    try {
-      status = await api.phaseJob(mine.id);
-    } catch (e) {
-      if (job !== mine) return;
-      job = null;
-      showError(e.message);
-      setState('error', '');
-      return;
-    }
+    job = null;
+    showError(e.message);
+    setState('error', '');
+    return;
   }
+  if (!last) return;  // another job, or a cancel, took over
+  job = null;
+  if (last.state === 'done') {
+    setState('drawing', 'drawing…');
+    try {
+      draw(last.result);
+      setState('drawn', `done: ${last.result.grid.length} grid points, ` +
+        `${last.progress?.runs ?? last.result.runs} runs in ${fmt(last.seconds)} s`);
+    } catch (e) {
+      showError(`cannot draw the result: ${e.message}`);
+      setState('error', '');
+    }
+    // The result is here now: free the job's place on the server.
+    api.phaseCancel(last.id).catch((e) => showError(`DELETE ${last.id}: ${e.message}`));
+    return;
+  }
+  if (last.state === 'failed') {
+    const err = last.error;
+    showError(`job ${last.id} failed: ${err?.message ?? err ?? 'no reason given'}`);
+  }
+  setState(last.state, last.state === 'cancelled' ? `job ${last.id} cancelled` : '');
 }
 
 function showProgress(s) {

@@ -1,14 +1,24 @@
 // The paper's control parameter and what the form needs from a preset.
-// Pure functions: imported by the page and by tests/browser/physics.test.mjs.
+// Pure functions of a config and the engine's defaults, which the page takes
+// from the server (GET /api/schema, edmd.defaults) before it computes
+// anything: imported by the page and by tests/browser/physics.test.mjs.
 
-/** Defaults of core/edmd/config.h (the paper's Section V), cm g s Hz erg. */
-export const EDMD_DEFAULTS = Object.freeze({
-  gravity: 981.0,
-  box: { width: 17.0, height: 41.2 },
-  barrier: { height: 6.0, thickness: 0.0 },
-  restitution: { r: 0.85 },
-  drive: { waveform: 'sawtooth', amplitude: 0.2, frequency: 47.0, scale: 0.7482 },
-});
+let edmdDefaults = null;
+
+/** Sets the engine's defaults (GET /api/schema's edmd.defaults: cm g s Hz erg). */
+export function setEdmdDefaults(defaults) {
+  const freeze = (o) => {
+    if (o && typeof o === 'object') Object.values(o).forEach(freeze);
+    return Object.freeze(o);
+  };
+  edmdDefaults = freeze(structuredClone(defaults));
+}
+
+/** The engine's defaults; throws before setEdmdDefaults(). */
+export function edmdDefault(path) {
+  if (!edmdDefaults) throw new Error('physics.js: the engine\'s defaults are not loaded (GET /api/schema)');
+  return path.split('.').reduce((o, k) => (o == null ? undefined : o[k]), edmdDefaults);
+}
 
 /** Number-weighted mean diameter of a species list (sigma of eq. R). */
 export function meanDiameter(species) {
@@ -28,13 +38,13 @@ export function meanDiameter(species) {
  * diameter and Lx the width of the whole box. NaN when undefined.
  */
 export function controlParameterR(cfg) {
-  const g = cfg.gravity ?? EDMD_DEFAULTS.gravity;
-  const h = cfg.barrier?.height ?? EDMD_DEFAULTS.barrier.height;
-  const A = cfg.drive?.amplitude ?? EDMD_DEFAULTS.drive.amplitude;
-  const nu = cfg.drive?.frequency ?? EDMD_DEFAULTS.drive.frequency;
-  const r = cfg.restitution?.r ?? EDMD_DEFAULTS.restitution.r;
-  const Lx = cfg.box?.width ?? EDMD_DEFAULTS.box.width;
-  const species = cfg.species ?? [];
+  const g = cfg.gravity ?? edmdDefault('gravity');
+  const h = cfg.barrier?.height ?? edmdDefault('barrier.height');
+  const A = cfg.drive?.amplitude ?? edmdDefault('drive.amplitude');
+  const nu = cfg.drive?.frequency ?? edmdDefault('drive.frequency');
+  const r = cfg.restitution?.r ?? edmdDefault('restitution.r');
+  const Lx = cfg.box?.width ?? edmdDefault('box.width');
+  const species = cfg.species ?? edmdDefault('species');
   // Outside the physical range R has no meaning (the server rejects these).
   if (species.some((s) => !(s.count >= 0) || !(s.diameter > 0))) return NaN;
   if (!(Lx > 0) || !(A > 0) || !(nu > 0) || !(h > 0) || !(g >= 0) || !(r > 0 && r <= 1)) return NaN;
@@ -53,11 +63,25 @@ export function controlParameterR(cfg) {
  * scale * A, the sawtooth scale * A / 2 (it rises at 2 scale A nu), none 0.
  */
 export function triangleEquivalentAmplitude(drive) {
-  const A = Number(drive?.amplitude ?? EDMD_DEFAULTS.drive.amplitude);
-  const s = Number(drive?.scale ?? EDMD_DEFAULTS.drive.scale);
-  const wave = drive?.waveform ?? EDMD_DEFAULTS.drive.waveform;
+  const A = Number(drive?.amplitude ?? edmdDefault('drive.amplitude'));
+  const s = Number(drive?.scale ?? edmdDefault('drive.scale'));
+  const wave = drive?.waveform ?? edmdDefault('drive.waveform');
   const factor = { triangle: 1, sine: 1, sawtooth: 0.5, none: 0 }[wave];
   return factor === undefined ? NaN : factor * s * A;
+}
+
+/**
+ * The base's largest speed (cm/s) of a config's drive block (core/edmd/drive.h,
+ * max_speed): the triangle 4 scale A nu, the sawtooth 2 scale A nu (its
+ * rise), the sine 2 pi scale A nu, none 0.
+ */
+export function baseTopSpeed(drive) {
+  const A = Number(drive?.amplitude ?? edmdDefault('drive.amplitude'));
+  const s = Number(drive?.scale ?? edmdDefault('drive.scale'));
+  const nu = Number(drive?.frequency ?? edmdDefault('drive.frequency'));
+  const wave = drive?.waveform ?? edmdDefault('drive.waveform');
+  const per = { triangle: 4, sawtooth: 2, sine: 2 * Math.PI, none: 0 }[wave];
+  return per === undefined ? NaN : per * s * A * nu;
 }
 
 /**
@@ -76,6 +100,9 @@ export function controlParameter(model, cfg) {
   if (model === 'meanfield') return { name: 'R_MF', value: Number(cfg.R_MF) };
   return { name: 'R', value: controlParameterR(cfg) };
 }
+
+/** "R" or "R<sub>MF</sub>": the name of a control parameter in HTML. */
+export const controlParameterHtml = (name) => (name === 'R_MF' ? 'R<sub>MF</sub>' : 'R');
 
 /** A number for display: 3 significant digits, no exponent in normal ranges. */
 export function fmt(x, digits = 3) {

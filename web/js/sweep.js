@@ -22,6 +22,8 @@
 // {id, model} | null, as for js/phase.js.
 import uPlot from '../node_modules/uplot/dist/uPlot.esm.js';
 import { api, urls } from './api.js';
+import { pollJob } from './jobs.js';
+import { fmt } from './physics.js';
 
 const $ = (id) => document.getElementById(id);
 const POLL_MS = 300;
@@ -48,7 +50,6 @@ let shown = null;       // the last status shown: {id, status, log, kept}
 let plot = null;
 let signature = '';     // what the plot was drawn from
 
-const fmt = (v, d = 3) => (v == null || !Number.isFinite(v) ? '–' : Number(v.toPrecision(d)).toString());
 const isActive = (state) => state === 'submitting' || state === 'queued' || state === 'running';
 
 function updateVisibility() {
@@ -153,36 +154,30 @@ async function start() {
   follow(mine, status);
 }
 
-/** Shows `status` of sweep `mine` and polls again until it ends. */
+/** Shows `status` of sweep `mine` and follows it until it ends. */
 async function follow(mine, status) {
-  for (;;) {
+  let last;
+  try {
+    last = await pollJob({ status, fetch: api.sweep, isCurrent: () => sweep === mine,
+      onStatus: show, interval: POLL_MS });
+  } catch (e) {
     if (sweep !== mine) return;
-    show(status);
-    if (!isActive(status.state)) {
-      sweep = null;
-      const p = status.progress ?? {};
-      if (status.state === 'failed') {
-        const err = status.error;
-        showError(`sweep ${status.id} failed: ${err?.message ?? err ?? 'no reason given'}`);
-      }
-      setState(status.state, `sweep ${status.id} ${status.state}: ${p.done ?? 0} / ${p.points ?? 0} ` +
-        `points done${p.failed ? `, ${p.failed} failed` : ''}, in ${fmt(status.seconds)} s`);
-      if (status.state === 'done' || status.state === 'failed') setCsv(status);
-      return;
-    }
-    await new Promise((r) => setTimeout(r, POLL_MS));
-    if (sweep !== mine) return;
-    try {
-      status = await api.sweep(mine.id);
-    } catch (e) {
-      if (sweep !== mine) return;
-      sweep = null;
-      if (e.status === 404 && shown?.id === mine.id) shown.kept = false;
-      showError(e.message);
-      setState('error', '');
-      return;
-    }
+    sweep = null;
+    if (e.status === 404 && shown?.id === mine.id) shown.kept = false;
+    showError(e.message);
+    setState('error', '');
+    return;
   }
+  if (!last) return;  // another sweep, or a cancel, took over
+  sweep = null;
+  const p = last.progress ?? {};
+  if (last.state === 'failed') {
+    const err = last.error;
+    showError(`sweep ${last.id} failed: ${err?.message ?? err ?? 'no reason given'}`);
+  }
+  setState(last.state, `sweep ${last.id} ${last.state}: ${p.done ?? 0} / ${p.points ?? 0} ` +
+    `points done${p.failed ? `, ${p.failed} failed` : ''}, in ${fmt(last.seconds)} s`);
+  if (last.state === 'done' || last.state === 'failed') setCsv(last);
 }
 
 /** The progress of `status` and, when points finished, the plot. */

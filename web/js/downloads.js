@@ -1,0 +1,25 @@
+// The session's downloads: its occupation series (CSV, JSON), its state,
+// observables, a captioned snapshot and a movie, each a link to the server.
+import { urls } from './api.js';
+import { $ } from './ui.js';
+
+/** Points the download links at session `id` (no picture for the mean field). */
+export function setDownloads(id, model) {
+  $('downloads').hidden = false;
+  $('dl-csv').href = urls.csv(id);
+  $('dl-csv').download = `granserve-${id}-occupation.csv`;
+  $('dl-json').href = urls.json(id);
+  $('dl-json').download = `granserve-${id}-occupation.json`;
+  $('dl-state').href = urls.state(id);
+  $('dl-state').download = `granserve-${id}-state.json`;
+  $('dl-obs').href = urls.observables(id);
+  $('dl-obs').download = `granserve-${id}-observables.json`;
+  $('dl-png').hidden = model === 'meanfield';
+  // Downloads carry their stamp (t, cycle, preset, who is left); the live
+  // picture on the page does not need one.
+  $('dl-png').href = urls.snapshot(id, 1600, 1200, true);
+  $('dl-png').download = `granserve-${id}-snapshot.png`;
+  // The server names the file (s1-cycles-0-250.mp4): the range is its own.
+  $('dl-movie').hidden = model === 'meanfield';
+  $('dl-movie').href = urls.movie(id);
+}
