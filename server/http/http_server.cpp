@@ -448,6 +448,14 @@ HttpServer::~HttpServer() {
 const ServerOptions& HttpServer::options() const { return impl_->options; }
 SessionManager& HttpServer::sessions() { return *impl_->sessions; }
 int HttpServer::open_streams() const { return impl_->streams.load(); }
+
+std::vector<std::pair<std::string, std::string>> HttpServer::routes() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& [pattern, methods] : impl_->routes) {
+    for (const auto& method : methods) out.emplace_back(method.first, pattern);
+  }
+  return out;
+}
 int HttpServer::max_streams() const { return impl_->max_streams(); }
 
 int HttpServer::bind() {

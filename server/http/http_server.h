@@ -4,6 +4,8 @@
 
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "server/http/server_options.h"
 #include "server/sessions/session_manager.h"
@@ -37,6 +39,9 @@ class HttpServer {
   SessionManager::SaveCount save_sessions();
 
   const ServerOptions& options() const;
+  /// Every route served, as (method, regex pattern) pairs in the order they
+  /// were added (tests hold docs/openapi.json to it).
+  std::vector<std::pair<std::string, std::string>> routes() const;
   SessionManager& sessions();
   /// Streams open now (each holds one HTTP thread).
   int open_streams() const;

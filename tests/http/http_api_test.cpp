@@ -2,8 +2,10 @@
 // code, on a free loopback port. Sessions use the `snapshot` preset (90
 // disks: a cycle costs a few hundred events) with fixed seeds.
 #include <atomic>
+#include <cctype>
 #include <cmath>
 #include <mutex>
+#include <regex>
 #include <set>
 #include <thread>
 #include <vector>
@@ -71,8 +73,8 @@ TEST(HttpApi, SchemaServesTheEnginesDefaultsAndAllowedNames) {
   const Reply r = get(g, "/api/schema");
   ASSERT_EQ(r.status, 200) << r.text;
   const json& defaults = r.body["edmd"]["defaults"];
-  EXPECT_EQ(json::parse(gran::to_json(gran::sim_config_from_json(defaults)).dump()), defaults);
-  EXPECT_EQ(defaults, json::parse(gran::to_json(gran::SimConfig{}).dump()));
+  EXPECT_EQ(gran::to_json(gran::sim_config_from_json(defaults)), defaults);
+  EXPECT_EQ(defaults, gran::to_json(gran::SimConfig{}));
   const json& choices = r.body["edmd"]["choices"];
   ASSERT_EQ(choices["drive.waveform"].size(), std::size(gran::kWaveformNames));
   ASSERT_EQ(choices["restitution.base_law"].size(), std::size(gran::kBaseLawNames));
@@ -734,36 +736,38 @@ TEST(HttpApi, OpenApiDocumentNamesEveryRoute) {
   ASSERT_TRUE(r.body.is_object()) << r.text.substr(0, 200);
   EXPECT_EQ(r.body["openapi"].get<std::string>().substr(0, 2), "3.");
   const json& paths = r.body["paths"];
-  const std::vector<std::pair<std::string, std::string>> routes = {
-      {"/api/health", "get"},
-      {"/api/presets", "get"},
-      {"/api/presets/{name}", "get"},
-      {"/api/sessions", "get"},
-      {"/api/sessions", "post"},
-      {"/api/sessions/{id}", "get"},
-      {"/api/sessions/{id}", "delete"},
-      {"/api/sessions/{id}/config", "get"},
-      {"/api/sessions/{id}/config", "patch"},
-      {"/api/sessions/{id}/run", "post"},
-      {"/api/sessions/{id}/pause", "post"},
-      {"/api/sessions/{id}/reset", "post"},
-      {"/api/sessions/{id}/occupation", "get"},
-      {"/api/sessions/{id}/stream", "get"},
-      {"/api/sessions/{id}/observables", "get"},
-      {"/api/sessions/{id}/snapshot.png", "get"},
-      {"/api/sessions/{id}/movie", "get"},
-      {"/api/sessions/{id}/state", "get"},
-      {"/api/openapi.json", "get"},
-      {"/api/analyses", "get"},
+  // Both ways, against the server's own route table: every route served is
+  // documented, and every documented path and method is served. A path's
+  // parameters ({id}, {name}) stand for any one segment.
+  auto concrete = [](std::string path) {
+    return std::regex_replace(path, std::regex(R"(\{[^}/]+\})"), "s1");
   };
-  for (const auto& [path, method] : routes) {
-    ASSERT_TRUE(paths.contains(path)) << path;
-    EXPECT_TRUE(paths[path].contains(method)) << method << " " << path;
+  auto lower = [](std::string method) {
+    for (char& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return method;
+  };
+  const auto served = g.server().routes();
+  for (const auto& [method, pattern] : served) {
+    const std::regex re(pattern);
+    bool documented = false;
+    for (const auto& [path, ops] : paths.items()) {
+      if (ops.contains(lower(method)) && std::regex_match(concrete(path), re)) documented = true;
+    }
+    EXPECT_TRUE(documented) << method << " " << pattern << " is served but not in docs/openapi.json";
   }
-  // No documented route that does not exist; the 6 analyses are checked in
-  // tests/http/analysis_api_test.cpp, the 2 phase-diagram paths in
-  // tests/phase_api_test.cpp, the 2 sweep paths in tests/http/sweep_api_test.cpp.
-  EXPECT_EQ(paths.size(), 17u + 6u + 2u + 2u);
+  std::size_t operations = 0;
+  for (const auto& [path, ops] : paths.items()) {
+    for (const auto& [op_method, op] : ops.items()) {
+      if (op_method == "parameters" || op_method == "summary" || op_method == "description") continue;
+      ++operations;
+      bool routed = false;
+      for (const auto& [method, pattern] : served) {
+        if (lower(method) == op_method && std::regex_match(concrete(path), std::regex(pattern))) routed = true;
+      }
+      EXPECT_TRUE(routed) << op_method << " " << path << " is documented but not served";
+    }
+  }
+  EXPECT_EQ(operations, served.size()) << "one documented operation per route";
 }
 
 TEST(HttpApi, MalformedInputNeverCrashes) {
