@@ -90,12 +90,12 @@ SweepBook::SweepBook(const SweepSpec& spec, const std::vector<SweepPoint>& point
     }
     const ojson mine = spec.identity();
     const bool same = old.is_object() && old.contains("sweep") &&
-                      nlohmann::json::parse(mine.dump()) == old["sweep"];
+                      nlohmann::json(mine) == old["sweep"];
     if (!same && !force) {
       std::string what;
       if (old.is_object() && old.contains("sweep") && old["sweep"].is_object()) {
         for (const auto& [k, v] : mine.items()) {
-          if (!old["sweep"].contains(k) || nlohmann::json::parse(v.dump()) != old["sweep"][k])
+          if (!old["sweep"].contains(k) || nlohmann::json(v) != old["sweep"][k])
             what += (what.empty() ? "" : ", ") + k;
         }
       }

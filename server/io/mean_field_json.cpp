@@ -275,7 +275,7 @@ ojson phase_diagram_json(const PhaseDiagram& d) {
           {"y_name", "R_MF"},
           {"x", d.xs},
           {"R_MF", d.Rs},
-          {"params", ojson::parse(mean_field_params_to_json(d.sweep.base).dump())},
+          {"params", ojson(mean_field_params_to_json(d.sweep.base))},
           {"grid", grid},
           {"transitions", trans},
           {"hopf", hopf},

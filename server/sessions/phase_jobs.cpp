@@ -155,7 +155,7 @@ int PhaseJobs::restore_all(std::ostream& log) {
     if (job->state == "done") {
       const json& result = doc.at("result");
       if (!result.is_object()) throw std::runtime_error("a done job without its result");
-      job->result = nlohmann::ordered_json::parse(result.dump());
+      job->result = nlohmann::ordered_json(result);
       job->runs = doc.at("runs").get<int>();
     }
     return job;

@@ -228,9 +228,9 @@ json status_of(const SweepJobs::Job& job, bool with_points) {
   json s = {{"id", job.id},
             {"state", job.state},
             {"preset", job.preset.empty() ? json() : json(job.preset)},
-            {"axes", json::parse(identity["axes"].dump())},
-            {"seeds", json::parse(identity["seeds"].dump())},
-            {"length", json::parse(identity["length"].dump())},
+            {"axes", json(identity["axes"])},
+            {"seeds", json(identity["seeds"])},
+            {"length", json(identity["length"])},
             {"jobs", job.jobs},
             {"progress",
              {{"points", total},
@@ -242,7 +242,7 @@ json status_of(const SweepJobs::Job& job, bool with_points) {
   if (with_points) {
     json points = json::array();
     for (std::size_t k = 0; k < total; ++k) {
-      json p = json::parse(sweep_point_json(job.spec, job.points[k], job.entries[k]).dump());
+      json p = json(sweep_point_json(job.spec, job.points[k], job.entries[k]));
       p.erase("file");  // the server keeps no point files
       points.push_back(std::move(p));
     }

@@ -308,7 +308,7 @@ PointOutcome outcome_from_json(const nlohmann::json& j) {
 ojson sweep_point_json(const SweepSpec& spec_, const SweepPoint& p, const SweepEntry& e) {
   ojson values = ojson::object();
   for (std::size_t a = 0; a < spec_.axes.size(); ++a)
-    values[spec_.axes[a].key] = ojson::parse(p.values[a].dump());
+    values[spec_.axes[a].key] = ojson(p.values[a]);
   PointOutcome o;
   o.id = p.id;
   o.ok = e.status == "done";

@@ -221,7 +221,7 @@ void write_claims(const std::map<std::string, ojson>& claims, const ClaimsSource
   for (const auto& [preset, list] : claims) {
     ojson by = {{"command", source.command}, {"commit", source.commit}, {"seeds", source.seeds}};
     if (const auto it = source.drives.find(preset); it != source.drives.end())
-      by["drive"] = ojson::parse(it->second.dump());
+      by["drive"] = ojson(it->second);
     ojson entries = ojson::array();
     for (ojson c : list) {
       c["measured_by"] = by;

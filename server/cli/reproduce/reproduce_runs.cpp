@@ -286,7 +286,7 @@ ojson distribu_json(const DistribuResult& d) {
       v[std::string(side[s]) + "_" + sp[mu]] = velocity_json(d.velocities.side[s][mu]);
   v["full_both"] = velocity_json(d.velocities.full_both);
   ojson dk = ojson::array();
-  for (const KTBin& b : d.energy.bins) dk.push_back(ojson::parse(kt_bin_json(b, {}).dump()));
+  for (const KTBin& b : d.energy.bins) dk.push_back(ojson(kt_bin_json(b, {})));
   return {{"com_x",
            {{"peak_left", d.com_shape.peak_left},
             {"peak_right", d.com_shape.peak_right},
@@ -434,7 +434,7 @@ EdResult run_ed(const EdSpec& spec, const PresetStore& store, const ReproduceOpt
           {"wall_seconds", r.wall},
           {"R", json_number<ojson>(r.R)},
           {"R_effective", json_number<ojson>(r.R_effective)},
-          {"drive", ojson::parse(drive_json(r.config).dump())},
+          {"drive", ojson(drive_json(r.config))},
           {"temperature_erg", r.temperature},
           {"vx_rms_cm_s", r.vx_rms},
           {"left_fraction_mean", {json_number<ojson>(r.light_left_mean), json_number<ojson>(r.heavy_left_mean)}},
