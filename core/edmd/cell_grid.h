@@ -97,8 +97,8 @@ class CellGrid {
   ///       int cc, wrap_x;
   ///       if (!neighbour_column(col, dc, cc, wrap_x)) continue;
   ///       for (j = head(cell_index(cc, rr)); j != kNone; j = next(j)) ...
-  /// Callers write the loops themselves: a callback per cell or per disk
-  /// cost the engine 8-20 % (docs/architecture.md). These two decide which
+  /// The engine's predict_scan() writes the loops itself: a callback per
+  /// neighbour cost it 8-20 % (docs/architecture.md). These two decide which
   /// cells exist: false off the edge of a closed box; in a periodic one the
   /// index wraps and wrap = -1 (reached across the low edge: a disk listed
   /// there lies, seen from here, one box length below) or +1, else 0.
@@ -107,6 +107,23 @@ class CellGrid {
   }
   bool neighbour_column(std::uint32_t col, int dc, int& cc, int& wrap) const {
     return wrap_index(static_cast<int>(col) + dc, nx_, periodic_x_, cc, wrap);
+  }
+
+  /// The same walk for the callers off the hot path (placement, the
+  /// invariants, the density the adaptive side sees): f(cc, rr, wrap_x,
+  /// wrap_z) for the column and row of each of the 3 x 3 cells around (col,
+  /// row) that exists, in the order above. predict_scan() keeps the loops written out (see above).
+  template <class F>
+  void for_each_neighbour_cell(std::uint32_t col, std::uint32_t row, F&& f) const {
+    for (int dr = -1; dr <= 1; ++dr) {
+      int rr = 0, wrap_z = 0;
+      if (!neighbour_row(row, dr, rr, wrap_z)) continue;
+      for (int dc = -1; dc <= 1; ++dc) {
+        int cc = 0, wrap_x = 0;
+        if (!neighbour_column(col, dc, cc, wrap_x)) continue;
+        f(static_cast<std::uint32_t>(cc), static_cast<std::uint32_t>(rr), wrap_x, wrap_z);
+      }
+    }
   }
 
   std::size_t memory_bytes() const;

@@ -74,23 +74,19 @@ void Simulation::Impl::place_initial() {
       if (dx * dx + dz * dz < r * r * (1 + 1e-9)) return false;
     }
     const std::uint32_t cell = cell_for(x, z);
-    for (int dr = -1; dr <= 1; ++dr) {
-      int rr = 0, wrap_z = 0;
-      if (!grid.neighbour_row(grid.row(cell), dr, rr, wrap_z)) continue;
-      for (int dc = -1; dc <= 1; ++dc) {
-        int cc = 0, wrap_x = 0;
-        if (!grid.neighbour_column(grid.column(cell), dc, cc, wrap_x)) continue;
-        for (std::uint32_t j = grid.head(grid.cell_index(cc, rr)); j != CellGrid::kNone;
-             j = grid.next(j)) {
-          double dx = sys.kin[j].x - x, dz = sys.kin[j].z - z;
-          if (cfg.box.periodic_x) dx -= lx * std::round(dx / lx);
-          if (cfg.box.periodic_z) dz -= lz * std::round(dz / lz);
-          const double c = (r + sys.radius(j)) * (1 + 1e-9);
-          if (dx * dx + dz * dz < c * c) return false;
-        }
+    bool clear = true;
+    auto check_cell = [&](std::uint32_t cc, std::uint32_t rr, int, int) {
+      for (std::uint32_t j = grid.head(grid.cell_index(cc, rr)); clear && j != CellGrid::kNone;
+           j = grid.next(j)) {
+        double dx = sys.kin[j].x - x, dz = sys.kin[j].z - z;
+        if (cfg.box.periodic_x) dx -= lx * std::round(dx / lx);
+        if (cfg.box.periodic_z) dz -= lz * std::round(dz / lz);
+        const double c = (r + sys.radius(j)) * (1 + 1e-9);
+        if (dx * dx + dz * dz < c * c) clear = false;
       }
-    }
-    return true;
+    };
+    grid.for_each_neighbour_cell(grid.column(cell), grid.row(cell), check_cell);
+    return clear;
   };
   auto put = [&](std::uint32_t i, double x, double z) {
     sys.kin[i].x = x;

@@ -118,14 +118,9 @@ std::vector<std::string> check_invariants(const EngineView& v, double tol) {
     const Kinematics a = sys.state_at(i, t);
     const std::uint32_t cell = grid.cell_of(i);
     if (cell == CellGrid::kNone) continue;
-    for (int dr = -1; dr <= 1; ++dr) {
-      int rr = 0, wrap_z = 0;
-      if (!grid.neighbour_row(grid.row(cell), dr, rr, wrap_z)) continue;
-      for (int dc = -1; dc <= 1; ++dc) {
-        int cc = 0, wrap_x = 0;
-        if (!grid.neighbour_column(grid.column(cell), dc, cc, wrap_x)) continue;
-        for (std::uint32_t j = grid.head(grid.cell_index(cc, rr)); j != CellGrid::kNone;
-             j = grid.next(j)) {
+    auto check_cell = [&](std::uint32_t cc, std::uint32_t rr, int, int) {
+      for (std::uint32_t j = grid.head(grid.cell_index(cc, rr)); j != CellGrid::kNone;
+           j = grid.next(j)) {
         if (j <= i) continue;
         const Kinematics b = sys.state_at(j, t);
         double dx = b.x - a.x, dz = b.z - a.z;
@@ -138,8 +133,8 @@ std::vector<std::string> check_invariants(const EngineView& v, double tol) {
               shortest(d) + " < contact " + shortest(contact));
         }
       }
-      }
-    }
+    };
+    grid.for_each_neighbour_cell(grid.column(cell), grid.row(cell), check_cell);
   }
   return out;
 }

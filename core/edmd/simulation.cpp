@@ -572,16 +572,10 @@ void Simulation::Impl::check_cell_side() {
       const std::uint32_t own = k[static_cast<std::size_t>(row) * nx + col];
       if (own == 0) continue;
       double block = 0.0, cells = 0.0;
-      for (int dr = -1; dr <= 1; ++dr) {
-        int rr = 0, wrap_z = 0;
-        if (!grid.neighbour_row(row, dr, rr, wrap_z)) continue;
-        for (int dc = -1; dc <= 1; ++dc) {
-          int cc = 0, wrap_x = 0;
-          if (!grid.neighbour_column(col, dc, cc, wrap_x)) continue;
-          block += k[static_cast<std::size_t>(rr) * nx + static_cast<std::size_t>(cc)];
-          cells += 1.0;
-        }
-      }
+      grid.for_each_neighbour_cell(col, row, [&](std::uint32_t cc, std::uint32_t rr, int, int) {
+        block += k[static_cast<std::size_t>(rr) * nx + cc];
+        cells += 1.0;
+      });
       seen += own * (block - 1.0) / (cells * cell_area);
     }
   }
