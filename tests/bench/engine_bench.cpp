@@ -21,6 +21,7 @@
 #include "core/edmd/simulation.h"
 #include "server/io/config_json.h"
 #include "server/io/presets.h"
+#include "tests/support/periodic_gas.h"
 
 namespace {
 
@@ -93,18 +94,7 @@ const bool kPresetsRegistered = [] {
 // Elastic periodic disks, no gravity, no barrier, area fraction 0.3.
 void BM_EnginePeriodic(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  gran::SimConfig c;
-  const double r = 0.25, phi = 0.3;
-  c.species = {{"a", n, 1.0, 2 * r}};
-  const double side = std::sqrt(n * M_PI * r * r / phi);
-  c.box = {side, side, true, true};
-  c.compartments = 1;
-  c.gravity = 0.0;
-  c.restitution.law = gran::RestitutionLaw::kConstant;
-  c.restitution.r = 1.0;
-  c.drive.waveform = gran::Waveform::kNone;
-  c.drive.frequency = 0.0;
-  c.initial.temperature = 1.0;
+  const gran::SimConfig c = gran::test::periodic_gas({{"a", n, 1.0, 0.5}}, 0.3);
   gran::SamplingDef sampling;
   sampling.dt = 1e9;  // no samples inside the measurement
   sampling.averages_per_sample = 0;

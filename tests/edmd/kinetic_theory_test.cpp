@@ -11,23 +11,14 @@
 #include <vector>
 
 #include "core/edmd/simulation.h"
+#include "tests/support/periodic_gas.h"
 
 namespace gran {
 namespace {
 
 // N disks of diameter 1 and mass 1 in a periodic square at area fraction phi.
 SimConfig periodic_gas(int n, double phi, double alpha, std::uint64_t seed) {
-  SimConfig c;
-  c.species = {{"a", n, 1.0, 1.0}};
-  const double side = std::sqrt(n * M_PI * 0.25 / phi);
-  c.box = {side, side, true, true};
-  c.compartments = 1;
-  c.gravity = 0.0;
-  c.restitution.law = RestitutionLaw::kConstant;
-  c.restitution.r = alpha;
-  c.drive.waveform = Waveform::kNone;
-  c.drive.frequency = 0.0;
-  c.initial.temperature = 1.0;
+  SimConfig c = test::periodic_gas({{"a", n, 1.0, 1.0}}, phi, alpha);
   c.seed = seed;
   return c;
 }

@@ -10,6 +10,7 @@
 
 #include "core/edmd/predict.h"
 #include "core/edmd/simulation.h"
+#include "tests/support/periodic_gas.h"
 
 namespace gran {
 namespace {
@@ -138,19 +139,10 @@ TEST(Observers, DensityProfilesOfTheLooksIntegrateToTheDiskCounts) {
 // the hard-disk equation of state. Henderson's Z = (1 + phi^2/8)/(1 - phi)^2
 // is within 0.5 % of simulations up to phi = 0.5; Z(0.3) = 2.064.
 TEST(Observers, PeriodicHardDiskPressureFollowsTheEquationOfState) {
-  SimConfig c;
   const int n = 500;
   const double phi = 0.3, r = 0.25;
-  c.species = {{"a", n, 1.0, 2 * r}};
-  const double side = std::sqrt(n * M_PI * r * r / phi);
-  c.box = {side, side, true, true};
-  c.compartments = 1;
-  c.gravity = 0.0;
-  c.restitution.law = RestitutionLaw::kConstant;
-  c.restitution.r = 1.0;
-  c.drive.waveform = Waveform::kNone;
-  c.drive.frequency = 0.0;
-  c.initial.temperature = 1.0;
+  const SimConfig c = test::periodic_gas({{"a", n, 1.0, 2 * r}}, phi);
+  const double side = c.box.width;
   SamplingDef s;
   s.dt = 1.0;
   Simulation sim(c, s);

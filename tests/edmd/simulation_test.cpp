@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "core/edmd/predict.h"
+#include "tests/support/periodic_gas.h"
 
 #include <cmath>
 #include <sstream>
@@ -48,17 +49,7 @@ SamplingDef every_second() {
 
 // Elastic periodic disks, no gravity, area fraction phi.
 SimConfig periodic_config(int n, double phi) {
-  SimConfig c;
-  c.species = {{"a", n / 2, 1.0, 0.5}, {"b", n - n / 2, 3.0, 0.5}};
-  const double side = std::sqrt(n * M_PI * 0.25 * 0.25 / phi);
-  c.box = {side, side, true, true};
-  c.compartments = 1;
-  c.gravity = 0.0;
-  c.restitution.law = RestitutionLaw::kConstant;
-  c.restitution.r = 1.0;
-  c.drive.waveform = Waveform::kNone;
-  c.drive.frequency = 0.0;
-  c.initial.temperature = 1.0;
+  SimConfig c = test::periodic_gas({{"a", n / 2, 1.0, 0.5}, {"b", n - n / 2, 3.0, 0.5}}, phi);
   c.seed = 5;
   return c;
 }
