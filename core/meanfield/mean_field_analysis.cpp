@@ -221,6 +221,151 @@ FixedPoint symmetric_fixed_point(const MeanFieldModel& model) {
   return analyse_fixed_point(model, model.symmetric_state());
 }
 
+namespace {
+
+/// The time in (lo, hi] at which the slope of x = y[ix] leaves the sign
+/// `before`, by bisection on the last step's interpolating polynomial
+/// (`d1` holds its derivative).
+double extremum_time(CvodeIntegrator& I, int ix, double lo, double hi, int before,
+                     std::vector<double>& d1) {
+  for (int k = 0; k < 60 && hi - lo > 1e-12 * std::max(1.0, hi); ++k) {
+    const double mid = 0.5 * (lo + hi);
+    I.dense_output(mid, 1, d1.data());
+    const double gm = d1[ix];
+    if ((gm > 0.0) - (gm < 0.0) == before)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+/// The time in (lo, hi] at which x = y[ix] crosses x_sym upwards, the same way.
+double crossing_time(CvodeIntegrator& I, int ix, double x_sym, double lo, double hi,
+                     std::vector<double>& y) {
+  for (int k = 0; k < 60 && hi - lo > 1e-12 * std::max(1.0, hi); ++k) {
+    const double mid = 0.5 * (lo + hi);
+    I.dense_output(mid, 0, y.data());
+    if (y[ix] - x_sym < 0.0)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+/// Whether the last maxima and minima of x repeat, for a lag of 1 to 4
+/// maxima, as a limit cycle (opt.cycles of them, within opt.cycle_tol, of
+/// amplitude at least opt.min_amplitude N0); then sets res.period and
+/// res.amplitude.
+bool repeats_as_limit_cycle(RegimeResult& res, const RegimeOptions& opt, double N0) {
+  const int n = static_cast<int>(res.maxima_x.size());
+  for (int p = 1; p <= 4; ++p) {
+    if (n < opt.cycles + 2 * p) continue;
+    bool agree = true;
+    const double P = res.maxima_t[n - 1] - res.maxima_t[n - 1 - p];
+    for (int j = 0; j < opt.cycles && agree; ++j) {
+      const int k = n - 1 - j;
+      if (std::fabs(res.maxima_x[k] - res.maxima_x[k - p]) > opt.cycle_tol * N0) agree = false;
+      const double Pk = res.maxima_t[k] - res.maxima_t[k - p];
+      if (std::fabs(Pk - P) > opt.cycle_tol * P) agree = false;
+    }
+    if (!agree) continue;
+    // Amplitude over the last p lags, from the minima inside them.
+    const double t0 = res.maxima_t[n - 1 - p], t1 = res.maxima_t[n - 1];
+    double hi = -1e300, lo = 1e300;
+    for (int k = n - 1 - p; k < n; ++k) hi = std::max(hi, res.maxima_x[k]);
+    for (size_t k = 0; k < res.minima_t.size(); ++k)
+      if (res.minima_t[k] >= t0 && res.minima_t[k] <= t1) lo = std::min(lo, res.minima_x[k]);
+    if (lo > hi || hi - lo < opt.min_amplitude * N0) continue;
+    // The minima must repeat too (a decaying envelope moves them).
+    std::vector<double> mins;
+    for (size_t k = 0; k < res.minima_t.size(); ++k)
+      if (res.minima_t[k] >= res.maxima_t[n - 1 - 2 * p]) mins.push_back(res.minima_x[k]);
+    if (mins.size() < static_cast<size_t>(2 * p)) continue;
+    const double m1 = mins[mins.size() - 1], m0 = mins[mins.size() - 1 - p];
+    if (std::fabs(m1 - m0) > opt.cycle_tol * N0) continue;
+    // And the swing itself must repeat relative to its own size: a slowly
+    // shrinking spiral of small amplitude fails here, whatever N0 is.
+    const double swing1 = res.maxima_x[n - 1] - m1, swing0 = res.maxima_x[n - 1 - p] - m0;
+    if (std::fabs(swing1 - swing0) > opt.cycle_tol * std::fabs(swing1)) continue;
+    res.period = P;
+    res.amplitude = 0.5 * (hi - lo);
+    return true;
+  }
+  return false;
+}
+
+/// The verdict of a run that neither settled nor repeated within its horizon,
+/// from its final state y at time t, its upward crossings of the symmetric
+/// plane and the symmetric state's leading eigenvalue `lead`.
+void unconverged_verdict(const MeanFieldModel& model, const RegimeOptions& opt,
+                         const std::vector<double>& y, double t,
+                         const std::vector<double>& crossings, bool step_limit, double lead,
+                         RegimeResult& res) {
+  const int K = model.compartments();
+  const int ix = model.index_n(K - 1, 0);
+  const double N0 = model.params().species[0].count;
+  const auto scale = component_scales(model);
+  res.converged = false;
+  if (step_limit)
+    res.note = "step limit (" + std::to_string(opt.max_steps) +
+               ") reached at t = " + std::to_string(t) + "; ";
+  FixedPoint fp = newton_fixed_point(model, y, 60);
+  const int nc = static_cast<int>(crossings.size());
+  if (nc >= 3) {
+    // Still swinging through the symmetric plane: the last crossing is recent
+    // on the scale of the last interval, and the interval is not stretching
+    // without bound (which would be an approach to an asymmetric state).
+    const double P = crossings[nc - 1] - crossings[nc - 2];
+    const double P0 = crossings[nc - 2] - crossings[nc - 3];
+    if (t - crossings[nc - 1] < 2.0 * P && P < 3.0 * P0) {
+      double hi = -1e300, lo = 1e300;
+      for (size_t k = 0; k < res.maxima_t.size(); ++k)
+        if (res.maxima_t[k] >= crossings[nc - 2]) hi = std::max(hi, res.maxima_x[k]);
+      for (size_t k = 0; k < res.minima_t.size(); ++k)
+        if (res.minima_t[k] >= crossings[nc - 2]) lo = std::min(lo, res.minima_x[k]);
+      if (hi > lo) {
+        res.regime = Regime::kOscillating;
+        res.period = P;
+        res.amplitude = 0.5 * (hi - lo);
+        res.note +=
+            "oscillating through the symmetric plane; cycle not converged within the horizon";
+        return;
+      }
+    }
+  }
+  if (fp.converged && fp.stable) {
+    res.regime = fp.symmetric ? Regime::kSymmetric : Regime::kAsymmetric;
+    if (!fp.symmetric) res.fixed_points.push_back(fp);
+    res.note += "approaching a stable fixed point, not reached within the horizon";
+    return;
+  }
+  const bool near_symmetric = scaled_distance(res.symmetric.state, y, scale) < 0.05;
+  if (nc >= 2 && !near_symmetric) {
+    res.regime = Regime::kOscillating;
+    res.period = crossings[nc - 1] - crossings[nc - 2];
+    double hi = -1e300, lo = 1e300;
+    for (double v : res.maxima_x) hi = std::max(hi, v);
+    for (double v : res.minima_x) lo = std::min(lo, v);
+    res.amplitude = hi > lo ? 0.5 * (hi - lo) : 0.0;
+    res.note += "long swings through the symmetric plane, fewer than three within the horizon";
+    return;
+  }
+  if (lead > 0.0 && res.symmetric.eigenvalues.front().imag() == 0.0) {
+    res.regime = Regime::kAsymmetric;
+    res.note += std::string(near_symmetric ? "frozen near" : "slowly leaving") +
+                " the unstable symmetric state (real leading eigenvalue " + std::to_string(lead) +
+                "): symmetry breaks on a time longer than the horizon";
+    return;
+  }
+  const bool sym_now = std::fabs(y[ix] - N0 / K) < 1e-3 * N0;
+  res.regime = sym_now ? Regime::kSymmetric : Regime::kAsymmetric;
+  res.note += "undecided within the horizon; verdict from the final state";
+}
+
+}  // namespace
+
 RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
                           const MeanFieldObserver& observer) {
   RegimeResult res;
@@ -247,43 +392,7 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
     return d1[ix];
   };
 
-  auto done_oscillating = [&]() -> bool {
-    const int n = static_cast<int>(res.maxima_x.size());
-    for (int p = 1; p <= 4; ++p) {
-      if (n < opt.cycles + 2 * p) continue;
-      bool agree = true;
-      const double P = res.maxima_t[n - 1] - res.maxima_t[n - 1 - p];
-      for (int j = 0; j < opt.cycles && agree; ++j) {
-        const int k = n - 1 - j;
-        if (std::fabs(res.maxima_x[k] - res.maxima_x[k - p]) > opt.cycle_tol * N0) agree = false;
-        const double Pk = res.maxima_t[k] - res.maxima_t[k - p];
-        if (std::fabs(Pk - P) > opt.cycle_tol * P) agree = false;
-      }
-      if (!agree) continue;
-      // Amplitude over the last p lags, from the minima inside them.
-      const double t0 = res.maxima_t[n - 1 - p], t1 = res.maxima_t[n - 1];
-      double hi = -1e300, lo = 1e300;
-      for (int k = n - 1 - p; k < n; ++k) hi = std::max(hi, res.maxima_x[k]);
-      for (size_t k = 0; k < res.minima_t.size(); ++k)
-        if (res.minima_t[k] >= t0 && res.minima_t[k] <= t1) lo = std::min(lo, res.minima_x[k]);
-      if (lo > hi || hi - lo < opt.min_amplitude * N0) continue;
-      // The minima must repeat too (a decaying envelope moves them).
-      std::vector<double> mins;
-      for (size_t k = 0; k < res.minima_t.size(); ++k)
-        if (res.minima_t[k] >= res.maxima_t[n - 1 - 2 * p]) mins.push_back(res.minima_x[k]);
-      if (mins.size() < static_cast<size_t>(2 * p)) continue;
-      const double m1 = mins[mins.size() - 1], m0 = mins[mins.size() - 1 - p];
-      if (std::fabs(m1 - m0) > opt.cycle_tol * N0) continue;
-      // And the swing itself must repeat relative to its own size: a slowly
-      // shrinking spiral of small amplitude fails here, whatever N0 is.
-      const double swing1 = res.maxima_x[n - 1] - m1, swing0 = res.maxima_x[n - 1 - p] - m0;
-      if (std::fabs(swing1 - swing0) > opt.cycle_tol * std::fabs(swing1)) continue;
-      res.period = P;
-      res.amplitude = 0.5 * (hi - lo);
-      return true;
-    }
-    return false;
-  };
+  auto done_oscillating = [&] { return repeats_as_limit_cycle(res, opt, N0); };
 
   double t = 0.0;
   long out_index = 0;  // outputs at (out_index + 1) * output_interval: no drift
@@ -317,14 +426,7 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
     const int sign = (g > 0.0) - (g < 0.0);
     if (sign != 0 && sign_prev != 0 && sign != sign_prev) {
       // An extremum of x in (t_prev, t]: bisection on the interpolated slope.
-      double lo = t_prev, hi = t;
-      for (int k = 0; k < 60 && hi - lo > 1e-12 * std::max(1.0, hi); ++k) {
-        const double mid = 0.5 * (lo + hi);
-        const double gm = slope(mid);
-        if ((gm > 0.0) - (gm < 0.0) == sign_prev) lo = mid;
-        else hi = mid;
-      }
-      const double te = 0.5 * (lo + hi);
+      const double te = extremum_time(I, ix, t_prev, t, sign_prev, d1);
       I.dense_output(te, 0, ybuf.data());
       if (sign_prev > 0) {
         res.maxima_t.push_back(te);
@@ -339,14 +441,7 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
     // Upward crossings of the symmetric plane x = N0/K (a Poincare section).
     const double c_now = y[ix] - x_sym;
     if (c_prev < 0.0 && c_now >= 0.0) {
-      double lo = t_prev, hi = t;
-      for (int k = 0; k < 60 && hi - lo > 1e-12 * std::max(1.0, hi); ++k) {
-        const double mid = 0.5 * (lo + hi);
-        I.dense_output(mid, 0, ybuf.data());
-        if (ybuf[ix] - x_sym < 0.0) lo = mid;
-        else hi = mid;
-      }
-      crossings.push_back(0.5 * (lo + hi));
+      crossings.push_back(crossing_time(I, ix, x_sym, t_prev, t, ybuf));
     }
     c_prev = c_now;
     t_prev = t;
@@ -391,61 +486,7 @@ RegimeResult classify_run(const MeanFieldModel& model, const RegimeOptions& opt,
     return res;
   }
   // Not converged within the horizon: the best available verdict.
-  res.converged = false;
-  if (step_limit)
-    res.note = "step limit (" + std::to_string(opt.max_steps) + ") reached at t = " +
-               std::to_string(t) + "; ";
-  FixedPoint fp = newton_fixed_point(model, y, 60);
-  const int nc = static_cast<int>(crossings.size());
-  if (nc >= 3) {
-    // Still swinging through the symmetric plane: the last crossing is recent
-    // on the scale of the last interval, and the interval is not stretching
-    // without bound (which would be an approach to an asymmetric state).
-    const double P = crossings[nc - 1] - crossings[nc - 2];
-    const double P0 = crossings[nc - 2] - crossings[nc - 3];
-    if (t - crossings[nc - 1] < 2.0 * P && P < 3.0 * P0) {
-      double hi = -1e300, lo = 1e300;
-      for (size_t k = 0; k < res.maxima_t.size(); ++k)
-        if (res.maxima_t[k] >= crossings[nc - 2]) hi = std::max(hi, res.maxima_x[k]);
-      for (size_t k = 0; k < res.minima_t.size(); ++k)
-        if (res.minima_t[k] >= crossings[nc - 2]) lo = std::min(lo, res.minima_x[k]);
-      if (hi > lo) {
-        res.regime = Regime::kOscillating;
-        res.period = P;
-        res.amplitude = 0.5 * (hi - lo);
-        res.note += "oscillating through the symmetric plane; cycle not converged within the horizon";
-        return res;
-      }
-    }
-  }
-  if (fp.converged && fp.stable) {
-    res.regime = fp.symmetric ? Regime::kSymmetric : Regime::kAsymmetric;
-    if (!fp.symmetric) res.fixed_points.push_back(fp);
-    res.note += "approaching a stable fixed point, not reached within the horizon";
-    return res;
-  }
-  const bool near_symmetric =
-      scaled_distance(res.symmetric.state, y, scale) < 0.05;
-  if (nc >= 2 && !near_symmetric) {
-    res.regime = Regime::kOscillating;
-    res.period = crossings[nc - 1] - crossings[nc - 2];
-    double hi = -1e300, lo = 1e300;
-    for (double v : res.maxima_x) hi = std::max(hi, v);
-    for (double v : res.minima_x) lo = std::min(lo, v);
-    res.amplitude = hi > lo ? 0.5 * (hi - lo) : 0.0;
-    res.note += "long swings through the symmetric plane, fewer than three within the horizon";
-    return res;
-  }
-  if (lead > 0.0 && res.symmetric.eigenvalues.front().imag() == 0.0) {
-    res.regime = Regime::kAsymmetric;
-    res.note += std::string(near_symmetric ? "frozen near" : "slowly leaving") +
-               " the unstable symmetric state (real leading eigenvalue " + std::to_string(lead) +
-               "): symmetry breaks on a time longer than the horizon";
-    return res;
-  }
-  const bool sym_now = std::fabs(y[ix] - N0 / K) < 1e-3 * N0;
-  res.regime = sym_now ? Regime::kSymmetric : Regime::kAsymmetric;
-  res.note += "undecided within the horizon; verdict from the final state";
+  unconverged_verdict(model, opt, y, t, crossings, step_limit, lead, res);
   return res;
 }
 
