@@ -53,6 +53,26 @@ TEST(Plots, ScriptHoldsItsDataAndQuotesTitles) {
   EXPECT_NE(g.find("set multiplot layout 1,2"), std::string::npos);
 }
 
+// Titles are enhanced text (N_1 is N with a subscript 1); a name such as a
+// family or a preset is escaped so that its _ shows as written: one
+// backslash before it once gnuplot has read the double-quoted string.
+TEST(Plots, LiteralTextKeepsItsUnderscoresInEnhancedMode) {
+  EXPECT_EQ(plot_literal("sawtooth/velocity_dependent"), "sawtooth/velocity\\_dependent");
+  EXPECT_EQ(plot_literal("a^b {c} @d &e ~f"), "a\\^b \\{c\\} \\@d \\&e \\~f");
+  EXPECT_EQ(plot_literal("panels4-C: R = 39"), "panels4-C: R = 39");
+  Figure f;
+  PlotPanel a;
+  PlotSeries s;
+  s.title = plot_literal("mft_solut") + " R_{MF}";
+  s.x = {1};
+  s.y = {1};
+  a.series.push_back(s);
+  f.panels = {a};
+  const std::string g = gnuplot_script(f, "out.png");
+  // In the script: "mft\\_solut R_{MF}" (quoted() doubles the backslash).
+  EXPECT_NE(g.find("title \"mft\\\\_solut R_{MF}\""), std::string::npos) << g;
+}
+
 TEST(Plots, DrawsAPngWhenGnuplotIsThere) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() /
                                         ("gran_plots_test_" + std::to_string(::getpid()));

@@ -60,6 +60,17 @@ std::string style_of(const PlotSeries& s) {
 
 }  // namespace
 
+std::string plot_literal(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    // One backslash reaches gnuplot's enhanced-text parser; quoted() doubles it.
+    if (c == '_' || c == '^' || c == '{' || c == '}' || c == '@' || c == '&' || c == '~')
+      out += '\\';
+    out += c;
+  }
+  return out;
+}
+
 bool gnuplot_available() {
   static std::once_flag once;
   static bool found = false;

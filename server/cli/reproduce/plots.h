@@ -50,6 +50,11 @@ struct Figure {
   std::vector<PlotPanel> panels;  ///< row-major
 };
 
+/// Text that gnuplot's enhanced mode (titles, labels and legends are
+/// enhanced text: v_x^{rms}) shows as written: _ ^ { } @ & ~ escaped, so
+/// that "velocity_dependent" keeps its underscore.
+std::string plot_literal(const std::string& text);
+
 /// Whether gnuplot can be run (looked up once).
 bool gnuplot_available();
 

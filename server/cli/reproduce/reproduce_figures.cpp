@@ -66,7 +66,7 @@ PlotPanel occupation_panel(const EdResult& r, const std::string& title) {
 }
 
 std::string panel_title(const EdResult& r) {
-  std::string t = r.spec.stem + ": R = " + significant(r.R, 3);
+  std::string t = plot_literal(r.spec.stem) + ": R = " + significant(r.R, 3);
   if (r.regime_ok) t += ", " + std::string(to_string(r.regime.regime));
   return t;
 }
@@ -347,14 +347,15 @@ FigureOut figure_energy(const EdResult& r, const fs::path& dir) {
 
 FigureOut figure_mean_field(const std::vector<const MfResult*>& runs, const fs::path& dir) {
   Figure f;
-  f.title = "mft\\_solut: mean-field occupation numbers, left compartment";
+  f.title = plot_literal("mft_solut") + ": mean-field occupation numbers, left compartment";
   f.cols = 2;
   f.rows = static_cast<int>((runs.size() + 1) / 2);
   f.width = 1400;
   f.height = 420 * std::max(1, f.rows) + 60;
   for (const MfResult* m : runs) {
     PlotPanel p;
-    p.title = m->spec.stem + ": R_{MF} = " + significant(m->R_MF, 3) + ", " + m->regime;
+    p.title =
+        plot_literal(m->spec.stem) + ": R_{MF} = " + significant(m->R_MF, 3) + ", " + m->regime;
     p.xlabel = "t / tau_s";
     p.ylabel = "n_{left}";
     if (m->species >= 2 && !m->rows.empty()) {
@@ -419,7 +420,8 @@ FigureOut figure_fidelity_study(const FidelityStudyResult& study, const fs::path
   f.height = 650;
   const char* colours[4] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
   PlotPanel c;
-  c.title = "Calibration: figpdv's four v_x^rms, sum of squared log ratios (distribu at 0.8 sigma)";
+  c.title =
+      "Calibration: figpdv's four v_x^{rms}, sum of squared log ratios (distribu at 0.8 sigma)";
   c.xlabel = "distribu's drive.scale d";
   c.ylabel = "sum_k ln^2(v_k / v_k paper)";
   c.logx = true;
@@ -431,7 +433,7 @@ FigureOut figure_fidelity_study(const FidelityStudyResult& study, const fs::path
       const double j = calibration_cost(p, PaperVelocities{}.speeds());
       if (std::isfinite(j) && j > 0.0) x.push_back(p.scale), y.push_back(j);
     }
-    PlotSeries s = line(family_name(cal.family), x, y, colours[k % 4]);
+    PlotSeries s = line(plot_literal(family_name(cal.family)), x, y, colours[k % 4]);
     s.style = PlotStyle::kLinesPoints;
     c.series.push_back(s);
     if (std::isfinite(cal.cost) && cal.cost > 0.0)
@@ -440,7 +442,7 @@ FigureOut figure_fidelity_study(const FidelityStudyResult& study, const fs::path
   c.commands.push_back("set format x '%g'");
   f.panels.push_back(c);
   PlotPanel p;
-  p.title = "Sensitivity: scorecard against drive.scale (scan seeds; the calibrated scale marked)";
+  p.title = "Sensitivity: scorecard against drive.scale (lines: scan seeds; stars: held-out seeds)";
   p.xlabel = "drive.scale (the base's half stroke / the printed A)";
   p.ylabel = "scored items passed";
   p.logx = true;
@@ -457,16 +459,20 @@ FigureOut figure_fidelity_study(const FidelityStudyResult& study, const fs::path
         y.push_back(m.score);
       }
       if (x.empty()) continue;
-      PlotSeries s = line(family_name(fam) + ", distribu " + (conjecture ? "0.4" : "0.8") + " sigma",
-                          x, y, colours[k % 4], conjecture ? 2 : 0);
+      PlotSeries s = line(
+          plot_literal(family_name(fam)) + ", distribu " + (conjecture ? "0.4" : "0.8") + " sigma",
+          x, y, colours[k % 4], conjecture ? 2 : 0);
       s.style = PlotStyle::kLinesPoints;
       s.point = conjecture ? 6 : 7;
       p.series.push_back(s);
     }
   }
+  bool first = true;
   for (const ScoredModel& m : study.validation) {
     if (m.model.null_baseline) continue;
-    p.series.push_back(points("", {m.model.scale}, {double(m.score)}, "#000000", 3));
+    p.series.push_back(points(first ? "validation at the calibrated scale" : "", {m.model.scale},
+                              {double(m.score)}, "#000000", 3));
+    first = false;
   }
   p.commands.push_back("set format x '%g'");
   p.key = "top right";
