@@ -84,7 +84,11 @@ int sweep_main(const std::vector<std::string>& args) {
     spec.length.require_one(kSweepUsage);
     if (axes.empty()) throw UsageError{std::string("give at least one --axis\n") + kSweepUsage};
     if (out.empty()) throw UsageError{std::string("--out DIR is required\n") + kSweepUsage};
-    for (const std::string& a : axes) spec.axes.push_back(parse_axis(a));
+    std::size_t planned = 1;  // each axis bounded by the room the ones before it leave
+    for (const std::string& a : axes) {
+      spec.axes.push_back(parse_axis(a, kMaxCliSweepPoints / planned));
+      planned *= spec.axes.back().values.size();
+    }
     try {
       spec.base = load_model_document(source, "edmd");
     } catch (const std::exception& e) {

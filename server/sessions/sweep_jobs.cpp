@@ -90,31 +90,42 @@ json base_document(const PresetStore& presets, ObjectReader& in, std::string& pr
   return doc;
 }
 
-std::vector<ParamAxis> body_axes(ObjectReader& in) {
+// The axes of a body, each bounded before it is expanded by the points the
+// sweep may still have (max_points over the product of the axes before it).
+std::vector<ParamAxis> body_axes(ObjectReader& in, std::size_t max_points) {
   const json* axes = in.get("axes");
   if (axes == nullptr || !axes->is_array() || axes->empty())
     throw bad("axes", "expected a non-empty array of \"key=v1,v2,...\" or \"key=lo:hi:n[:log]\" "
                       "strings (gransim sweep --axis) or {\"key\": ..., \"values\": [...]}");
   std::vector<ParamAxis> out;
+  std::size_t points = 1;
   for (std::size_t i = 0; i < axes->size(); ++i) {
     const json& a = (*axes)[i];
     const std::string field = "axes[" + std::to_string(i) + "]";
+    const std::size_t room = max_points / points;
     if (a.is_string()) {
       try {
-        out.push_back(parse_axis(a.get<std::string>()));
+        out.push_back(parse_axis(a.get<std::string>(), room));
       } catch (const UsageError& e) {
         std::string m = e.message;
         if (m.rfind("--axis ", 0) == 0) m.erase(0, 7);
+        if (m.find("points the sweep may still have") != std::string::npos)
+          m += " (at most " + std::to_string(max_points) + " points per sweep on the server)";
         throw bad(field, m);
       }
     } else if (a.is_object() && a.contains("key") && a["key"].is_string() &&
                a.contains("values") && a["values"].is_array() && a.size() == 2) {
+      if (a["values"].size() > room)
+        throw bad(field, std::to_string(a["values"].size()) + " values, more than the " +
+                             std::to_string(room) + " points the sweep may still have (at most " +
+                             std::to_string(max_points) + " per sweep on the server)");
       out.push_back({a["key"].get<std::string>(), a["values"].get<std::vector<json>>()});
     } else {
       throw bad(field, "got " + show_json(a) +
                            ": allowed \"key=v1,v2,...\", \"key=lo:hi:n[:log]\" or "
                            "{\"key\": \"dotted.key\", \"values\": [...]}");
     }
+    points *= std::max<std::size_t>(1, out.back().values.size());
   }
   return out;
 }
@@ -162,7 +173,7 @@ json SweepJobs::create(const json& body) {
   auto job = std::make_shared<Job>();
   ObjectReader in(body, "");
   job->spec.base = base_document(presets_, in, job->preset);
-  job->spec.axes = body_axes(in);
+  job->spec.axes = body_axes(in, static_cast<std::size_t>(max_points_));
   if (const json* seeds = in.get("seeds")) {
     if (!seeds->is_array() || seeds->empty())
       throw bad("seeds", "expected a non-empty array of seeds (integers >= 0)");

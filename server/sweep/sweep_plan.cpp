@@ -2,6 +2,7 @@
 // server/sweep/sweep_plan.h.
 #include "server/sweep/sweep_plan.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -21,7 +22,7 @@ namespace {
 
 using ojson = nlohmann::ordered_json;
 
-constexpr std::size_t kMaxPoints = 1000000;
+constexpr std::size_t kMaxPoints = kMaxCliSweepPoints;
 
 // "a<sep>b<sep>c" split at `sep` (an empty text gives one empty item).
 std::vector<std::string> split_at(const std::string& text, char sep) {
@@ -50,7 +51,8 @@ bool integral_text(const std::string& text) {
   return !text.empty() && text.find_first_not_of("+-0123456789") == std::string::npos;
 }
 
-std::vector<nlohmann::json> range_values(const std::string& key, const std::string& text) {
+std::vector<nlohmann::json> range_values(const std::string& key, const std::string& text,
+                                         std::size_t max_values) {
   const std::vector<std::string> parts = split_at(text, ':');
   const std::string allowed = "allowed lo:hi:n or lo:hi:n:log with finite lo, hi and n in [2, " +
                               std::to_string(kMaxPoints) + "]";
@@ -62,6 +64,9 @@ std::vector<nlohmann::json> range_values(const std::string& key, const std::stri
   const long n = std::strtol(parts[2].c_str(), &end, 10);
   if (parts[2].empty() || *end != '\0' || n < 2 || n > static_cast<long>(kMaxPoints))
     throw axis_error(key, "range " + text + ": n = " + parts[2] + ", " + allowed);
+  if (static_cast<std::size_t>(n) > max_values)
+    throw axis_error(key, "range " + text + ": n = " + parts[2] + " values, more than the " +
+                              std::to_string(max_values) + " points the sweep may still have");
   const bool log = parts.size() == 4;
   if (log && parts[3] != "log")
     throw axis_error(key, "range " + text + ": '" + parts[3] + "', " + allowed);
@@ -81,7 +86,6 @@ std::vector<nlohmann::json> range_values(const std::string& key, const std::stri
   for (double x : v) out.push_back(integers ? nlohmann::json(static_cast<long long>(x)) : nlohmann::json(x));
   return out;
 }
-
 
 // The message of the exception in flight (a config's problems).
 std::string current_message() {
@@ -125,7 +129,7 @@ std::string point_label(const SweepSpec& spec, const SweepPoint& p) {
   return s + "seed " + std::to_string(p.seed);
 }
 
-ParamAxis parse_axis(const std::string& text) {
+ParamAxis parse_axis(const std::string& text, std::size_t max_values) {
   const std::size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
     throw UsageError{"--axis " + text + ": allowed key=v1,v2,... or key=lo:hi:n[:log]"};
@@ -134,9 +138,14 @@ ParamAxis parse_axis(const std::string& text) {
   const std::string values = text.substr(eq + 1);
   if (values.empty()) throw axis_error(axis.key, "empty axis: give v1,v2,... or lo:hi:n[:log]");
   if (values.find(':') != std::string::npos && values.find(',') == std::string::npos) {
-    axis.values = range_values(axis.key, values);
+    axis.values = range_values(axis.key, values, max_values);
     return axis;
   }
+  const std::size_t count =
+      1 + static_cast<std::size_t>(std::count(values.begin(), values.end(), ','));
+  if (count > max_values)
+    throw axis_error(axis.key, std::to_string(count) + " values, more than the " +
+                                   std::to_string(max_values) + " points the sweep may still have");
   for (const std::string& item : split_at(values, ',')) {
     if (item.empty()) throw axis_error(axis.key, "an empty value in '" + values + "'");
     axis.values.push_back(parse_assigned_value(item));

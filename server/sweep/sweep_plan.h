@@ -22,6 +22,10 @@
 
 namespace gran {
 
+/// The most points a gransim sweep may have (the server's bound,
+/// SweepJobs' max_points, is lower).
+inline constexpr std::size_t kMaxCliSweepPoints = 1000000;
+
 /// One --axis: a dotted config key and its values, in order (the mean-field
 /// phase diagram's axis is core/meanfield/phase_diagram.h's SweepAxis).
 struct ParamAxis {
@@ -32,8 +36,10 @@ struct ParamAxis {
 /// Parses "key=v1,v2,..." (each value as --set reads it: JSON, else a
 /// string) or "key=lo:hi:n[:log]" (n >= 2 values from lo to hi, both
 /// included, evenly or log spaced; integers when lo and hi are integers and
-/// every value is). Throws UsageError "--axis KEY ..." naming what is wrong.
-ParamAxis parse_axis(const std::string& text);
+/// every value is). Throws UsageError "--axis KEY ..." naming what is wrong,
+/// and before anything is allocated when the axis would hold more than
+/// `max_values` values (the points a sweep may still have).
+ParamAxis parse_axis(const std::string& text, std::size_t max_values = kMaxCliSweepPoints);
 
 struct SweepPoint;
 struct PointOutcome;

@@ -115,9 +115,25 @@ TEST(SweepApi, BadRequestsAre400NamingTheField) {
   json big = small_sweep();
   big["axes"] = {"drive.frequency=10:100:20", "drive.amplitude=0.1:0.2:20"};
   Reply r = post(g, "/api/sweeps", big);
-  expect_error(r, 400, "axes");
+  expect_error(r, 400, "axes[1]");  // 20 x 20 > 256: the second axis has room for 12
   EXPECT_NE(r.body["error"]["message"].get<std::string>().find("at most 256 points"),
             std::string::npos) << r.text;
+  // A range is bounded before it is expanded: 20 axes of 1e6 values each
+  // (20 bytes apiece) are refused at the first, never built (the message is
+  // the pre-expansion check's), and so are 150 of them.
+  for (int axes : {20, 150}) {
+    big["axes"] = json::array();
+    for (int k = 0; k < axes; ++k) big["axes"].push_back(std::to_string(k) + ".k=0:1:1000000");
+    r = post(g, "/api/sweeps", big);
+    expect_error(r, 400, "axes[0]");
+    EXPECT_NE(r.body["error"]["message"].get<std::string>().find(
+                  "n = 1000000 values, more than the 256 points the sweep may still have"),
+              std::string::npos)
+        << r.text;
+  }
+  big["axes"] = {"drive.frequency=40,50",
+                 json{{"key", "seed"}, {"values", json(std::vector<int>(200, 1))}}};
+  expect_error(post(g, "/api/sweeps", big), 400, "axes[1]");  // 2 x 200 > 256
 
   json bad = small_sweep();
   bad["axes"] = {"drive.frequncy=40,50"};
