@@ -333,6 +333,7 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
     std::cerr << "granserve: restored " << n << " phase diagram(s) from " << s.options.data_dir
               << "\n";
   s.sweeps = std::make_unique<SweepJobs>(*s.presets, s.options.data_dir);
+  s.sweeps->set_disk_limit(s.options.max_disks);
   if (const int n = s.sweeps->restore_all(std::cerr); n > 0)
     std::cerr << "granserve: restored " << n << " sweep(s) from " << s.options.data_dir << "\n";
 

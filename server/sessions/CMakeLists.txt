@@ -10,6 +10,7 @@ add_library(gran_sessions STATIC
   replay.cpp
   row_store.cpp
   session_manager.cpp
+  disk_limit.cpp
   analysis_tasks.cpp
   session_analysis.cpp
   job_files.cpp

@@ -7,10 +7,11 @@
 
 #include <time.h>
 
-#include "server/io/errors.h"
 #include "core/util/never.h"
 #include "server/io/base64.h"
+#include "server/io/errors.h"
 #include "server/io/json_reader.h"
+#include "server/sessions/disk_limit.h"
 #include "server/sessions/replay.h"
 
 namespace gran {
@@ -525,6 +526,7 @@ json Session::patch_config(const json& patch) {
     // cannot change now is a 409. (Parsing only: nothing is built.)
     EngineSpec trial = base;
     trial.config.merge_patch(patch);
+    if (trial.model == SessionModel::kEdmd) check_disk_count(trial.config, max_disks_, "config");
     check_config(trial);
     fresh = fresh_locked();
     if (!fresh) {
@@ -635,6 +637,11 @@ EnergyWindows Session::energy_windows() {
 void Session::set_sample_limit(std::uint64_t max_samples) {
   std::lock_guard lock(mu_);
   max_samples_ = max_samples;
+}
+
+void Session::set_disk_limit(long long max_disks) {
+  std::lock_guard lock(mu_);
+  max_disks_ = max_disks;
 }
 
 void Session::enable_spill(const std::string& dir, std::ostream& log) {

@@ -166,6 +166,8 @@ class Session {
   /// it pauses (at most one chunk, kMaxSamplesPerChunk samples, past it),
   /// `limit` in the status says so, and run() answers 409.
   void set_sample_limit(std::uint64_t max_samples);
+  /// The most disks a PATCH of the config may ask for (--max-disks).
+  void set_disk_limit(long long max_disks);
   /// Counts this session's series in the server's `budget` (--max-series-mib):
   /// a run pauses when the budget is used up, and a run cannot start then.
   void set_series_budget(std::shared_ptr<SeriesBudget> budget);
@@ -237,6 +239,7 @@ class Session {
   double cpu_seconds_ = 0.0;       // worker CPU time since t = 0 (or the restore)
   std::uint64_t budget_ = 20000;  // events per chunk, adapted to kChunkSeconds
   std::uint64_t max_samples_ = UINT64_MAX;
+  long long max_disks_ = INT64_MAX;
 };
 
 /// Wall time one chunk of work aims at: bounds how long a caller waits.

@@ -9,9 +9,10 @@
 #include <sstream>
 
 #include "core/edmd/simulation.h"
-#include "server/io/errors.h"
 #include "server/io/atomic_file.h"
+#include "server/io/errors.h"
 #include "server/io/json_reader.h"
+#include "server/sessions/disk_limit.h"
 
 namespace gran {
 
@@ -131,29 +132,11 @@ void SessionManager::set_limits(std::uint64_t max_samples, long long max_disks,
   max_disks_ = max_disks;
   // Sessions made before (the default one) move to the new budget.
   series_budget_ = std::make_shared<SeriesBudget>(max_series_bytes);
-  for (auto& [n, s] : sessions_) s->set_series_budget(series_budget_);
-}
-
-namespace {
-
-// The disks a config asks for, from its species counts (before anything is
-// allocated for them); `field` names where the config sits.
-void check_disks(const json& config, long long max_disks, const std::string& field) {
-  if (!config.is_object() || !config.contains("species") || !config["species"].is_array()) return;
-  long long total = 0;
-  for (const json& s : config["species"]) {
-    if (s.is_object() && s.contains("count") && s["count"].is_number_integer()) {
-      total += std::max<long long>(0, s["count"].get<long long>());
-    }
-  }
-  if (total > max_disks) {
-    throw DomainError(ErrorKind::kBadInput, field + ".species: " + std::to_string(total) + " disks in all; allowed at most " +
-                       std::to_string(max_disks) + " (--max-disks)",
-                   field + ".species");
+  for (auto& [n, s] : sessions_) {
+    s->set_series_budget(series_budget_);
+    s->set_disk_limit(max_disks_);
   }
 }
-
-}  // namespace
 
 std::shared_ptr<Session> SessionManager::create(const json& body) {
   if (!body.is_object()) throw DomainError(ErrorKind::kBadInput, "expected a JSON object");
@@ -176,13 +159,13 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
         }
       }
       if (body["state"].is_object() && body["state"].contains("config")) {
-        check_disks(body["state"]["config"], max_disks_, "state.config");
+        check_disk_count(body["state"]["config"], max_disks_, "state.config");
       }
       session = Session::restore(id, body["state"]);
     } else {
       std::string preset;
       EngineSpec spec = resolve_spec(presets_, body, preset);  // errors name top-level keys
-      if (spec.model == SessionModel::kEdmd) check_disks(spec.config, max_disks_, "config");
+      if (spec.model == SessionModel::kEdmd) check_disk_count(spec.config, max_disks_, "config");
       try {
         // The document's own checks (keys, types, ranges) answer at once;
         // the engine is built on the session's worker (a million disks take
@@ -209,6 +192,7 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
       --pending_;
       session->set_sample_limit(max_samples_);
       session->set_series_budget(series_budget_);
+      session->set_disk_limit(max_disks_);
       session->enable_spill(spill_dir(), std::cerr);
       sessions_[session_number(id)] = session;
     }
@@ -310,12 +294,14 @@ int SessionManager::restore_all(std::ostream& log) {
     try {
       if (session_number(id) == 0) throw std::runtime_error("not a session id");
       json doc = read_json_file(file);
-      if (doc.is_object() && doc.contains("config")) check_disks(doc["config"], max_disks_, "config");
+      if (doc.is_object() && doc.contains("config"))
+        check_disk_count(doc["config"], max_disks_, "config");
       std::shared_ptr<Session> session = Session::restore(id, doc);
       std::lock_guard lock(mu_);
       const std::string print = session->fingerprint();
       session->set_sample_limit(max_samples_);
       session->set_series_budget(series_budget_);
+      session->set_disk_limit(max_disks_);
       session->enable_spill(spill_dir(), std::cerr);
       sessions_[session_number(id)] = std::move(session);
       next_number_ = std::max(next_number_, session_number(id) + 1);

@@ -14,6 +14,7 @@
 #include "server/io/json_reader.h"
 #include "server/io/presets.h"
 #include "server/io/usage_error.h"
+#include "server/sessions/disk_limit.h"
 #include "server/sweep/sweep_plan.h"
 
 namespace gran {
@@ -207,10 +208,22 @@ json SweepJobs::create(const json& body) {
                             std::to_string(max_points_) +
                             " points per sweep on the server (gransim sweep takes up to 1000000)");
   }
+  // The base's count comes from "set" when it changes one, else the config.
+  check_disk_count(job->spec.base, max_disks_, body.contains("set") ? "set" : "config");
   try {
     job->points = plan_sweep(job->spec);
   } catch (const UsageError& e) {
     throw bad_axes(e);
+  }
+  // An axis (or --set) may change a count: every point is bounded, before
+  // any runs.
+  for (const SweepPoint& p : job->points) {
+    if (requested_disks(p.doc) > max_disks_) {
+      throw bad("axes", "point " + point_label(job->spec, p) + ": " +
+                            std::to_string(requested_disks(p.doc)) +
+                            " disks in all; allowed at most " + std::to_string(max_disks_) +
+                            " (--max-disks)");
+    }
   }
   job->entries.resize(job->points.size());
   return table_.add(job, [](const Job& j) { return status_of(j, false); });

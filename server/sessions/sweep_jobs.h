@@ -63,6 +63,8 @@ class SweepJobs {
 
   int max_sweeps() const { return table_.max_jobs(); }
   int max_points() const { return max_points_; }
+  /// The most disks a point may ask for (--max-disks; before any create).
+  void set_disk_limit(long long max_disks) { max_disks_ = max_disks; }
 
   struct Job;  ///< a JobTable job (sweep_jobs.cpp)
 
@@ -71,6 +73,7 @@ class SweepJobs {
 
   const PresetStore& presets_;
   const int max_points_;
+  long long max_disks_ = INT64_MAX;
   JobTable<Job> table_;  // last: its worker stops first
 };
 

@@ -129,6 +129,38 @@ TEST(Hostile, SessionsAreBoundedInSamplesAndDisks) {
   EXPECT_NE(big.text.find("--max-disks"), std::string::npos) << big.text;
 }
 
+// Every path that sets a disk count is held to --max-disks before anything
+// is built: a count written as a float, a PATCH of an idle session, a
+// sweep's "set" and a sweep's axis (each was a way around it).
+TEST(Hostile, NoPathAroundMaxDisks) {
+  gran::ServerOptions o = test_options();
+  o.max_disks = 5000;
+  o.default_session = "";
+  ServerGuard g(o);
+  const json floats = {{"preset", "panels4-C"},
+                       {"config", {{"species", {{{"count", 6000.0}}, {{"count", 30}}}}}}};
+  Reply r = post(g, "/api/sessions", floats);
+  expect_error(r, 400, "config.species");
+  EXPECT_NE(r.text.find("6030 disks"), std::string::npos) << r.text;
+
+  const std::string id = create(g, {{"preset", "panels4-C"}});
+  r = patch(g, "/api/sessions/" + id + "/config", {{"species", {{{"count", 4000000}}, {{"count", 30}}}}});
+  expect_error(r, 400, "config.species");
+  EXPECT_EQ(get(g, "/api/sessions/" + id + "/config").body["config"]["species"][0]["count"], 60)
+      << "a refused PATCH changes nothing";
+
+  const json sweep_set = {{"preset", "panels4-C"}, {"set", {"species.0.count=20000"}},
+                          {"axes", {"drive.frequency=40,50"}}, {"cycles", 1}};
+  expect_error(post(g, "/api/sweeps", sweep_set), 400, "set.species");
+  // 6000 disks fit a 1000 cm tall box: only --max-disks refuses the point.
+  const json sweep_axis = {{"preset", "panels4-C"}, {"set", {"box.height=1000"}},
+                           {"axes", {"species.0.count=10,6000"}}, {"cycles", 1}};
+  r = post(g, "/api/sweeps", sweep_axis);
+  expect_error(r, 400, "axes");
+  EXPECT_NE(r.text.find("--max-disks"), std::string::npos) << r.text;
+  EXPECT_EQ(get(g, "/api/sweeps").body["sweeps"].size(), 0u) << "nothing queued";
+}
+
 // Class 8, the whole server: the series of all sessions together are
 // bounded by --max-series-mib. Session a holds one block of samples; b runs
 // without a limit until the two fill 1 MiB (far below --max-samples), then
