@@ -254,6 +254,14 @@ void Session::worker_main() {
     }
     const double target = target_cycle_;
     const std::uint64_t budget = budget_;
+    // The chunk ends before the sample past --max-samples is due: samples
+    // fall on multiples of sample_every, so (room - 1/2) of them in cycles
+    // take at most `room` (the run pauses exactly at the bound).
+    double max_cycles = kMaxChunkCycles;
+    if (max_samples_ != UINT64_MAX && rows_.size() < max_samples_) {
+      const double room = static_cast<double>(max_samples_ - rows_.size());
+      max_cycles = std::min(max_cycles, (room - 0.5) * engine_->sample_every());
+    }
     // A checkpoint where a run starts (or resumes), and every
     // kCheckpointSeconds of running (checkpoints.h).
     const bool checkpoint_due = !was_running || checkpoint_wall_ >= checkpoint_seconds_;
@@ -269,7 +277,7 @@ void Session::worker_main() {
     const std::uint64_t e0 = engine_->events();
     bool done = false;
     try {
-      done = engine_->advance(target, budget, kMaxChunkCycles);
+      done = engine_->advance(target, budget, max_cycles);
     } catch (const std::exception& e) {
       failure = e.what();
     }

@@ -163,7 +163,7 @@ class Session {
   void close();
 
   /// The most samples the session keeps (--max-samples): a run that reaches
-  /// it pauses (at most one chunk, kMaxSamplesPerChunk samples, past it),
+  /// it pauses there (its last chunk ends before the next sample is due),
   /// `limit` in the status says so, and run() answers 409.
   void set_sample_limit(std::uint64_t max_samples);
   /// The most disks a PATCH of the config may ask for (--max-disks).

@@ -25,7 +25,8 @@ constexpr const char* kNextIdFile = "next-session-number";
 }  // namespace
 
 std::uint64_t session_number(const std::string& id) {
-  if (id.size() < 2 || id.size() > 19 || id[0] != 's') return 0;
+  // One spelling per number: no leading zero (s01 would alias s1).
+  if (id.size() < 2 || id.size() > 19 || id[0] != 's' || id[1] == '0') return 0;
   std::uint64_t n = 0;
   for (std::size_t i = 1; i < id.size(); ++i) {
     if (id[i] < '0' || id[i] > '9') return 0;
@@ -58,6 +59,13 @@ SessionManager::~SessionManager() {
 }
 
 std::string SessionManager::next_id_locked() {
+  if (next_number_ > kMaxSessionNumber) {
+    throw DomainError(ErrorKind::kUnavailable,
+                      "session ids are used up: the next would be s" + std::to_string(next_number_) +
+                          ", beyond s" + std::to_string(kMaxSessionNumber) +
+                          (data_dir_.empty() ? std::string()
+                                             : " (" + (fs::path(data_dir_) / kNextIdFile).string() + ")"));
+  }
   std::string id = "s";  // (not "s" + ...: GCC 12 warns a false -Wrestrict there)
   id += std::to_string(next_number_++);
   return id;
@@ -144,8 +152,8 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
   {
     std::lock_guard lock(mu_);
     reserve_slot_locked();
+    id = next_id_locked();  // may refuse: before the slot is taken
     ++pending_;
-    id = next_id_locked();
   }
   try {
     std::shared_ptr<Session> session;
@@ -281,11 +289,23 @@ int SessionManager::restore_all(std::ostream& log) {
   // The next id survives a restart, so that an id deleted before it is never
   // given to a new session (a script holding it would reach a stranger).
   {
-    std::ifstream in(fs::path(data_dir_) / kNextIdFile);
-    std::uint64_t n = 0;
-    if (in >> n) {
-      std::lock_guard lock(mu_);
-      next_number_ = std::max<std::uint64_t>(next_number_, n);
+    const fs::path counter = fs::path(data_dir_) / kNextIdFile;
+    std::ifstream in(counter);
+    std::string text;
+    if (in && std::getline(in, text)) {
+      // Digits only, at most one past the last id: anything else is reported
+      // and the ids restart after the sessions found (never silently).
+      const bool digits = !text.empty() && text.size() <= 19 &&
+                          text.find_first_not_of("0123456789") == std::string::npos;
+      const std::uint64_t n = digits ? std::stoull(text) : 0;
+      if (digits && n <= kMaxSessionNumber + 1) {
+        std::lock_guard lock(mu_);
+        next_number_ = std::max<std::uint64_t>(next_number_, n);
+      } else {
+        log << "granserve: " << counter.string() << " holds \"" << text.substr(0, 40)
+            << "\", not a session number up to " << kMaxSessionNumber + 1
+            << "; ids continue after the sessions found\n";
+      }
     }
   }
   int restored = 0;

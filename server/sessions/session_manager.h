@@ -116,5 +116,8 @@ class SessionManager {
 
 /// "s12" -> 12; 0 when `id` is not of that form.
 std::uint64_t session_number(const std::string& id);
+/// The largest session number: s999999999999999999, 19 characters. A
+/// server whose counter passes it answers 503 to a create.
+inline constexpr std::uint64_t kMaxSessionNumber = 999'999'999'999'999'999ULL;
 
 }  // namespace gran

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/util/parallel.h"
+#include "core/util/format.h"
 #include "core/util/task.h"
 #include "server/io/errors.h"
 #include "server/io/json_path.h"
@@ -131,6 +132,9 @@ std::vector<ParamAxis> body_axes(ObjectReader& in, std::size_t max_points) {
   return out;
 }
 
+// 1e13 events: days of a 1e6-disk run; a point that ends.
+constexpr std::uint64_t kMaxSweepEvents = 10'000'000'000'000ULL;
+
 RunLength body_length(ObjectReader& in) {
   RunLength length;
   if (in.has("cycles")) {
@@ -150,8 +154,13 @@ RunLength body_length(ObjectReader& in) {
   }
   if (length.cycles.has_value() + length.seconds.has_value() + length.events.has_value() != 1)
     throw bad("cycles", "give exactly one of \"cycles\", \"time\" (s), \"events\"");
+  // As POST .../run bounds cycles: a point of a sweep ends.
   for (const auto& [name, v] : {std::pair{"cycles", length.cycles}, std::pair{"time", length.seconds}})
-    if (v && !(*v > 0.0)) throw bad(name, "got " + std::to_string(*v) + ": allowed a number > 0");
+    if (v && !(*v > 0.0 && *v <= 1e9))
+      throw bad(name, "got " + shortest(*v) + ": allowed a number in (0, 1e9]");
+  if (length.events && !(*length.events >= 1 && *length.events <= kMaxSweepEvents))
+    throw bad("events", "got " + std::to_string(*length.events) + ": allowed an integer from 1 to " +
+                            std::to_string(kMaxSweepEvents));
   return length;
 }
 

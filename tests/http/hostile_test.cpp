@@ -118,10 +118,15 @@ TEST(Hostile, SessionsAreBoundedInSamplesAndDisks) {
   ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json::object()).status, 200);
   const json st = wait_until_stopped(g, id);
   EXPECT_EQ(st["state"], "paused");
-  EXPECT_GE(st["samples"].get<long long>(), 1500);
-  EXPECT_LE(st["samples"].get<long long>(), 1500 + 20000);  // at most one chunk past it
+  EXPECT_EQ(st["samples"].get<long long>(), 1500);  // exactly: its last chunk stops short
   EXPECT_TRUE(st["limit"].is_string());
   expect_error(post(g, "/api/sessions/" + id + "/run", json::object()), 409);
+  // The event-driven engine too, sampled off the period (every 0.3 cycles).
+  const std::string ed = create(g, {{"preset", "snapshot"}, {"sample_every", 0.3}});
+  ASSERT_EQ(post(g, "/api/sessions/" + ed + "/run", json::object()).status, 200);
+  const json se = wait_until_stopped(g, ed);
+  EXPECT_EQ(se["state"], "paused");
+  EXPECT_EQ(se["samples"].get<long long>(), 1500);
   const Reply big = post(g, "/api/sessions",
                          json{{"preset", "panels4-C"},
                               {"config", {{"species", {{{"count", 10000000}}, {{"count", 30}}}}}}});
@@ -135,7 +140,7 @@ TEST(Hostile, SessionsAreBoundedInSamplesAndDisks) {
 TEST(Hostile, NoPathAroundMaxDisks) {
   gran::ServerOptions o = test_options();
   o.max_disks = 5000;
-  o.default_session = "";
+  o.default_session = "none";
   ServerGuard g(o);
   const json floats = {{"preset", "panels4-C"},
                        {"config", {{"species", {{{"count", 6000.0}}, {{"count", 30}}}}}}};

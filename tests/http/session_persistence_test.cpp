@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "server/sessions/session_manager.h"
 #include "tests/support/api_test_support.h"
 
 namespace {
@@ -81,6 +82,47 @@ TEST(SessionPersistence, UnreadableFilesAreKeptAsideNotLost) {
   const json list = get(g, "/api/sessions").body["sessions"];
   ASSERT_EQ(list.size(), 1u);  // the default session
   EXPECT_EQ(list[0]["preset"], "snapshot");
+}
+
+// One file per id: s01.json would alias s1.json (one of the two was dropped
+// without a trace); it is set aside like any file that is not a session.
+TEST(SessionPersistence, AnIdWithALeadingZeroIsNotASession) {
+  EXPECT_EQ(gran::session_number("s01"), 0u);
+  EXPECT_EQ(gran::session_number("s0"), 0u);
+  EXPECT_EQ(gran::session_number("s10"), 10u);
+  TempDir dir("alias");
+  {
+    ServerGuard g(with_data_dir(dir.path()));  // writes s1.json, the default session
+  }
+  fs::copy_file(dir.path() / "sessions" / "s1.json", dir.path() / "sessions" / "s01.json");
+  ServerGuard g(with_data_dir(dir.path()));
+  EXPECT_TRUE(fs::exists(dir.path() / "sessions" / "s01.json.unreadable"));
+  EXPECT_EQ(get(g, "/api/sessions").body["sessions"].size(), 1u);
+}
+
+// Ids stop at s999999999999999999 (19 characters, the most session_number
+// reads back): past it a create is refused with 503 instead of handing out
+// an id that collides (2^64 - 1 wrapped to s0) or that no file can name.
+TEST(SessionPersistence, IdsThatRunOutAreRefusedNotReused) {
+  TempDir dir("ids");
+  fs::create_directories(dir.path() / "sessions");
+  std::ofstream(dir.path() / "next-session-number") << "999999999999999999\n";
+  gran::ServerOptions o = with_data_dir(dir.path());
+  o.default_session = "none";
+  ServerGuard g(o);
+  EXPECT_EQ(create(g, json{{"preset", "snapshot"}}), "s999999999999999999");
+  const Reply r = post(g, "/api/sessions", json{{"preset", "snapshot"}});
+  expect_error(r, 503);
+  EXPECT_NE(r.text.find("ids are used up"), std::string::npos) << r.text;
+  EXPECT_EQ(get(g, "/api/sessions").body["sessions"].size(), 1u);
+  // A counter that is not a number is reported, not read as 0 silently.
+  TempDir bad("ids-bad");
+  fs::create_directories(bad.path() / "sessions");
+  std::ofstream(bad.path() / "next-session-number") << "18446744073709551615\n";
+  gran::ServerOptions ob = with_data_dir(bad.path());
+  ob.default_session = "none";
+  ServerGuard gb(ob);
+  EXPECT_EQ(create(gb, json{{"preset", "snapshot"}}), "s1");
 }
 
 TEST(SessionPersistence, NoDataDirSavesNothing) {

@@ -156,6 +156,12 @@ TEST(SweepApi, BadRequestsAre400NamingTheField) {
   bad["time"] = 1.0;
   bad["events"] = 10;
   expect_error(post(g, "/api/sweeps", bad), 400, "cycles");
+  bad.erase("time");
+  bad["events"] = 0;  // a point that runs no event: refused, as cycles 0 is
+  expect_error(post(g, "/api/sweeps", bad), 400, "events");
+  bad.erase("events");
+  bad["cycles"] = 1e300;  // as POST .../run: a point must end
+  expect_error(post(g, "/api/sweeps", bad), 400, "cycles");
   bad = small_sweep();
   bad["seeds"] = {1, -2};
   expect_error(post(g, "/api/sweeps", bad), 400, "seeds");
