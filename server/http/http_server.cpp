@@ -20,19 +20,20 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
-#include "server/http/routes.h"
-#include "server/sessions/analysis_tasks.h"
 #include "server/http/api_errors.h"
 #include "server/http/connection_guard.h"
 #include "server/http/http_query.h"
-#include "server/sessions/phase_jobs.h"
-#include "server/sessions/sweep_jobs.h"
-#include "server/io/presets.h"
 #include "server/http/request_screen.h"
+#include "server/http/routes.h"
+#include "server/io/data_dir_lock.h"
+#include "server/io/presets.h"
 #include "server/render/render_worker.h"
+#include "server/sessions/analysis_tasks.h"
+#include "server/sessions/phase_jobs.h"
 #include "server/sessions/sample_series.h"
 #include "server/sessions/session.h"
 #include "server/sessions/session_manager.h"
+#include "server/sessions/sweep_jobs.h"
 
 #ifndef GRAN_VERSION
 #define GRAN_VERSION "0.0.0"
@@ -81,6 +82,9 @@ const char* granserve_version() { return GRAN_VERSION; }
 
 struct HttpServer::Impl {
   ServerOptions options;
+  // First in, last out: the data dir stays locked until every member that
+  // saves into it is gone.
+  std::unique_ptr<DataDirLock> data_lock;
   std::unique_ptr<PresetStore> presets;
   std::unique_ptr<SessionManager> sessions;
   std::unique_ptr<PhaseJobs> phases;
@@ -324,6 +328,7 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   if (s.presets->names().empty()) {
     throw std::runtime_error("--presets " + s.options.presets_dir + ": no *.json presets there");
   }
+  if (!s.options.data_dir.empty()) s.data_lock = std::make_unique<DataDirLock>(s.options.data_dir);
   s.sessions =
       std::make_unique<SessionManager>(*s.presets, s.options.max_sessions, s.options.data_dir);
   s.renderer = std::make_unique<RenderWorker>();

@@ -12,6 +12,7 @@ add_library(gran_io STATIC
   observables_json.cpp
   presets.cpp
   atomic_file.cpp
+  data_dir_lock.cpp
   base64.cpp
 )
 target_compile_definitions(gran_io PRIVATE GRAN_SOURCE_DIR="${GRAN_SOURCE_DIR}")

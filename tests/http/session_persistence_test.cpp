@@ -4,6 +4,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "server/sessions/session_manager.h"
 #include "tests/support/api_test_support.h"
 
@@ -53,15 +55,17 @@ TEST(SessionPersistence, SessionsSurviveARestart) {
     EXPECT_EQ(g.server().save_sessions().saved, 2);
   }
   EXPECT_FALSE(fs::exists(dir.path() / "sessions" / "s1.json"));
-  ServerGuard g(with_data_dir(dir.path()));
-  const json list = get(g, "/api/sessions").body["sessions"];
-  ASSERT_EQ(list.size(), 2u);
-  EXPECT_EQ(list[0]["id"], "s2");
-  EXPECT_EQ(list[1]["id"], "s3");
-  // The newest session deleted before a restart: its id is not given again.
-  EXPECT_EQ(del(g, "/api/sessions/s3").status, 204);
-  g.stop();
-  EXPECT_EQ(g.server().save_sessions().saved, 1);
+  {
+    ServerGuard g(with_data_dir(dir.path()));
+    const json list = get(g, "/api/sessions").body["sessions"];
+    ASSERT_EQ(list.size(), 2u);
+    EXPECT_EQ(list[0]["id"], "s2");
+    EXPECT_EQ(list[1]["id"], "s3");
+    // The newest session deleted before a restart: its id is not given again.
+    EXPECT_EQ(del(g, "/api/sessions/s3").status, 204);
+    g.stop();
+    EXPECT_EQ(g.server().save_sessions().saved, 1);
+  }  // the server gone, the data dir is free for the next
   ServerGuard again(with_data_dir(dir.path()));
   EXPECT_EQ(create(again, json{{"preset", "snapshot"}}), "s4");
 }
@@ -123,6 +127,27 @@ TEST(SessionPersistence, IdsThatRunOutAreRefusedNotReused) {
   ob.default_session = "none";
   ServerGuard gb(ob);
   EXPECT_EQ(create(gb, json{{"preset", "snapshot"}}), "s1");
+}
+
+// One server per data dir: a second one refuses to start, naming the
+// holder's pid, and the dir is free again once the first is gone.
+TEST(SessionPersistence, TwoServersCannotShareADataDir) {
+  TempDir dir("lock");
+  {
+    ServerGuard first(with_data_dir(dir.path()));
+    try {
+      gran::HttpServer second(with_data_dir(dir.path()));
+      ADD_FAILURE() << "a second server started on " << dir.path();
+    } catch (const std::runtime_error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("in use by another granserve (pid " + std::to_string(::getpid())),
+                std::string::npos)
+          << m;
+    }
+    EXPECT_EQ(create(first, json{{"preset", "snapshot"}}), "s2");  // the first goes on
+  }
+  ServerGuard again(with_data_dir(dir.path()));
+  EXPECT_EQ(get(again, "/api/sessions").body["sessions"].size(), 2u);
 }
 
 TEST(SessionPersistence, NoDataDirSavesNothing) {
