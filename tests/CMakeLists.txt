@@ -59,7 +59,7 @@ gran_add_test(checkpoints_test sessions/checkpoints_test.cpp LIBS gran_sessions)
 # server/http (the sessions are tested through it, as clients use them)
 foreach(t http_server http_api http_stream analysis_api analysis_tasks session_build row_store phase_api sweep_api
           hostile
-          session_persistence)
+          session_persistence security)
   gran_add_test(${t}_test http/${t}_test.cpp LIBS gran_http)
 endforeach()
 gran_add_test(movie_api_test http/movie_api_test.cpp LIBS gran_http ${GRAN_TEST_MOVIE})

@@ -10,6 +10,7 @@ add_library(gran_http STATIC
   session_routes.cpp
   http_query.cpp
   request_screen.cpp
+  access_policy.cpp
   connection_guard.cpp
   server_options.cpp
 )

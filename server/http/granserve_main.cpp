@@ -37,7 +37,13 @@ int main(int argc, char** argv) {
   try {
     gran::HttpServer server(options);
     const int port = server.bind();
-    std::printf("granserve listening on http://%s:%d\n", options.host.c_str(), port);
+    if (server.token().empty()) {
+      std::printf("granserve listening on http://%s:%d\n", options.host.c_str(), port);
+    } else {
+      // The URL with the token: the page sets its cookie on this first visit.
+      std::printf("granserve listening on http://%s:%d/?token=%s\n", options.host.c_str(), port,
+                  server.token().c_str());
+    }
     std::fflush(stdout);
     std::thread waiter([&] {
       int sig = 0;

@@ -35,7 +35,9 @@ void check_query(const httplib::Request& req, std::initializer_list<const char*>
 
 void check_query(const httplib::Request& req, const std::vector<std::string>& allowed) {
   for (const std::string& key : url_query_keys(req)) {
-    if (key == "_") continue;
+    // "_" is a cache-buster; "token" was checked, and taken, by the access
+    // policy before any route (access_policy.h).
+    if (key == "_" || key == "token") continue;
     bool known = false;
     for (const std::string& a : allowed) known = known || key == a;
     if (!known) {

@@ -20,6 +20,7 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
+#include "server/http/access_policy.h"
 #include "server/http/api_errors.h"
 #include "server/http/connection_guard.h"
 #include "server/http/http_query.h"
@@ -85,6 +86,7 @@ struct HttpServer::Impl {
   // First in, last out: the data dir stays locked until every member that
   // saves into it is gone.
   std::unique_ptr<DataDirLock> data_lock;
+  AccessPolicy access;
   std::unique_ptr<PresetStore> presets;
   std::unique_ptr<SessionManager> sessions;
   std::unique_ptr<PhaseJobs> phases;
@@ -328,6 +330,11 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   if (s.presets->names().empty()) {
     throw std::runtime_error("--presets " + s.options.presets_dir + ": no *.json presets there");
   }
+  s.access.host = s.options.host;
+  if (!s.options.token_file.empty())
+    s.access.token = read_token_file(s.options.token_file);
+  else if (!is_loopback_host(s.options.host))
+    s.access.token = make_token();
   if (!s.options.data_dir.empty()) s.data_lock = std::make_unique<DataDirLock>(s.options.data_dir);
   s.sessions =
       std::make_unique<SessionManager>(*s.presets, s.options.max_sessions, s.options.data_dir);
@@ -400,6 +407,20 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
       res.set_header("Connection", "close");
       return httplib::Server::HandlerResponse::Handled;
     }
+    bool token_from_query = false;
+    if (const std::optional<ApiError> refused = check_access(req, s.access, token_from_query)) {
+      send_json(res, refused->status(),
+                error_body(refused->status(), refused->what(), refused->field()));
+      if (refused->status() == 401) res.set_header("WWW-Authenticate", "Bearer");
+      res.set_header("Connection", "close");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    if (token_from_query) {
+      // The page's later calls carry the cookie; the routes skip the key
+      // (check_query) and never read it.
+      res.set_header("Set-Cookie", std::string(kTokenCookie) + "=" + s.access.token +
+                                       "; HttpOnly; SameSite=Strict; Path=/");
+    }
     const bool bodyless = (req.method == "POST" || req.method == "PUT" || req.method == "PATCH") &&
                           !req.has_header("Content-Length") &&
                           !req.has_header("Transfer-Encoding");
@@ -449,6 +470,10 @@ HttpServer::~HttpServer() {
   impl_->sessions.reset();
   impl_->phases.reset();
   impl_->sweeps.reset();
+}
+
+const std::string& HttpServer::token() const {
+  return impl_->access.token;
 }
 
 const ServerOptions& HttpServer::options() const { return impl_->options; }

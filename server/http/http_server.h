@@ -39,6 +39,8 @@ class HttpServer {
   SessionManager::SaveCount save_sessions();
 
   const ServerOptions& options() const;
+  /// The token every request must carry (access_policy.h); empty: none.
+  const std::string& token() const;
   /// Every route served, as (method, regex pattern) pairs in the order they
   /// were added (tests hold docs/openapi.json to it).
   std::vector<std::pair<std::string, std::string>> routes() const;

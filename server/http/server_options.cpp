@@ -11,7 +11,10 @@ const char* server_usage() {
          "                 [--data-dir DIR] [--threads N] [--max-sessions N]\n"
          "                 [--max-body-mib N] [--default-session PRESET|none]\n"
          "                 [--save-interval SECONDS] [--max-samples N] [--max-disks N]\n"
-         "                 [--max-series-mib N] [--analysis-seconds SECONDS]\n";
+         "                 [--max-series-mib N] [--analysis-seconds SECONDS]\n"
+         "                 [--token-file FILE]\n"
+         "Off loopback (--host 0.0.0.0, ...) every request needs a token: the one\n"
+         "in --token-file's first line, else a fresh one printed in the URL at start.\n";
 }
 
 namespace {
@@ -67,6 +70,10 @@ ServerOptions parse_server_options(const std::vector<std::string>& args, bool& h
       o.max_samples = parse_int(flag, value, 1000, 1'000'000'000);
     } else if (flag == "--max-disks") {
       o.max_disks = parse_int(flag, value, 1, 100'000'000);
+    } else if (flag == "--token-file") {
+      if (value.empty())
+        throw UsageError{"--token-file: empty; allowed a file whose first line is the token"};
+      o.token_file = value;
     } else if (flag == "--max-series-mib") {
       o.max_series_mib = parse_int(flag, value, 1, 1 << 20);
     } else {

@@ -34,6 +34,10 @@ struct ServerOptions {
   int max_series_mib = 4096;
   /// Wall seconds one analysis may compute on its HTTP thread (503 beyond).
   int analysis_seconds = 120;
+  /// A file whose first line is the token every request must carry; empty:
+  /// off loopback a fresh token is made at start (printed in the URL), on
+  /// loopback none is required (access_policy.h).
+  std::string token_file;
 };
 
 /// The usage text, listing every flag.

@@ -252,7 +252,8 @@ int raw_status(int port, const std::string& request) {
 // which bypassed --max-body-mib (a 1 GiB chunked POST answered 201).
 TEST(Hostile, BadFramingAndChunkedBodiesAreRefused) {
   ServerGuard g;
-  const std::string head = "POST /api/sessions HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n";
+  const std::string head =
+      "POST /api/sessions HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n";
   const std::string body = "{\"preset\": \"panels4-C\"}";
   const std::string n = std::to_string(body.size());
   EXPECT_EQ(raw_status(g.port(), head + "Content-Length: abc\r\n\r\n" + body), 400);
@@ -356,12 +357,14 @@ TEST(Hostile, OnlyThePagesOwnFilesAreServed) {
 
 // Class 13: a JSON body sent as a form (curl -d's default) over 8 KiB got a
 // 413 saying "larger than 64 MiB"; the message now names the form limit.
-TEST(Hostile, AFormLabelledBodyIsToldWhichLimitItHit) {
+// A body is JSON: one labelled as a form (curl -d without -H) is refused
+// before it is read, with the header that would make it pass.
+TEST(Hostile, AFormLabelledBodyIsRefusedBeforeItIsRead) {
   ServerGuard g;
   const std::string body = "{\"preset\": \"panels4-C\", \"pad\": \"" + std::string(9000, 'x') + "\"}";
   const Reply r =
       to_reply(g.client().Post("/api/sessions", body, "application/x-www-form-urlencoded"));
-  EXPECT_EQ(r.status, 413);
+  expect_error(r, 415, "Content-Type");
   EXPECT_NE(r.text.find("application/json"), std::string::npos) << r.text;
 }
 

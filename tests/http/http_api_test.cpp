@@ -277,20 +277,24 @@ TEST(HttpApi, EveryRouteRejectsUnknownQueryParameters) {
   EXPECT_EQ(st["state"], "finished");
 }
 
-TEST(HttpApi, AJsonBodySentAsAFormIsStillJson) {
-  // curl -d without -H 'Content-Type: application/json' labels the body
-  // application/x-www-form-urlencoded; httplib then also reads its text as
-  // form keys, which must not count as query parameters.
+// A body must say it is JSON: curl -d without -H 'Content-Type:
+// application/json' labels it a form, which is what a cross-site HTML form
+// sends; refused with 415 naming the header (access_policy.h). A JSON type
+// with parameters passes.
+TEST(HttpApi, ABodyMustBeLabelledJson) {
   ServerGuard g;
-  const std::string form = "application/x-www-form-urlencoded";
-  const Reply s = to_reply(g.client().Post("/api/sessions", R"({"preset": "snapshot"})", form));
-  EXPECT_EQ(s.status, 201) << s.text;
-  const Reply p = to_reply(g.client().Post(
-      "/api/phase-diagrams", R"({"preset": "phase1", "config": {"sweep": {"nx": 2, "ny": 2}}})",
-      form));
-  EXPECT_EQ(p.status, 202) << p.text;
-  const Reply r = to_reply(g.client().Post("/api/sessions/s1/run", R"({"cycles": 1})", form));
-  EXPECT_EQ(r.status, 200) << r.text;
+  for (const char* type :
+       {"application/x-www-form-urlencoded", "text/plain", "multipart/form-data"}) {
+    const Reply s = to_reply(g.client().Post("/api/sessions", R"({"preset": "snapshot"})", type));
+    expect_error(s, 415, "Content-Type");
+  }
+  const Reply r =
+      to_reply(g.client().Post("/api/sessions/s1/run", R"({"cycles": 1})", "text/plain"));
+  expect_error(r, 415, "Content-Type");
+  const Reply ok = to_reply(g.client().Post("/api/sessions", R"({"preset": "snapshot"})",
+                                            "Application/JSON; charset=utf-8"));
+  EXPECT_EQ(ok.status, 201) << ok.text;
+  EXPECT_EQ(get(g, "/api/sessions").body["sessions"].size(), 2u) << "only the JSON one was created";
 }
 
 TEST(HttpApi, CallsRacingADeleteAllAnswer) {
