@@ -194,7 +194,12 @@ void HttpServer::Impl::install_routes() {
   const AddRoute add = [this](const std::string& m, const std::string& p, Handler h) {
     route(m, p, std::move(h));
   };
-  install_meta_routes(add, *presets);
+  install_meta_routes(add, *presets, [this] {
+    std::vector<std::string> out;
+    for (std::string p : {sessions->save_problem(), phases->save_problem(), sweeps->save_problem()})
+      if (!p.empty()) out.push_back(std::move(p));
+    return out;
+  });
   SessionRoutes context{*sessions, *renderer,
                         [this](const std::shared_ptr<Session>& session, std::uint64_t from,
                                std::uint64_t every, httplib::Response& res) {

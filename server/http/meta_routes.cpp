@@ -49,10 +49,14 @@ json preset_entry(const std::string& name, const json& doc) {
 
 }  // namespace
 
-void install_meta_routes(const AddRoute& route, const PresetStore& presets) {
-  route("GET", "/api/health", [](const httplib::Request& req, httplib::Response& res) {
+void install_meta_routes(const AddRoute& route, const PresetStore& presets,
+                         std::function<std::vector<std::string>()> problems) {
+  route("GET", "/api/health", [problems](const httplib::Request& req, httplib::Response& res) {
     check_query(req, {});
-    send_json(res, 200, {{"status", "ok"}, {"version", granserve_version()}});
+    const std::vector<std::string> now = problems();
+    json body = {{"status", now.empty() ? "ok" : "degraded"}, {"version", granserve_version()}};
+    if (!now.empty()) body["problems"] = now;
+    send_json(res, 200, body);
   });
 
   route("GET", "/api/openapi.json", [](const httplib::Request& req, httplib::Response& res) {

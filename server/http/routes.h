@@ -14,6 +14,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <httplib.h>
 #include <nlohmann/json.hpp>
@@ -38,7 +39,10 @@ using AddRoute =
 void send_json(httplib::Response& res, int status, const nlohmann::json& body);
 
 /// GET /api/health, /api/openapi.json, /api/presets, /api/presets/{name}.
-void install_meta_routes(const AddRoute& route, const PresetStore& presets);
+/// `problems` lists what keeps the server from working fully (a data dir
+/// that takes no writes): GET /api/health says "degraded" with them.
+void install_meta_routes(const AddRoute& route, const PresetStore& presets,
+                         std::function<std::vector<std::string>()> problems);
 
 /// What the session routes use; all must outlive the routes.
 struct SessionRoutes {

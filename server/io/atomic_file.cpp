@@ -58,4 +58,18 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view t
   }
 }
 
+bool writable(const std::filesystem::path& dir) {
+  const std::filesystem::path probe = dir / ".granserve-probe";
+  std::error_code made;
+  std::filesystem::create_directories(dir, made);  // as a save would
+  try {
+    write_file_atomically(probe, "probe\n");
+  } catch (const std::exception&) {
+    return false;
+  }
+  std::error_code ec;
+  std::filesystem::remove(probe, ec);
+  return true;
+}
+
 }  // namespace gran

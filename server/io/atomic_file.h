@@ -14,4 +14,8 @@ namespace gran {
 /// std::runtime_error naming the path and the system's reason.
 void write_file_atomically(const std::filesystem::path& path, std::string_view text);
 
+/// Whether `dir` (made if missing) takes an atomic write now (a probe file
+/// written and removed); never throws. Tells a data dir that failed when it recovers.
+bool writable(const std::filesystem::path& dir);
+
 }  // namespace gran

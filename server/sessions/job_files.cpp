@@ -22,21 +22,35 @@ JobFiles::JobFiles(std::string data_dir, std::string dir, char prefix, std::stri
       prefix_(prefix) {}
 
 std::uint64_t JobFiles::number_of(const std::string& id) const {
-  if (id.size() < 2 || id[0] != prefix_) return 0;
+  if (id.size() < 2 || id[0] != prefix_ || id[1] == '0') return 0;  // s01 is not s1
   std::uint64_t n = 0;
   const char* last = id.data() + id.size();
   const auto [end, ec] = std::from_chars(id.data() + 1, last, n);
   return ec == std::errc() && end == last ? n : 0;
 }
 
-void JobFiles::save_next(std::uint64_t next) const {
-  if (!enabled()) return;
+std::string JobFiles::note(std::string problem) const {
+  std::lock_guard lock(problem_mu_);
+  problem_ = problem;
+  return problem;
+}
+
+std::string JobFiles::problem() const {
+  std::lock_guard lock(problem_mu_);
+  if (!problem_.empty() && writable(dir())) problem_.clear();  // the dir takes writes again
+  return problem_;
+}
+
+std::string JobFiles::save_next(std::uint64_t next) const {
+  if (!enabled()) return "";
   try {
     fs::create_directories(dir());
     write_file_atomically(dir() / "next_id.json", json{{"next", next}}.dump() + "\n");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "granserve: %s/next_id.json not written: %s\n", dir_.c_str(), e.what());
+    return note((dir() / "next_id.json").string() + " not written: " + e.what());
   }
+  return note("");
 }
 
 nlohmann::ordered_json JobFiles::header(const JobBase& job) {
@@ -49,21 +63,25 @@ nlohmann::ordered_json JobFiles::header(const JobBase& job) {
           {"seconds", job.seconds}};
 }
 
-void JobFiles::save(const JobBase& job, const nlohmann::ordered_json& doc) const {
-  if (!enabled() || job.deleted) return;
+std::string JobFiles::save(const JobBase& job, const nlohmann::ordered_json& doc) const {
+  if (!enabled() || job.deleted) return "";
   try {
     fs::create_directories(dir());
     write_file_atomically(file_of(job.id), doc.dump() + "\n");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "granserve: %s %s not saved: %s\n", noun_.c_str(), job.id.c_str(),
                  e.what());
+    return note(noun_ + " " + job.id + " not saved: " + e.what());
   }
+  return note("");
 }
 
-void JobFiles::remove(const std::string& id) const {
-  if (!enabled()) return;
+std::string JobFiles::remove(const std::string& id) const {
+  if (!enabled()) return "";
   std::error_code ec;
   fs::remove(file_of(id), ec);
+  if (ec) return note(file_of(id).string() + " not removed: " + ec.message());
+  return "";
 }
 
 JobFiles::Restored JobFiles::restore_each(

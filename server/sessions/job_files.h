@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <mutex>
 #include <ostream>
 #include <string>
 
@@ -50,18 +51,21 @@ class JobFiles {
   /// not an id of this table.
   std::uint64_t number_of(const std::string& id) const;
 
-  /// Records that the numbers below `next` are given (next_id.json). A
-  /// failure goes to stderr: the job is kept in memory all the same.
-  void save_next(std::uint64_t next) const;
+  /// Records that the numbers below `next` are given (next_id.json). Returns
+  /// "" or why it could not (the caller refuses what it was asked).
+  std::string save_next(std::uint64_t next) const;
   /// The start of a job's file: version, id, preset, state (a job queued or
   /// running is saved as queued: it runs again after a restart), error and
   /// seconds. The table adds its own fields.
   static nlohmann::ordered_json header(const JobBase& job);
-  /// Writes `doc` as DATA/<dir>/ID.json atomically, unless the job was
-  /// deleted; a failure goes to stderr.
-  void save(const JobBase& job, const nlohmann::ordered_json& doc) const;
-  /// Deletes the job's file (none: nothing).
-  void remove(const std::string& id) const;
+  /// Writes `doc` as DATA/<dir>/ID.json atomically (fsync'd), unless the job
+  /// was deleted. Returns "" or why not (also on stderr).
+  std::string save(const JobBase& job, const nlohmann::ordered_json& doc) const;
+  /// Deletes the job's file (none: nothing). Returns "" or why it is still there.
+  std::string remove(const std::string& id) const;
+  /// The last write that failed, while no later one has succeeded; "" when
+  /// the data dir takes writes (GET /api/health says "degraded" otherwise).
+  std::string problem() const;
 
   struct Restored {
     int jobs = 0;              ///< files restored
@@ -81,8 +85,12 @@ class JobFiles {
   std::filesystem::path dir() const { return std::filesystem::path(data_dir_) / dir_; }
   std::filesystem::path file_of(const std::string& id) const { return dir() / (id + ".json"); }
 
+  std::string note(std::string problem) const;  // records and returns it
+
   std::string data_dir_, dir_, noun_;
   char prefix_;
+  mutable std::mutex problem_mu_;
+  mutable std::string problem_;
 };
 
 }  // namespace gran

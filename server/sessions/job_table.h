@@ -92,12 +92,21 @@ class JobTable {
                                                  names_.limit + "); DELETE " + names_.path +
                                                  "/{id} one that is done");
     }
-    job->number = next_number_++;
+    job->number = next_number_;
     job->id = files_.id_of(job->number);
-    files_.save_next(next_number_);
+    // Durable before confirmed: the counter and the job's file are on disk
+    // before the 202, else nothing is kept and the answer is 503.
+    if (std::string why = files_.save_next(next_number_ + 1); !why.empty()) {
+      throw DomainError(ErrorKind::kUnavailable,
+                        "--data-dir: " + why + "; no " + names_.noun + " was created");
+    }
+    ++next_number_;  // given: on disk
+    if (std::string why = save_locked(*job); !why.empty()) {
+      throw DomainError(ErrorKind::kUnavailable,
+                        "--data-dir: " + why + "; no " + names_.noun + " was created");
+    }
     jobs_[job->number] = job;
     queue_.push_back(job);
-    save_locked(*job);
     cv_.notify_all();
     return status(*job);
   }
@@ -129,21 +138,30 @@ class JobTable {
   void remove(const std::string& id) {
     std::lock_guard lock(mu_);
     const std::shared_ptr<Job> job = find_locked(id);
+    // Its file goes first: one that cannot be removed would bring the job
+    // back after a restart, so the job stays and the answer is 503.
+    if (std::string why = files_.remove(job->id); !why.empty()) {
+      throw DomainError(ErrorKind::kUnavailable,
+                        "--data-dir: " + why + "; the " + names_.noun + " is kept");
+    }
     job->request_cancel();
     jobs_.erase(job->number);
     std::erase(queue_, job);
-    files_.remove(job->id);
     job->deleted = true;  // the worker saves it no more
   }
 
   /// Writes the job's file (nothing without a data dir, or once deleted).
   /// Under the lock.
-  void save_locked(const Job& job) const {
-    if (!files_.enabled() || job.deleted) return;
+  /// Returns "" or why the file could not be written.
+  std::string save_locked(const Job& job) const {
+    if (!files_.enabled() || job.deleted) return "";
     nlohmann::ordered_json doc = JobFiles::header(job);
     job.save_fields(doc);
-    files_.save(job, doc);
+    return files_.save(job, doc);
   }
+
+  /// The data dir's last failed write of this table ("" when it takes them).
+  std::string save_problem() const { return files_.problem(); }
 
   /// Loads DATA/<dir>/*.json (before any add): `make` builds a job from a
   /// document and its header (throwing on what it cannot use); a file that

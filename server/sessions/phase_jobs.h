@@ -57,6 +57,8 @@ class PhaseJobs {
   int restore_all(std::ostream& log);
 
   int max_jobs() const { return table_.max_jobs(); }
+  /// The data dir's last failed write of a job ("" when it takes them).
+  std::string save_problem() const { return table_.save_problem(); }
 
   struct Job;  ///< a JobTable job (phase_jobs.cpp)
 

@@ -204,14 +204,7 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
       session->enable_spill(spill_dir(), std::cerr);
       sessions_[session_number(id)] = session;
     }
-    if (!data_dir_.empty()) {
-      // Persisted at once: a crash right after a 201 keeps the session and
-      // never gives its id out again. (A session still building is saved by
-      // the autosave once built; its id is kept at once.)
-      save(session, std::cerr);
-      std::lock_guard lock(persist_mu_);
-      save_next_id(std::cerr);
-    }
+    if (!data_dir_.empty()) persist_new(session);
     return session;
   } catch (...) {
     std::lock_guard lock(mu_);
@@ -221,6 +214,32 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
     if (session_number(id) + 1 == next_number_) --next_number_;
     throw;
   }
+}
+
+void SessionManager::persist_new(const std::shared_ptr<Session>& session) {
+  // Durable before confirmed: the session's file and the next id are on disk
+  // before the 201, else the session is dropped and the answer is 503. (A
+  // session still building is saved by the autosave once built; its id is
+  // kept at once.)
+  std::ostringstream log;
+  bool ok = false;
+  {
+    std::lock_guard lock(persist_mu_);
+    ok = save_locked(session, log) && save_next_id(log);
+    if (!ok) {
+      std::lock_guard lock2(mu_);
+      sessions_.erase(session_number(session->id()));
+      std::error_code ec;
+      fs::remove(fs::path(data_dir_) / "sessions" / (session->id() + ".json"), ec);
+      saved_fingerprint_.erase(session->id());
+      ++pending_;  // the caller's catch gives the slot (and the id) back
+    }
+  }
+  if (ok) return;
+  std::cerr << log.str();
+  session->close();
+  throw DomainError(ErrorKind::kUnavailable,
+                    "--data-dir " + data_dir_ + ": " + save_problem() + "; no session was created");
 }
 
 std::shared_ptr<Session> SessionManager::get(const std::string& id) const {
@@ -247,17 +266,29 @@ void SessionManager::remove(const std::string& id) {
     if (it == sessions_.end() || it->second->id() != id) {
       throw DomainError(ErrorKind::kNotFound, "no session \"" + id + "\"", "id");
     }
-    session = std::move(it->second);
-    sessions_.erase(it);
+    session = it->second;
   }
-  session->close();  // outside the lock: joins the worker
   if (!data_dir_.empty()) {
+    // Its file goes first (under the persist lock, so that no autosave
+    // writes it again): a file that cannot be removed would bring the
+    // session back after a restart, so the session stays and it is a 503.
     std::lock_guard lock(persist_mu_);
+    const fs::path file = fs::path(data_dir_) / "sessions" / (id + ".json");
     std::error_code ec;
-    fs::remove(fs::path(data_dir_) / "sessions" / (id + ".json"), ec);
+    fs::remove(file, ec);
+    if (ec) {
+      note_problem(file.string() + " not removed: " + ec.message());
+      throw DomainError(ErrorKind::kUnavailable, "--data-dir " + data_dir_ + ": " + save_problem() +
+                                                     "; the session is kept");
+    }
     saved_fingerprint_.erase(id);
-    save_next_id(std::cerr);
+    std::lock_guard lock2(mu_);
+    sessions_.erase(session_number(id));
+  } else {
+    std::lock_guard lock(mu_);
+    sessions_.erase(session_number(id));
   }
+  session->close();  // outside the locks: joins the worker
 }
 
 std::size_t SessionManager::size() const {
@@ -352,15 +383,15 @@ bool SessionManager::save_locked(const std::shared_ptr<Session>& session, std::o
     const std::string text = session->state_document(true).dump();
     write_file_atomically(file, text);
     saved_fingerprint_[session->id()] = print;
+    note_problem("");
     return true;
   } catch (const DomainError& e) {
     if (e.kind() == ErrorKind::kNotFound) return true;  // closed while being saved: deleted
-    log << "granserve: cannot save session " << session->id() << " to " << file.string() << ": "
-        << e.what() << " (the last saved copy is kept)\n";
+    note_problem("session " + session->id() + " not saved to " + file.string() + ": " + e.what());
   } catch (const std::exception& e) {
-    log << "granserve: cannot save session " << session->id() << " to " << file.string() << ": "
-        << e.what() << " (the last saved copy is kept)\n";
+    note_problem("session " + session->id() + " not saved to " + file.string() + ": " + e.what());
   }
+  log << "granserve: " << save_problem() << " (the last saved copy is kept)\n";
   return false;
 }
 
@@ -370,7 +401,7 @@ bool SessionManager::save(const std::shared_ptr<Session>& session, std::ostream&
   return save_locked(session, log);
 }
 
-void SessionManager::save_next_id(std::ostream& log) {
+bool SessionManager::save_next_id(std::ostream& log) {
   std::uint64_t next = 0;
   {
     std::lock_guard lock(mu_);
@@ -378,10 +409,23 @@ void SessionManager::save_next_id(std::ostream& log) {
   }
   try {
     write_file_atomically(fs::path(data_dir_) / kNextIdFile, std::to_string(next) + "\n");
+    return true;
   } catch (const std::exception& e) {
-    log << "granserve: " << e.what()
-        << ": ids of deleted sessions may be given again after a restart\n";
+    note_problem(std::string("the next session id not saved: ") + e.what());
+    log << "granserve: " << e.what() << ": ids may be given again after a restart\n";
+    return false;
   }
+}
+
+void SessionManager::note_problem(const std::string& problem) {
+  std::lock_guard lock(problem_mu_);
+  problem_ = problem;
+}
+
+std::string SessionManager::save_problem() const {
+  std::lock_guard lock(problem_mu_);
+  if (!problem_.empty() && writable(fs::path(data_dir_) / "sessions")) problem_.clear();
+  return problem_;
 }
 
 SessionManager::SaveCount SessionManager::save_all(std::ostream& log) {

@@ -78,6 +78,9 @@ class SessionManager {
   /// Saves one session now (e.g. after a pause); false (and a line in `log`)
   /// when it could not be written. Nothing without a data dir.
   bool save(const std::shared_ptr<Session>& session, std::ostream& log);
+  /// The last write to the data dir that failed, while no later save has
+  /// succeeded; "" when it takes writes (GET /api/health: "degraded").
+  std::string save_problem() const;
   /// Starts the autosave thread (with a data dir only): every `seconds` of
   /// wall time, each session whose state changed since its last save is
   /// saved. Stopped by the destructor.
@@ -105,9 +108,14 @@ class SessionManager {
   // a session is written only while it is still listed, so a save racing a
   // DELETE never brings the deleted session back.
   bool save_locked(const std::shared_ptr<Session>& session, std::ostream& log);
-  void save_next_id(std::ostream& log);
+  bool save_next_id(std::ostream& log);
+  /// Saves a session just created, or drops it and throws 503 (unavailable).
+  void persist_new(const std::shared_ptr<Session>& session);
+  void note_problem(const std::string& problem);
   std::mutex persist_mu_;
   std::map<std::string, std::string> saved_fingerprint_;  // id -> what its file holds
+  mutable std::mutex problem_mu_;
+  mutable std::string problem_;
   std::thread autosave_;
   std::mutex autosave_mu_;
   std::condition_variable autosave_cv_;

@@ -63,6 +63,8 @@ class SweepJobs {
 
   int max_sweeps() const { return table_.max_jobs(); }
   int max_points() const { return max_points_; }
+  /// The data dir's last failed write of a sweep ("" when it takes them).
+  std::string save_problem() const { return table_.save_problem(); }
   /// The most disks a point may ask for (--max-disks; before any create).
   void set_disk_limit(long long max_disks) { max_disks_ = max_disks; }
 

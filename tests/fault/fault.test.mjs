@@ -100,6 +100,13 @@ test('a full disk keeps the last good copy and granserve says so with its exit s
       JSON.parse(first);
       // Fill the disk, then grow the series far beyond what is left.
       spawnSync('dd', ['if=/dev/zero', `of=${join(dir, 'filler')}`, 'bs=4k', 'count=100000']);
+      // Nothing is confirmed that is not on disk: a create is refused (503)
+      // and health says why.
+      const refused = await call('POST', '/api/sessions', { preset: 'snapshot' });
+      assert.equal(refused.status, 503, JSON.stringify(refused.body));
+      assert.match(refused.body.error.message, /--data-dir/);
+      const health = await call('GET', '/api/health');
+      assert.equal(health.body.status, 'degraded', JSON.stringify(health.body));
       assert.equal((await call('POST', `/api/sessions/${id}/run`, { cycles: 20000 })).status, 200);
       for (let i = 0; i < 600; i++) {
         if ((await call('GET', `/api/sessions/${id}`)).body.state !== 'running') break;
@@ -107,7 +114,7 @@ test('a full disk keeps the last good copy and granserve says so with its exit s
       }
       const code = await stopServer(server.proc);
       assert.equal(code, 1, `exit status on a failed save: ${code}\n${server.stderr()}`);
-      assert.match(server.stderr(), /cannot save session/);
+      assert.match(server.stderr(), /session \S+ not saved to/);
       // The last good copy, whole and parseable; no temporary file left.
       assert.equal(readFileSync(file, 'utf8'), first);
       assert.ok(!existsSync(`${file}.tmp`));

@@ -150,6 +150,48 @@ TEST(SessionPersistence, TwoServersCannotShareADataDir) {
   EXPECT_EQ(get(again, "/api/sessions").body["sessions"].size(), 2u);
 }
 
+// Durable before confirmed: while the data dir takes no writes (here its
+// sessions/ and sweeps/ are files, which stops root too), a create, a
+// delete and a sweep answer 503 naming the dir, /api/health says
+// "degraded", and after a restart nothing refused comes back or is lost.
+TEST(SessionPersistence, NothingIsConfirmedThatIsNotOnDisk) {
+  TempDir dir("durable");
+  const fs::path sessions = dir.path() / "sessions", aside = dir.path() / "sessions.aside";
+  {
+    ServerGuard g(with_data_dir(dir.path()));  // s1, the default session, on disk
+    EXPECT_EQ(get(g, "/api/health").body["status"], "ok");
+    fs::rename(sessions, aside);
+    std::ofstream(sessions) << "not a directory\n";
+    std::ofstream(dir.path() / "sweeps") << "not a directory\n";
+    Reply r = post(g, "/api/sessions", json{{"preset", "snapshot"}});
+    expect_error(r, 503);
+    EXPECT_NE(r.text.find("--data-dir"), std::string::npos) << r.text;
+    expect_error(del(g, "/api/sessions/s1"), 503);
+    r = post(g, "/api/sweeps",
+             json{{"preset", "snapshot"}, {"axes", {"drive.frequency=40,50"}}, {"cycles", 1}});
+    expect_error(r, 503);
+    const json health = get(g, "/api/health").body;
+    EXPECT_EQ(health["status"], "degraded") << health;
+    EXPECT_GE(health["problems"].size(), 1u) << health;
+    const json list = get(g, "/api/sessions").body["sessions"];
+    ASSERT_EQ(list.size(), 1u);  // the refused one is not there, the undeleted one is
+    EXPECT_EQ(list[0]["id"], "s1");
+    EXPECT_EQ(get(g, "/api/sweeps").body["sweeps"].size(), 0u);
+    // The dir takes writes again: the next create is confirmed, health is ok.
+    fs::remove(sessions);
+    fs::remove(dir.path() / "sweeps");
+    fs::rename(aside, sessions);
+    EXPECT_EQ(create(g, json{{"preset", "snapshot"}}), "s2");
+    EXPECT_EQ(get(g, "/api/health").body["status"], "ok");
+  }
+  ServerGuard g(with_data_dir(dir.path()));
+  const json list = get(g, "/api/sessions").body["sessions"];
+  ASSERT_EQ(list.size(), 2u);
+  EXPECT_EQ(list[0]["id"], "s1");
+  EXPECT_EQ(list[1]["id"], "s2");
+  EXPECT_EQ(create(g, json{{"preset", "snapshot"}}), "s3");
+}
+
 TEST(SessionPersistence, NoDataDirSavesNothing) {
   ServerGuard g;
   g.stop();

@@ -64,5 +64,17 @@ TEST_F(AtomicFile, AFailedWriteKeepsTheOldFileAndSaysWhy) {
   EXPECT_FALSE(fs::exists(dir_ / "blocked.tmp"));
 }
 
+// The probe that tells a failed data dir from a recovered one: it leaves
+// nothing behind, makes a missing dir, and fails where no file can go (under
+// a plain file, which stops root too).
+TEST_F(AtomicFile, WritableProbesWithoutATrace) {
+  EXPECT_TRUE(writable(dir_));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / ".granserve-probe"));
+  EXPECT_TRUE(writable(dir_ / "new" / "sub"));
+  std::ofstream(dir_ / "plain") << "x";
+  EXPECT_FALSE(writable(dir_ / "plain"));
+  EXPECT_FALSE(writable(dir_ / "plain" / "below"));
+}
+
 }  // namespace
 }  // namespace gran
