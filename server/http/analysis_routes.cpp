@@ -44,9 +44,20 @@ void send_series_analysis(const AnalysisEntry& entry, SessionManager& mgr, Analy
   const Query q(req, entry.param_names());
   const QueryParams params(q);
   auto session = mgr.get(req.matches[1]);
-  const SessionSeries s = copy_series(*session);
   SeriesContext context;
   context.deterministic = session->model() == SessionModel::kMeanField;
+  // Its parameters are read on an empty series of the same shape before
+  // anything is copied (a bad one cost a copy of the whole series), then
+  // its memory is reserved.
+  {
+    const SeriesLayout layout = session->layout();
+    OccupationSeries shape;
+    shape.compartments = layout.compartments;
+    shape.species = layout.species_count();
+    (void)entry.prepare(shape, params, context);
+  }
+  const AnalysisTasks::Reservation memory(board, series_analysis_bytes(*session), entry.name);
+  const SessionSeries s = copy_series(*session);
   const std::function<json()> work = entry.prepare(s.series, params, context);
   require_samples(*session, s, entry.min_samples(params), entry.name);
   json j = run_analysis(board, *session, entry.name, work);
@@ -62,6 +73,7 @@ void send_velocity(SessionManager& mgr, AnalysisTasks& board, const httplib::Req
   const double min_count = q.real(
       "min_count", 5.0, [](double x) { return x >= 0.0; }, "a number >= 0");
   auto session = mgr.get(req.matches[1]);
+  const AnalysisTasks::Reservation memory(board, series_analysis_bytes(*session), "velocity");
   const SessionSeries s = copy_series(*session);
   require_samples(*session, s, 1, "velocity");
   const json obs = edmd_observables(*session, "velocity");
@@ -103,7 +115,8 @@ void send_velocity(SessionManager& mgr, AnalysisTasks& board, const httplib::Req
 }
 
 /// GET .../analysis/profiles: figprofili's profiles and claims, with a reference.
-void send_profiles(SessionManager& mgr, const httplib::Request& req, httplib::Response& res) {
+void send_profiles(SessionManager& mgr, AnalysisTasks& board, const httplib::Request& req,
+                   httplib::Response& res) {
   const Query q(req, find_analysis("profiles")->param_names());
   auto session = mgr.get(req.matches[1]);
   const json config = session->describe()["config"];
@@ -114,6 +127,7 @@ void send_profiles(SessionManager& mgr, const httplib::Request& req, httplib::Re
       "a height in cm in [0, box.height = " + shortest(height) + ")");
   std::shared_ptr<Session> reference;
   if (q.has("reference")) reference = profile_reference(mgr, q.text("reference", ""));
+  const AnalysisTasks::Reservation memory(board, series_analysis_bytes(*session), "profiles");
   const SessionSeries s = copy_series(*session);
   require_samples(*session, s, 1, "profiles");
   const json obs = edmd_observables(*session, "profiles");
@@ -241,9 +255,10 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
           send_velocity(*mgr, *board, req, res);
         });
 
-  route("GET", base_path + "profiles", [mgr](const httplib::Request& req, httplib::Response& res) {
-    send_profiles(*mgr, req, res);
-  });
+  route("GET", base_path + "profiles",
+        [mgr, board](const httplib::Request& req, httplib::Response& res) {
+          send_profiles(*mgr, *board, req, res);
+        });
 
   route("GET", base_path + "energy",
         [mgr, board](const httplib::Request& req, httplib::Response& res) {

@@ -1,6 +1,7 @@
 #include "server/http/api_errors.h"
 
 #include <exception>
+#include <new>
 
 #include "core/edmd/config.h"
 #include "server/io/json_reader.h"
@@ -41,6 +42,9 @@ std::pair<int, json> current_exception_to_error() {
     return {400, error_body(400, e.what(), field)};
   } catch (const std::invalid_argument& e) {
     return {400, error_body(400, e.what())};
+  } catch (const std::bad_alloc&) {
+    // What a budget missed: the server stays up and says so.
+    return {503, error_body(503, "out of memory for this request; retry later or ask for less")};
   } catch (const std::exception& e) {
     return {500, error_body(500, std::string("internal error: ") + e.what())};
   } catch (...) {

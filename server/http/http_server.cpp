@@ -65,6 +65,8 @@ constexpr auto kStreamKeepalive = std::chrono::seconds(15);
 void send_error(httplib::Response& res) {
   const auto [status, body] = current_exception_to_error();
   send_json(res, status, body);
+  // A 503 is a "not now": busy, out of budget, a data dir that takes no writes.
+  if (status == 503) res.set_header("Retry-After", "2");
 }
 
 // SSE framing of one sample: "id: SEQ\ndata: JSON\n\n".
@@ -344,7 +346,8 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   s.sessions =
       std::make_unique<SessionManager>(*s.presets, s.options.max_sessions, s.options.data_dir);
   s.renderer = std::make_unique<RenderWorker>();
-  s.analyses = std::make_unique<AnalysisTasks>(s.options.analysis_seconds);
+  s.analyses = std::make_unique<AnalysisTasks>(
+      s.options.analysis_seconds, static_cast<std::size_t>(s.options.analysis_mib) << 20);
   s.phases = std::make_unique<PhaseJobs>(*s.presets, s.options.data_dir);
   if (const int n = s.phases->restore_all(std::cerr); n > 0)
     std::cerr << "granserve: restored " << n << " phase diagram(s) from " << s.options.data_dir

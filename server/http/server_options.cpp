@@ -11,7 +11,7 @@ const char* server_usage() {
          "                 [--data-dir DIR] [--threads N] [--max-sessions N]\n"
          "                 [--max-body-mib N] [--default-session PRESET|none]\n"
          "                 [--save-interval SECONDS] [--max-samples N] [--max-disks N]\n"
-         "                 [--max-series-mib N] [--analysis-seconds SECONDS]\n"
+         "                 [--max-series-mib N] [--analysis-seconds SECONDS] [--analysis-mib N]\n"
          "                 [--token-file FILE]\n"
          "Off loopback (--host 0.0.0.0, ...) every request needs a token: the one\n"
          "in --token-file's first line, else a fresh one printed in the URL at start.\n";
@@ -62,6 +62,8 @@ ServerOptions parse_server_options(const std::vector<std::string>& args, bool& h
       o.max_sessions = parse_int(flag, value, 1, 10000);
     } else if (flag == "--max-body-mib") {
       o.max_body_mib = parse_int(flag, value, 1, 4096);
+    } else if (flag == "--analysis-mib") {
+      o.analysis_mib = parse_int(flag, value, 16, 1 << 20);
     } else if (flag == "--analysis-seconds") {
       o.analysis_seconds = parse_int(flag, value, 1, 86400);
     } else if (flag == "--save-interval") {

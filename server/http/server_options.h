@@ -34,6 +34,9 @@ struct ServerOptions {
   int max_series_mib = 4096;
   /// Wall seconds one analysis may compute on its HTTP thread (503 beyond).
   int analysis_seconds = 120;
+  /// MiB the running analyses may hold together (each declares its peak
+  /// before it starts; beyond it: wait, then 503 with Retry-After).
+  int analysis_mib = 2048;
   /// A file whose first line is the token every request must carry; empty:
   /// off loopback a fresh token is made at start (printed in the URL), on
   /// loopback none is required (access_policy.h).

@@ -1,10 +1,17 @@
 // The analyses computing right now on HTTP threads: each has a TaskControl
 // (core/util/task.h) that bounds it in time (--analysis-seconds) and lets
 // granserve cancel it when it stops, and GET /api/analyses lists them with
-// their progress.
+// their progress. Memory is bounded the same way (PostgreSQL's work_mem):
+// an analysis reserves its estimated peak before it copies anything, from
+// one budget for all (--analysis-mib); when the budget is taken it waits a
+// little, then answers 503 (20-30 concurrent spectra of a 2e6-sample
+// session took ~350 MB each, until bad_alloc or FFTW's assert killed the
+// process).
 #pragma once
 
 #include <chrono>
+#include <condition_variable>
+#include <cstddef>
 #include <list>
 #include <mutex>
 #include <optional>
@@ -25,7 +32,26 @@ class AnalysisTasks {
   };
 
  public:
-  explicit AnalysisTasks(double max_seconds) : max_seconds_(max_seconds) {}
+  explicit AnalysisTasks(double max_seconds, std::size_t max_bytes = std::size_t(2048) << 20)
+      : max_seconds_(max_seconds), max_bytes_(max_bytes) {}
+
+  /// `bytes` of the memory budget, held while it lives. Throws DomainError
+  /// (unavailable) naming the need and the budget when it cannot be had
+  /// within kWait (or never: more than the whole budget).
+  class Reservation {
+   public:
+    Reservation(AnalysisTasks& board, std::size_t bytes, const std::string& analysis);
+    ~Reservation();
+    Reservation(const Reservation&) = delete;
+    Reservation& operator=(const Reservation&) = delete;
+
+   private:
+    AnalysisTasks& board_;
+    std::size_t bytes_;
+  };
+  static constexpr std::chrono::seconds kWait{5};
+  std::size_t max_bytes() const { return max_bytes_; }
+  std::size_t used_bytes() const;
 
   /// One analysis on this thread, listed while the ticket lives, its
   /// control this thread's task (task_checkpoint() sees it). Throws
@@ -51,6 +77,9 @@ class AnalysisTasks {
 
  private:
   const double max_seconds_;
+  const std::size_t max_bytes_;
+  std::size_t used_bytes_ = 0;
+  std::condition_variable freed_;
   mutable std::mutex mu_;
   std::list<Entry> entries_;
   bool stopping_ = false;

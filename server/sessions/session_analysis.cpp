@@ -1,11 +1,23 @@
 #include "server/sessions/session_analysis.h"
 
+#include <algorithm>
+
 #include <cstdint>
 #include <vector>
 
 #include "server/sessions/session_manager.h"
 
 namespace gran {
+
+std::size_t series_analysis_bytes(const Session& session) {
+  const SeriesLayout layout = session.layout();
+  const std::size_t n = session.sample_count() + 65536;  // samples taken meanwhile
+  const std::size_t row = static_cast<std::size_t>(std::max(1, layout.width())) * sizeof(double);
+  const std::size_t series =
+      static_cast<std::size_t>(layout.compartments * static_cast<int>(layout.species.size()) + 1) *
+      sizeof(double);
+  return n * (row + series + 200);
+}
 
 SessionSeries copy_series(const Session& session) {
   SessionSeries s;

@@ -36,6 +36,14 @@ struct SessionSeries {
 /// the engine: the worker appends its samples between two pieces).
 SessionSeries copy_series(const Session& session);
 
+/// An upper estimate of the memory an analysis of the session's series holds
+/// at its peak, for its reservation (AnalysisTasks::Reservation): the rows
+/// copied, the occupation series built from them and, per sample, room for
+/// the work and the answer (a spectrum of 2e6 samples peaked at ~350 MB and
+/// answered 96 MB; this gives ~620 MB for it, plus a margin for samples
+/// taken while it runs).
+std::size_t series_analysis_bytes(const Session& session);
+
 /// Conflict (409) unless the series has two compartments and at least
 /// `need` samples.
 void require_samples(const Session& session, const SessionSeries& s, std::size_t need,

@@ -166,6 +166,50 @@ TEST(Hostile, NoPathAroundMaxDisks) {
   EXPECT_EQ(get(g, "/api/sweeps").body["sweeps"].size(), 0u) << "nothing queued";
 }
 
+// Analyses reserve their memory before they copy the series, from one
+// budget (--analysis-mib): one that cannot fit is 503 with Retry-After,
+// naming the budget; a bad parameter is refused before any of it; many at
+// once answer 200 or 503, never 500, and the server stays up.
+TEST(Hostile, AnalysesShareOneMemoryBudget) {
+  gran::ServerOptions o = test_options();
+  o.analysis_mib = 16;
+  o.default_session = "none";
+  ServerGuard g(o);
+  const std::string id = create(g, {{"preset", "mft_solut-B"}, {"sample_every", 0.01}});
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", 300}}).status, 200);
+  ASSERT_EQ(wait_until_stopped(g, id)["state"], "finished");  // 30000 samples: ~30 MB estimated
+  expect_error(get(g, "/api/sessions/" + id + "/analysis/spectrum?overlap=2"), 400, "overlap");
+  httplib::Client c = g.client();
+  auto r = c.Get(("/api/sessions/" + id + "/analysis/spectrum").c_str());
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 503) << r->body;
+  EXPECT_NE(r->body.find("--analysis-mib"), std::string::npos) << r->body;
+  EXPECT_EQ(r->get_header_value("Retry-After"), "2");
+}
+
+TEST(Hostile, ManyConcurrentAnalysesNeverFailTheServer) {
+  gran::ServerOptions o = test_options();
+  o.analysis_mib = 64;  // about two of these at once
+  o.default_session = "none";
+  ServerGuard g(o);
+  const std::string id = create(g, {{"preset", "mft_solut-B"}, {"sample_every", 0.01}});
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", 300}}).status, 200);
+  ASSERT_EQ(wait_until_stopped(g, id)["state"], "finished");
+  std::atomic<int> ok{0}, busy{0}, other{0};
+  std::vector<std::thread> clients;
+  for (int k = 0; k < 12; ++k) {
+    clients.emplace_back([&] {
+      const Reply r = get(g, "/api/sessions/" + id + "/analysis/spectrum");
+      (r.status == 200 ? ok : r.status == 503 ? busy : other)++;
+    });
+  }
+  for (std::thread& t : clients) t.join();
+  EXPECT_EQ(other.load(), 0);
+  EXPECT_GE(ok.load(), 1);
+  EXPECT_EQ(ok.load() + busy.load(), 12);
+  EXPECT_EQ(get(g, "/api/health").status, 200);
+}
+
 // Class 8, the whole server: the series of all sessions together are
 // bounded by --max-series-mib. Session a holds one block of samples; b runs
 // without a limit until the two fill 1 MiB (far below --max-samples), then
