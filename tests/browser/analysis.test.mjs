@@ -303,6 +303,10 @@ test('at 1024 px the phase canvas fits its panel; mean-field sessions hide parti
       await page.waitForSelector(`#sessions tr[data-id="${id}"]`);
       await page.click(`#sessions tr[data-id="${id}"]`);
       await page.waitForFunction((sid) => window.granserve?.sessionId === sid, id);
+      // Hidden once the page knows the kinds (fetched at its start; 5 s at most).
+      await page.waitForFunction(() => ['velocity', 'density', 'temperature', 'energy']
+        .every((b) => document.getElementById(`an-${b}`)?.hidden), null, { timeout: 5000 })
+        .catch(() => {});
       for (const box of ['velocity', 'density', 'temperature', 'energy']) {
         assert.equal(await page.isVisible(`#an-${box}`), false, `${box} is hidden`);
       }

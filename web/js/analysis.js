@@ -271,7 +271,9 @@ async function select(detail) {
   // are hidden, not shown empty.
   if (current?.model !== 'meanfield') return;
   const mine = current;
-  const list = await analysisKinds().catch(() => []);
+  // The kinds are fetched at init(): usually known by now, so the boxes hide
+  // in the same task as the selection.
+  const list = kinds ?? (await analysisKinds().catch(() => []));
   if (current !== mine) return;
   for (const k of list.filter((x) => needsParticles(x) && VIEWS[x.name])) {
     for (const b of VIEWS[k.name].boxes) $(`an-${b}`).hidden = true;
@@ -280,6 +282,7 @@ async function select(detail) {
 
 function init() {
   if (!$('analysis-view')) return;
+  analysisKinds().catch(() => {});  // ahead of the first selection (select() reads it)
   // For the browser tests: the tick labels uPlot drew on each plot's canvas
   // ([axis][tick], x first), which the DOM does not hold.
   window.granserveAnalysis = {
