@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <future>
@@ -50,6 +51,9 @@ constexpr int kDefaultCaptionedWidth = 480;
 constexpr double kMinEvery = 1e-3;
 constexpr double kMaxEvery = 1e9;
 constexpr int kRetryAfterSeconds = 10;
+// A movie stops after this much wall time (3000 frames of 1920 x 1920 take
+// about 250 s on 2 cores): an abandoned one frees the slot.
+constexpr std::chrono::seconds kMovieDeadline{600};
 
 /// What one request asks for, checked.
 struct MovieSpec {
@@ -154,13 +158,15 @@ void settle_range(MovieSpec& spec, const RunRecord& record) {
 }
 
 /// Replays, renders and encodes; on the movie's own thread.
-Movie make_movie(const RunRecord& record, const MovieSpec& spec, const std::function<bool()>& stop) {
-  Replay replay(record, stop);
+/// `why_stop` says why the movie must stop now (nullptr: it goes on).
+Movie make_movie(const RunRecord& record, const MovieSpec& spec,
+                 const std::function<const char*()>& why_stop) {
+  Replay replay(record, [&why_stop] { return why_stop() != nullptr; });
   std::unique_ptr<MovieEncoder> encoder;
   Movie movie;
   for (int k = 0; k < spec.frames; ++k) {
-    if (stop()) {
-      throw DomainError(ErrorKind::kUnavailable, "the movie was cancelled: the server is stopping");
+    if (const char* why = why_stop()) {
+      throw DomainError(ErrorKind::kUnavailable, std::string("the movie was cancelled: ") + why);
     }
     const double cycle = std::min(spec.to, spec.from + k * spec.every);
     const Snapshot snapshot = replay.at(cycle);
@@ -227,13 +233,33 @@ void install_movie_routes(const AddRoute& route, MovieRoutes context) {
     const RunRecord record = session->run_record();
     settle_range(spec, record);
 
+    if (req.method == "HEAD") {
+      // What the movie would be, without making it.
+      res.set_header("X-Movie-Frames", std::to_string(spec.frames));
+      res.set_header("X-Movie-Every", shortest(spec.every));
+      res.set_header("Cache-Control", "no-store");
+      res.status = 200;
+      res.set_content("", mime_type(spec.format));
+      return;
+    }
     const MovieSlot slot(shared->busy);
     if (!slot.held()) {
       res.set_header("Retry-After", std::to_string(kRetryAfterSeconds));
       throw ApiError(503, "another movie is being made (one at a time per server); retry in a while");
     }
-    const std::function<bool()> stop = shared->context.stopping;
-    std::packaged_task<Movie()> task([&record, &spec, &stop] { return make_movie(record, spec, stop); });
+    // It stops when the server stops, when its session is deleted and at its
+    // deadline, so that an abandoned movie does not hold the only slot.
+    const std::function<bool()> server_stopping = shared->context.stopping;
+    const auto deadline = std::chrono::steady_clock::now() + kMovieDeadline;
+    const std::function<const char*()> why_stop = [&]() -> const char* {
+      if (server_stopping()) return "the server is stopping";
+      if (session->closed()) return "its session was deleted";
+      if (std::chrono::steady_clock::now() > deadline)
+        return "it took longer than its 600 s deadline";
+      return nullptr;
+    };
+    std::packaged_task<Movie()> task(
+        [&record, &spec, &why_stop] { return make_movie(record, spec, why_stop); });
     std::future<Movie> result = task.get_future();
     std::thread(std::move(task)).join();
     Movie movie;

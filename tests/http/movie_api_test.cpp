@@ -4,6 +4,7 @@
 // session's at the same cycle; the movies are decoded back with libav
 // (tests/support/movie_decode.h), or, in a build without it, answer 501.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <future>
@@ -418,6 +419,38 @@ TEST(MovieApi, OneMovieAtATimeAndAStopCancelsIt) {
   ASSERT_EQ(long_movie.wait_for(std::chrono::seconds(10)), std::future_status::ready);
   const int status = long_movie.get().status;
   EXPECT_NE(status, 200);  // 503 "cancelled", or no answer at all once stopped
+}
+
+// HEAD says what the movie would be without making it (it rendered the whole
+// movie), and a movie whose session is deleted stops at its next frame (an
+// abandoned one held the only slot for minutes).
+TEST(MovieApi, HeadRendersNothingAndADeletedSessionStopsItsMovie) {
+  ServerGuard g;
+  run_cycles(g, "s1", 200);
+  httplib::Client c = g.client();
+  auto head = c.Head(movie_path("s1", "every=0.1&width=640&height=640").c_str());
+  ASSERT_TRUE(head);
+  EXPECT_EQ(head->status, 200);
+  EXPECT_EQ(head->get_header_value("X-Movie-Frames"), "2001");
+  EXPECT_TRUE(head->body.empty());
+  // A long movie (2001 frames of 640 x 640), then its session deleted.
+  std::atomic<int> status{0};
+  std::string body;
+  std::thread movie([&] {
+    const Reply r = get(g, movie_path("s1", "every=0.1&width=640&height=640"));
+    body = r.text;
+    status = r.status;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  EXPECT_EQ(status.load(), 0) << "still rendering";
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(del(g, "/api/sessions/s1").status, 204);
+  movie.join();
+  EXPECT_EQ(status.load(), 503) << body;
+  EXPECT_NE(body.find("its session was deleted"), std::string::npos) << body;
+  // Not a timing test: the whole movie would take a minute here; a stop
+  // takes one frame (seconds under the sanitizers).
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30));
 }
 
 #else  // built without libav
