@@ -389,11 +389,15 @@ json Session::describe() const {
   d["sample_every"] = spec_.sample_every;
   d["averages"] = spec_.model == SessionModel::kEdmd ? json(spec_.looks ? "looks" : "exact") : json();
   d["live_keys"] = live_keys_;
+  // The last kChangesShown changes (a status answer carried all of them:
+  // 861 KB after 5,600); every one is in the occupation answers' "changes"
+  // and in the state document.
   json changes = json::array();
-  for (const LiveChange& c : changes_) {
-    changes.push_back(live_change_json(c));
-  }
+  const std::size_t first = changes_.size() > kChangesShown ? changes_.size() - kChangesShown : 0;
+  for (std::size_t k = first; k < changes_.size(); ++k)
+    changes.push_back(live_change_json(changes_[k]));
   d["changes"] = changes;
+  d["changes_total"] = changes_.size();
   d["checkpoints"] = checkpoints_json_locked();
   return d;
 }
@@ -541,6 +545,12 @@ json Session::patch_config(const json& patch) {
       if (state_ == SessionState::kFailed) {
         throw DomainError(ErrorKind::kConflict, "session " + id_ + " failed (" + error_ + "); reset it first");
       }
+      if (changes_.size() >= kMaxLiveChanges) {
+        throw DomainError(ErrorKind::kConflict,
+                          "session " + id_ + " holds " + std::to_string(changes_.size()) +
+                              " live changes, the most a session keeps; reset it "
+                              "or create a new session");
+      }
       const std::set<std::string> live(live_keys_.begin(), live_keys_.end());
       for (const std::string& leaf : leaves) {
         if (!live.count(leaf)) {
@@ -557,6 +567,8 @@ json Session::patch_config(const json& patch) {
     on_worker([this, base, patch](SessionEngine& engine) {
       EngineSpec spec = base;
       spec.config = engine.config();
+      if (json after = spec.config; (after.merge_patch(patch), after == spec.config))
+        return 0;  // no-op
       spec.config.merge_patch(patch);
       std::unique_ptr<SessionEngine> rebuilt = make_engine(spec);
       std::lock_guard lock(mu_);
@@ -569,6 +581,10 @@ json Session::patch_config(const json& patch) {
     });
   } else {
     on_worker([this, patch](SessionEngine& engine) {
+      // A value set to what it is changes nothing: no change recorded, no
+      // checkpoint (a client re-sending its sliders grew the log without end).
+      const json now = engine.config();
+      if (json after = now; (after.merge_patch(patch), after == now)) return 0;
       json set = engine.apply_live(patch);
       {
         std::lock_guard lock(mu_);

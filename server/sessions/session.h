@@ -51,6 +51,12 @@ inline constexpr int kStateVersion = 2;
 /// What a saved document keeps of the checkpoints: thinned as the store
 /// thins, to at most this many and this many bytes (before base64).
 inline constexpr std::size_t kDocumentCheckpoints = 32;
+/// The live changes GET /api/sessions/{id} lists (the last ones; all are in
+/// the occupation answers and the state document).
+inline constexpr std::size_t kChangesShown = 100;
+/// The most live changes one session keeps (each holds a checkpoint for the
+/// replay): a PATCH beyond is 409 until a reset.
+inline constexpr std::size_t kMaxLiveChanges = 10000;
 inline constexpr std::size_t kDocumentCheckpointBytes = std::size_t{16} << 20;
 
 struct RunRecord;

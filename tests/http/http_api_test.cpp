@@ -297,6 +297,30 @@ TEST(HttpApi, ABodyMustBeLabelledJson) {
   EXPECT_EQ(get(g, "/api/sessions").body["sessions"].size(), 2u) << "only the JSON one was created";
 }
 
+// A PATCH that sets a live key to the value it has changes nothing: no live
+// change, no checkpoint (a client re-sending its sliders grew the log and
+// every status answer without end); a real change is recorded once.
+TEST(HttpApi, APatchToTheSameValueIsNoChange) {
+  ServerGuard g;
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 2}}).status, 200);
+  wait_until_stopped(g, "s1");
+  const double nu = get(g, "/api/sessions/s1").body["config"]["drive"]["frequency"];
+  const std::size_t checkpoints = get(g, "/api/sessions/s1").body["checkpoints"]["count"];
+  for (int k = 0; k < 5; ++k) {
+    ASSERT_EQ(patch(g, "/api/sessions/s1/config", json{{"drive", {{"frequency", nu}}}}).status, 200);
+  }
+  json d = get(g, "/api/sessions/s1").body;
+  EXPECT_EQ(d["changes_total"], 0);
+  EXPECT_EQ(d["checkpoints"]["count"], checkpoints);
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_EQ(patch(g, "/api/sessions/s1/config", json{{"drive", {{"frequency", 45}}}}).status, 200);
+  }
+  d = get(g, "/api/sessions/s1").body;
+  EXPECT_EQ(d["changes_total"], 1);
+  EXPECT_EQ(d["changes"].size(), 1u);
+  EXPECT_EQ(d["config"]["drive"]["frequency"], 45.0);
+}
+
 TEST(HttpApi, CallsRacingADeleteAllAnswer) {
   // A snapshot or a PATCH queues a task on the session's worker; a DELETE at
   // the same moment used to let the worker quit with the task still queued,
