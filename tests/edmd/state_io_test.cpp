@@ -153,16 +153,21 @@ void drop_version_6(std::vector<std::string>& tok) {
 
 // Version 7 wrote the event counts by kind name: after "@observers" and its
 // sixteen numbers, the number of kinds, then a name ("9:disk_disk") before
-// each count. Dropping the names makes the positional list of before.
+// each count. Dropping the names, and the kinds added since the eleven of
+// version 6 (none of which this run met), makes the positional list of before.
+constexpr int kVersion6Kinds = 11;
 void drop_version_7(std::vector<std::string>& tok) {
   const auto obs = std::find(tok.begin(), tok.end(), "@observers");
   ASSERT_NE(obs, tok.end());
   const auto count = obs + 17;
-  ASSERT_EQ(*count, "11");
-  for (int k = 0; k < 11; ++k) {
+  ASSERT_EQ(*count, std::to_string(kEventKinds));
+  for (int k = 0; k < kEventKinds; ++k) {
     ASSERT_NE((count + 1 + k)->find(':'), std::string::npos) << *(count + 1 + k);
     tok.erase(count + 1 + k);
   }
+  for (int k = kVersion6Kinds; k < kEventKinds; ++k) ASSERT_EQ(*(count + 1 + k), "0") << kEventKindNames[k];
+  tok.erase(count + 1 + kVersion6Kinds, count + 1 + kEventKinds);
+  *count = std::to_string(kVersion6Kinds);
 }
 
 TEST(StateIo, ReadsVersionOneToSixStates) {
@@ -268,20 +273,24 @@ TEST(StateIo, EventCountsByNameKeepOldStatesReadable) {
   } catch (const StateError& e) {
     EXPECT_NE(std::string(e.what()).find("'cell_out' is unknown"), std::string::npos) << e.what();
   }
-  // The last kind left out: 10 kinds listed, cell_up counts 0.
-  const std::size_t at = text.find(" 7:cell_up ");
+  // The last kind left out (as a file written before it was added): one kind
+  // fewer listed, and that one counts 0.
+  const std::string last = kEventKindNames[kEventKinds - 1];
+  const std::string last_token = " " + std::to_string(last.size()) + ":" + last + " ";
+  const std::size_t at = text.find(last_token);
   ASSERT_NE(at, std::string::npos);
   std::string fewer = text;
-  const std::size_t count_end = fewer.find_first_of(" \n", at + 11);
+  const std::size_t count_end = fewer.find_first_of(" \n", at + last_token.size());
   fewer.erase(at, count_end - at);
-  const std::size_t n_at = fewer.rfind(" 11 ", fewer.find("4:none"));
+  const std::string n_token = " " + std::to_string(kEventKinds) + " ";
+  const std::size_t n_at = fewer.rfind(n_token, fewer.find("4:none"));
   ASSERT_NE(n_at, std::string::npos);
-  fewer.replace(n_at, 4, " 10 ");
+  fewer.replace(n_at, n_token.size(), " " + std::to_string(kEventKinds - 1) + " ");
   std::istringstream in(fewer);
   const Simulation c = Simulation::load(in);
   bool seen = false;
   for (const auto& [name, count] : c.observables().events_by_kind) {
-    if (name != "cell_up") continue;
+    if (name != last) continue;
     seen = true;
     EXPECT_EQ(count, 0u);
   }

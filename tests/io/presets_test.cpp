@@ -24,7 +24,12 @@ TEST(Presets, OnePerFigurePanelOfThePaper) {
       "panels4-D",       "panels4-freq-A",  "panels4-freq-B",  "panels4-freq-C",
       "panels4-freq-D",  "panels4dp-A",     "panels4dp-B",     "panels4dp-C",
       "panels4dp-D",     "phase1",          "phase2",          "snapshot"};
-  EXPECT_EQ(store().names(), expected);
+  // The paper's presets name their figure; a user's own preset (no
+  // "figure") may sit beside them.
+  std::vector<std::string> paper;
+  for (const std::string& name : store().names())
+    if (store().load(name).contains("figure")) paper.push_back(name);
+  EXPECT_EQ(paper, expected);
 }
 
 TEST(Presets, EveryPresetLoadsAndMatchesItsCaption) {
@@ -60,6 +65,10 @@ TEST(Presets, EveryPresetsClaimsAreTheCommittedReports) {
   for (const std::string& name : store().names()) {
     SCOPED_TRACE(name);
     const json doc = store().load(name);
+    if (!doc.contains("figure")) {  // not the paper's: it claims nothing
+      EXPECT_FALSE(doc.contains("reproduces")) << "claims come from --write-claims, for a figure";
+      continue;
+    }
     ASSERT_TRUE(doc.contains("reproduces"));
     ASSERT_TRUE(doc["reproduces"].is_array());
     EXPECT_FALSE(doc["reproduces"].empty());
