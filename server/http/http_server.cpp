@@ -342,7 +342,8 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
     s.access.token = read_token_file(s.options.token_file);
   else if (!is_loopback_host(s.options.host))
     s.access.token = make_token();
-  if (!s.options.data_dir.empty()) s.data_lock = std::make_unique<DataDirLock>(s.options.data_dir);
+  if (!s.options.data_dir.empty())
+    s.data_lock = std::make_unique<DataDirLock>(s.options.data_dir, s.options.lock_wait_seconds);
   s.sessions =
       std::make_unique<SessionManager>(*s.presets, s.options.max_sessions, s.options.data_dir);
   s.renderer = std::make_unique<RenderWorker>();

@@ -41,6 +41,9 @@ struct ServerOptions {
   /// off loopback a fresh token is made at start (printed in the URL), on
   /// loopback none is required (access_policy.h).
   std::string token_file;
+  /// Seconds to wait for another server's lock on --data-dir (it may still be
+  /// saving after SIGTERM) before refusing to start.
+  double lock_wait_seconds = 30.0;
 };
 
 /// The usage text, listing every flag.

@@ -5,9 +5,12 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
+#include <thread>
 
 namespace gran {
 
@@ -23,7 +26,7 @@ std::string read_pid(int fd) {
 
 }  // namespace
 
-DataDirLock::DataDirLock(const std::string& dir) {
+DataDirLock::DataDirLock(const std::string& dir, double wait_seconds) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   path_ = (std::filesystem::path(dir) / "granserve.lock").string();
@@ -31,6 +34,20 @@ DataDirLock::DataDirLock(const std::string& dir) {
   if (fd_ < 0) {
     throw std::runtime_error("--data-dir " + dir + ": cannot open " + path_ + ": " +
                              std::strerror(errno));
+  }
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(wait_seconds));
+  bool told = false;
+  while (::flock(fd_, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK &&
+         std::chrono::steady_clock::now() < deadline) {
+    if (!told) {
+      std::fprintf(stderr,
+                   "granserve: --data-dir %s is held by pid %s; waiting up to %g s for it\n",
+                   dir.c_str(), read_pid(fd_).c_str(), wait_seconds);
+      told = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;

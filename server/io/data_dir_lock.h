@@ -11,10 +11,13 @@ namespace gran {
 
 class DataDirLock {
  public:
-  /// Creates DIR if needed and takes the lock; throws std::runtime_error
-  /// naming the dir and the holder's pid when another process (or another
-  /// DataDirLock) holds it, or why the lock file cannot be made.
-  explicit DataDirLock(const std::string& dir);
+  /// Creates DIR if needed and takes the lock. When another process (or
+  /// another DataDirLock) holds it, waits up to `wait_seconds` for it (a
+  /// server stopped by SIGTERM still saves; a restart script starts the
+  /// next one at once), saying so on stderr, then throws std::runtime_error
+  /// naming the dir and the holder's pid; also when the lock file cannot be
+  /// made.
+  explicit DataDirLock(const std::string& dir, double wait_seconds = 0.0);
   /// Releases the lock (the file stays, holding the last pid).
   ~DataDirLock();
   DataDirLock(const DataDirLock&) = delete;

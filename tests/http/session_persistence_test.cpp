@@ -1,8 +1,11 @@
 // --data-dir: every session is saved when the server stops and comes back,
 // with its id, series and state, at the next start.
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
+#include <thread>
 
 #include <unistd.h>
 
@@ -136,7 +139,9 @@ TEST(SessionPersistence, TwoServersCannotShareADataDir) {
   {
     ServerGuard first(with_data_dir(dir.path()));
     try {
-      gran::HttpServer second(with_data_dir(dir.path()));
+      gran::ServerOptions o = with_data_dir(dir.path());
+      o.lock_wait_seconds = 0.3;  // it waits that long for the first, then refuses
+      gran::HttpServer second(o);
       ADD_FAILURE() << "a second server started on " << dir.path();
     } catch (const std::runtime_error& e) {
       const std::string m = e.what();
@@ -148,6 +153,16 @@ TEST(SessionPersistence, TwoServersCannotShareADataDir) {
   }
   ServerGuard again(with_data_dir(dir.path()));
   EXPECT_EQ(get(again, "/api/sessions").body["sessions"].size(), 2u);
+  // A successor started while its predecessor still saves (a restart
+  // script after SIGTERM) waits for the lock instead of failing.
+  auto first = std::make_unique<ServerGuard>(with_data_dir(dir.path() / "next"));
+  std::thread release([&first] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    first.reset();
+  });
+  ServerGuard successor(with_data_dir(dir.path() / "next"));  // waits up to 30 s
+  release.join();
+  EXPECT_EQ(get(successor, "/api/sessions").body["sessions"].size(), 1u);
 }
 
 // Durable before confirmed: while the data dir takes no writes (here its
