@@ -50,7 +50,7 @@ json preset_entry(const std::string& name, const json& doc) {
 }  // namespace
 
 void install_meta_routes(const AddRoute& route, const PresetStore& presets,
-                         std::function<std::vector<std::string>()> problems) {
+                         const std::function<std::vector<std::string>()>& problems) {
   route("GET", "/api/health", [problems](const httplib::Request& req, httplib::Response& res) {
     check_query(req, {});
     const std::vector<std::string> now = problems();

@@ -42,7 +42,7 @@ void send_json(httplib::Response& res, int status, const nlohmann::json& body);
 /// `problems` lists what keeps the server from working fully (a data dir
 /// that takes no writes): GET /api/health says "degraded" with them.
 void install_meta_routes(const AddRoute& route, const PresetStore& presets,
-                         std::function<std::vector<std::string>()> problems);
+                         const std::function<std::vector<std::string>()>& problems);
 
 /// What the session routes use; all must outlive the routes.
 struct SessionRoutes {
