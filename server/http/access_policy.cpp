@@ -177,12 +177,16 @@ std::optional<ApiError> check_access(const httplib::Request& req, const AccessPo
     }
   }
 
-  // 4. Bodies are JSON.
+  // 4. Bodies are JSON. A form's types are refused even without a body: an
+  // empty cross-site form POST (from a browser that names no origin) would
+  // otherwise pause or reset a session.
   const std::string length = req.get_header_value("Content-Length");
   const bool has_body = !length.empty() && length != "0";
-  if (has_body) {
-    std::string type = lower(req.get_header_value("Content-Type"));
-    type = trim(type.substr(0, type.find(';')));
+  std::string type = lower(req.get_header_value("Content-Type"));
+  type = trim(type.substr(0, type.find(';')));
+  const bool form = type == "application/x-www-form-urlencoded" || type == "multipart/form-data" ||
+                    type == "text/plain";
+  if (has_body || (api && form)) {
     if (type != "application/json") {
       return refused(415,
                      "Content-Type \"" + req.get_header_value("Content-Type").substr(0, 80) +

@@ -2,7 +2,8 @@
 // after screen_request and before any route:
 //   - a body is JSON: a request with a non-empty body whose Content-Type is
 //     not application/json is 415 (a cross-site form or text/plain POST is a
-//     "simple" request no browser asks permission for);
+//     "simple" request no browser asks permission for), and so is a form's type
+//     on /api/ even without a body;
 //   - no web page of another origin drives the server: an Origin header that
 //     is not this server's own, or Sec-Fetch-Site cross-site / same-site on a
 //     request to /api/ other than a navigation, is 403;

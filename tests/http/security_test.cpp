@@ -42,6 +42,10 @@ TEST(Security, ACrossSitePageCannotDriveTheServer) {
            "text/plain");
   expect_error(r, 403, "Origin");
   EXPECT_GT(get(g, "/api/sessions/s1").body["cycle"].get<double>(), 0.0) << "not reset";
+  // An empty form POST from a browser that names no origin at all.
+  r = send(g, "POST", "/api/sessions/s1/reset", {}, "", "application/x-www-form-urlencoded");
+  expect_error(r, 415, "Content-Type");
+  EXPECT_GT(get(g, "/api/sessions/s1").body["cycle"].get<double>(), 0.0) << "not reset";
   // A browser that sends no Origin still says where the request comes from.
   r = send(g, "DELETE", "/api/sessions/s1",
            {{"Sec-Fetch-Site", "cross-site"}, {"Sec-Fetch-Mode", "cors"}});
