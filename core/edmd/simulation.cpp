@@ -51,6 +51,7 @@
 
 #include "core/edmd/collide.h"
 #include "core/edmd/simulation_impl.h"
+#include "core/edmd/state_io.h"
 #include "core/util/format.h"
 
 namespace gran {
@@ -823,6 +824,15 @@ void Simulation::save(std::ostream& out) const { impl_->save(out); }
 Simulation Simulation::load(std::istream& in) {
   auto impl = std::make_unique<Impl>();
   impl->load(in);
+  // What the engine could not have written is refused whole: the field
+  // checks of the load admit a disk one cell from its own (the crossing
+  // hysteresis), the invariants hold it to its cell (the state fuzzer found
+  // a disk 1.1 cm outside its row that loaded). The free function: the
+  // loaded state, its hash included, stays as it was read.
+  if (const std::vector<std::string> broken = gran::check_invariants(impl->view());
+      !broken.empty()) {
+    throw StateError("state file: the engine's invariants do not hold: " + broken.front());
+  }
   return Simulation(std::move(impl));
 }
 

@@ -246,6 +246,22 @@ TEST(StateIo, ReadsVersionOneToSixStates) {
 // fuzz corpus's, written on 2026-12-22 before the change) loads and runs on;
 // in a version-7 file a kind this build does not know is refused by name,
 // and a kind the file does not list counts 0 (a file from before that kind).
+// The state fuzzer's find (tests/fuzz/corpus/state/disk-outside-its-cell.state):
+// every field in range, but a disk 1.1 cm outside the row of its cell, one
+// cell away, which the field checks admit (the crossing hysteresis). It
+// loaded, and broke the engine's invariants; it is refused now.
+TEST(StateIo, AStateBreakingTheInvariantsIsRefused) {
+  std::ifstream in(std::string(GRAN_SOURCE_DIR) +
+                   "/tests/fuzz/corpus/state/disk-outside-its-cell.state");
+  ASSERT_TRUE(in.good());
+  try {
+    (void)Simulation::load(in);
+    ADD_FAILURE() << "loaded";
+  } catch (const StateError& e) {
+    EXPECT_NE(std::string(e.what()).find("invariants do not hold"), std::string::npos) << e.what();
+  }
+}
+
 TEST(StateIo, EventCountsByNameKeepOldStatesReadable) {
   std::ifstream old(std::string(GRAN_SOURCE_DIR) + "/tests/fuzz/corpus/state/windows.state");
   ASSERT_TRUE(old.good());
