@@ -155,6 +155,7 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
     id = next_id_locked();  // may refuse: before the slot is taken
     ++pending_;
   }
+  bool pending = true;  // the slot is counted in pending_ until the session is kept
   try {
     std::shared_ptr<Session> session;
     if (body.contains("state")) {
@@ -198,6 +199,7 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
     {
       std::lock_guard lock(mu_);
       --pending_;
+      pending = false;  // the session holds the slot now
       session->set_sample_limit(max_samples_);
       session->set_series_budget(series_budget_);
       session->set_disk_limit(max_disks_);
@@ -208,7 +210,7 @@ std::shared_ptr<Session> SessionManager::create(const json& body) {
     return session;
   } catch (...) {
     std::lock_guard lock(mu_);
-    --pending_;
+    if (pending) --pending_;
     // A refused request does not use up an id (unless a later one was given
     // out meanwhile): ids stay s1, s2, ... in the order sessions were made.
     if (session_number(id) + 1 == next_number_) --next_number_;
@@ -232,7 +234,6 @@ void SessionManager::persist_new(const std::shared_ptr<Session>& session) {
       std::error_code ec;
       fs::remove(fs::path(data_dir_) / "sessions" / (session->id() + ".json"), ec);
       saved_fingerprint_.erase(session->id());
-      ++pending_;  // the caller's catch gives the slot (and the id) back
     }
   }
   if (ok) return;
