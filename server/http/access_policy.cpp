@@ -5,23 +5,11 @@
 #include <random>
 #include <stdexcept>
 
+#include "server/http/request_screen.h"
+
 namespace gran {
 
 namespace {
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-std::string trim(std::string s) {
-  while (!s.empty() &&
-         (s.back() == ' ' || s.back() == '\t' || s.back() == '\r' || s.back() == '\n'))
-    s.pop_back();
-  std::size_t i = 0;
-  while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i;
-  return s.substr(i);
-}
 
 // Equal in time independent of where they differ.
 bool same_secret(const std::string& a, const std::string& b) {
@@ -38,7 +26,7 @@ std::string cookie_value(const std::string& header, const std::string& name) {
   while (pos < header.size()) {
     std::size_t end = header.find(';', pos);
     if (end == std::string::npos) end = header.size();
-    const std::string item = trim(header.substr(pos, end - pos));
+    const std::string item = trim_blanks(header.substr(pos, end - pos));
     const std::size_t eq = item.find('=');
     if (eq != std::string::npos && item.substr(0, eq) == name) return item.substr(eq + 1);
     pos = end + 1;
@@ -68,7 +56,7 @@ ApiError refused(int status, const std::string& message, const std::string& fiel
 }  // namespace
 
 std::string host_part(const std::string& authority) {
-  std::string a = lower(trim(authority));
+  std::string a = ascii_lower(trim_blanks(authority));
   if (!a.empty() && a.front() == '[') {
     const std::size_t close = a.find(']');
     return close == std::string::npos ? a : a.substr(1, close - 1);
@@ -99,7 +87,7 @@ std::string read_token_file(const std::string& file) {
   if (!in || !std::getline(in, line)) {
     throw std::runtime_error("--token-file " + file + ": cannot read it");
   }
-  line = trim(line);
+  line = trim_blanks(line);
   if (line.size() < 16) {
     throw std::runtime_error("--token-file " + file + ": the token (its first line) has " +
                              std::to_string(line.size()) + " characters; allowed at least 16");
@@ -122,8 +110,8 @@ std::optional<ApiError> check_access(const httplib::Request& req, const AccessPo
   if (!policy.token.empty()) {
     bool ok = false;
     const std::string auth = req.get_header_value("Authorization");
-    if (auth.size() > 7 && lower(auth.substr(0, 7)) == "bearer ")
-      ok = same_secret(trim(auth.substr(7)), policy.token);
+    if (auth.size() > 7 && ascii_lower(auth.substr(0, 7)) == "bearer ")
+      ok = same_secret(trim_blanks(auth.substr(7)), policy.token);
     if (!ok && req.has_param("token")) {
       ok = same_secret(req.get_param_value("token"), policy.token);
       token_from_query = ok;
@@ -155,8 +143,8 @@ std::optional<ApiError> check_access(const httplib::Request& req, const AccessPo
 
   // 3. Other origins: a browser names the page that sends a request.
   if (req.has_header("Origin")) {
-    const std::string origin = lower(trim(req.get_header_value("Origin")));
-    const std::string host = lower(trim(req.get_header_value("Host")));
+    const std::string origin = ascii_lower(trim_blanks(req.get_header_value("Origin")));
+    const std::string host = ascii_lower(trim_blanks(req.get_header_value("Host")));
     const bool same = origin == "http://" + host || origin == "https://" + host;
     if (!same) {
       return refused(403,
@@ -166,8 +154,8 @@ std::optional<ApiError> check_access(const httplib::Request& req, const AccessPo
     }
   }
   if (api && req.has_header("Sec-Fetch-Site")) {
-    const std::string site = lower(req.get_header_value("Sec-Fetch-Site"));
-    const bool navigation = lower(req.get_header_value("Sec-Fetch-Mode")) == "navigate" &&
+    const std::string site = ascii_lower(req.get_header_value("Sec-Fetch-Site"));
+    const bool navigation = ascii_lower(req.get_header_value("Sec-Fetch-Mode")) == "navigate" &&
                             (req.method == "GET" || req.method == "HEAD");
     if (site != "same-origin" && site != "none" && !navigation) {
       return refused(403,
@@ -182,8 +170,8 @@ std::optional<ApiError> check_access(const httplib::Request& req, const AccessPo
   // otherwise pause or reset a session.
   const std::string length = req.get_header_value("Content-Length");
   const bool has_body = !length.empty() && length != "0";
-  std::string type = lower(req.get_header_value("Content-Type"));
-  type = trim(type.substr(0, type.find(';')));
+  std::string type = ascii_lower(req.get_header_value("Content-Type"));
+  type = trim_blanks(type.substr(0, type.find(';')));
   const bool form = type == "application/x-www-form-urlencoded" || type == "multipart/form-data" ||
                     type == "text/plain";
   if (has_body || (api && form)) {

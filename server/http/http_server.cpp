@@ -298,11 +298,6 @@ void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint
 
 namespace {
 
-std::string trimmed(const std::string& text) {
-  const std::size_t a = text.find_first_not_of(" \t");
-  return a == std::string::npos ? std::string() : text.substr(a, text.find_last_not_of(" \t") - a + 1);
-}
-
 // httplib 0.11 compresses a response with Brotli at quality 11 (its default,
 // with no setting) whenever the client accepts "br", as every browser does:
 // a 6.8 MB occupation series took 24 s to send, and a SIGTERM waited for it.
@@ -316,8 +311,8 @@ void without_brotli(httplib::Request& req) {
     std::string kept;
     std::istringstream in(it->second);
     for (std::string token; std::getline(in, token, ',');) {
-      token = trimmed(token);
-      if (token.empty() || trimmed(token.substr(0, token.find(';'))) == "br") continue;
+      token = trim_blanks(token);
+      if (token.empty() || trim_blanks(token.substr(0, token.find(';'))) == "br") continue;
       kept += (kept.empty() ? "" : ", ") + token;
     }
     it->second = kept.find("br") == std::string::npos ? kept : std::string();

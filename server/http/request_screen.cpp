@@ -21,12 +21,18 @@ bool plain_decimal(const std::string& s) {
          std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-std::string lower(std::string s) {
+}  // namespace
+
+std::string ascii_lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
 }
 
-}  // namespace
+std::string trim_blanks(const std::string& s) {
+  const std::size_t a = s.find_first_not_of(" \t\r\n");
+  return a == std::string::npos ? std::string()
+                                : s.substr(a, s.find_last_not_of(" \t\r\n") - a + 1);
+}
 
 bool is_page_file(const std::string& path) {
   static const std::regex js("/js/[a-z0-9_-]+\\.js");
@@ -72,7 +78,7 @@ std::optional<ApiError> screen_request(const httplib::Request& req,
                     "Transfer-Encoding");
   }
   const std::string raw = req.target.substr(0, req.target.find('?'));
-  const std::string lraw = lower(raw);
+  const std::string lraw = ascii_lower(raw);
   for (const char* bad : {"%2f", "%5c", "%00"}) {
     if (lraw.find(bad) != std::string::npos) {
       return ApiError(400, "path " + raw.substr(0, 80) +

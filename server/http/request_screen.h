@@ -17,6 +17,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <string>
 
 #include <httplib.h>
 
@@ -28,6 +29,11 @@ namespace gran {
 /// connection is then closed).
 std::optional<ApiError> screen_request(const httplib::Request& req,
                                        const std::filesystem::path& web_root_canonical);
+
+/// `s` in lower case, ASCII only (header values, tokens, paths).
+std::string ascii_lower(std::string s);
+/// `s` without the blanks (space, tab, CR, LF) at its ends.
+std::string trim_blanks(const std::string& s);
 
 /// Whether `path` (a request path, already decoded) names one of the page's
 /// own files.
