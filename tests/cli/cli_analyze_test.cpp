@@ -18,6 +18,7 @@
 #include "server/io/analysis_json.h"
 #include "server/io/analysis_table.h"
 #include "server/io/timeseries_io.h"
+#include "tests/support/usage_error.h"
 
 namespace gran {
 int analyze_main(const std::vector<std::string>& args);
@@ -28,15 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-template <class F>
-std::string usage_error(F&& f) {
-  try {
-    f();
-  } catch (const gran::UsageError& e) {
-    return e.message;
-  }
-  return "";
-}
+using gran::test::usage_error;
 
 /// A CSV series (t,left_1,left_2,right_1,right_2) of 400 samples whose heavy
 /// grains (10) switch sides every 50 samples, the light ones (20) spread.

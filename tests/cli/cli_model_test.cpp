@@ -14,6 +14,7 @@
 
 #include "server/cli/cli.h"
 #include "server/io/json_reader.h"
+#include "tests/support/usage_error.h"
 
 namespace gran {
 int run_main(const std::vector<std::string>& args);
@@ -29,16 +30,7 @@ using Args = std::vector<std::string>;
 
 const char* kUsage = "usage: test\n";
 
-// Returns the message of the UsageError `f` throws ("" if none).
-template <class F>
-std::string usage_error(F&& f) {
-  try {
-    f();
-  } catch (const gran::UsageError& e) {
-    return e.message;
-  }
-  return "";
-}
+using gran::test::usage_error;
 
 template <class F>
 std::string field_error(F&& f, std::string* field = nullptr) {

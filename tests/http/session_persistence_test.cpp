@@ -110,25 +110,27 @@ TEST(SessionPersistence, AnIdWithALeadingZeroIsNotASession) {
 // Ids stop at s999999999999999999 (19 characters, the most session_number
 // reads back): past it a create is refused with 503 instead of handing out
 // an id that collides (2^64 - 1 wrapped to s0) or that no file can name.
-TEST(SessionPersistence, IdsThatRunOutAreRefusedNotReused) {
-  TempDir dir("ids");
+// A data dir whose next-session-number file holds `counter`, no default session.
+gran::ServerOptions with_counter(const TempDir& dir, const std::string& counter) {
   fs::create_directories(dir.path() / "sessions");
-  std::ofstream(dir.path() / "next-session-number") << "999999999999999999\n";
+  std::ofstream(dir.path() / "next-session-number") << counter << "\n";
   gran::ServerOptions o = with_data_dir(dir.path());
   o.default_session = "none";
-  ServerGuard g(o);
+  return o;
+}
+
+TEST(SessionPersistence, IdsThatRunOutAreRefusedNotReused) {
+  TempDir dir("ids");
+  ServerGuard g(with_counter(dir, "999999999999999999"));
   EXPECT_EQ(create(g, json{{"preset", "snapshot"}}), "s999999999999999999");
   const Reply r = post(g, "/api/sessions", json{{"preset", "snapshot"}});
   expect_error(r, 503);
   EXPECT_NE(r.text.find("ids are used up"), std::string::npos) << r.text;
   EXPECT_EQ(get(g, "/api/sessions").body["sessions"].size(), 1u);
-  // A counter that is not a number is reported, not read as 0 silently.
+  // A counter past the last id (2^64 - 1 wrapped to s0) is reported, and
+  // the ids go on after the sessions found.
   TempDir bad("ids-bad");
-  fs::create_directories(bad.path() / "sessions");
-  std::ofstream(bad.path() / "next-session-number") << "18446744073709551615\n";
-  gran::ServerOptions ob = with_data_dir(bad.path());
-  ob.default_session = "none";
-  ServerGuard gb(ob);
+  ServerGuard gb(with_counter(bad, "18446744073709551615"));
   EXPECT_EQ(create(gb, json{{"preset", "snapshot"}}), "s1");
 }
 
