@@ -15,6 +15,15 @@
 //   - or, with more than half of the threads waiting for heads, it has been
 //     waiting longer than `crowded_seconds`: a share of the threads always
 //     stays free for clients that send their request at once.
+//
+// Before a thread takes a connection, it is parked: a poller thread
+// (epoll, edge-triggered) peeks at what has arrived and hands the connection
+// to the pool only once its request head is complete, with the body when it
+// is small enough to wait in the kernel's buffer (kParkedPeekBytes). Idle and
+// trickling connections then cost a file descriptor, not a thread: 1,000 of
+// them leave /api/health as quick as without them. A parked connection
+// whose head has not arrived within `head_seconds` is shut down; at most
+// `max_parked` are parked (the oldest is cut for a new one).
 #pragma once
 
 #include <chrono>
@@ -23,6 +32,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <string_view>
 #include <thread>
 
 #include <httplib.h>
@@ -33,7 +43,17 @@ struct ConnectionLimits {
   double head_seconds = 10.0;
   double body_seconds = 60.0;
   double crowded_seconds = 1.0;
+  int max_parked = 4096;
 };
+
+/// How much of a parked connection's input is peeked at: a head with a body
+/// up to this size is handed to a thread whole.
+inline constexpr int kParkedPeekBytes = 64 * 1024;
+
+/// Whether `peeked` (the first bytes of a connection's input, at most
+/// kParkedPeekBytes) is enough for a thread to take the connection: a whole
+/// head and its Content-Length body, or more than the peek can hold.
+bool request_ready(std::string_view peeked);
 
 class ConnectionGuard {
  public:
@@ -52,18 +72,23 @@ class ConnectionGuard {
   void handling();       ///< the route's handler starts (the body is in)
   void streaming();      ///< an event stream: no deadline any more
   void answered();       ///< the logger: the answer is out; keep-alive waits
+  /// While this connection's handler runs, `gone` is called (once, on the
+  /// watchdog's thread, within ~0.2 s) if its client hangs up; an empty
+  /// function clears it (so do the answer and the connection's end).
+  void set_client_gone(std::function<void()> gone);
 
   /// Connections cut so far (for tests and the load benchmark).
   int cut() const;
 
  private:
   class Queue;
-  enum class Phase { kQueued, kHead, kBody, kHandling, kStreaming };
+  enum class Phase { kParked, kQueued, kHead, kBody, kHandling, kStreaming };
   struct Conn {
     int fd = -1;
     Phase phase = Phase::kHead;
     std::chrono::steady_clock::time_point since;
     bool cut = false;
+    std::function<void()> gone;  // see set_client_gone
   };
   int find_new_socket_locked() const;
   void watch();

@@ -1,7 +1,11 @@
 // granserve: the executable is the server library plus main().
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -30,9 +34,18 @@ int main(int argc, char** argv) {
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGUSR1);  // from main, when listen() returned by itself
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   // A client that vanishes mid-response must not kill the server.
   std::signal(SIGPIPE, SIG_IGN);
+
+  // Parked connections cost a descriptor each (connection_guard.h): the
+  // soft limit (often 1,024) is raised to the hard one, at most 65,536.
+  rlimit files{};
+  if (getrlimit(RLIMIT_NOFILE, &files) == 0 && files.rlim_cur < files.rlim_max) {
+    files.rlim_cur = std::min<rlim_t>(files.rlim_max, 65536);
+    setrlimit(RLIMIT_NOFILE, &files);
+  }
 
   try {
     gran::HttpServer server(options);
@@ -45,20 +58,25 @@ int main(int argc, char** argv) {
                   server.token().c_str());
     }
     std::fflush(stdout);
+    // The port stays open (answering 503 to writes) until the sessions are
+    // saved, and the data dir's lock is held until the server is gone.
+    std::optional<gran::SessionManager::SaveCount> saved_on_signal;
     std::thread waiter([&] {
       int sig = 0;
       sigwait(&signals, &sig);
-      std::fprintf(stderr, "granserve: signal %d, stopping\n", sig);
-      server.stop();
+      if (sig == SIGUSR1) return;  // listen() returned by itself
+      std::fprintf(stderr, "granserve: signal %d, saving and stopping\n", sig);
+      saved_on_signal = server.save_and_stop();
     });
     server.listen();
     // listen() also returns when the server failed; wake the waiter then.
     // The waiter blocks SIGTERM and takes it with sigwait(): this wakes it,
     // it does not terminate it.
-    pthread_kill(waiter.native_handle(), SIGTERM);  // NOLINT(bugprone-bad-signal-to-kill-thread)
+    pthread_kill(waiter.native_handle(), SIGUSR1);  // NOLINT(bugprone-bad-signal-to-kill-thread)
     waiter.join();
-    // Save every session to --data-dir (restored at the next start).
-    const gran::SessionManager::SaveCount saved = server.save_sessions();
+    // Every session is in --data-dir (restored at the next start).
+    const gran::SessionManager::SaveCount saved =
+        saved_on_signal ? *saved_on_signal : server.save_sessions();
     if (!options.data_dir.empty()) {
       std::fprintf(stderr, "granserve: saved %d session(s) to %s\n", saved.saved,
                    options.data_dir.c_str());

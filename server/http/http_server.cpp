@@ -209,7 +209,8 @@ void HttpServer::Impl::install_routes() {
                         }};
   install_session_routes(add, context);
   install_analysis_routes(add, *sessions, *analyses);
-  install_movie_routes(add, MovieRoutes{sessions.get(), [this] { return stopping.load(); }});
+  install_movie_routes(
+      add, MovieRoutes{sessions.get(), analyses.get(), [this] { return stopping.load(); }});
   install_phase_routes(add, *phases);
   install_sweep_routes(add, *sweeps);
 }
@@ -344,6 +345,11 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   s.renderer = std::make_unique<RenderWorker>();
   s.analyses = std::make_unique<AnalysisTasks>(
       s.options.analysis_seconds, static_cast<std::size_t>(s.options.analysis_mib) << 20);
+  // An analysis or movie whose client hangs up is cancelled (the guard is
+  // made below, before the first request).
+  s.analyses->set_client_watch([&s](std::function<void()> gone) {
+    if (s.guard) s.guard->set_client_gone(std::move(gone));
+  });
   s.phases = std::make_unique<PhaseJobs>(*s.presets, s.options.data_dir);
   if (const int n = s.phases->restore_all(std::cerr); n > 0)
     std::cerr << "granserve: restored " << n << " phase diagram(s) from " << s.options.data_dir
@@ -408,6 +414,13 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
     if (const std::optional<ApiError> refused = screen_request(req, s.web_root_canonical)) {
       send_json(res, refused->status(),
                 error_body(refused->status(), refused->what(), refused->field()));
+      res.set_header("Connection", "close");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    if (s.stopping && req.method != "GET" && req.method != "HEAD") {
+      send_json(res, 503,
+                error_body(503, "granserve is stopping: its sessions are being saved; nothing "
+                                "more is accepted until it restarts"));
       res.set_header("Connection", "close");
       return httplib::Server::HandlerResponse::Handled;
     }
@@ -532,6 +545,14 @@ void HttpServer::wait_until_ready() const {
 SessionManager::SaveCount HttpServer::save_sessions() {
   impl_->sessions->pause_all();
   return impl_->sessions->save_all(std::cerr);
+}
+
+SessionManager::SaveCount HttpServer::save_and_stop() {
+  impl_->stopping = true;  // from here on, writes are refused
+  if (impl_->analyses) impl_->analyses->cancel_all();
+  const SessionManager::SaveCount saved = save_sessions();
+  stop();
+  return saved;
 }
 
 }  // namespace gran

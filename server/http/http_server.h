@@ -37,6 +37,11 @@ class HttpServer {
   /// one); returns how many were saved and how many could not be (their last
   /// saved copies are kept). Call after listen() returned.
   SessionManager::SaveCount save_sessions();
+  /// The orderly stop of a signal: refuses every request but GET and HEAD
+  /// (503), saves the sessions while the port stays open (a successor that
+  /// binds it meanwhile fails, and one on the same data dir waits for its
+  /// lock), then stop(). Thread-safe; returns what save_sessions() did.
+  SessionManager::SaveCount save_and_stop();
 
   const ServerOptions& options() const;
   /// The token every request must carry (access_policy.h); empty: none.

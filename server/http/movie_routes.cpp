@@ -17,6 +17,7 @@
 #include <functional>
 #include <future>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <utility>
@@ -28,6 +29,7 @@
 #include "server/http/http_query.h"
 #include "server/http/routes.h"
 #include "server/render/caption.h"
+#include "server/sessions/analysis_tasks.h"
 #include "server/render/movie_encoder.h"
 #include "server/render/renderer.h"
 #include "server/sessions/replay.h"
@@ -158,9 +160,11 @@ void settle_range(MovieSpec& spec, const RunRecord& record) {
 }
 
 /// Replays, renders and encodes; on the movie's own thread.
-/// `why_stop` says why the movie must stop now (nullptr: it goes on).
+/// `why_stop` says why the movie must stop now (nullptr: it goes on);
+/// `progress` hears the fraction of frames made.
 Movie make_movie(const RunRecord& record, const MovieSpec& spec,
-                 const std::function<const char*()>& why_stop) {
+                 const std::function<const char*()>& why_stop,
+                 const std::function<void(double)>& progress) {
   Replay replay(record, [&why_stop] { return why_stop() != nullptr; });
   std::unique_ptr<MovieEncoder> encoder;
   Movie movie;
@@ -176,6 +180,7 @@ Movie make_movie(const RunRecord& record, const MovieSpec& spec,
     }
     const std::string caption = spec.caption ? snapshot_caption(snapshot, record.preset) : "";
     encoder->add_frame(render_snapshot_rgb(snapshot, movie.width, movie.height, caption).rgb);
+    progress(static_cast<double>(k + 1) / spec.frames);
   }
   movie.frames = encoder->frames();
   movie.codec = encoder->codec();
@@ -247,19 +252,32 @@ void install_movie_routes(const AddRoute& route, MovieRoutes context) {
       res.set_header("Retry-After", std::to_string(kRetryAfterSeconds));
       throw ApiError(503, "another movie is being made (one at a time per server); retry in a while");
     }
-    // It stops when the server stops, when its session is deleted and at its
-    // deadline, so that an abandoned movie does not hold the only slot.
+    // It stops when the server stops, when its session is deleted, when its
+    // client hangs up and at its deadline, so that an abandoned movie does
+    // not hold the only slot. GET /api/analyses lists it with its progress.
+    std::optional<AnalysisTasks::Ticket> ticket;
+    try {
+      ticket.emplace(*shared->context.tasks, session->id(), "movie");
+    } catch (const TaskStopped&) {
+      throw ApiError(503, "the movie was cancelled: the server is stopping");
+    }
+    TaskControl& control = ticket->control();
     const std::function<bool()> server_stopping = shared->context.stopping;
     const auto deadline = std::chrono::steady_clock::now() + kMovieDeadline;
     const std::function<const char*()> why_stop = [&]() -> const char* {
       if (server_stopping()) return "the server is stopping";
       if (session->closed()) return "its session was deleted";
+      if (control.cancelled.load(std::memory_order_relaxed)) return "its client hung up";
       if (std::chrono::steady_clock::now() > deadline)
         return "it took longer than its 600 s deadline";
       return nullptr;
     };
-    std::packaged_task<Movie()> task(
-        [&record, &spec, &why_stop] { return make_movie(record, spec, why_stop); });
+    const auto progress = [&control](double fraction) {
+      control.progress.store(fraction, std::memory_order_relaxed);
+    };
+    std::packaged_task<Movie()> task([&record, &spec, &why_stop, &progress] {
+      return make_movie(record, spec, why_stop, progress);
+    });
     std::future<Movie> result = task.get_future();
     std::thread(std::move(task)).join();
     Movie movie;

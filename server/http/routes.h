@@ -69,6 +69,9 @@ void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
 /// What the movie route uses; `sessions` must outlive the routes.
 struct MovieRoutes {
   SessionManager* sessions = nullptr;
+  /// A movie is listed there with its progress, and cancelled when its
+  /// client hangs up.
+  AnalysisTasks* tasks = nullptr;
   /// True once the server stops: a movie in progress is abandoned (503).
   std::function<bool()> stopping;
 };

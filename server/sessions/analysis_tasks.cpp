@@ -64,9 +64,15 @@ AnalysisTasks::Ticket::Ticket(AnalysisTasks& board, std::string session, std::st
       entry_->started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                             std::chrono::duration<double>(board_.max_seconds_));
   scope_.emplace(entry_->control);
+  if (board_.client_watch_) {
+    TaskControl* control = &entry_->control;
+    board_.client_watch_([control] { control->cancelled.store(true, std::memory_order_relaxed); });
+  }
 }
 
 AnalysisTasks::Ticket::~Ticket() {
+  // After this no call of the watch's function is running or to come.
+  if (board_.client_watch_) board_.client_watch_({});
   scope_.reset();
   std::lock_guard lock(board_.mu_);
   board_.entries_.erase(entry_);

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
+#include <functional>
 #include <list>
 #include <mutex>
 #include <optional>
@@ -63,11 +64,21 @@ class AnalysisTasks {
     Ticket(const Ticket&) = delete;
     Ticket& operator=(const Ticket&) = delete;
 
+    /// Its control: a task on another thread (a movie's) checks and
+    /// reports through it.
+    TaskControl& control() { return entry_->control; }
+
    private:
     AnalysisTasks& board_;
     std::list<Entry>::iterator entry_;
     std::optional<TaskScope> scope_;
   };
+
+  /// How a ticket learns that its client hung up: called on the ticket's
+  /// thread with a function to call then, and with an empty one when the
+  /// ticket ends (granserve's connection guard; none in gransim and tests).
+  using ClientWatch = std::function<void(std::function<void()>)>;
+  void set_client_watch(ClientWatch watch) { client_watch_ = std::move(watch); }
 
   /// Cancels every running analysis and refuses later ones (granserve stops).
   void cancel_all();
@@ -83,6 +94,7 @@ class AnalysisTasks {
   mutable std::mutex mu_;
   std::list<Entry> entries_;
   bool stopping_ = false;
+  ClientWatch client_watch_;  // set before the first ticket
 };
 
 }  // namespace gran

@@ -83,7 +83,8 @@ auto run_analysis(AnalysisTasks& tasks, const Session& session, const std::strin
     throw;
   } catch (const TaskStopped& e) {
     if (e.reason == TaskStopped::Reason::kCancelled) {
-      throw DomainError(ErrorKind::kUnavailable, analysis + ": cancelled, granserve is stopping");
+      throw DomainError(ErrorKind::kUnavailable, analysis + 
+                            ": cancelled (granserve is stopping, or its client hung up)");
     }
     throw DomainError(ErrorKind::kUnavailable, analysis + " took longer than " +
                                                    shortest(tasks.max_seconds()) +

@@ -3,11 +3,13 @@
 // fix. The server must answer a JSON 4xx naming the problem, and stay up.
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -19,6 +21,7 @@
 #include <vector>
 
 #include "tests/support/api_test_support.h"
+#include "server/http/connection_guard.h"
 #include "server/io/json_reader.h"
 
 namespace gran_test {
@@ -356,6 +359,107 @@ TEST(Hostile, SlowClientsCannotHoldEveryThread) {
   for (std::thread& t : slow) t.join();
   ASSERT_TRUE(res) << httplib::to_string(res.error());
   EXPECT_EQ(res->status, 200);
+}
+
+int dial(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (fd >= 0 && ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// Room for `wanted` more descriptors in this process (tests and server
+// share it): the soft limit is raised towards the hard one.
+bool room_for_descriptors(rlim_t wanted) {
+  rlimit r{};
+  if (::getrlimit(RLIMIT_NOFILE, &r) != 0) return false;
+  if (r.rlim_cur < wanted && r.rlim_cur < r.rlim_max) {
+    r.rlim_cur = std::min<rlim_t>(r.rlim_max, wanted);
+    ::setrlimit(RLIMIT_NOFILE, &r);
+    ::getrlimit(RLIMIT_NOFILE, &r);
+  }
+  return r.rlim_cur >= wanted;
+}
+
+// Class 28: idle and trickling connections each held an HTTP thread until
+// the guard cut it (1 s when crowded): 1,000 of them queued /api/health
+// behind ~30 s of cuts on 32 threads. They are parked now (a poller, not a
+// thread, waits for their heads), and health answers while all of them are
+// open. (Not a timing test: 10 s per answer is far above the few ms of an
+// unloaded health; before parking the first answer took ~30 s.)
+TEST(Hostile, IdleAndTricklingConnectionsHoldNoThread) {
+  constexpr int kIdle = 500;
+  constexpr int kTrickling = 500;
+  if (!room_for_descriptors(kIdle + kTrickling + 256)) {
+    GTEST_SKIP() << "RLIMIT_NOFILE's hard limit leaves no room for 1,000 connections";
+  }
+  ServerGuard g;
+  std::vector<int> idle;
+  for (int k = 0; k < kIdle; ++k) idle.push_back(dial(g.port()));
+  std::vector<int> trickling;
+  for (int k = 0; k < kTrickling; ++k) trickling.push_back(dial(g.port()));
+  std::atomic<bool> stop{false};
+  std::thread trickle([&] {
+    const std::string head = "GET /api/health HTTP/1.1\r\nX-Slow: " + std::string(400, 'a');
+    for (std::size_t i = 0; i < head.size() && !stop; ++i) {
+      for (int fd : trickling) {
+        if (fd >= 0) ::send(fd, &head[i], 1, MSG_NOSIGNAL | MSG_DONTWAIT);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  for (int k = 0; k < 20; ++k) {
+    httplib::Client c("127.0.0.1", g.port());
+    c.set_read_timeout(10, 0);
+    c.set_connection_timeout(10, 0);
+    const auto res = c.Get("/api/health");
+    ASSERT_TRUE(res) << "answer " << k << ": " << httplib::to_string(res.error());
+    EXPECT_EQ(res->status, 200);
+  }
+  // A request whose body comes 300 ms after its head waits parked, whole.
+  const int fd = dial(g.port());
+  const std::string body = "{\"preset\": \"panels4-C\"}";
+  const std::string head =
+      "POST /api/sessions HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+      "Connection: close\r\nContent-Length: " + std::to_string(body.size()) + "\r\n\r\n";
+  ::send(fd, head.data(), head.size(), MSG_NOSIGNAL);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::send(fd, body.data(), body.size(), MSG_NOSIGNAL);
+  timeval tv{10, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  char buf[64] = {};
+  const ssize_t n = ::recv(fd, buf, sizeof buf - 1, 0);
+  ::close(fd);
+  ASSERT_GE(n, 12);
+  EXPECT_EQ(std::atoi(buf + 9), 201) << buf;
+  stop = true;
+  trickle.join();
+  for (int f : idle) ::close(f);
+  for (int f : trickling) ::close(f);
+}
+
+// What the poller waits for before a thread takes a connection.
+TEST(Hostile, AParkedRequestIsReadyWhenItsHeadAndBodyHaveArrived) {
+  using gran::request_ready;
+  EXPECT_FALSE(request_ready(""));
+  EXPECT_FALSE(request_ready("GET / HTTP/1.1\r\nHost: x\r\n"));
+  EXPECT_TRUE(request_ready("GET / HTTP/1.1\r\nHost: x\r\n\r\n"));
+  const std::string post = "POST /api/sessions HTTP/1.1\r\ncontent-LENGTH:  5\r\n\r\n";
+  EXPECT_FALSE(request_ready(post + "{\"a\""));
+  EXPECT_TRUE(request_ready(post + "{\"a\"}"));
+  // A client waiting for 100 Continue, a body larger than the peek, and a
+  // length httplib will refuse all go to a thread at once.
+  EXPECT_TRUE(request_ready("POST / HTTP/1.1\r\nExpect: 100-continue\r\nContent-Length: 9\r\n\r\n"));
+  EXPECT_TRUE(request_ready("POST / HTTP/1.1\r\nContent-Length: 99999999999999999999\r\n\r\n"));
+  EXPECT_TRUE(request_ready("POST / HTTP/1.1\r\nContent-Length: abc\r\n\r\n"));
+  EXPECT_TRUE(request_ready(std::string(gran::kParkedPeekBytes, 'a')));
 }
 
 // Class 16: %2F decoded before routing (/api/sessions/s1%2fconfig answered 200).

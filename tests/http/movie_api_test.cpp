@@ -3,6 +3,11 @@
 // server's own sessions, so that a replayed state can be compared with the
 // session's at the same cycle; the movies are decoded back with libav
 // (tests/support/movie_decode.h), or, in a build without it, answer 501.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -451,6 +456,54 @@ TEST(MovieApi, HeadRendersNothingAndADeletedSessionStopsItsMovie) {
   // Not a timing test: the whole movie would take a minute here; a stop
   // takes one frame (seconds under the sanitizers).
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30));
+}
+
+// A client that hung up 3 s into a long movie left it rendering for minutes,
+// holding the only slot. The connection guard sees the hang-up and the movie
+// stops at its next frame; while it renders, /api/analyses lists it with its
+// progress.
+TEST(MovieApi, AMovieStopsWhenItsClientHangsUp) {
+  ServerGuard g;
+  run_cycles(g, "s1", 200);
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(g.port()));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  const std::string request = "GET " + movie_path("s1", "every=0.1&width=640&height=640") +
+                              " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  ASSERT_EQ(::send(fd, request.data(), request.size(), MSG_NOSIGNAL),
+            static_cast<ssize_t>(request.size()));
+  // Listed while it renders (2001 frames of 640 x 640: a minute here).
+  json listed;
+  for (int k = 0; k < 100 && listed.empty(); ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const json running = get(g, "/api/analyses").body["running"];
+    for (const json& a : running) {
+      if (a["analysis"] == "movie") listed = a;
+    }
+  }
+  ASSERT_FALSE(listed.empty()) << get(g, "/api/analyses").text;
+  EXPECT_EQ(listed["session"], "s1");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  double progress = 0;
+  const json running = get(g, "/api/analyses").body["running"];
+  for (const json& a : running) progress = a["progress"];
+  EXPECT_GT(progress, 0.0);
+  EXPECT_LT(progress, 1.0);
+  ::close(fd);
+  // The slot is free again once the movie stopped (not a timing test: the
+  // rest of the movie would take a minute; a stop takes a frame and the
+  // guard's 0.2 s look).
+  Reply next;
+  for (int k = 0; k < 300; ++k) {
+    next = get(g, movie_path("s1", "from=0&to=0&width=32&height=32&caption=0"));
+    if (next.status != 503) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_EQ(next.status, 200) << next.text.substr(0, 300);
+  EXPECT_TRUE(get(g, "/api/analyses").body["running"].empty());
 }
 
 #else  // built without libav

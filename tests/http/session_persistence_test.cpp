@@ -1,11 +1,13 @@
 // --data-dir: every session is saved when the server stops and comes back,
 // with its id, series and state, at the next start.
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include <unistd.h>
 
@@ -71,6 +73,49 @@ TEST(SessionPersistence, SessionsSurviveARestart) {
   }  // the server gone, the data dir is free for the next
   ServerGuard again(with_data_dir(dir.path()));
   EXPECT_EQ(create(again, json{{"preset", "snapshot"}}), "s4");
+}
+
+// SIGTERM's stop (granserve_main): the port closed at once while saving went
+// on, so a restart script's successor could start before the last save.
+// save_and_stop() saves first, answering writes 503 meanwhile: every create
+// confirmed during the stop is on disk after it, and none is answered once
+// the saving began.
+TEST(SessionPersistence, TheStopSavesBeforeThePortCloses) {
+  TempDir dir("stop-order");
+  std::vector<std::string> confirmed;
+  gran::ServerOptions o = with_data_dir(dir.path());
+  o.max_sessions = 1000;  // creates for the whole 100 ms before the stop
+  {
+    ServerGuard g(o);
+    ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 200000}}).status, 200);
+    std::atomic<bool> done{false};
+    gran::SessionManager::SaveCount saved{};
+    std::thread stopper([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      saved = g.server().save_and_stop();
+      done = true;
+    });
+    while (!done) {
+      httplib::Client c = g.client();
+      c.set_connection_timeout(1, 0);
+      const auto res = c.Post("/api/sessions", R"({"preset": "snapshot"})", "application/json");
+      if (!res) break;  // the port closed: the saving is over
+      if (res->status == 201) {
+        confirmed.push_back(json::parse(res->body)["id"]);
+      } else {
+        EXPECT_EQ(res->status, 503) << res->body;
+        EXPECT_NE(res->body.find("stopping"), std::string::npos) << res->body;
+      }
+    }
+    stopper.join();
+    EXPECT_EQ(saved.failed, 0);  // (a create in flight when it began saved itself)
+  }
+  ASSERT_FALSE(confirmed.empty());
+  ServerGuard g(o);
+  for (const std::string& id : confirmed) {
+    EXPECT_EQ(get(g, "/api/sessions/" + id).status, 200) << id;
+  }
+  EXPECT_EQ(get(g, "/api/sessions").body["sessions"].size(), confirmed.size() + 1);
 }
 
 TEST(SessionPersistence, ARefusedCreationUsesUpNoId) {
