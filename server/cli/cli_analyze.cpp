@@ -47,8 +47,10 @@ std::string usage() {
     if (e.on_series()) u += "  " + pad(e.name, 14) + e.summary + "\n";
   u += "  " + pad("velocity-fit", 14) + "v_x rescaled by v_rms, fit of A/(exp(b|u|^l)+exp(-b|u|^l))\n";
   u += "\n"
-       "input: the series analyses read gransim run/meanfield NDJSON or CSV\n"
-       "  (t,left_1,left_2,right_1,right_2); velocity-fit reads one v_x a line, a\n"
+       "input: the series analyses read gransim run/meanfield NDJSON, granserve's\n"
+       "  CSV and NDJSON downloads as they are, or any CSV with t and side_species\n"
+       "  counts (t,left_light,left_heavy,right_light,right_heavy or\n"
+       "  t,left_1,left_2,right_1,right_2); velocity-fit reads one v_x a line, a\n"
        "  JSON histogram {\"lo\":..,\"hi\":..,\"counts\":[..]}, or a gransim run file\n"
        "  (its summary's observables.vx). FILE '-' is stdin.\n"
        "\n"

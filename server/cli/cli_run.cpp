@@ -33,7 +33,9 @@ const char* kRunUsage =
     "                   [--averages exact|looks] [--out FILE] [--save-state FILE]\n"
     "\n"
     "Runs the event-driven simulation and writes NDJSON: one line per sample\n"
-    "{\"t\",\"cycle\",\"events\",\"compartments\":[{\"counts\",\"kinetic\"}],\"energy\"}, then\n"
+    "{\"t\",\"cycle\",\"events\",\"left_light\",..,\"left_light_kinetic\",..,\"kinetic_total\",\n"
+    "\"potential_total\"} (the columns of granserve's CSV; c0_, c1_ .. for other than two\n"
+    "compartments), then\n"
     "one {\"summary\": {...}} line. --set takes dotted preset keys (species.1.mass=0.1309,\n"
     "box.periodic_x=true). --load-state continues a run saved with --save-state (its\n"
     "config and sampling come from the file). --averages: the summary's time averages\n"
@@ -57,6 +59,7 @@ int run_main(const std::vector<std::string>& args) {
       save_state = value();
     } else if (a == "--out") {
       out_file = value();
+
     } else if (a == "--seed") {
       seed = parse_count(a, value());
     } else if (parse_run_length_flag(length, a, value)) {

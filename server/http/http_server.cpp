@@ -206,7 +206,8 @@ void HttpServer::Impl::install_routes() {
                         [this](const std::shared_ptr<Session>& session, std::uint64_t from,
                                std::uint64_t every, httplib::Response& res) {
                           stream(session, from, every, res);
-                        }};
+                        },
+                        [this] { return stopping.load(); }};
   install_session_routes(add, context);
   install_analysis_routes(add, *sessions, *analyses);
   install_movie_routes(

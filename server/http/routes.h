@@ -54,6 +54,8 @@ struct SessionRoutes {
   std::function<void(const std::shared_ptr<Session>&, std::uint64_t from, std::uint64_t every,
                      httplib::Response&)>
       stream;
+  /// True once the server stops: a run that waits answers at once.
+  std::function<bool()> stopping;
 };
 void install_session_routes(const AddRoute& route, SessionRoutes context);
 

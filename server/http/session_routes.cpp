@@ -2,7 +2,11 @@
 // config, run, pause, reset, occupation, stream, observables, snapshot.png,
 // state (docs/api.md). The stream itself is HttpServer's (it holds the
 // connection); the analyses are analysis_routes.cpp.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstdint>
+#include <functional>
 #include <future>
 #include <iostream>
 #include <memory>
@@ -13,6 +17,7 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
+#include "core/util/format.h"
 #include "server/http/api_errors.h"
 #include "server/http/http_query.h"
 #include "server/http/routes.h"
@@ -45,9 +50,20 @@ void expect_empty_body(const httplib::Request& req) {
   }
 }
 
-/// POST .../run's body: {"cycles": N or null}; none means "until paused".
-std::optional<double> run_cycles(const json& body) {
-  std::optional<double> cycles;
+/// POST .../run's body: {"cycles": N or null, "wait": bool, "timeout": s}.
+struct RunRequest {
+  std::optional<double> cycles;  ///< none: until paused
+  bool wait = false;             ///< answer when the run ends, not when it starts
+  double timeout = 60.0;         ///< the longest wait (then 202 with the progress)
+};
+
+/// The longest a run may wait for its end before answering (seconds).
+constexpr double kMaxRunWait = 3600.0;
+/// Runs that may wait for their end at once (each holds an HTTP thread).
+constexpr int kMaxWaitingRuns = 8;
+
+RunRequest run_request(const json& body) {
+  RunRequest r;
   ObjectReader in(body, "");
   if (const json* c = in.get("cycles"); c && !c->is_null()) {
     if (!c->is_number()) {
@@ -57,40 +73,198 @@ std::optional<double> run_cycles(const json& body) {
     if (!(n > 0.0 && n <= 1e9)) {
       throw ApiError(400, "cycles = " + show_json(*c) + ": allowed a number in (0, 1e9]", "cycles");
     }
-    cycles = n;
+    r.cycles = n;
+  }
+  if (const json* w = in.get("wait")) {
+    if (!w->is_boolean()) {
+      throw ApiError(400, "wait: expected true or false, got " + show_json(*w), "wait");
+    }
+    r.wait = w->get<bool>();
+  }
+  if (const json* t = in.get("timeout")) {
+    if (!t->is_number() || !(t->get<double>() > 0.0 && t->get<double>() <= kMaxRunWait)) {
+      throw ApiError(400, "timeout = " + show_json(*t) + ": allowed a number of seconds in (0, " +
+                              shortest(kMaxRunWait) + "]",
+                     "timeout");
+    }
+    if (!r.wait) {
+      throw ApiError(400, "timeout: only with \"wait\": true", "timeout");
+    }
+    r.timeout = t->get<double>();
   }
   in.finish();
-  return cycles;
+  return r;
 }
 
-/// GET .../occupation: a page of the series as JSON or CSV.
-void send_occupation(Session& session, const Query& q, httplib::Response& res) {
+/// One of the kMaxWaitingRuns calls that may wait at once; ApiError 503
+/// when all are taken.
+class WaitSlot {
+ public:
+  explicit WaitSlot(std::atomic<int>& waiting) : waiting_(waiting) {
+    if (waiting_.fetch_add(1) >= kMaxWaitingRuns) {
+      waiting_.fetch_sub(1);
+      throw ApiError(503, "more than " + std::to_string(kMaxWaitingRuns) +
+                              " calls wait already (each holds a connection); run without "
+                              "\"wait\" and poll GET /api/sessions/{id}, or retry",
+                     "wait");
+    }
+  }
+  ~WaitSlot() { waiting_.fetch_sub(1); }
+  WaitSlot(const WaitSlot&) = delete;
+  WaitSlot& operator=(const WaitSlot&) = delete;
+
+ private:
+  std::atomic<int>& waiting_;
+};
+
+/// Waits until `session` no longer runs, `timeout` passes, it is deleted or
+/// the server stops; true when it stopped running.
+bool wait_for_end(const Session& session, double timeout, const std::function<bool()>& stopping) {
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(timeout));
+  for (;;) {
+    const SessionState state = session.state();
+    if (state != SessionState::kRunning && state != SessionState::kBuilding) return true;
+    if (session.closed() || (stopping && stopping())) return false;
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) return false;
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now);
+    session.wait_for_news(session.sample_count(), session.version(),
+                          std::min(left + std::chrono::milliseconds(1), std::chrono::milliseconds(200)));
+  }
+}
+
+/// One sample as an NDJSON line: the CSV's columns as keys ("seq", "t",
+/// "cycle", .., "left_light", ..), integers where the CSV has them.
+void append_sample_ndjson(std::string& out, const SeriesLayout& layout,
+                          const std::vector<std::string>& keys, std::uint64_t seq,
+                          const double* row) {
+  // The CSV line, relabelled: one formatting of the numbers.
+  std::string line;
+  append_sample_csv(line, layout, seq, row);
+  out += '{';
+  std::size_t start = 0;
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    std::size_t end = line.find_first_of(",\n", start);
+    if (end == std::string::npos) end = line.size();
+    if (k) out += ',';
+    out += '"';
+    out += keys[k];
+    out += "\":";
+    if (end == start) {
+      out += "null";  // an empty CSV cell: not a number
+    } else {
+      out.append(line, start, end - start);
+    }
+    start = end + 1;
+  }
+  out += "}\n";
+}
+
+/// Rows of a download read at a time: memory stays bounded (a few MB)
+/// whatever the length, spilled blocks included.
+constexpr std::uint64_t kDownloadBlockRows = 20000;
+
+/// GET .../occupation?format=csv|ndjson without `limit`: every sample from
+/// `since` up to the count at the request, streamed in blocks (chunked).
+void stream_occupation(const std::shared_ptr<Session>& session, std::uint64_t since,
+                       std::uint64_t every, bool csv, httplib::Response& res) {
+  const std::uint64_t end = std::max(since, session->sample_count());
+  res.set_header("X-Total-Samples", std::to_string(end));
+  struct Cursor {
+    std::uint64_t next;
+    bool header_sent = false;
+  };
+  auto cursor = std::make_shared<Cursor>(Cursor{since});
+  res.status = 200;
+  res.set_chunked_content_provider(
+      csv ? "text/csv" : "application/x-ndjson",
+      [session, cursor, end, every, csv](std::size_t, httplib::DataSink& sink) {
+        std::vector<double> rows;
+        SeriesLayout layout;
+        const std::uint64_t first = cursor->next;
+        const std::uint64_t next =
+            session->copy_rows(first, std::min(kDownloadBlockRows, end - first), rows, &layout);
+        std::string out;
+        if (!cursor->header_sent) {
+          if (csv) out += csv_header(layout);
+          cursor->header_sent = true;
+        }
+        const std::size_t width = static_cast<std::size_t>(layout.width());
+        std::vector<std::string> keys;
+        if (!csv) {
+          keys.push_back("seq");
+          for (const std::string& c : layout.columns()) keys.push_back(c);
+        }
+        for (std::uint64_t i = 0; i < rows.size() / width; ++i) {
+          if ((first + i) % every != 0) continue;
+          csv ? append_sample_csv(out, layout, first + i, rows.data() + i * width)
+              : append_sample_ndjson(out, layout, keys, first + i, rows.data() + i * width);
+        }
+        if (!out.empty() && !sink.write(out.data(), out.size())) return false;  // client gone
+        cursor->next = next;
+        if (next >= end || next == first) sink.done();
+        return true;
+      });
+}
+
+/// GET .../occupation: the whole series as CSV or NDJSON (streamed), or a
+/// page of it (JSON always; CSV and NDJSON with `limit`) that says so in
+/// its body.
+void send_occupation(const std::shared_ptr<Session>& session, const Query& q,
+                     httplib::Response& res) {
   const std::uint64_t since = q.integer("since", 0, 0, kMaxIndex);
   const std::uint64_t limit = q.integer("limit", kMaxRowsPerResponse, 1, kMaxRowsPerResponse);
-  const std::string format = q.choice("format", "json", {"json", "csv"});
+  const std::string format = q.choice("format", "json", {"json", "csv", "ndjson"});
   // Decimation: only the samples whose index is a multiple of `every` (the
   // `limit` samples from `since` are scanned; `next` is the first not scanned).
   const std::uint64_t every = q.integer("every", 1, 1, kMaxEvery);
+  if (format != "json" && !q.has("limit")) {
+    stream_occupation(session, since, every, format == "csv", res);
+    return;
+  }
   std::vector<double> rows;
   SeriesLayout layout;
-  const std::uint64_t next = session.copy_rows(since, limit, rows, &layout);
+  const std::uint64_t next = session->copy_rows(since, limit, rows, &layout);
   const std::size_t width = static_cast<std::size_t>(layout.width());
   const std::uint64_t n = rows.size() / width;
+  const std::uint64_t total = session->sample_count();
   std::string out;
-  out.reserve(n * (format == "csv" ? 120 : 260) + 256);
+  out.reserve(n * (format == "json" ? 260 : 120) + 256);
   res.set_header("X-Next-Since", std::to_string(next));
+  // What a page of CSV or NDJSON says about itself, as its last line.
+  const std::string page = "{\"page\":{\"since\":" + std::to_string(since) +
+                           ",\"next\":" + std::to_string(next) +
+                           ",\"total\":" + std::to_string(total) + "}}";
   if (format == "csv") {
     out += csv_header(layout);
     for (std::uint64_t i = 0; i < n; ++i) {
       if ((since + i) % every != 0) continue;
       append_sample_csv(out, layout, since + i, rows.data() + i * width);
     }
+    out += "# page: samples " + std::to_string(since) + " to " + std::to_string(next) +
+           " (exclusive) of " + std::to_string(total) + "; the next page is since=" +
+           std::to_string(next) + "\n";
     res.status = 200;
     res.set_content(out, "text/csv");  // httplib 0.11 copies (no && overload)
     return;
   }
-  out += "{\"id\":" + json(session.id()).dump() + ",\"model\":\"" + to_string(layout.model) +
-         "\",\"species\":" + json(layout.species).dump() + ",\"samples\":[";
+  if (format == "ndjson") {
+    std::vector<std::string> keys{"seq"};
+    for (const std::string& c : layout.columns()) keys.push_back(c);
+    for (std::uint64_t i = 0; i < n; ++i) {
+      if ((since + i) % every != 0) continue;
+      append_sample_ndjson(out, layout, keys, since + i, rows.data() + i * width);
+    }
+    out += page + "\n";
+    res.status = 200;
+    res.set_content(out, "application/x-ndjson");
+    return;
+  }
+  out += "{\"id\":" + json(session->id()).dump() + ",\"model\":\"" + to_string(layout.model) +
+         "\",\"species\":" + json(layout.species).dump() + ",\"columns\":" +
+         json(layout.columns()).dump() + ",\"samples\":[";
   bool first = true;
   for (std::uint64_t i = 0; i < n; ++i) {
     if ((since + i) % every != 0) continue;
@@ -99,13 +273,13 @@ void send_occupation(Session& session, const Query& q, httplib::Response& res) {
     append_sample_json(out, layout, since + i, rows.data() + i * width);
   }
   json changes = json::array();
-  for (const LiveChange& c : session.changes_since(since)) {
+  for (const LiveChange& c : session->changes_since(since)) {
     if (c.seq > next) break;
     changes.push_back(live_change_json(c));
   }
-  out += "],\"next\":" + std::to_string(next) +
-         ",\"total\":" + std::to_string(session.sample_count()) + ",\"changes\":" + changes.dump() +
-         "}";
+  out += "],\"next\":" + std::to_string(next) + ",\"total\":" + std::to_string(total) +
+         ",\"complete\":" + (next >= total ? "true" : "false") +
+         ",\"changes\":" + changes.dump() + "}";
   res.status = 200;
   res.set_content(out, "application/json");
 }
@@ -188,12 +362,43 @@ void install_lifecycle_routes(const AddRoute& route, const Context& ctx) {
 /// Run, pause, reset.
 void install_control_routes(const AddRoute& route, const Context& ctx) {
   const std::string sid = kSessionPath;
-  route("POST", sid + "/run", [ctx](const httplib::Request& req, httplib::Response& res) {
+  // Each waiting run holds an HTTP thread: at most kMaxWaitingRuns at once.
+  const auto waiting = std::make_shared<std::atomic<int>>(0);
+  route("POST", sid + "/run", [ctx, waiting](const httplib::Request& req, httplib::Response& res) {
     auto session = ctx->sessions.get(req.matches[1]);
     check_query(req, {});
-    const std::optional<double> cycles = run_cycles(parse_json_object(req.body));
-    session->run(cycles);
-    send_json(res, 200, session->status());
+    const RunRequest run = run_request(parse_json_object(req.body));
+    std::optional<WaitSlot> slot;
+    if (run.wait) slot.emplace(*waiting);  // before the run: a 503 starts nothing
+    session->run(run.cycles);
+    // With "wait": the answer comes when the run ends (200), or with the
+    // progress so far when the timeout runs out first (202: still running).
+    const bool ended = !run.wait || wait_for_end(*session, run.timeout, ctx->stopping);
+    send_json(res, ended ? 200 : 202, session->status());
+  });
+
+  // POST .../wait {"timeout": s}: answers when the session no longer runs.
+  route("POST", sid + "/wait", [ctx, waiting](const httplib::Request& req, httplib::Response& res) {
+    auto session = ctx->sessions.get(req.matches[1]);
+    check_query(req, {});
+    double timeout = 60.0;
+    {
+      const json body = parse_json_object(req.body);
+      ObjectReader in(body, "");
+      if (const json* t = in.get("timeout")) {
+        if (!t->is_number() || !(t->get<double>() > 0.0 && t->get<double>() <= kMaxRunWait)) {
+          throw ApiError(400, "timeout = " + show_json(*t) +
+                                  ": allowed a number of seconds in (0, " +
+                                  shortest(kMaxRunWait) + "]",
+                         "timeout");
+        }
+        timeout = t->get<double>();
+      }
+      in.finish();
+    }
+    const WaitSlot slot(*waiting);
+    const bool ended = wait_for_end(*session, timeout, ctx->stopping);
+    send_json(res, ended ? 200 : 202, session->status());
   });
 
   route("POST", sid + "/pause", [ctx](const httplib::Request& req, httplib::Response& res) {
@@ -220,7 +425,7 @@ void install_data_routes(const AddRoute& route, const Context& ctx) {
   const std::string sid = kSessionPath;
   route("GET", sid + "/occupation", [ctx](const httplib::Request& req, httplib::Response& res) {
     const Query q(req, {"since", "limit", "format", "every"});  // its 400s before a 404
-    send_occupation(*ctx->sessions.get(req.matches[1]), q, res);
+    send_occupation(ctx->sessions.get(req.matches[1]), q, res);
   });
 
   route("GET", sid + "/stream", [ctx](const httplib::Request& req, httplib::Response& res) {

@@ -1,5 +1,7 @@
 #include "server/io/timeseries_io.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -55,6 +57,72 @@ bool parse_double(const std::string& token, double& out) {
   return end == token.c_str() + token.size() && errno == 0 && std::isfinite(out);
 }
 
+// Which columns of a table hold the counts: side_species (left_light,
+// right_heavy; c0_light, c1_light, .. for other than two compartments; the
+// issue's left_1, right_2), also in granserve's older names N0_light (n0_light
+// for the mean field). Kinetic energies (_kinetic), temperatures (_T) and
+// the other columns are not counts.
+struct CountColumns {
+  int compartments = 0;
+  std::vector<std::string> species;
+  std::vector<int> index;  ///< column of compartment a, species m at a * S + m
+  std::vector<std::string> names;  ///< the same, the column names
+
+  /// Empty compartments when `columns` names no counts; throws a message
+  /// (without the file's name) when they do not make a table.
+  static CountColumns from(const std::vector<std::string>& columns) {
+    CountColumns out;
+    std::vector<std::vector<std::pair<std::string, int>>> found;  // per compartment
+    bool sides = false, numbered = false;
+    auto ends_with = [](const std::string& x, const std::string& tail) {
+      return x.size() > tail.size() && x.compare(x.size() - tail.size(), tail.size(), tail) == 0;
+    };
+    for (int i = 0; i < static_cast<int>(columns.size()); ++i) {
+      const std::string& c = columns[static_cast<std::size_t>(i)];
+      if (ends_with(c, "_kinetic") || ends_with(c, "_T")) continue;
+      int a = -1;
+      std::size_t rest = 0;
+      if (c.rfind("left_", 0) == 0) {
+        a = 0, rest = 5, sides = true;
+      } else if (c.rfind("right_", 0) == 0) {
+        a = 1, rest = 6, sides = true;
+      } else if (c.size() > 2 && (c[0] == 'c' || c[0] == 'N' || c[0] == 'n') &&
+                 std::isdigit(static_cast<unsigned char>(c[1]))) {
+        std::size_t k = 1;
+        a = 0;
+        while (k < c.size() && std::isdigit(static_cast<unsigned char>(c[k])) && a < 1000)
+          a = 10 * a + (c[k++] - '0');
+        if (k >= c.size() || c[k] != '_' || k + 1 == c.size()) continue;
+        rest = k + 1, numbered = true;
+      } else {
+        continue;
+      }
+      if (rest >= c.size()) continue;
+      if (static_cast<int>(found.size()) <= a) found.resize(static_cast<std::size_t>(a) + 1);
+      found[static_cast<std::size_t>(a)].emplace_back(c.substr(rest), i);
+    }
+    if (found.empty()) return out;
+    if (sides && numbered)
+      throw std::runtime_error("mixes left_/right_ columns with numbered compartments");
+    for (const auto& [species, i] : found[0]) out.species.push_back(species);
+    const int S = static_cast<int>(out.species.size());
+    out.compartments = static_cast<int>(found.size());
+    for (int a = 0; a < out.compartments; ++a) {
+      const auto& f = found[static_cast<std::size_t>(a)];
+      for (int m = 0; m < S; ++m) {
+        const std::string& want = out.species[static_cast<std::size_t>(m)];
+        auto it = std::find_if(f.begin(), f.end(), [&](const auto& e) { return e.first == want; });
+        if (it == f.end() || static_cast<int>(f.size()) != S)
+          throw std::runtime_error("compartment " + std::to_string(a) +
+                                   " does not have the species of compartment 0 (" + want + ")");
+        out.index.push_back(it->second);
+        out.names.push_back(columns[static_cast<std::size_t>(it->second)]);
+      }
+    }
+    return out;
+  }
+};
+
 struct Reader {
   std::string name;
   OccupationSeries series;
@@ -104,7 +172,7 @@ struct Reader {
     }
     if (!j.is_object()) throw SeriesReadError(name, line, "expected a JSON object, got " + show(j));
     if (summary_seen) throw SeriesReadError(name, line, "data after the {\"summary\": ..} line");
-    if (j.contains("summary")) {
+    if (j.contains("summary") || j.contains("page")) {  // a run's summary, a page's note
       summary_seen = true;
       return;
     }
@@ -160,8 +228,24 @@ struct Reader {
       }
       set_shape(static_cast<int>(n.size()), S, line);
     } else {
-      throw SeriesReadError(name, line,
-                            "expected \"compartments\" (gransim run) or \"n\" (gransim meanfield)");
+      // A flat line (granserve's ?format=ndjson): the CSV's columns as keys,
+      // in their order (which ordered_json keeps; the text parsed above).
+      k = Kind::kRun;
+      const auto ordered = nlohmann::ordered_json::parse(text);
+      std::vector<std::string> keys;
+      for (auto it = ordered.begin(); it != ordered.end(); ++it) keys.push_back(it.key());
+      CountColumns cols;
+      try {
+        cols = CountColumns::from(keys);
+      } catch (const std::exception& e) {
+        throw SeriesReadError(name, line, e.what());
+      }
+      if (cols.compartments == 0)
+        throw SeriesReadError(name, line,
+                              "expected \"compartments\" (gransim run), \"n\" (gransim "
+                              "meanfield) or count keys like \"left_light\" (granserve's NDJSON)");
+      for (const std::string& key : cols.names) row.push_back(json_count(j[key], key, name, line));
+      set_shape(cols.compartments, static_cast<int>(cols.species.size()), line);
     }
     if (kind != Kind::kNone && k != kind)
       throw SeriesReadError(name, line, "mixes gransim run and gransim meanfield lines");
@@ -187,27 +271,35 @@ OccupationSeries read_occupation_series(std::istream& in, const std::string& nam
   std::string text;
   int line = 0;
   bool json = false, decided = false, summary_seen = false;
-  int S = 0;
+  std::size_t width = 0;
+  int t_column = -1, cycle_column = -1;
+  CountColumns cols;
   while (std::getline(in, text)) {
     ++line;
     const std::string s = trim(text);
     if (s.empty()) continue;
+    if (!json && s[0] == '#') continue;  // a page's note, a comment
     if (!decided) {
       decided = true;
       json = s[0] == '{';
       if (!json) {
         const std::vector<std::string> h = split_csv(s);
         const std::string expect =
-            "t,left_1,...,left_S,right_1,...,right_S (e.g. t,left_1,left_2,right_1,right_2)";
-        if (h.size() < 3 || h.size() % 2 == 0 || h[0] != "t")
-          throw SeriesReadError(name, line, "CSV header \"" + s + "\": expected " + expect);
-        S = static_cast<int>(h.size() - 1) / 2;
-        for (int m = 0; m < S; ++m) {
-          if (h[1 + m] != "left_" + std::to_string(m + 1) ||
-              h[1 + S + m] != "right_" + std::to_string(m + 1))
-            throw SeriesReadError(name, line, "CSV header \"" + s + "\": expected " + expect);
+            "a column t and counts named side_species (t,left_light,left_heavy,right_light,"
+            "right_heavy as granserve writes, or t,left_1,left_2,right_1,right_2)";
+        for (int i = 0; i < static_cast<int>(h.size()); ++i) {
+          if (h[static_cast<std::size_t>(i)] == "t") t_column = i;
+          if (h[static_cast<std::size_t>(i)] == "cycle") cycle_column = i;
         }
-        r.set_shape(2, S, line);
+        try {
+          cols = CountColumns::from(h);
+        } catch (const std::exception& e) {
+          throw SeriesReadError(name, line, "CSV header \"" + s + "\": " + e.what());
+        }
+        if (t_column < 0 || cols.compartments == 0)
+          throw SeriesReadError(name, line, "CSV header \"" + s + "\": expected " + expect);
+        width = h.size();
+        r.set_shape(cols.compartments, static_cast<int>(cols.species.size()), line);
         continue;
       }
     }
@@ -216,25 +308,32 @@ OccupationSeries read_occupation_series(std::istream& in, const std::string& nam
       continue;
     }
     const std::vector<std::string> cells = split_csv(s);
-    if (static_cast<int>(cells.size()) != 1 + 2 * S)
-      throw SeriesReadError(
-          name, line,
-          std::to_string(cells.size()) + " columns, the header has " + std::to_string(1 + 2 * S));
+    if (cells.size() != width)
+      throw SeriesReadError(name, line,
+                            std::to_string(cells.size()) + " columns, the header has " +
+                                std::to_string(width));
     double t = 0.0;
-    if (!parse_double(cells[0], t))
-      throw SeriesReadError(name, line, "t = \"" + cells[0] + "\" is not a finite number");
+    const std::string& tc = cells[static_cast<std::size_t>(t_column)];
+    if (!parse_double(tc, t))
+      throw SeriesReadError(name, line, "t = \"" + tc + "\" is not a finite number");
+    double cycle = 0.0;
+    if (cycle_column >= 0) {
+      const std::string& cc = cells[static_cast<std::size_t>(cycle_column)];
+      if (!parse_double(cc, cycle))
+        throw SeriesReadError(name, line, "cycle = \"" + cc + "\" is not a finite number");
+    }
     r.row.clear();
-    for (int c = 1; c <= 2 * S; ++c) {
+    for (std::size_t k = 0; k < cols.index.size(); ++k) {
+      const std::string& cell = cells[static_cast<std::size_t>(cols.index[k])];
+      const std::string& col = cols.names[k];
       double v = 0.0;
-      const std::string col =
-          c <= S ? "left_" + std::to_string(c) : "right_" + std::to_string(c - S);
-      if (!parse_double(cells[c], v))
-        throw SeriesReadError(name, line, col + " = \"" + cells[c] + "\" is not a finite number");
+      if (!parse_double(cell, v))
+        throw SeriesReadError(name, line, col + " = \"" + cell + "\" is not a finite number");
       if (v < 0.0)
-        throw SeriesReadError(name, line, col + " = " + cells[c] + ": a count must be >= 0");
+        throw SeriesReadError(name, line, col + " = " + cell + ": a count must be >= 0");
       r.row.push_back(v);
     }
-    r.push(t, 0.0, false, line);
+    r.push(t, cycle, cycle_column >= 0, line);
   }
   if (r.series.t.empty()) throw SeriesReadError(name, line, "no samples");
   return r.series;

@@ -6,10 +6,18 @@
 //     {"t": .., "cycle": .., "compartments": [{"counts": [n_1, n_2, ..]}, ..], ..}
 //   or gransim meanfield's
 //     {"t": .., "n": [[n_11, n_12, ..], ..], ..}   (compartment-major)
-//   Other keys are ignored. One final {"summary": ..} line is skipped; a data
-//   line after it is an error. All lines must have the same shape and kind.
-// - otherwise CSV with the header t,left_1,..,left_S,right_1,..,right_S (the
-//   issue's t,left_1,left_2,right_1,right_2 for S = 2), one sample a line.
+//   or granserve's ?format=ndjson, flat, the CSV's columns as keys
+//     {"seq": .., "t": .., "cycle": .., "left_light": .., "right_heavy": .., ..}
+//   Other keys are ignored. One final {"summary": ..} (gransim run) or
+//   {"page": ..} (a page of granserve's) line is skipped; a data line after
+//   it is an error. All lines must have the same shape and kind.
+// - otherwise CSV with a header naming `t` (and optionally `cycle`) and the
+//   counts as side_species: granserve's own download
+//   (seq,t,cycle,..,left_light,left_heavy,right_light,right_heavy,..), the
+//   issue's t,left_1,left_2,right_1,right_2, c0_light.. for other than two
+//   compartments, and granserve's older N0_light..; other columns (kinetic
+//   energies, temperatures, the drive) are ignored, lines starting with '#'
+//   skipped. One sample a line.
 // Blank lines are skipped. t must increase strictly; counts must be finite
 // and >= 0. Any problem throws SeriesReadError "NAME:LINE: what is wrong".
 //

@@ -1,5 +1,7 @@
 #include "server/sessions/sample_series.h"
 
+#include "server/io/columns.h"
+
 #include <charconv>
 #include <cmath>
 
@@ -22,10 +24,12 @@ std::vector<std::string> SeriesLayout::columns() const {
   } else {
     cols = {"t", "R_MF", "r"};
   }
-  for (const char* block : {edmd ? "N" : "n", edmd ? "K" : "T"}) {
+  // Counts (n), then kinetic energies (temperatures): side_species, e.g.
+  // left_light, then left_light_kinetic (left_light_T).
+  for (const char* suffix : {"", edmd ? "_kinetic" : "_T"}) {
     for (int a = 0; a < compartments; ++a) {
       for (const std::string& s : species) {
-        cols.push_back(std::string(block) + std::to_string(a) + "_" + s);
+        cols.push_back(count_column(a, compartments, s, suffix));
       }
     }
   }
@@ -43,6 +47,16 @@ void append_number(std::string& out, double x) {
   }
   char buf[32];
   const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  out.append(buf, ec == std::errc() ? end : buf);
+}
+
+void append_plain(std::string& out, double x) {
+  if (!std::isfinite(x) || std::fabs(x) > 1e15) {
+    append_number(out, x);
+    return;
+  }
+  char buf[48];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::fixed);
   out.append(buf, ec == std::errc() ? end : buf);
 }
 
@@ -87,7 +101,7 @@ void append_sample_json(std::string& out, const SeriesLayout& layout, std::uint6
   append_number(out, row[0]);
   if (layout.model == SessionModel::kEdmd) {
     out += ",\"cycle\":";
-    append_number(out, row[1]);
+    append_plain(out, row[1]);
     out += ",\"events\":";
     append_integer(out, row[2]);
     out += ",\"drive\":{\"amplitude\":";
@@ -142,7 +156,11 @@ void append_sample_csv(std::string& out, const SeriesLayout& layout, std::uint64
     const bool integral =
         edmd && (i == 2 || (i >= layout.counts_offset() && i < layout.counts_offset() + ks));
     if (!std::isfinite(row[i])) continue;  // an empty CSV cell
-    integral ? append_integer(out, row[i]) : append_number(out, row[i]);
+    if (edmd && i == 1) {
+      append_plain(out, row[i]);  // the cycle: 100000, not 1e+05
+    } else {
+      integral ? append_integer(out, row[i]) : append_number(out, row[i]);
+    }
   }
   out += '\n';
 }

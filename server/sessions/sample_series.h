@@ -32,7 +32,9 @@ struct SeriesLayout {
   int species_count() const { return static_cast<int>(species.size()); }
   /// Numbers per row.
   int width() const;
-  /// Column names of the CSV form (after "seq").
+  /// Column names of the CSV form (after "seq"): t, cycle, events, amplitude,
+  /// frequency, r, left_light, .., left_light_kinetic, .., kinetic_total,
+  /// potential_total (meanfield: t, R_MF, r, left_light, .., left_light_T, ..).
   std::vector<std::string> columns() const;
   /// Index of the first per-compartment block (counts or n).
   int counts_offset() const { return model == SessionModel::kEdmd ? 6 : 3; }
@@ -55,6 +57,9 @@ void append_sample_csv(std::string& out, const SeriesLayout& layout, std::uint64
 
 /// Appends a number in its shortest round-trip form; NaN and infinities as null.
 void append_number(std::string& out, double x);
+/// The same without an exponent (100000, 0.25) up to 1e15, for cycles.
+void append_plain(std::string& out, double x);
+
 
 /// `cycles` on the sampling grid (every `every` cycles) when it is within
 /// round-off of it (a chunk ends a hair, 1e-9 of the clock `at`, past a

@@ -3,11 +3,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 #include "core/edmd/simulation.h"
 #include "core/util/never.h"
 #include "core/util/task.h"
+#include "server/io/columns.h"
 #include "server/io/config_json.h"
 #include "server/io/observables_json.h"
 
@@ -47,16 +49,31 @@ void RunLength::check_drive(double frequency) const {
     throw UsageError{"--cycles needs drive.frequency > 0; use --time or --events"};
 }
 
-json sample_json(const OccupationSample& s) {
-  json comps = json::array();
-  for (std::size_t c = 0; c < s.counts.size(); ++c) {
-    comps.push_back({{"counts", s.counts[c]}, {"kinetic", s.kinetic[c]}});
+json sample_json(const OccupationSample& s, const std::vector<std::string>& species) {
+  json j = {{"t", s.t}};
+  // A whole cycle is written as an integer (1, not 1.0), as in the CSV.
+  if (s.cycle == std::floor(s.cycle) && std::fabs(s.cycle) < 9e15) {
+    j["cycle"] = static_cast<std::int64_t>(s.cycle);
+  } else {
+    j["cycle"] = s.cycle;
   }
-  return {{"t", s.t},
-          {"cycle", s.cycle},
-          {"events", s.events},
-          {"compartments", comps},
-          {"energy", {{"kinetic", s.kinetic_total}, {"potential", s.potential_total}}}};
+  j["events"] = s.events;
+  // The one column schema (server/io/columns.h): the counts, then the
+  // kinetic energies, by compartment and species name.
+  const int K = static_cast<int>(s.counts.size());
+  for (int a = 0; a < K; ++a) {
+    for (std::size_t m = 0; m < species.size(); ++m) {
+      j[count_column(a, K, species[m])] = s.counts[static_cast<std::size_t>(a)][m];
+    }
+  }
+  for (int a = 0; a < K; ++a) {
+    for (std::size_t m = 0; m < species.size(); ++m) {
+      j[count_column(a, K, species[m], "_kinetic")] = s.kinetic[static_cast<std::size_t>(a)][m];
+    }
+  }
+  j["kinetic_total"] = s.kinetic_total;
+  j["potential_total"] = s.potential_total;
+  return j;
 }
 
 RunEnd run_simulation(Simulation& sim, const RunLength& length, const RunOutput& output) {
@@ -76,9 +93,11 @@ RunEnd run_simulation(Simulation& sim, const RunLength& length, const RunOutput&
   auto wall = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
+  std::vector<std::string> species;
+  for (const SpeciesDef& sp : sim.config().species) species.push_back(sp.name);
   auto emit = [&] {
     for (const OccupationSample& s : sim.take_samples()) {
-      if (output.ndjson) *output.ndjson << sample_json(s).dump() << '\n';
+      if (output.ndjson) *output.ndjson << sample_json(s, species).dump() << '\n';
       if (output.on_sample) output.on_sample(s);
     }
   };

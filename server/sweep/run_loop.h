@@ -10,6 +10,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -55,7 +56,10 @@ struct RunEnd {
 /// `error` set (the samples before it written); bad lengths throw UsageError.
 RunEnd run_simulation(Simulation& sim, const RunLength& length, const RunOutput& output);
 
-/// One sample as gransim run writes it.
-nlohmann::ordered_json sample_json(const OccupationSample& sample);
+/// One sample as gransim run writes it: flat, in the one column schema
+/// (server/io/columns.h), {"t", "cycle", "events", "left_light", ..,
+/// "left_light_kinetic", .., "kinetic_total", "potential_total"}.
+nlohmann::ordered_json sample_json(const OccupationSample& sample,
+                                   const std::vector<std::string>& species);
 
 }  // namespace gran

@@ -124,7 +124,7 @@ test('the page runs a preset session: chart points from the stream and a live sn
         return { points: Number(el.dataset.points), legend: el.textContent };
       });
       assert.ok(sample.points >= before, `chart points ${sample.points}`);
-      assert.match(sample.legend, /N1 left/);
+      assert.match(sample.legend, /left_light/);
       // The paper's view by default: the left compartment only, no dashes.
       assert.doesNotMatch(sample.legend, /right/);
 
@@ -133,7 +133,7 @@ test('the page runs a preset session: chart points from the stream and a live sn
       await page.waitForFunction(() => document.getElementById('chart').dataset.view === 'fraction');
       const shares = await page.evaluate(() => [...document.querySelectorAll('#chart .u-legend .u-value')]
         .slice(1).map((e) => e.textContent));
-      assert.match(await page.textContent('#chart'), /N2 left \/ N2/);
+      assert.match(await page.textContent('#chart'), /left_heavy \/ heavy/);
       for (const v of shares) assert.ok(Number(v) >= 0 && Number(v) <= 1, `share ${v}`);
       // Both compartments: the right one dashed, in the legend too.
       await page.selectOption('#chart-view', 'both');

@@ -7,6 +7,8 @@
 #include <mutex>
 #include <regex>
 #include <set>
+#include <sstream>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -14,6 +16,7 @@
 #include "server/io/config_json.h"
 #include "server/io/json_path.h"
 #include "server/io/presets.h"
+#include "server/sessions/sample_series.h"
 #include "tests/support/api_test_support.h"
 
 namespace {
@@ -577,13 +580,134 @@ TEST(HttpApi, OccupationPagesWithSinceAndNext) {
   r = get(g, "/api/sessions/s1/occupation?since=4&format=csv");
   ASSERT_EQ(r.status, 200);
   EXPECT_NE(r.headers.find("Content-Type")->second.find("text/csv"), std::string::npos);
-  EXPECT_EQ(r.text.rfind("seq,t,cycle,events,amplitude,frequency,r,N0_light", 0), 0u) << r.text;
+  EXPECT_EQ(r.text.rfind("seq,t,cycle,events,amplitude,frequency,r,left_light,left_heavy,"
+                         "right_light,right_heavy,left_light_kinetic",
+                         0),
+            0u)
+      << r.text;
   EXPECT_EQ(std::count(r.text.begin(), r.text.end(), '\n'), 3);  // header + 2 rows
   EXPECT_EQ(r.text.substr(r.text.find('\n') + 1, 2), "4,");
+  EXPECT_EQ(r.text.back(), '\n');
+  // A page of CSV says so in its body (its last line, a comment).
+  r = get(g, "/api/sessions/s1/occupation?since=4&limit=1&format=csv");
+  EXPECT_NE(r.text.find("\n# page: samples 4 to 5 (exclusive) of 6; the next page is since=5\n"),
+            std::string::npos)
+      << r.text;
   expect_error(get(g, "/api/sessions/s1/occupation?format=xml"), 400, "format");
   expect_error(get(g, "/api/sessions/s1/occupation?since=-1"), 400, "since");
   expect_error(get(g, "/api/sessions/s1/occupation?limit=0"), 400, "limit");
   expect_error(get(g, "/api/sessions/s1/occupation?sinc=3"), 400, "sinc");
+}
+
+// The page's downloads stopped at 100,000 samples without a word (the CSV
+// defaulted to limit=100000). Without `limit` the CSV and NDJSON forms are
+// the whole series, streamed in blocks, spilled blocks included: 3e5
+// samples of a mean-field run (its first ~40,000 spilled to disk), fetched
+// with the page's link (web/js/api.js urls.csv), every row there once, in
+// order, with the one column schema.
+TEST(HttpApi, DownloadsWithoutALimitCarryEverySample) {
+  ServerGuard g;
+  const std::string id =
+      create(g, {{"preset", "mft_solut-C"}, {"sample_every", 0.001}});
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"cycles", 300}, {"wait", true},
+                                                         {"timeout", 600}})
+                .status,
+            200);
+  const json st = get(g, "/api/sessions/" + id).body;
+  const std::uint64_t total = st["samples"].get<std::uint64_t>();
+  ASSERT_GE(total, 300000u);
+  httplib::Client c = g.client();
+  std::uint64_t rows = 0, expect_seq = 0;
+  bool in_order = true;
+  std::string header, rest;
+  const auto res = c.Get(("/api/sessions/" + id + "/occupation?format=csv").c_str(),
+                         [&](const char* data, std::size_t n) {
+                           rest.append(data, n);
+                           std::size_t start = 0, end;
+                           while ((end = rest.find('\n', start)) != std::string::npos) {
+                             const std::string line = rest.substr(start, end - start);
+                             start = end + 1;
+                             if (header.empty()) {
+                               header = line;
+                               continue;
+                             }
+                             in_order = in_order && std::stoull(line) == expect_seq;
+                             ++expect_seq;
+                             ++rows;
+                           }
+                           rest.erase(0, start);
+                           return true;
+                         });
+  ASSERT_TRUE(res) << httplib::to_string(res.error());
+  EXPECT_EQ(res->status, 200);
+  EXPECT_EQ(rows, total);
+  EXPECT_TRUE(in_order);
+  EXPECT_TRUE(rest.empty()) << "the last line ends with a newline";
+  EXPECT_EQ(header.rfind("seq,t,R_MF,r,left_light,left_heavy,right_light,right_heavy", 0), 0u)
+      << header;
+  // NDJSON: the same columns as keys, one object a line; from `since` on.
+  const Reply nd = get(g, "/api/sessions/" + id + "/occupation?format=ndjson&since=" +
+                              std::to_string(total - 3));
+  ASSERT_EQ(nd.status, 200);
+  EXPECT_NE(nd.headers.find("Content-Type")->second.find("application/x-ndjson"),
+            std::string::npos);
+  std::istringstream lines(nd.text);
+  std::string line;
+  std::vector<json> objects;
+  while (std::getline(lines, line)) objects.push_back(json::parse(line));
+  ASSERT_EQ(objects.size(), 3u);
+  EXPECT_EQ(objects[0]["seq"], total - 3);
+  for (const char* key : {"t", "R_MF", "r", "left_light", "right_heavy", "left_light_T"}) {
+    EXPECT_TRUE(objects[0].contains(key)) << key << " in " << objects[0].dump();
+  }
+}
+
+// Cycles and counts are integers in every format (the CSV had 1e+05).
+TEST(HttpApi, CyclesAndCountsAreIntegersInEveryFormat) {
+  ServerGuard g;
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 3}, {"wait", true}}).status, 200);
+  const Reply nd = get(g, "/api/sessions/s1/occupation?format=ndjson");
+  const json first = json::parse(nd.text.substr(0, nd.text.find('\n')));
+  EXPECT_TRUE(first["cycle"].is_number_integer()) << first.dump();
+  EXPECT_TRUE(first["left_heavy"].is_number_integer()) << first.dump();
+  EXPECT_TRUE(first["events"].is_number_integer()) << first.dump();
+  const json page = get(g, "/api/sessions/s1/occupation").body;
+  EXPECT_TRUE(page["samples"][0]["cycle"].is_number_integer()) << page["samples"][0].dump();
+  EXPECT_EQ(page["complete"], true);
+  EXPECT_EQ(page["columns"][6], "left_light");
+  std::string out;
+  gran::append_plain(out, 100000.0);
+  out += ' ';
+  gran::append_plain(out, 0.25);
+  EXPECT_EQ(out, "100000 0.25");
+}
+
+// A run that waits: the answer comes when the run ends (no polling loop),
+// or with the progress when its timeout runs out (202), and POST .../wait
+// waits on.
+TEST(HttpApi, ARunThatWaitsAnswersWhenItEnds) {
+  ServerGuard g;
+  Reply r = post(g, "/api/sessions/s1/run", json{{"cycles", 50}, {"wait", true}});
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.body["state"], "finished");
+  EXPECT_EQ(r.body["samples"], 50);
+  // A run longer than its timeout answers 202, still running.
+  r = post(g, "/api/sessions/s1/run", json{{"wait", true}, {"timeout", 0.3}});
+  ASSERT_EQ(r.status, 202) << r.text;
+  EXPECT_EQ(r.body["state"], "running");
+  r = post(g, "/api/sessions/s1/wait", json{{"timeout", 0.2}});
+  EXPECT_EQ(r.status, 202) << r.text;
+  ASSERT_EQ(post(g, "/api/sessions/s1/pause", json::object()).status, 200);
+  r = post(g, "/api/sessions/s1/wait", json::object());
+  EXPECT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.body["state"], "paused");
+  expect_error(post(g, "/api/sessions/s1/run", json{{"wait", "yes"}}), 400, "wait");
+  expect_error(post(g, "/api/sessions/s1/run", json{{"wait", true}, {"timeout", 0}}), 400,
+               "timeout");
+  expect_error(post(g, "/api/sessions/s1/run", json{{"wait", true}, {"timeout", 1e9}}), 400,
+               "timeout");
+  expect_error(post(g, "/api/sessions/s1/run", json{{"timeout", 5}}), 400, "timeout");
+  expect_error(post(g, "/api/sessions/s1/wait", json{{"timeuot", 5}}), 400, "timeuot");
 }
 
 // Cycles at sample points are integers by construction (the page issue:
@@ -858,7 +982,10 @@ TEST(HttpApiMeanField, RunsSamplesAndTakesLiveChanges) {
   EXPECT_TRUE(obs.contains("n"));
   EXPECT_TRUE(obs.contains("T"));
   const Reply csv = get(g, "/api/sessions/" + id + "/occupation?format=csv&limit=1");
-  EXPECT_EQ(csv.text.rfind("seq,t,R_MF,r,n0_light,n0_heavy,n1_light,n1_heavy,T0_light", 0), 0u)
+  EXPECT_EQ(csv.text.rfind("seq,t,R_MF,r,left_light,left_heavy,right_light,right_heavy,"
+                           "left_light_T",
+                           0),
+            0u)
       << csv.text;
   expect_error(post(g, "/api/sessions", json{{"preset", "mft_solut-B"}, {"seed", 3}}), 400,
                "seed");

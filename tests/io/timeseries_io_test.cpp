@@ -56,6 +56,53 @@ TEST(TimeseriesIo, ReadsMeanFieldNdjson) {
   EXPECT_DOUBLE_EQ(s.count(1, 1, 1), 9.0);
 }
 
+// gransim analyze refused granserve's own CSV (it wanted
+// t,left_1,left_2,right_1,right_2): the download is read as it is, by its
+// column names, with its page note skipped; so are its NDJSON form and the
+// older names.
+TEST(TimeseriesIo, ReadsGranservesDownloadsAsTheyAre) {
+  const std::string csv =
+      "seq,t,cycle,events,amplitude,frequency,r,left_light,left_heavy,right_light,right_heavy,"
+      "left_light_kinetic,left_heavy_kinetic,right_light_kinetic,right_heavy_kinetic,"
+      "kinetic_total,potential_total\n"
+      "0,0.02,1,249,0.2,47,0.85,31,15,29,15,1,2,3,4,10,20\n"
+      "1,0.04,2,300,0.2,47,0.85,30,16,30,14,1,2,3,4,10,20\n"
+      "# page: samples 0 to 2 (exclusive) of 9; the next page is since=2\n";
+  const OccupationSeries s = read(csv);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s.compartments, 2);
+  EXPECT_EQ(s.species, 2);
+  EXPECT_DOUBLE_EQ(s.cycle[1], 2.0);
+  EXPECT_DOUBLE_EQ(s.count(1, 0, 1), 16.0);  // left, heavy
+  EXPECT_DOUBLE_EQ(s.count(1, 1, 1), 14.0);  // right, heavy
+  // The same as NDJSON, keys in the columns' order (species light, heavy).
+  const OccupationSeries n = read(
+      "{\"seq\":0,\"t\":0.02,\"cycle\":1,\"left_light\":31,\"left_heavy\":15,"
+      "\"right_light\":29,\"right_heavy\":15,\"left_light_kinetic\":1}\n"
+      "{\"seq\":1,\"t\":0.04,\"cycle\":2,\"left_light\":30,\"left_heavy\":16,"
+      "\"right_light\":30,\"right_heavy\":14,\"left_light_kinetic\":1}\n"
+      "{\"page\":{\"since\":0,\"next\":2,\"total\":9}}\n");
+  ASSERT_EQ(n.size(), 2u);
+  EXPECT_DOUBLE_EQ(n.count(1, 0, 1), 16.0);
+  EXPECT_DOUBLE_EQ(n.count(1, 1, 0), 30.0);
+  // Three compartments, c0_ .. c2_; a mean field's T columns are no counts.
+  const OccupationSeries k = read(
+      "seq,t,R_MF,r,c0_a,c1_a,c2_a,c0_a_T,c1_a_T,c2_a_T\n0,0,24,0.9,1.5,2,3,9,9,9\n");
+  EXPECT_EQ(k.compartments, 3);
+  EXPECT_EQ(k.species, 1);
+  EXPECT_DOUBLE_EQ(k.count(0, 0, 0), 1.5);
+  // granserve's older names.
+  const OccupationSeries old =
+      read("seq,t,cycle,N0_light,N0_heavy,N1_light,N1_heavy,K0_light\n0,0,1,31,15,29,15,1\n");
+  EXPECT_EQ(old.compartments, 2);
+  EXPECT_DOUBLE_EQ(old.count(0, 1, 0), 29.0);
+  // A compartment without a species of the first is named.
+  EXPECT_NE(error_of("t,left_a,left_b,right_a\n0,1,2,3\n", 1).find("compartment 1"),
+            std::string::npos);
+  EXPECT_NE(error_of("t,left_a,c1_a\n0,1,2\n", 1).find("mixes"), std::string::npos);
+  EXPECT_NE(error_of("t,x,y\n0,1,2\n", 1).find("side_species"), std::string::npos);
+}
+
 TEST(TimeseriesIo, ReadsCsvWithHeader) {
   const OccupationSeries s =
       read("t,left_1,left_2,right_1,right_2\r\n0,30,15,30,15\r\n1, 31 ,16,29,14\n");

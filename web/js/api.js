@@ -84,8 +84,10 @@ export const api = {
 /** URLs the page links to or loads directly. */
 export const urls = {
   stream: (id) => `/api/sessions/${enc(id)}/stream`,
-  csv: (id) => `/api/sessions/${enc(id)}/occupation?since=0&format=csv`,
-  json: (id) => `/api/sessions/${enc(id)}/occupation?since=0`,
+  // Every sample, streamed: without `limit` the CSV and NDJSON forms are
+  // the whole series (the JSON form is paged).
+  csv: (id) => `/api/sessions/${enc(id)}/occupation?format=csv`,
+  ndjson: (id) => `/api/sessions/${enc(id)}/occupation?format=ndjson`,
   state: (id) => `/api/sessions/${enc(id)}/state`,
   observables: (id) => `/api/sessions/${enc(id)}/observables`,
   snapshot: (id, w, h, caption = false) =>

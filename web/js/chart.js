@@ -62,21 +62,26 @@ export class OccupationChart {
     this.schedule();
   }
 
-  /** The series of the view: [{label, species, side, dash}]. */
+  /**
+   * The series of the view: [{label, species, side, dash}]. Labels are the
+   * download's column names (left_heavy: species by name, compartment by
+   * side; c0_heavy, c1_heavy, .. when there are not two compartments).
+   */
   layout() {
     const view = this.compartments > 1 ? this.view : 'left';
-    const left = this.compartments === 2 ? 'left' : '#1';
+    const two = this.compartments === 2;
+    const left = two ? 'left' : 'c0';
     const out = [];
     this.species.forEach((name, s) => {
       if (view === 'fraction') {
-        out.push({ label: `N${s + 1} left / N${s + 1}`, s, side: 'fraction' });
+        out.push({ label: `${left}_${name} / ${name}`, s, side: 'fraction' });
         return;
       }
-      out.push({ label: `N${s + 1} ${left}`, s, side: 'left' });
+      out.push({ label: `${left}_${name}`, s, side: 'left' });
     });
     if (view === 'both') {
-      const right = this.compartments === 2 ? 'right' : `#${this.compartments}`;
-      this.species.forEach((name, s) => out.push({ label: `N${s + 1} ${right}`, s, side: 'right', dash: [6, 4] }));
+      const right = two ? 'right' : `c${this.compartments - 1}`;
+      this.species.forEach((name, s) => out.push({ label: `${right}_${name}`, s, side: 'right', dash: [6, 4] }));
     }
     return out;
   }

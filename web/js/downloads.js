@@ -1,4 +1,5 @@
-// The session's downloads: its occupation series (CSV, JSON), its state,
+// The session's downloads: its whole occupation series (CSV, NDJSON: every
+// sample, however long the run; columns t, cycle, .., left_light, ..), its state,
 // observables, a captioned snapshot and a movie, each a link to the server.
 import { urls } from './api.js';
 import { $ } from './ui.js';
@@ -8,8 +9,8 @@ export function setDownloads(id, model) {
   $('downloads').hidden = false;
   $('dl-csv').href = urls.csv(id);
   $('dl-csv').download = `granserve-${id}-occupation.csv`;
-  $('dl-json').href = urls.json(id);
-  $('dl-json').download = `granserve-${id}-occupation.json`;
+  $('dl-json').href = urls.ndjson(id);
+  $('dl-json').download = `granserve-${id}-occupation.ndjson`;
   $('dl-state').href = urls.state(id);
   $('dl-state').download = `granserve-${id}-state.json`;
   $('dl-obs').href = urls.observables(id);

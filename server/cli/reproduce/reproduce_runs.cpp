@@ -18,6 +18,7 @@
 #include "core/edmd/simulation.h"
 #include "server/io/analysis_json.h"
 #include "server/io/atomic_file.h"
+#include "server/io/columns.h"
 #include "server/io/config_json.h"
 #include "server/io/json_path.h"
 #include "server/io/mean_field_json.h"
@@ -119,11 +120,13 @@ std::vector<std::vector<double>> series_rows(const OccupationSeries& s) {
 
 std::string series_header(int compartments, int species) {
   std::string h = "t,cycle";
+  // The one column schema (server/io/columns.h), species by number: the
+  // series of a run carries no names.
   for (int a = 0; a < compartments; ++a) {
-    std::string side("c");  // (not "c" + ...: GCC 12 warns a false -Wrestrict)
-    side += std::to_string(a + 1);
-    if (compartments == 2) side = a == 0 ? "left" : "right";
-    for (int mu = 0; mu < species; ++mu) h += "," + side + "_" + std::to_string(mu + 1);
+    for (int mu = 0; mu < species; ++mu) {
+      h += ',';
+      h += count_column(a, compartments, std::to_string(mu + 1));
+    }
   }
   return h;
 }
