@@ -749,14 +749,19 @@ Snapshot Simulation::snapshot() const {
   s.box_height = m.cfg.box.height;
   s.base_z = m.has_base ? m.base.z(m.t_now) : 0.0;
   for (const BarrierGeom& b : m.barriers) s.barriers.push_back({b.x, b.height, b.thickness});
-  for (const SpeciesDef& sd : m.cfg.species) s.species_names.push_back(sd.name);
+  for (const SpeciesDef& sd : m.cfg.species) {
+    s.species_names.push_back(sd.name);
+    s.species_masses.push_back(sd.mass);
+  }
+  s.periodic_x = m.cfg.box.periodic_x;
+  s.periodic_z = m.cfg.box.periodic_z;
   s.disks.reserve(m.sys.size());
   for (std::uint32_t i = 0; i < m.sys.size(); ++i) {
     const Kinematics k = m.sys.state_at(i, m.t_now);
     double x = k.x, z = k.z;
     if (m.cfg.box.periodic_x) x -= m.cfg.box.width * std::floor(x / m.cfg.box.width);
     if (m.cfg.box.periodic_z) z -= m.cfg.box.height * std::floor(z / m.cfg.box.height);
-    s.disks.push_back({x, z, m.sys.radius(i), m.sys.kin[i].species});
+    s.disks.push_back({x, z, m.sys.radius(i), m.sys.kin[i].species, k.vx, k.vz});
   }
   return s;
 }

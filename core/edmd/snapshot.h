@@ -14,6 +14,8 @@ struct DiskView {
   double z = 0.0;       ///< centre, cm
   double radius = 0.0;  ///< cm
   std::uint16_t species = 0;
+  double vx = 0.0;  ///< cm/s
+  double vz = 0.0;  ///< cm/s
 };
 
 /// A vertical barrier from the base's mean height z = 0 up to `height`.
@@ -31,6 +33,8 @@ struct Snapshot {
   double base_z = 0.0;      ///< current height of the vibrated base, cm
   std::vector<BarrierView> barriers;
   std::vector<std::string> species_names;
+  std::vector<double> species_masses;  ///< g, by species
+  bool periodic_x = false, periodic_z = false;
   std::vector<DiskView> disks;
 };
 

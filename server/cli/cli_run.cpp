@@ -31,6 +31,7 @@ const char* kRunUsage =
     "                   (--cycles N | --time SECONDS | --events N)\n"
     "                   [--sample-every CYCLES | --sample-dt SECONDS]\n"
     "                   [--averages exact|looks] [--out FILE] [--save-state FILE]\n"
+    "                   [--trajectory FILE --every CYCLES]\n"
     "\n"
     "Runs the event-driven simulation and writes NDJSON: one line per sample\n"
     "{\"t\",\"cycle\",\"events\",\"left_light\",..,\"left_light_kinetic\",..,\"kinetic_total\",\n"
@@ -41,13 +42,16 @@ const char* kRunUsage =
     "config and sampling come from the file). --averages: the summary's time averages\n"
     "(profiles, histograms, temperatures) as exact integrals along every flight (the\n"
     "default), or from 16 looks at the whole box per sample interval, the checked\n"
-    "alternative. Progress goes to stderr.\n";
+    "alternative. --trajectory writes frames every CYCLES from the start in extended\n"
+    "XYZ (OVITO, ASE, MDAnalysis: positions x and height z as x y, velocities, species,\n"
+    "radius, mass; the box and barrier as metadata). Progress goes to stderr.\n";
 
 }  // namespace
 
 int run_main(const std::vector<std::string>& args) {
   ModelArgs source;
-  std::optional<std::string> load_state, save_state, out_file;
+  std::optional<std::string> load_state, save_state, out_file, trajectory_file;
+  std::optional<double> trajectory_every;
   std::optional<std::uint64_t> seed;
   std::optional<double> sample_every, sample_dt;
   std::optional<SamplingDef::Averages> averages;
@@ -59,7 +63,10 @@ int run_main(const std::vector<std::string>& args) {
       save_state = value();
     } else if (a == "--out") {
       out_file = value();
-
+    } else if (a == "--trajectory") {
+      trajectory_file = value();
+    } else if (a == "--every") {
+      trajectory_every = parse_number(a, value(), true);
     } else if (a == "--seed") {
       seed = parse_count(a, value());
     } else if (parse_run_length_flag(length, a, value)) {
@@ -126,8 +133,23 @@ int run_main(const std::vector<std::string>& args) {
     out = &file;
   }
 
+  if (trajectory_file.has_value() != trajectory_every.has_value()) {
+    throw UsageError{"give --trajectory FILE and --every CYCLES together"};
+  }
+  std::ofstream trajectory;
+  if (trajectory_file) {
+    trajectory.open(*trajectory_file);
+    if (!trajectory) {
+      throw UsageError{"--trajectory " + *trajectory_file + ": cannot open the file for writing"};
+    }
+  }
+
   RunOutput output;
   output.ndjson = out;
+  if (trajectory_file) {
+    output.trajectory = &trajectory;
+    output.trajectory_every = *trajectory_every;
+  }
   output.progress_prefix = "gransim run";
   const RunEnd end = run_simulation(*sim, length, output);
   if (!end.error.empty()) {

@@ -28,6 +28,7 @@
 #include "server/http/api_errors.h"
 #include "server/http/http_query.h"
 #include "server/http/routes.h"
+#include "server/io/extxyz.h"
 #include "server/render/caption.h"
 #include "server/sessions/analysis_tasks.h"
 #include "server/render/movie_encoder.h"
@@ -56,6 +57,8 @@ constexpr int kRetryAfterSeconds = 10;
 // A movie stops after this much wall time (3000 frames of 1920 x 1920 take
 // about 250 s on 2 cores): an abandoned one frees the slot.
 constexpr std::chrono::seconds kMovieDeadline{600};
+/// A trajectory's frames times its disks, at most (~100 bytes a line: 2 GB).
+constexpr double kMaxTrajectoryDiskFrames = 2e7;
 
 /// What one request asks for, checked.
 struct MovieSpec {
@@ -188,12 +191,12 @@ Movie make_movie(const RunRecord& record, const MovieSpec& spec,
   return movie;
 }
 
-/// "s1-cycles-100-200.mp4".
-std::string file_name(const std::string& id, const MovieSpec& spec) {
+/// "s1-cycles-100-200.mp4" (ext "mp4").
+std::string file_name(const std::string& id, const MovieSpec& spec, const std::string& ext) {
   std::string safe;
   for (char c : id) safe += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' ? c : '_';
   return safe + "-cycles-" + significant(spec.from, 10) + "-" + significant(spec.to, 10) + "." +
-         to_string(spec.format);
+         ext;
 }
 
 /// Holds the server's one movie slot for the life of a request.
@@ -288,7 +291,7 @@ void install_movie_routes(const AddRoute& route, MovieRoutes context) {
     } catch (const CaptionUnavailable& e) {
       throw ApiError(501, e.what());
     }
-    res.set_header("Content-Disposition", "attachment; filename=\"" + file_name(session->id(), spec) + "\"");
+    res.set_header("Content-Disposition", "attachment; filename=\"" + file_name(session->id(), spec, to_string(spec.format)) + "\"");
     res.set_header("Cache-Control", "no-store");
     res.set_header("X-Movie-Frames", std::to_string(movie.frames));
     res.set_header("X-Movie-Every", shortest(spec.every));
@@ -296,6 +299,70 @@ void install_movie_routes(const AddRoute& route, MovieRoutes context) {
     res.set_header("X-Movie-Codec", movie.codec);
     res.status = 200;
     res.set_content(movie.bytes, mime_type(spec.format));  // httplib 0.11 copies
+  });
+
+  // GET .../trajectory: the frames of a stretch of the run as extended XYZ
+  // (server/io/extxyz.h), replayed like a movie and streamed a frame at a
+  // time on this thread (no picture: no render thread, no slot).
+  route("GET", "/api/sessions/([^/]+)/trajectory", [shared](const httplib::Request& req,
+                                                            httplib::Response& res) {
+    const Query q(req, {"from", "to", "every", "format"});
+    q.choice("format", "extxyz", {"extxyz"});
+    auto session = shared->context.sessions->get(req.matches[1]);
+    MovieSpec spec = read_query(q);
+    spec.fps = kDefaultFps;
+    const RunRecord record = session->run_record();
+    settle_range(spec, record);
+    const std::size_t disks = session->snapshot().disks.size();
+    if (static_cast<double>(disks) * spec.frames > kMaxTrajectoryDiskFrames) {
+      throw ApiError(400, "every = " + shortest(spec.every) + ": " + std::to_string(spec.frames) +
+                              " frames of " + std::to_string(disks) + " disks; allowed at most " +
+                              significant(kMaxTrajectoryDiskFrames, 6) +
+                              " disk-frames (about 100 bytes each): a larger every or a "
+                              "shorter range",
+                     "every");
+    }
+    struct Job {
+      RunRecord record;
+      MovieSpec spec;
+      std::unique_ptr<Replay> replay;
+      int next = 0;
+      std::chrono::steady_clock::time_point deadline;
+    };
+    auto job = std::make_shared<Job>();
+    job->record = record;
+    job->spec = spec;
+    job->deadline = std::chrono::steady_clock::now() + kMovieDeadline;
+    const std::function<bool()> server_stopping = shared->context.stopping;
+    const auto stop = [job, session, server_stopping] {
+      return server_stopping() || session->closed() ||
+             std::chrono::steady_clock::now() > job->deadline;
+    };
+    job->replay = std::make_unique<Replay>(record, stop);
+    res.set_header("Content-Disposition",
+                   "attachment; filename=\"" + file_name(session->id(), spec, "extxyz") + "\"");
+    res.set_header("Cache-Control", "no-store");
+    res.set_header("X-Trajectory-Frames", std::to_string(spec.frames));
+    res.set_header("X-Trajectory-Every", shortest(spec.every));
+    res.status = 200;
+    res.set_chunked_content_provider(
+        "chemical/x-extxyz", [job](std::size_t, httplib::DataSink& sink) {
+          std::string out;
+          // A few frames a call: a few MB at most (the bound above).
+          while (job->next < job->spec.frames && out.size() < (std::size_t(1) << 20)) {
+            const double cycle =
+                std::min(job->spec.to, job->spec.from + job->next * job->spec.every);
+            try {
+              append_extxyz_frame(out, job->replay->at(cycle));
+            } catch (const std::exception&) {
+              return false;  // stopped (deleted, stopping, deadline): the stream ends cut
+            }
+            ++job->next;
+          }
+          if (!out.empty() && !sink.write(out.data(), out.size())) return false;  // client gone
+          if (job->next >= job->spec.frames) sink.done();
+          return true;
+        });
   });
 }
 

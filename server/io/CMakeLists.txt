@@ -13,6 +13,7 @@ add_library(gran_io STATIC
   presets.cpp
   atomic_file.cpp
   data_dir_lock.cpp
+  extxyz.cpp
   base64.cpp
 )
 target_compile_definitions(gran_io PRIVATE GRAN_SOURCE_DIR="${GRAN_SOURCE_DIR}")

@@ -11,6 +11,7 @@
 #include "core/util/task.h"
 #include "server/io/columns.h"
 #include "server/io/config_json.h"
+#include "server/io/extxyz.h"
 #include "server/io/observables_json.h"
 
 namespace gran {
@@ -107,12 +108,36 @@ RunEnd run_simulation(Simulation& sim, const RunLength& length, const RunOutput&
   const double cycle0 = sim.cycle();
   double next_progress = 2.0;
   const std::uint64_t chunk = 200000;
+  // Trajectory frames at cycle0 + k * every, the first at the start: each
+  // advance stops at the next frame's time (a run split at any times gives
+  // the same bits: Simulation.ChunkedAdvanceGivesTheSameBits).
+  const bool frames = output.trajectory != nullptr;
+  if (frames) {
+    if (!(output.trajectory_every > 0.0) || !(nu > 0.0))
+      throw UsageError{"--trajectory needs --every CYCLES > 0 and drive.frequency > 0"};
+  }
+  std::uint64_t frame = 0;
+  const auto frame_time = [&](std::uint64_t k) {
+    return (cycle0 + static_cast<double>(k) * output.trajectory_every) / nu;
+  };
+  const auto write_frame = [&] {
+    std::string text;
+    append_extxyz_frame(text, sim.snapshot());
+    *output.trajectory << text;
+    ++frame;
+  };
+  if (frames) write_frame();
   for (;;) {
     const std::uint64_t done = sim.events() - events0;
     const std::uint64_t left = budget - done;
+    const double stop_at = frames ? std::min(t_end, frame_time(frame)) : t_end;
     StopReason why;
     try {
-      why = sim.advance(t_end, std::min(left, chunk));
+      why = sim.advance(stop_at, std::min(left, chunk));
+      if (frames && why == StopReason::kTimeReached && stop_at < t_end) {
+        write_frame();
+        continue;  // not the run's end: on to the next frame
+      }
     } catch (const StalledError& e) {
       emit();
       if (output.ndjson) output.ndjson->flush();
@@ -137,6 +162,9 @@ RunEnd run_simulation(Simulation& sim, const RunLength& length, const RunOutput&
                    (sim.events() - events0) / w, 100.0 * frac);
     }
   }
+  // The last frame at the run's end when it falls on the grid.
+  if (frames && t_end != kNever && std::fabs(frame_time(frame) - t_end) <= 1e-9 * (1.0 + t_end))
+    write_frame();
   end.wall_seconds = wall();
   end.summary = summary_json(sim, sim.events() - events0, sim.cycle() - cycle0, end.wall_seconds,
                              output.wall_in_summary);

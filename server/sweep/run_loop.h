@@ -42,6 +42,10 @@ struct RunOutput {
   /// The summary carries wall_seconds and events_per_second (gransim sweep's
   /// point files leave them out so that they are the same bits on every run).
   bool wall_in_summary = true;
+  /// Frames in extended XYZ (server/io/extxyz.h) every `trajectory_every`
+  /// cycles from the start, the first at it; null writes none.
+  std::ostream* trajectory = nullptr;
+  double trajectory_every = 0.0;
 };
 
 struct RunEnd {

@@ -1,9 +1,11 @@
 // gransim's shared flags for the model document (server/cli/cli_model.cpp):
 // --preset / --config / --set parsing, the loading and model checks with
 // their messages, and run, meanfield and phase going through them.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -164,6 +166,65 @@ TEST(CliModel, RunTakesItsDocumentThroughTheSharedFlags) {
 // looks per cycle. The dynamics is the same (the same events and samples);
 // a look is the unit of both, so 20 cycles are 320 looks, counted in looks
 // mode and the equivalent time in exact mode (round-off apart).
+// gransim run --trajectory: frames every E cycles from the start in
+// extended XYZ, the run's samples the same bits as without it (the stops at
+// the frames split the run, which changes nothing), and each frame's disks
+// left of the barrier are the counts of the sample at its cycle.
+TEST(CliModel, RunWritesATrajectoryWithoutChangingTheRun) {
+  const fs::path plain = temp_file("plain.ndjson"), with = temp_file("with.ndjson"),
+                 xyz = temp_file("run.extxyz");
+  ASSERT_EQ(gran::run_main({"--preset", "panels4-C", "--cycles", "30", "--out", plain.string()}), 0);
+  ASSERT_EQ(gran::run_main({"--preset", "panels4-C", "--cycles", "30", "--out", with.string(),
+                            "--trajectory", xyz.string(), "--every", "1.5"}),
+            0);
+  const std::vector<json> a = read_lines(plain), b = read_lines(with);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k + 1 < a.size(); ++k) EXPECT_EQ(a[k], b[k]) << "sample " << k;
+  EXPECT_EQ(a.back()["summary"]["events_total"], b.back()["summary"]["events_total"]);
+  // The one column schema: names, integers.
+  EXPECT_TRUE(a[0]["cycle"].is_number_integer()) << a[0].dump();
+  EXPECT_TRUE(a[0].contains("left_heavy") && a[0].contains("right_light_kinetic")) << a[0].dump();
+  std::ifstream in(xyz);
+  std::string line;
+  int frames = 0;
+  while (std::getline(in, line)) {
+    const int n = std::stoi(line);
+    ASSERT_EQ(n, 90);
+    std::getline(in, line);
+    ASSERT_NE(line.find("Lattice=\"40 0 0 0 41.2 0 0 0 1\""), std::string::npos) << line;
+    const std::size_t at = line.find(" cycle=");
+    const double cycle = std::stod(line.substr(at + 7));
+    EXPECT_NEAR(cycle, 1.5 * frames, 1e-9);
+    int left_light = 0, left_heavy = 0;
+    for (int i = 0; i < n; ++i) {
+      std::getline(in, line);
+      std::istringstream disk(line);
+      std::string grain;
+      int type = 0;
+      double x = 0;
+      disk >> grain >> type >> x;
+      (grain == "light" ? left_light : left_heavy) += x < 20.0 ? 1 : 0;
+    }
+    // Whole cycles are samples (sample k is cycle k + 1).
+    const int whole = static_cast<int>(std::lround(cycle));
+    if (whole >= 1 && std::fabs(cycle - whole) < 1e-9) {
+      const json& sample = a[static_cast<std::size_t>(whole - 1)];
+      EXPECT_EQ(sample["cycle"], whole);
+      EXPECT_EQ(sample["left_light"], left_light) << "cycle " << whole;
+      EXPECT_EQ(sample["left_heavy"], left_heavy) << "cycle " << whole;
+    }
+    ++frames;
+  }
+  EXPECT_EQ(frames, 21);  // cycles 0, 1.5, .., 30
+  EXPECT_NE(usage_error([] {
+              gran::run_main({"--preset", "snapshot", "--cycles", "1", "--trajectory", "x"});
+            }).find("together"),
+            std::string::npos);
+  fs::remove(plain);
+  fs::remove(with);
+  fs::remove(xyz);
+}
+
 TEST(CliModel, RunTakesTheAveragesMode) {
   const fs::path exact = temp_file("exact.ndjson"), looks = temp_file("looks.ndjson");
   ASSERT_EQ(gran::run_main({"--preset", "snapshot", "--cycles", "20", "--out", exact.string()}), 0);

@@ -1,0 +1,81 @@
+#include "server/io/extxyz.h"
+
+#include <charconv>
+#include <cctype>
+#include <cmath>
+#include <system_error>
+
+namespace gran {
+
+namespace {
+
+void number(std::string& out, double x) {
+  if (!std::isfinite(x)) {
+    out += "nan";
+    return;
+  }
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  out.append(buf, ec == std::errc() ? end : buf);
+}
+
+// A quoted list of numbers, e.g. barrier_x="20 40".
+template <class Get>
+void quoted_list(std::string& out, const char* key, const Snapshot& s, Get get) {
+  out += ' ';
+  out += key;
+  out += "=\"";
+  for (std::size_t b = 0; b < s.barriers.size(); ++b) {
+    if (b) out += ' ';
+    number(out, get(s.barriers[b]));
+  }
+  out += '"';
+}
+
+}  // namespace
+
+void append_extxyz_frame(std::string& out, const Snapshot& s) {
+  out += std::to_string(s.disks.size());
+  out += "\nLattice=\"";
+  number(out, s.box_width);
+  out += " 0 0 0 ";
+  number(out, s.box_height);
+  out += " 0 0 0 1\" Properties=grain:S:1:type:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1 pbc=\"";
+  out += s.periodic_x ? 'T' : 'F';
+  out += ' ';
+  out += s.periodic_z ? 'T' : 'F';
+  out += " F\" Time=";
+  number(out, s.t);
+  out += " cycle=";
+  number(out, s.cycle);
+  out += " base_z=";
+  number(out, s.base_z);
+  quoted_list(out, "barrier_x", s, [](const BarrierView& b) { return b.x; });
+  quoted_list(out, "barrier_height", s, [](const BarrierView& b) { return b.height; });
+  quoted_list(out, "barrier_thickness", s, [](const BarrierView& b) { return b.thickness; });
+  out += " compartments=" + std::to_string(s.barriers.size() + 1);
+  out += " plane=\"xy = box x, height z\" units=\"cm g s\"\n";
+  for (const DiskView& d : s.disks) {
+    const bool named = d.species < s.species_names.size();
+    for (char c : named ? s.species_names[d.species] : "species" + std::to_string(d.species)) {
+      out += std::isspace(static_cast<unsigned char>(c)) ? '_' : c;  // one token per column
+    }
+    out += ' ';
+    out += std::to_string(d.species + 1);
+    out += ' ';
+    number(out, d.x);
+    out += ' ';
+    number(out, d.z);
+    out += " 0 ";
+    number(out, d.vx);
+    out += ' ';
+    number(out, d.vz);
+    out += " 0 ";
+    number(out, d.radius);
+    out += ' ';
+    number(out, d.species < s.species_masses.size() ? s.species_masses[d.species] : 0.0);
+    out += '\n';
+  }
+}
+
+}  // namespace gran
