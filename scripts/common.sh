@@ -16,6 +16,9 @@ GRAN_PACKAGES=(build-essential cmake pkg-config libeigen3-dev libsundials-dev
   libbenchmark-dev gnuplot-nox libfftw3-dev libfreetype-dev libfontconfig-dev
   fonts-dejavu-core libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
   libopenmpi-dev openmpi-bin)
+# What only the tests need: the Python client's and the notebooks'.
+GRAN_TEST_PACKAGES=(python3-requests python3-pandas python3-pytest python3-matplotlib
+  python3-nbclient python3-ipykernel python3-nbformat python3-ase python3-pip python3-setuptools)
 
 gran_log() { printf '\033[1m[granserve]\033[0m %s\n' "$*" >&2; }
 
@@ -58,7 +61,12 @@ gran_install_web() {
 # them, tests and benchmarks included). scripts/start builds granserve only.
 gran_build() {
   gran_install_packages "${GRAN_PACKAGES[@]}"
-  if [ "$#" -eq 0 ]; then gran_install_web browser; else gran_install_web; fi
+  if [ "$#" -eq 0 ]; then
+    gran_install_packages "${GRAN_TEST_PACKAGES[@]}"
+    gran_install_web browser
+  else
+    gran_install_web
+  fi
   gran_log "configuring in $GRAN_BUILD"
   # GRAN_WERROR=ON (CI) makes compiler warnings errors.
   cmake -S "$GRAN_ROOT" -B "$GRAN_BUILD" -DCMAKE_BUILD_TYPE=Release \

@@ -97,6 +97,17 @@ set_tests_properties(browser_physics browser_frontend browser_analysis browser_s
   ENVIRONMENT "GRAN_SOURCE_DIR=${GRAN_SOURCE_DIR};GRANSERVE=$<TARGET_FILE:granserve>;GRAN_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts"
   SKIP_REGULAR_EXPRESSION "# SKIP" TIMEOUT 300)
 
+# The Python client (python/) against a granserve its tests start, and the
+# notebooks of docs/examples executed top to bottom (short runs): Debian's
+# python3 with python3-requests, -pandas, -pytest, -matplotlib, -nbclient and
+# -ipykernel (scripts/common.sh installs them), not a python3 earlier in PATH.
+find_program(GRAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+gran_require(GRAN_PYTHON "Debian's python3 (for the Python client's tests)" python3)
+add_test(NAME python_client
+  COMMAND ${GRAN_PYTHON} -m pytest -q -p no:cacheprovider ${GRAN_SOURCE_DIR}/python/tests)
+set_tests_properties(python_client PROPERTIES
+  ENVIRONMENT "GRANSERVE=$<TARGET_FILE:granserve>" TIMEOUT 600)
+
 # Benchmarks: report figures, never fail.
 add_executable(gran_bench
   bench/bench_main.cpp
