@@ -1,9 +1,10 @@
 #include "server/io/extxyz.h"
 
-#include <charconv>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <system_error>
+#include <utility>
 
 namespace gran {
 
@@ -44,12 +45,14 @@ void append_extxyz_frame(std::string& out, const Snapshot& s) {
   out += s.periodic_x ? 'T' : 'F';
   out += ' ';
   out += s.periodic_z ? 'T' : 'F';
-  out += " F\" Time=";
-  number(out, s.t);
-  out += " cycle=";
-  number(out, s.cycle);
-  out += " base_z=";
-  number(out, s.base_z);
+  out += " F\"";
+  for (const auto& [key, value] :
+       {std::pair{"Time", s.t}, {"cycle", s.cycle}, {"base_z", s.base_z}}) {
+    out += ' ';
+    out += key;
+    out += '=';
+    number(out, value);
+  }
   quoted_list(out, "barrier_x", s, [](const BarrierView& b) { return b.x; });
   quoted_list(out, "barrier_height", s, [](const BarrierView& b) { return b.height; });
   quoted_list(out, "barrier_thickness", s, [](const BarrierView& b) { return b.thickness; });
@@ -62,18 +65,12 @@ void append_extxyz_frame(std::string& out, const Snapshot& s) {
     }
     out += ' ';
     out += std::to_string(d.species + 1);
-    out += ' ';
-    number(out, d.x);
-    out += ' ';
-    number(out, d.z);
-    out += " 0 ";
-    number(out, d.vx);
-    out += ' ';
-    number(out, d.vz);
-    out += " 0 ";
-    number(out, d.radius);
-    out += ' ';
-    number(out, d.species < s.species_masses.size() ? s.species_masses[d.species] : 0.0);
+    const double mass = d.species < s.species_masses.size() ? s.species_masses[d.species] : 0.0;
+    // pos and velo in the file's xy plane (its z is 0), then radius and mass.
+    for (const double v : {d.x, d.z, 0.0, d.vx, d.vz, 0.0, d.radius, mass}) {
+      out += ' ';
+      number(out, v);
+    }
     out += '\n';
   }
 }
