@@ -18,6 +18,32 @@ std::runtime_error failure(const std::string& what, const std::filesystem::path&
 
 }  // namespace
 
+void append_file_durably(const std::filesystem::path& path, std::uint64_t keep,
+                         std::string_view bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw failure("cannot open", path, errno);
+  auto give_up = [&](const char* what) {
+    const int err = errno;
+    ::close(fd);
+    return failure(what, path, err);
+  };
+  // What a crash left past the counted length goes (and a shorter file is
+  // the caller's to have checked: it counted from what it read).
+  if (::ftruncate(fd, static_cast<off_t>(keep)) != 0) throw give_up("cannot truncate");
+  if (::lseek(fd, static_cast<off_t>(keep), SEEK_SET) < 0) throw give_up("cannot seek in");
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw give_up("cannot write");
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) throw give_up("cannot flush");
+  if (::close(fd) != 0) throw failure("cannot close", path, errno);
+}
+
 void write_file_atomically(const std::filesystem::path& path, std::string_view text) {
   std::filesystem::path tmp = path;
   tmp += ".tmp";

@@ -494,6 +494,7 @@ void Session::reset() {
       spec_.config = spec.config;
       layout_ = engine_->layout();
       rows_.clear(layout_.width());
+      ++series_epoch_;
       changes_.clear();
       checkpoints_.clear();
       state_ = SessionState::kIdle;
@@ -689,8 +690,25 @@ bool Session::budget_exceeded_locked() const {
   return series_budget_ && series_budget_->exceeded();
 }
 
-std::string Session::save_engine() {
-  return on_worker([](SessionEngine& engine) { return engine.save(); });
+Session::EngineSaved Session::save_engine() {
+  return on_worker([this](SessionEngine& engine) {
+    EngineSaved out;
+    out.saved = engine.save();
+    out.t = engine.time();
+    out.cycle = engine.cycle();
+    out.events = engine.events();
+    out.config = engine.config();
+    // Between two chunks every sample the engine took is in rows_ already.
+    std::lock_guard lock(mu_);
+    out.rows = rows_.size();
+    out.changes = changes_.size();
+    return out;
+  });
+}
+
+std::uint64_t Session::series_epoch() const {
+  std::lock_guard lock(mu_);
+  return series_epoch_;
 }
 
 void Session::take_checkpoint(const SessionEngine& engine) {

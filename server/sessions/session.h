@@ -88,7 +88,11 @@ class Session {
   Session(std::string id, std::string preset, EngineSpec spec, EngineBuilder build);
   /// Rebuilds a session from state_document(); throws DomainError 400 naming
   /// the bad field. A session that was running comes back paused.
-  static std::unique_ptr<Session> restore(std::string id, const nlohmann::json& doc);
+  /// `series`: the rows (flat, the layout's width each) when the document
+  /// has no "series" of its own, as granserve keeps them in its data dir
+  /// (SessionManager: an append-only file beside the document).
+  static std::unique_ptr<Session> restore(std::string id, const nlohmann::json& doc,
+                                          std::vector<double> series = {});
   /// Stops and joins the worker.
   ~Session();
   Session(const Session&) = delete;
@@ -152,7 +156,15 @@ class Session {
   /// Everything to rebuild the session: config, engine state (base64), the
   /// series (unless with_samples is false), live changes, run progress, and
   /// checkpoints (thinned to kDocumentCheckpoints, kDocumentCheckpointBytes).
-  nlohmann::json state_document(bool with_samples = true);
+  /// The engine's state, the samples and the live changes in it are taken
+  /// at one moment, between two chunks of the worker: a running session's
+  /// document is one state, its series exactly the samples up to it.
+  /// `rows`: when given, the number of samples the document's state has
+  /// (whether or not it carries them).
+  nlohmann::json state_document(bool with_samples = true, std::uint64_t* rows = nullptr);
+  /// Counts resets: a series saved under another epoch is not a prefix of
+  /// this one's.
+  std::uint64_t series_epoch() const;
 
   /// A copy of what a replay of the stored run needs (server/sessions/replay.h):
   /// the checkpoints, the live changes and the cycles they cover. DomainError
@@ -197,8 +209,18 @@ class Session {
   /// Runs `fn(engine)` on the worker thread and returns its result.
   template <class Fn>
   auto on_worker(Fn fn) -> decltype(fn(std::declval<SessionEngine&>()));
-  /// The engine's save(), run on the worker (session_document.cpp).
-  std::string save_engine();
+  /// The engine's save(), and what goes with it at that moment (the
+  /// samples, clocks, config and live changes so far), run on the worker
+  /// between two chunks (session_document.cpp).
+  struct EngineSaved {
+    std::string saved;
+    std::uint64_t rows = 0;
+    std::size_t changes = 0;
+    double t = 0.0, cycle = 0.0;
+    std::uint64_t events = 0;
+    nlohmann::json config;
+  };
+  EngineSaved save_engine();
   /// On the worker thread, without mu_: keeps the engine's state as a
   /// checkpoint, unless the newest checkpoint is that state already.
   void take_checkpoint(const SessionEngine& engine);
@@ -222,6 +244,7 @@ class Session {
   std::exception_ptr build_error_;  // what the builder threw
 
   SessionState state_ = SessionState::kIdle;
+  std::uint64_t series_epoch_ = 0;  // reset() counts up
   std::string error_;
   std::uint64_t version_ = 0;
   std::optional<double> requested_cycles_;  // of the current or last run

@@ -2,6 +2,7 @@
 // .../state, --data-dir files and POST {"state": ...} carry) and restore(),
 // which checks every field of an untrusted document before it builds a
 // session (docs/api.md, "Saving and restoring").
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
@@ -100,8 +101,9 @@ std::string Session::fingerprint() const {
          std::to_string(std::hash<std::string>{}(config_cache_.dump()));
 }
 
-json Session::state_document(bool with_samples) {
-  std::string saved = save_engine();
+json Session::state_document(bool with_samples, std::uint64_t* rows_in_doc) {
+  EngineSaved at = save_engine();
+  if (rows_in_doc) *rows_in_doc = at.rows;
   std::lock_guard lock(mu_);
   json doc = {
       {"format", kStateFormat},
@@ -111,7 +113,7 @@ json Session::state_document(bool with_samples) {
       {"preset", preset_.empty() ? json() : json(preset_)},
       {"sample_every", spec_.sample_every},
       {"averages", spec_.model == SessionModel::kEdmd ? json(spec_.looks ? "looks" : "exact") : json()},
-      {"config", config_cache_},
+      {"config", at.config},
       {"state", to_string(state_)},
       {"error", error_.empty() ? json() : json(error_)},
       {"run",
@@ -120,18 +122,20 @@ json Session::state_document(bool with_samples) {
         {"target_cycle", json_number(target_cycle_)},
         {"wall_seconds", run_wall_seconds_},
         {"cpu_seconds", cpu_seconds_}}},
-      {"t", t_},
-      {"cycle", snap_cycle(cycle_, spec_.sample_every, cycle_)},
-      {"events", events_},
-      {"engine", base64_encode(saved)},
+      {"t", at.t},
+      {"cycle", snap_cycle(at.cycle, spec_.sample_every, at.cycle)},
+      {"events", at.events},
+      {"engine", base64_encode(at.saved)},
   };
+  // The live changes in the saved state (a later one is not in it).
   json changes = json::array();
-  for (const LiveChange& c : changes_) {
-    changes.push_back(live_change_json(c));
+  for (std::size_t k = 0; k < std::min(at.changes, changes_.size()); ++k) {
+    changes.push_back(live_change_json(changes_[k]));
   }
   doc["changes"] = changes;
   json checkpoints = json::array();
   for (const auto& c : thinned(checkpoints_.list(), kDocumentCheckpointBytes, kDocumentCheckpoints)) {
+    if (c->events > at.events || c->changes > at.changes) continue;  // after the saved state
     checkpoints.push_back({{"cycle", c->cycle},
                            {"t", c->t},
                            {"events", c->events},
@@ -142,7 +146,7 @@ json Session::state_document(bool with_samples) {
   doc["checkpoints"] = checkpoints;
   if (with_samples) {
     std::vector<double> flat;
-    rows_.copy(0, rows_.size(), flat);
+    rows_.copy(0, std::min<std::uint64_t>(at.rows, rows_.size()), flat);
     json rows = json::array();
     rows.get_ref<json::array_t&>().reserve(flat.size());
     for (double x : flat) rows.push_back(json_number(x));
@@ -151,7 +155,8 @@ json Session::state_document(bool with_samples) {
   return doc;
 }
 
-std::unique_ptr<Session> Session::restore(std::string id, const json& doc) {
+std::unique_ptr<Session> Session::restore(std::string id, const json& doc,
+                                          std::vector<double> series) {
   try {
     ObjectReader in(doc, "state");
     in.ignore({"id", "t", "cycle", "events"});
@@ -223,8 +228,14 @@ std::unique_ptr<Session> Session::restore(std::string id, const json& doc) {
       throw FieldError("state.engine", std::string("cannot be loaded: ") + e.what());
     }
     const SeriesLayout layout = engine->layout();
-    std::vector<double> flat;
+    std::vector<double> flat = std::move(series);
+    if (flat.size() % static_cast<std::size_t>(layout.width()) != 0) {
+      throw FieldError("state.series", std::to_string(flat.size()) +
+                                           " numbers kept beside the document: not whole rows of " +
+                                           std::to_string(layout.width()));
+    }
     if (const json* series = in.get("series")) {
+      flat.clear();
       ObjectReader s(*series, "state.series");
       int width = 0;
       s.integer("width", width, 1, 1 << 20);

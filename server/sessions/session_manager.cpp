@@ -1,12 +1,15 @@
 #include "server/io/presets.h"
 #include "server/sessions/session_manager.h"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <ostream>
 #include <sstream>
+#include <string_view>
+#include <vector>
 
 #include "core/edmd/simulation.h"
 #include "server/io/atomic_file.h"
@@ -20,6 +23,37 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+
+/// The rows a document's "series_file" counts, read from `path`; `rows` is
+/// set to their number. Throws std::runtime_error when the file holds fewer
+/// or the entry is malformed.
+std::vector<double> read_series_file(const json& entry, const fs::path& path,
+                                     std::uint64_t& rows) {
+  if (!entry.is_object() || !entry.contains("rows") || !entry.contains("width") ||
+      !entry["rows"].is_number_unsigned() || !entry["width"].is_number_unsigned()) {
+    throw std::runtime_error("series_file: expected {\"file\", \"rows\", \"width\"}");
+  }
+  rows = entry["rows"].get<std::uint64_t>();
+  const std::uint64_t width = entry["width"].get<std::uint64_t>();
+  if (width == 0 || width > (1u << 20) || rows > (std::uint64_t(1) << 40) / width) {
+    throw std::runtime_error("series_file: " + std::to_string(rows) + " rows of " +
+                             std::to_string(width) + " numbers is beyond any series");
+  }
+  std::error_code ec;
+  const std::uint64_t have = fs::exists(path, ec) ? fs::file_size(path, ec) : 0;
+  const std::uint64_t need = rows * width * sizeof(double);
+  if (ec || have < need) {
+    throw std::runtime_error(path.string() + " holds " + std::to_string(have) +
+                             " bytes; the document counts " + std::to_string(rows) +
+                             " rows of " + std::to_string(width) + " (" + std::to_string(need) +
+                             " bytes)");
+  }
+  std::vector<double> out(rows * width);
+  std::ifstream in(path, std::ios::binary);
+  in.read(reinterpret_cast<char*>(out.data()), static_cast<std::streamsize>(need));
+  if (!in) throw std::runtime_error("cannot read " + path.string());
+  return out;
+}
 // In the data dir beside sessions/: the number of the next session id.
 constexpr const char* kNextIdFile = "next-session-number";
 }  // namespace
@@ -283,6 +317,9 @@ void SessionManager::remove(const std::string& id) {
                                                      "; the session is kept");
     }
     saved_fingerprint_.erase(id);
+    // Its rows go after it: a series without a document is never read.
+    fs::remove(series_path(id), ec);
+    series_kept_.erase(id);
     std::lock_guard lock2(mu_);
     sessions_.erase(session_number(id));
   } else {
@@ -348,7 +385,15 @@ int SessionManager::restore_all(std::ostream& log) {
       json doc = read_json_file(file);
       if (doc.is_object() && doc.contains("config"))
         check_disk_count(doc["config"], max_disks_, "config");
-      std::shared_ptr<Session> session = Session::restore(id, doc);
+      // The series beside it (documents of older granserves carry theirs).
+      std::vector<double> series;
+      std::uint64_t series_rows = 0;
+      if (doc.is_object() && doc.contains("series_file")) {
+        series = read_series_file(doc["series_file"], series_path(id), series_rows);
+        doc.erase("series_file");
+      }
+      std::shared_ptr<Session> session = Session::restore(id, doc, std::move(series));
+      const SeriesKept kept{session->series_epoch(), series_rows};
       std::lock_guard lock(mu_);
       const std::string print = session->fingerprint();
       session->set_sample_limit(max_samples_);
@@ -358,11 +403,17 @@ int SessionManager::restore_all(std::ostream& log) {
       sessions_[session_number(id)] = std::move(session);
       next_number_ = std::max(next_number_, session_number(id) + 1);
       saved_fingerprint_[id] = print;
+      series_kept_[id] = kept;
       ++restored;
     } catch (const std::exception& e) {
       fs::path bad = file;
       bad += ".unreadable";
       fs::rename(file, bad, ec);
+      if (fs::exists(series_path(id), ec)) {  // kept aside with it
+        fs::path bad_series = series_path(id);
+        bad_series += ".unreadable";
+        fs::rename(series_path(id), bad_series, ec);
+      }
       log << "granserve: cannot restore " << file.string() << ": " << e.what() << " (kept as "
           << bad.string() << ")\n";
     }
@@ -381,8 +432,28 @@ bool SessionManager::save_locked(const std::shared_ptr<Session>& session, std::o
   if (!session->has_engine()) return true;
   try {
     const std::string print = session->fingerprint();
-    const std::string text = session->state_document(true).dump();
-    write_file_atomically(file, text);
+    const std::uint64_t epoch = session->series_epoch();
+    std::uint64_t rows = 0;
+    json doc = session->state_document(false, &rows);
+    if (session->series_epoch() != epoch) return true;  // reset meanwhile: the next save
+    // The rows since the last save, appended; all of them after a reset.
+    const fs::path series = series_path(session->id());
+    const auto kept = series_kept_.find(session->id());
+    const std::uint64_t from =
+        kept != series_kept_.end() && kept->second.epoch == epoch && kept->second.rows <= rows
+            ? kept->second.rows
+            : 0;
+    std::vector<double> fresh;
+    SeriesLayout layout;
+    session->copy_rows(from, rows - from, fresh, &layout);
+    if (session->series_epoch() != epoch) return true;
+    const std::size_t width = static_cast<std::size_t>(layout.width());
+    append_file_durably(series, from * width * sizeof(double),
+                        std::string_view(reinterpret_cast<const char*>(fresh.data()),
+                                         fresh.size() * sizeof(double)));
+    doc["series_file"] = {{"file", series.filename().string()}, {"rows", rows}, {"width", width}};
+    write_file_atomically(file, doc.dump());
+    series_kept_[session->id()] = SeriesKept{epoch, rows};
     saved_fingerprint_[session->id()] = print;
     note_problem("");
     return true;
@@ -394,6 +465,10 @@ bool SessionManager::save_locked(const std::shared_ptr<Session>& session, std::o
   }
   log << "granserve: " << save_problem() << " (the last saved copy is kept)\n";
   return false;
+}
+
+fs::path SessionManager::series_path(const std::string& id) const {
+  return fs::path(data_dir_) / "sessions" / (id + ".series");
 }
 
 bool SessionManager::save(const std::shared_ptr<Session>& session, std::ostream& log) {
@@ -448,9 +523,14 @@ void SessionManager::start_autosave(double seconds, std::ostream& log) {
   if (data_dir_.empty() || autosave_.joinable()) return;
   if (!(seconds > 0.0)) throw std::invalid_argument("autosave interval must be > 0 s");
   autosave_ = std::thread([this, seconds, &log] {
+    // Rounds start `seconds` apart (not `seconds` after the last ended): a
+    // kill loses at most the interval and the round in progress.
+    const auto interval = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(seconds));
+    auto next = std::chrono::steady_clock::now() + interval;
     std::unique_lock wait(autosave_mu_);
-    while (!autosave_cv_.wait_for(wait, std::chrono::duration<double>(seconds),
-                                  [this] { return autosave_stop_; })) {
+    while (!autosave_cv_.wait_until(wait, next, [this] { return autosave_stop_; })) {
+      next = std::max(next + interval, std::chrono::steady_clock::now());
       wait.unlock();
       for (const auto& session : list()) {
         std::lock_guard lock(persist_mu_);

@@ -9,11 +9,20 @@
 // every session whose state changed since its last save, every
 // `autosave_seconds` of wall time, so a crash or a SIGKILL loses at most that
 // interval of a run. On a clean stop every session is saved once more.
+//
+// A session is two files: DIR/sessions/ID.json, its document without the
+// series (small: config, engine state, changes, checkpoints) and
+// "series_file": {"file", "rows", "width"}; and DIR/sessions/ID.series, the
+// series' rows as raw doubles, append-only. A save appends the rows since
+// the last one (a copy of just those, under the session's lock for as long
+// as the copy takes) and syncs them before the document counting them is
+// renamed into place, so a document never counts rows its file lacks.
 #pragma once
 
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <filesystem>
 #include <iosfwd>
 #include <map>
 #include <memory>
@@ -97,6 +106,8 @@ class SessionManager {
   const std::string data_dir_;
   /// Where sessions spill old samples: the data dir, else the temporary dir.
   const std::string& spill_dir() const { return data_dir_; }
+  /// DIR/sessions/ID.series: the rows of the session's series (see above).
+  std::filesystem::path series_path(const std::string& id) const;
   mutable std::mutex mu_;
   std::map<std::uint64_t, std::shared_ptr<Session>> sessions_;  // by number: creation order
   std::uint64_t next_number_ = 1;
@@ -114,6 +125,13 @@ class SessionManager {
   void note_problem(const std::string& problem);
   std::mutex persist_mu_;
   std::map<std::string, std::string> saved_fingerprint_;  // id -> what its file holds
+  // What DIR/sessions/ID.series holds: its rows are the first `rows` of the
+  // session's series of `epoch` (a reset starts another). Under persist_mu_.
+  struct SeriesKept {
+    std::uint64_t epoch = 0;
+    std::uint64_t rows = 0;
+  };
+  std::map<std::string, SeriesKept> series_kept_;
   mutable std::mutex problem_mu_;
   mutable std::string problem_;
   std::thread autosave_;

@@ -54,6 +54,58 @@ test('a SIGKILL mid-run loses at most the save interval; deleted sessions stay d
     }
   });
 
+// A save wrote the whole series as JSON under the session's lock: with
+// --save-interval 1, 10 of 10 kills of a mean-field session filling 2e6
+// samples came back at 0 samples. The series is appended to a file beside a
+// small document now. Kills at seeded random moments of a fast-sampling
+// run: each restart has at least the samples the run had 2 s (the interval,
+// and a second for the save itself) before its kill, and the download has
+// exactly the samples the status counts.
+test('SIGKILLs at random moments lose at most about the save interval of samples',
+  { timeout: 240000 }, async () => {
+    const dir = mkdtempSync(join(tmpdir(), 'granserve-kills-'));
+    let seed = 12345;  // a fixed LCG: the same moments on every run
+    const random = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+    try {
+      let server = await startServer(['--data-dir', dir, '--save-interval', '1', '--max-samples', '10000000']);
+      let call = apiCaller(server.base);
+      const made = await call('POST', '/api/sessions', { preset: 'mft_solut-C', sample_every: 5 });
+      assert.equal(made.status, 201);
+      const id = made.body.id;
+      for (let round = 0; round < 4; round++) {
+        assert.equal((await call('POST', `/api/sessions/${id}/run`, {})).status, 200);
+        const seen = [];
+        const start = Date.now();
+        const killAt = 1500 + 2500 * random();
+        while (Date.now() - start < killAt) {
+          const st = (await call('GET', `/api/sessions/${id}`)).body;
+          seen.push({ at: Date.now() - start, samples: st.samples });
+          await sleep(100);
+        }
+        const killed = Date.now() - start;
+        const t0 = Date.now();
+        assert.equal(await killHard(server.proc), 'SIGKILL');
+        const owed = Math.max(0, ...seen.filter((s) => s.at <= killed - 2000).map((s) => s.samples));
+        server = await startServer(['--data-dir', dir, '--save-interval', '1', '--max-samples', '10000000']);
+        call = apiCaller(server.base);
+        const back = (await call('GET', `/api/sessions/${id}`)).body;
+        assert.ok(back.samples >= owed,
+          `round ${round}: killed at ${killed} ms with ${seen.at(-1).samples} samples; ` +
+          `restored ${back.samples}, at least ${owed} were 2 s old`);
+        // The download, counted as it streams (it may be 100 MB).
+        const csv = await fetch(`${server.base}/api/sessions/${id}/occupation?format=csv`);
+        let newlines = 0;
+        for await (const chunk of csv.body) {
+          for (let at = chunk.indexOf(10); at >= 0; at = chunk.indexOf(10, at + 1)) newlines++;
+        }
+        assert.equal(newlines - 1, back.samples, `round ${round}: the download's rows`);
+      }
+      assert.equal(await stopServer(server.proc), 0);
+    } finally {
+      rmSync(dir, { recursive: true, force: true });
+    }
+  });
+
 test('a garbage data dir is set aside, never deleted, and granserve still starts',
   { timeout: 60000 }, async () => {
     const dir = mkdtempSync(join(tmpdir(), 'granserve-garbage-'));

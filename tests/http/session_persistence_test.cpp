@@ -2,8 +2,10 @@
 // with its id, series and state, at the next start.
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <sstream>
 #include <thread>
@@ -330,6 +332,86 @@ TEST(SessionPersistence, AFailedSaveKeepsTheLastGoodCopy) {
   EXPECT_EQ(count.failed, 1);
   EXPECT_EQ(count.saved, 0);
   EXPECT_EQ(read_file_json(file), before);  // the old copy, whole
+}
+
+// A save turned the whole series into JSON under the session's lock (4.7 s
+// of blocked status for 2e6 samples, 1.67 GB peak). The document is small
+// now and the series an append-only file beside it: a save appends only the
+// rows since the last, the earlier bytes untouched; a reset starts it over.
+TEST(SessionPersistence, TheSeriesIsAppendedBesideASmallDocument) {
+  TempDir dir("series-file");
+  const fs::path doc_file = dir.path() / "sessions" / "s1.json";
+  const fs::path rows_file = dir.path() / "sessions" / "s1.series";
+  auto file_bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  json series;
+  std::size_t width = 0;
+  {
+    ServerGuard g(with_data_dir(dir.path()));
+    ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 300}, {"wait", true}}).status, 200);
+    ASSERT_EQ(post(g, "/api/sessions/s1/pause", json::object()).status, 409);  // finished
+    g.server().save_sessions();
+    const json doc = read_file_json(doc_file);
+    EXPECT_FALSE(doc.contains("series"));
+    ASSERT_TRUE(doc.contains("series_file")) << doc.dump().substr(0, 300);
+    EXPECT_EQ(doc["series_file"]["rows"], 300);
+    width = doc["series_file"]["width"].get<std::size_t>();
+    EXPECT_EQ(fs::file_size(rows_file), 300 * width * sizeof(double));
+    const std::string first = file_bytes(rows_file);
+    ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 200}, {"wait", true}}).status, 200);
+    g.server().save_sessions();
+    EXPECT_EQ(read_file_json(doc_file)["series_file"]["rows"], 500);
+    const std::string second = file_bytes(rows_file);
+    ASSERT_EQ(second.size(), 500 * width * sizeof(double));
+    EXPECT_EQ(second.compare(0, first.size(), first), 0) << "the first 300 rows were rewritten";
+    series = get(g, "/api/sessions/s1/occupation").body["samples"];
+  }
+  {
+    // Restored whole from the two files; a reset then starts the file over.
+    ServerGuard g(with_data_dir(dir.path()));
+    EXPECT_EQ(get(g, "/api/sessions/s1/occupation").body["samples"], series);
+    ASSERT_EQ(post(g, "/api/sessions/s1/reset", json::object()).status, 200);
+    ASSERT_EQ(post(g, "/api/sessions/s1/run", json{{"cycles", 40}, {"wait", true}}).status, 200);
+    g.server().save_sessions();
+    EXPECT_EQ(fs::file_size(rows_file), 40 * width * sizeof(double));
+    series = get(g, "/api/sessions/s1/occupation").body["samples"];
+  }
+  {
+    ServerGuard g(with_data_dir(dir.path()));
+    EXPECT_EQ(get(g, "/api/sessions/s1/occupation").body["samples"], series);
+  }
+  // A file shorter than its document counts is refused, and both are kept aside.
+  fs::resize_file(rows_file, 8 * width * sizeof(double));
+  ServerGuard again(with_data_dir(dir.path()));
+  EXPECT_TRUE(fs::exists(dir.path() / "sessions" / "s1.json.unreadable"));
+  EXPECT_TRUE(fs::exists(dir.path() / "sessions" / "s1.series.unreadable"));
+}
+
+// A running session's document was not one state: the engine's state was
+// saved between two chunks, the samples and clocks copied later, so the
+// series could run past the state it would continue from (and a restore
+// repeated those samples). Every document of a running session now has
+// exactly the samples up to its own cycle.
+TEST(SessionPersistence, ARunningSessionsDocumentIsOneState) {
+  ServerGuard g;
+  ASSERT_EQ(post(g, "/api/sessions/s1/run", json::object()).status, 200);  // until paused
+  for (int k = 0; k < 20; ++k) {
+    const json doc = get(g, "/api/sessions/s1/state").body;
+    const std::size_t width = doc["series"]["width"].get<std::size_t>();
+    const std::size_t rows = doc["series"]["rows"].size() / width;
+    // The engine restored from it is at the cycle of its last sample
+    // (sample_every is 1 cycle: a sample at every whole cycle from 1 on).
+    const Reply copy = post(g, "/api/sessions", json{{"state", doc}});
+    ASSERT_EQ(copy.status, 201) << copy.text.substr(0, 300);
+    const json restored = get(g, "/api/sessions/" + copy.body["id"].get<std::string>()).body;
+    EXPECT_EQ(restored["samples"], rows) << "document " << k;
+    EXPECT_EQ(static_cast<std::size_t>(std::floor(restored["cycle"].get<double>() + 1e-9)), rows)
+        << "document " << k;
+    ASSERT_EQ(del(g, "/api/sessions/" + copy.body["id"].get<std::string>()).status, 204);
+  }
+  ASSERT_EQ(post(g, "/api/sessions/s1/pause", json::object()).status, 200);
 }
 
 }  // namespace
