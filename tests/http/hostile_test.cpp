@@ -389,10 +389,12 @@ bool room_for_descriptors(rlim_t wanted) {
 
 // Class 28: idle and trickling connections each held an HTTP thread until
 // the guard cut it (1 s when crowded): 1,000 of them queued /api/health
-// behind ~30 s of cuts on 32 threads. They are parked now (a poller, not a
+// behind ~30 s of cuts on 32 threads (an estimate from the guard's rule, not
+// measured). They are parked now (a poller, not a
 // thread, waits for their heads), and health answers while all of them are
 // open. (Not a timing test: 10 s per answer is far above the few ms of an
-// unloaded health; before parking the first answer took ~30 s.)
+// unloaded health; before parking, by the same rule, the first answer
+// would wait ~1000 / 12 s on this test's 12 threads.)
 TEST(Hostile, IdleAndTricklingConnectionsHoldNoThread) {
   constexpr int kIdle = 500;
   constexpr int kTrickling = 500;
