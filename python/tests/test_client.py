@@ -117,3 +117,14 @@ def test_a_phase_diagram_returns_its_result(server):
     assert len(result["x"]) == 3 and len(result["R_MF"]) == 3
     assert "transitions" in result
     job.delete()
+
+
+def test_pandas_reads_a_3e5_sample_series_whole_from_its_url(server):
+    # The downloads stopped at 100,000 samples without a word.
+    s = server.session(preset="mft_solut-C", sample_every=0.001)
+    status = s.run(300)
+    assert status["samples"] >= 300_000
+    df = pandas.read_csv(f"{server.url}/api/sessions/{s.id}/occupation?format=csv")
+    assert len(df) == status["samples"]
+    assert list(df["seq"][:3]) == [0, 1, 2] and df["seq"].iloc[-1] == status["samples"] - 1
+    s.delete()

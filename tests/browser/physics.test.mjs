@@ -8,7 +8,7 @@ import { after, test } from 'node:test';
 import { apiCaller, root, startServer, stopServer } from './harness.mjs';
 
 const {
-  controlParameter, controlParameterR, edmdDefault, effectiveR, fmt, meanDiameter, sampleCounts,
+  controlParameter, controlParameterR, edmdDefault, effectiveR, fmt, fmtCount, meanDiameter, sampleCounts,
   setEdmdDefaults, triangleEquivalentAmplitude,
 } = await import(join(root, 'web/js/physics.js'));
 
@@ -26,6 +26,16 @@ const presetsDir = join(root, 'assets/presets');
 const presets = readdirSync(presetsDir)
   .filter((f) => f.endsWith('.json'))
   .map((f) => ({ name: f.slice(0, -5), doc: JSON.parse(readFileSync(join(presetsDir, f))) }));
+
+// The status line showed "cycle 1.00000e+6": counts and cycles are written
+// in full.
+test('cycles and counts are written in full, never with an exponent', () => {
+  assert.equal(fmtCount(1e6), '1,000,000');
+  assert.equal(fmtCount(100000), '100,000');
+  assert.equal(fmtCount(2.5), '2.5');
+  assert.equal(fmtCount(0), '0');
+  assert.equal(fmtCount(null), '–');
+});
 
 test('R of every event-driven preset matches the caption of its figure', () => {
   const withCaption = presets.filter((p) => p.doc.model === 'edmd' && p.doc.caption?.R);

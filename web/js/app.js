@@ -10,7 +10,7 @@ import {
 } from './form.js';
 import { buildLiveControls } from './live.js';
 import { state } from './page_state.js';
-import { fmt, sampleCounts, setEdmdDefaults } from './physics.js';
+import { fmt, fmtCount, sampleCounts, setEdmdDefaults } from './physics.js';
 import { SnapshotView } from './snapshot.js';
 import { $, el, flatten, guarded } from './ui.js';
 
@@ -74,7 +74,7 @@ async function refreshSessions() {
   tbody.innerHTML = '';
   for (const s of state.sessions) {
     const tr = el('tr', { 'data-id': s.id, class: s.id === state.current?.id ? 'selected' : '' });
-    const cells = [s.id, s.model, s.preset ?? '', s.state ?? '', fmt(s.cycle ?? s.t, 4)];
+    const cells = [s.id, s.model, s.preset ?? '', s.state ?? '', fmtCount(s.cycle ?? s.t)];
     for (const c of cells) {
       const td = el('td');
       td.textContent = c ?? '';
@@ -275,8 +275,8 @@ function showStatus(info) {
   $('state').textContent = st;
   $('state').className = `state ${st}`;
   $('st-t').textContent = fmt(info.t, 5);
-  $('st-cycle').textContent = fmt(info.cycle, 6);
-  $('st-events').textContent = fmt(info.events, 4);
+  $('st-cycle').textContent = fmtCount(info.cycle);
+  $('st-events').textContent = fmtCount(info.events);
   $('st-eps').textContent = fmt(info.events_per_second ?? info.events_per_s, 3);
   const p = info.progress;
   const frac = typeof p === 'number' ? p : p?.fraction ?? (p?.done && p?.total ? p.done / p.total : 0);

@@ -115,6 +115,18 @@ export function fmt(x, digits = 3) {
 }
 
 /**
+ * A count or a cycle as a reader wants it: whole numbers in full with
+ * thousands separators (1,000,000, never 1.00000e+6), a fractional cycle
+ * with at most three decimals.
+ */
+export function fmtCount(x) {
+  if (x === null || x === undefined || !Number.isFinite(Number(x))) return '–';
+  const v = Number(x);
+  if (Math.abs(v) >= 1e15) return fmt(v, 6);
+  return v.toLocaleString('en-US', { maximumFractionDigits: 3 });
+}
+
+/**
  * Splits an occupation sample into per-compartment, per-species counts.
  * Accepts the API's {"compartments": [{"counts": [..]}, ..]} and the engine's
  * {"counts": [[..], ..]}.
