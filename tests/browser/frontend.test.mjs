@@ -131,6 +131,9 @@ test('the page runs a preset session: chart points from the stream and a live sn
       // The share of each species on the left: one curve per species in [0, 1].
       await page.selectOption('#chart-view', 'fraction');
       await page.waitForFunction(() => document.getElementById('chart').dataset.view === 'fraction');
+      // The legend's values follow at the next draw ('–' until then: 1 run in 5 read it).
+      await page.waitForFunction(() => [...document.querySelectorAll('#chart .u-legend .u-value')]
+        .slice(1).every((e) => e.textContent !== '–'));
       const shares = await page.evaluate(() => [...document.querySelectorAll('#chart .u-legend .u-value')]
         .slice(1).map((e) => e.textContent));
       assert.match(await page.textContent('#chart'), /left_heavy \/ heavy/);
