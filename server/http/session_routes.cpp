@@ -55,7 +55,20 @@ struct RunRequest {
   std::optional<double> cycles;  ///< none: until paused
   bool wait = false;             ///< answer when the run ends, not when it starts
   double timeout = 60.0;         ///< the longest wait (then 202 with the progress)
+  bool pace_given = false;       ///< "pace" in the body: set it before the run
+  std::optional<double> pace;    ///< null: as fast as possible
 };
+
+/// "pace": a number (simulated seconds per wall second) or null.
+std::optional<double> read_pace(const json& v) {
+  if (v.is_null()) return std::nullopt;
+  if (!v.is_number()) {
+    throw ApiError(400, "pace: expected a number of simulated seconds per wall second or null, got " +
+                            show_json(v),
+                   "pace");
+  }
+  return v.get<double>();
+}
 
 /// The longest a run may wait for its end before answering (seconds).
 constexpr double kMaxRunWait = 3600.0;
@@ -74,6 +87,10 @@ RunRequest run_request(const json& body) {
       throw ApiError(400, "cycles = " + show_json(*c) + ": allowed a number in (0, 1e9]", "cycles");
     }
     r.cycles = n;
+  }
+  if (const json* p = in.get("pace")) {
+    r.pace_given = true;
+    r.pace = read_pace(*p);
   }
   if (const json* w = in.get("wait")) {
     if (!w->is_boolean()) {
@@ -370,6 +387,7 @@ void install_control_routes(const AddRoute& route, const Context& ctx) {
     const RunRequest run = run_request(parse_json_object(req.body));
     std::optional<WaitSlot> slot;
     if (run.wait) slot.emplace(*waiting);  // before the run: a 503 starts nothing
+    if (run.pace_given) session->set_pace(run.pace);
     session->run(run.cycles);
     // With "wait": the answer comes when the run ends (200), or with the
     // progress so far when the timeout runs out first (202: still running).
@@ -399,6 +417,20 @@ void install_control_routes(const AddRoute& route, const Context& ctx) {
     const WaitSlot slot(*waiting);
     const bool ended = wait_for_end(*session, timeout, ctx->stopping);
     send_json(res, ended ? 200 : 202, session->status());
+  });
+
+  // POST .../pace {"pace": x | null}: the watch mode, live (Session::set_pace).
+  route("POST", sid + "/pace", [ctx](const httplib::Request& req, httplib::Response& res) {
+    auto session = ctx->sessions.get(req.matches[1]);
+    check_query(req, {});
+    const json body = parse_json_object(req.body);
+    ObjectReader in(body, "");
+    const json* p = in.get("pace");
+    if (!p) throw ApiError(400, "pace: missing (a number, or null for as fast as possible)", "pace");
+    const std::optional<double> pace = read_pace(*p);
+    in.finish();
+    session->set_pace(pace);
+    send_json(res, 200, session->status());
   });
 
   route("POST", sid + "/pause", [ctx](const httplib::Request& req, httplib::Response& res) {

@@ -7,6 +7,7 @@
 
 #include <time.h>
 
+#include "core/util/format.h"
 #include "core/util/never.h"
 #include "server/io/base64.h"
 #include "server/io/errors.h"
@@ -220,7 +221,10 @@ void Session::worker_main() {
     work_cv_.wait(lock, [&] {
       return closing_ || !tasks_.empty() || state_ == SessionState::kRunning;
     });
-    if (state_ != SessionState::kRunning) was_running = false;
+    if (state_ != SessionState::kRunning) {
+      was_running = false;
+      pace_origin_.reset();  // a resumed run keeps its pace from where it resumes
+    }
     if (closing_) {
       // Calls still queued get their answer now: destroying a task that
       // never ran breaks its promise, and on_worker turns that into a 404.
@@ -258,6 +262,15 @@ void Session::worker_main() {
     // fall on multiples of sample_every, so (room - 1/2) of them in cycles
     // take at most `room` (the run pauses exactly at the bound).
     double max_cycles = kMaxChunkCycles;
+    // A paced run (set_pace): chunks of kPaceFrameSeconds of wall time at
+    // the pace, so that the samples and the picture advance smoothly.
+    if (pace_ > 0.0) {
+      const double nu = config_cache_.contains("drive") && config_cache_["drive"].contains("frequency")
+                            ? config_cache_["drive"]["frequency"].get<double>()
+                            : 0.0;
+      if (nu > 0.0) max_cycles = std::min(max_cycles, pace_ * kPaceFrameSeconds * nu);
+      if (!pace_origin_) pace_origin_ = PaceOrigin{Clock::now(), t_};  // kept from here
+    }
     if (max_samples_ != UINT64_MAX && rows_.size() < max_samples_) {
       const double room = static_cast<double>(max_samples_ - rows_.size());
       max_cycles = std::min(max_cycles, (room - 0.5) * engine_->sample_every());
@@ -322,7 +335,37 @@ void Session::worker_main() {
       ++version_;
     }
     news_cv_.notify_all();
+    // Paced: wait until the wall clock has caught up with the simulated one
+    // (from where the pace was set), waking for tasks, a pause or a close.
+    if (pace_ > 0.0 && state_ == SessionState::kRunning && pace_origin_) {
+      const auto due = pace_origin_->wall + std::chrono::duration_cast<Clock::duration>(
+                                                std::chrono::duration<double>(
+                                                    (t_ - pace_origin_->t) / pace_));
+      work_cv_.wait_until(lock, due, [&] {
+        return closing_ || !tasks_.empty() || state_ != SessionState::kRunning || !pace_origin_;
+      });
+    }
   }
+}
+
+void Session::set_pace(std::optional<double> pace) {
+  std::lock_guard lock(mu_);
+  if (pace && !(*pace >= kMinPace && *pace <= kMaxPace)) {
+    throw DomainError(ErrorKind::kBadInput,
+                      "pace = " + shortest(*pace) + ": allowed simulated seconds per wall second from " +
+                          shortest(kMinPace) + " to " + shortest(kMaxPace) +
+                          ", or null (as fast as possible)",
+                      "pace");
+  }
+  if (pace && spec_.model != SessionModel::kEdmd) {
+    throw DomainError(ErrorKind::kBadInput,
+                      "pace: only an edmd session has a real time to keep (a mean-field one's is "
+                      "in tau_s)",
+                      "pace");
+  }
+  pace_ = pace.value_or(0.0);
+  pace_origin_.reset();  // the new pace counts from now
+  work_cv_.notify_all();
 }
 
 SessionState Session::state() const {
@@ -364,6 +407,7 @@ json Session::status_locked() const {
       {"events", events_},
       {"events_per_second", state_ == SessionState::kRunning ? events_per_second_ : 0.0},
       {"samples", rows_.size()},
+      {"pace", pace_ > 0.0 ? json(pace_) : json()},
       {"sample_limit", max_samples_ == UINT64_MAX ? json() : json(max_samples_)},
       {"limit", rows_.size() >= max_samples_
                     ? json("the sample limit (--max-samples) is reached: the run paused")

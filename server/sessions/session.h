@@ -162,6 +162,15 @@ class Session {
   /// `rows`: when given, the number of samples the document's state has
   /// (whether or not it carries them).
   nlohmann::json state_document(bool with_samples = true, std::uint64_t* rows = nullptr);
+  /// Watch mode: runs at `pace` simulated seconds per wall second (1 is real
+  /// time, 0.1 slow motion; kMinPace to kMaxPace), in chunks of
+  /// kPaceFrameSeconds of wall time; none: as fast as possible (the
+  /// default). Takes effect at once, running or not; edmd only. DomainError
+  /// 400 naming "pace" otherwise.
+  void set_pace(std::optional<double> pace);
+  static constexpr double kMinPace = 1e-3;
+  static constexpr double kMaxPace = 1e3;
+  static constexpr double kPaceFrameSeconds = 1.0 / 30.0;
   /// Counts resets: a series saved under another epoch is not a prefix of
   /// this one's.
   std::uint64_t series_epoch() const;
@@ -245,6 +254,14 @@ class Session {
 
   SessionState state_ = SessionState::kIdle;
   std::uint64_t series_epoch_ = 0;  // reset() counts up
+  // Watch mode (set_pace): simulated seconds per wall second, 0 as fast as
+  // possible; the moment from which the pace is kept.
+  double pace_ = 0.0;
+  struct PaceOrigin {
+    std::chrono::steady_clock::time_point wall;
+    double t = 0.0;
+  };
+  std::optional<PaceOrigin> pace_origin_;
   std::string error_;
   std::uint64_t version_ = 0;
   std::optional<double> requested_cycles_;  // of the current or last run

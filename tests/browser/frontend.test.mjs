@@ -109,6 +109,15 @@ test('the page runs a preset session: chart points from the stream and a live sn
         return window.granserve.snapshotsLoaded >= 1 && img.complete && img.naturalWidth > 0;
       }, null, { timeout: 60000 });
 
+      // Watch mode: the pace control sets the session's pace on the server,
+      // and back to as fast as possible.
+      await page.selectOption('#pace', '1');
+      await page.waitForFunction(async (sid) => (await (await fetch(`/api/sessions/${sid}`)).json())
+        .pace === 1, id, { timeout: 10000, polling: 200 });
+      await page.selectOption('#pace', '');
+      await page.waitForFunction(async (sid) => (await (await fetch(`/api/sessions/${sid}`)).json())
+        .pace === null, id, { timeout: 10000, polling: 200 });
+
       // A live change of nu on the running (or just finished) session.
       const before = await page.evaluate(() => window.granserve.points);
       await page.fill('input[type="range"][data-path="drive.frequency"]', '50');

@@ -3,6 +3,7 @@
 // disks: a cycle costs a few hundred events) with fixed seeds.
 #include <atomic>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <mutex>
 #include <regex>
@@ -708,6 +709,41 @@ TEST(HttpApi, ARunThatWaitsAnswersWhenItEnds) {
                "timeout");
   expect_error(post(g, "/api/sessions/s1/run", json{{"timeout", 5}}), 400, "timeout");
   expect_error(post(g, "/api/sessions/s1/wait", json{{"timeuot", 5}}), 400, "timeuot");
+}
+
+// Watch mode: the default run is over in 0.6 s of wall time, faster than
+// any picture. With a pace (simulated seconds per wall second) the run keeps
+// to the wall clock, live: slow motion, then as fast as possible again.
+TEST(HttpApi, APacedRunKeepsToTheWallClock) {
+  ServerGuard g;
+  const std::string id = create(g, {{"preset", "panels4-C"}});
+  // 20 cycles at 47 Hz are 0.43 s of simulated time: at pace 1, at least
+  // that long on the wall (a lower bound the pacing sleeps for; no upper one).
+  const auto t0 = std::chrono::steady_clock::now();
+  Reply r = post(g, "/api/sessions/" + id + "/run",
+                 json{{"cycles", 20}, {"pace", 1}, {"wait", true}});
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_EQ(r.body["pace"], 1.0);
+  EXPECT_GE(wall, 20.0 / 47.0 - 1.0 / 30.0) << "one chunk of 1/30 s may run before the pace holds";
+  // Slow motion, live: at 0.05 the run covers about 0.05 x 47 = 2.35 cycles
+  // per wall second; then null lets it run as fast as it can.
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/run", json{{"pace", 0.05}}).status, 200);
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  const double slow = get(g, "/api/sessions/" + id).body["cycle"].get<double>() - 20.0;
+  EXPECT_LT(slow, 0.05 * 47.0 * 0.6 * 4.0 + 1.0) << "cycles run in 0.6 s at pace 0.05";
+  r = post(g, "/api/sessions/" + id + "/pace", json{{"pace", nullptr}});
+  ASSERT_EQ(r.status, 200) << r.text;
+  EXPECT_TRUE(r.body["pace"].is_null());
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  const double fast = get(g, "/api/sessions/" + id).body["cycle"].get<double>() - 20.0;
+  EXPECT_GT(fast, slow + 50.0) << "as fast as possible: thousands of cycles a second here";
+  ASSERT_EQ(post(g, "/api/sessions/" + id + "/pause", json::object()).status, 200);
+  expect_error(post(g, "/api/sessions/" + id + "/pace", json{{"pace", 0}}), 400, "pace");
+  expect_error(post(g, "/api/sessions/" + id + "/pace", json{{"pace", "slow"}}), 400, "pace");
+  expect_error(post(g, "/api/sessions/" + id + "/pace", json::object()), 400, "pace");
+  const std::string mf = create(g, {{"preset", "mft_solut-C"}});
+  expect_error(post(g, "/api/sessions/" + mf + "/pace", json{{"pace", 1}}), 400, "pace");
 }
 
 // Cycles at sample points are integers by construction (the page issue:

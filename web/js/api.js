@@ -64,6 +64,8 @@ export const api = {
   create: (body) => request('POST', '/api/sessions', body),
   run: (id, cycles) => request('POST', `/api/sessions/${enc(id)}/run`, { cycles }),
   pause: (id) => request('POST', `/api/sessions/${enc(id)}/pause`),
+  /** Watch mode: simulated seconds per wall second, null as fast as possible. */
+  pace: (id, pace) => request('POST', `/api/sessions/${enc(id)}/pace`, { pace }),
   reset: (id) => request('POST', `/api/sessions/${enc(id)}/reset`),
   remove: (id) => request('DELETE', `/api/sessions/${enc(id)}`),
   patchConfig: (id, patch) => request('PATCH', `/api/sessions/${enc(id)}/config`, patch),

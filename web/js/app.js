@@ -8,7 +8,7 @@ import { setDownloads } from './downloads.js';
 import {
   choosePreset, diff, formEdited, loadPresets, readForm, updateControlParameter, updateHints,
 } from './form.js';
-import { buildLiveControls } from './live.js';
+import { buildLiveControls, setOnPaced } from './live.js';
 import { state } from './page_state.js';
 import { fmt, fmtCount, sampleCounts, setEdmdDefaults } from './physics.js';
 import { SnapshotView } from './snapshot.js';
@@ -294,6 +294,8 @@ function showStatus(info) {
   $('reset').disabled = building;
   $('delete').disabled = false;
   snapshot.setRunning(running);
+  // A paced run is watched: its picture refreshes as fast as it comes.
+  snapshot.setWatching(running && state.info.pace != null);
 }
 
 /** "12 345 samples (0.6 % of the limit)": what the server keeps of the run. */
@@ -343,6 +345,7 @@ function showSessionTitle() {
 async function main() {
   chart = new OccupationChart($('chart'));
   snapshot = new SnapshotView($('snapshot'));
+  setOnPaced(showStatus);
   window.granserve = {
     get points() { return chart.points; },
     get snapshotsLoaded() { return snapshot.loaded; },

@@ -50,8 +50,38 @@ export function buildLiveControls(onPatched) {
   }
   box.append(el('span', { class: 'live-r', id: 'live-r' }));
   showLiveR();
+  if (state.current.model === 'edmd') box.append(paceControl(onPaced));
   box.hidden = false;
 }
+
+// Watch mode: the engine outruns any display (the default run is over in
+// well under a second), so a paced run keeps to the wall clock.
+const PACES = [['as fast as possible', null], ['real time', 1], ['slow motion ×0.1', 0.1],
+  ['slow motion ×0.01', 0.01]];
+
+function paceControl(onPaced) {
+  const label = el('label', { class: 'slider', title: 'simulated seconds per wall second' },
+    '<span class="name">pace</span>');
+  const select = el('select', { id: 'pace', 'aria-label': 'pace' });
+  const now = state.info?.pace ?? null;
+  for (const [text, value] of PACES) {
+    const option = el('option', { value: value === null ? '' : String(value) }, text);
+    if (value === now) option.selected = true;
+    select.append(option);
+  }
+  select.addEventListener('change', () => guarded(async () => {
+    const pace = select.value === '' ? null : Number(select.value);
+    const cur = state.current;
+    const r = await api.pace(cur.id, pace);
+    if (state.current === cur) onPaced?.(r);
+  }));
+  label.append(select);
+  return label;
+}
+
+let onPaced;
+/** What the page does when the pace changes (app.js: the snapshot's refresh). */
+export function setOnPaced(fn) { onPaced = fn; }
 
 function showLiveR(path, value) {
   const { model, config } = state.current;

@@ -5,6 +5,9 @@
 import { urls } from './api.js';
 
 const PERIOD_MS = 300;  // ~3 pictures per second while running
+// While watching (a paced run), as often as one request after the other
+// allows, up to ~20 pictures a second.
+const WATCH_PERIOD_MS = 50;
 
 export class SnapshotView {
   constructor(img) {
@@ -17,6 +20,13 @@ export class SnapshotView {
     this.objectUrl = null;
     this.timer = null;
     this.aspect = 0.75;
+    this.watching = false;  // a paced run: refresh faster
+  }
+
+  /** A paced run is watched: pictures as fast as they come (one at a time). */
+  setWatching(watching) {
+    this.watching = watching;
+    this.schedule();
   }
 
   /** Shows session `id` (null hides the image); `box` gives the aspect ratio. */
@@ -40,7 +50,9 @@ export class SnapshotView {
 
   schedule() {
     clearTimeout(this.timer);
-    if (this.running && this.id !== null) this.timer = setTimeout(() => this.refresh(), PERIOD_MS);
+    if (this.running && this.id !== null) {
+      this.timer = setTimeout(() => this.refresh(), this.watching ? WATCH_PERIOD_MS : PERIOD_MS);
+    }
   }
 
   async refresh() {
