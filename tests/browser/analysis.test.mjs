@@ -313,6 +313,11 @@ test('at 1024 px the phase canvas fits its panel; mean-field sessions hide parti
       for (const box of ['residence', 'spectrum']) {
         assert.equal(await page.isVisible(`#an-${box}`), true, `${box} is shown`);
       }
+      // Its own units (it wore "t = 2000 s", "cycle", "events/s", "Run ... cycles").
+      assert.equal(await page.textContent('#st-t-unit'), 'τ_s');
+      assert.equal(await page.textContent('#cycles-unit'), 'τ_s');
+      assert.equal(await page.textContent('#st-eps-unit'), 'steps/s');
+      assert.equal(await page.isVisible('#st-cycle'), false, 'no drive cycles');
 
       await page.selectOption('#preset', 'phase1');
       await page.waitForSelector('#phase-view', { state: 'visible' });

@@ -103,6 +103,12 @@ function plotResidence(r) {
     `decided ${fmt(100 * r.decided_fraction, 2)} % of the samples${zoomed}`, 'plotted');
 }
 
+/** The unit of a spectrum's frequency axis: per cycle, s, or tau_s (the mean field). */
+function spectrumUnit(s) {
+  if (s.model === 'meanfield') return 'τ_s';
+  return s.clock === 'cycle' ? 'cycle' : 's';
+}
+
 function plotSpectrum(s) {
   // Log-log: the zero frequency and non-positive values are left out.
   const keep = s.f.map((f, k) => k).filter((k) => s.f[k] > 0);
@@ -115,7 +121,7 @@ function plotSpectrum(s) {
   draw('spectrum', {
     scales: { x: { time: false, distr: 3 }, y: { distr: 3 } },
     series: [{ label: 'f' }, ...curves.map(([series]) => series)],
-    axes: [{ label: `f (per ${s.clock === 'cycle' ? 'cycle' : 's'})`, values: logTicks },
+    axes: [{ label: `f (per ${spectrumUnit(s)})`, values: logTicks },
       { label: 'PSD', values: logTicks }],
   }, [keep.map((k) => s.f[k]), ...curves.map(([, a]) => pick(a))]);
   note('spectrum', `Welch, ${s.segments} segments of ${s.segment} samples, ${s.window}; ` +

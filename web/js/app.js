@@ -130,6 +130,7 @@ async function selectSession(id, created) {
   }
   document.dispatchEvent(new CustomEvent('granserve:session', { detail: { id, model } }));
   $('meanfield-view').hidden = model !== 'meanfield';
+  showModelUnits(model);
   $('snapshot-box').hidden = model === 'meanfield';
   setDownloads(id, model);
   buildLiveControls(showSessionTitle);
@@ -265,6 +266,20 @@ async function pollStatus() {
   }
   if (state.current !== cur) return;
   showStatus(info);
+}
+
+/**
+ * The status line and the run box in the model's own units: the mean field
+ * has no drive cycles, no events and no seconds, its time is in tau_s and
+ * its steps are the solver's.
+ */
+function showModelUnits(model) {
+  const mf = model === 'meanfield';
+  $('st-t-unit').textContent = mf ? 'τ_s' : 's';
+  $('cycles-unit').textContent = mf ? 'τ_s' : 'cycles';
+  $('st-events-name').textContent = mf ? 'solver steps' : 'events';
+  $('st-eps-unit').textContent = mf ? 'steps/s' : 'events/s';
+  for (const e of document.querySelectorAll('.edmd-only')) e.hidden = mf;
 }
 
 /** Fills the status line from GET /api/sessions/{id} or a stream status event. */
