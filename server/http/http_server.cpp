@@ -8,12 +8,14 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <optional>
 #include <regex>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -50,6 +52,33 @@ void send_json(httplib::Response& res, int status, const nlohmann::json& body) {
 }
 
 namespace {
+
+/// GET /docs/NAME: a file of the docs dir (is_docs_file said which), as
+/// UTF-8 text for Markdown and notebooks, PNG or SVG for figures; 404 when
+/// missing or reached through a symbolic link.
+void serve_doc(const std::filesystem::path& dir, const std::string& path,
+               httplib::Response& res) {
+  std::error_code ec;
+  const std::filesystem::path file = dir / path.substr(std::string("/docs/").size());
+  const std::filesystem::path real = std::filesystem::canonical(file, ec);
+  const std::filesystem::path root = std::filesystem::canonical(dir, ec);
+  if (ec || real != std::filesystem::absolute(file).lexically_normal() ||
+      real.string().rfind(root.string() + "/", 0) != 0) {
+    send_json(res, 404, error_body(404, "no document " + path.substr(0, 80), "path"));
+    return;
+  }
+  std::ifstream in(real, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string ext = real.extension().string();
+  const char* type = ext == ".png"   ? "image/png"
+                     : ext == ".svg" ? "image/svg+xml"
+                     : ext == ".ipynb" ? "application/x-ipynb+json"
+                                       : "text/plain; charset=utf-8";  // Markdown, shown as text
+  res.set_header("Cache-Control", "no-cache");
+  res.status = 200;
+  res.set_content(text.str(), type);
+}
 /// Pending connections the kernel queues before accept (was httplib's 5).
 constexpr int kListenBacklog = 1024;
 }  // namespace
@@ -101,6 +130,7 @@ struct HttpServer::Impl {
   std::filesystem::path web_root_canonical;
   int listen_socket = -1;
   std::unique_ptr<ConnectionGuard> guard;
+  std::filesystem::path docs_dir;  ///< served under /docs/
   std::atomic<bool> stopping{false};
 
   // Routes: pattern -> method -> handler; methods not listed answer 405.
@@ -328,6 +358,7 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
   if (options.presets_dir.empty()) options.presets_dir = default_presets_dir().string();
   impl_->options = std::move(options);
   Impl& s = *impl_;
+  s.docs_dir = default_docs_dir();
   httplib::Server& http = s.http;
 
   s.presets = std::make_unique<PresetStore>(s.options.presets_dir);
@@ -395,6 +426,13 @@ HttpServer::HttpServer(ServerOptions options) : impl_(std::make_unique<Impl>()) 
 
   s.install_routes();
   s.register_routes();
+
+  // The documentation, read-only, under /docs/ (request_screen.h's
+  // is_docs_file names what; no symbolic link out of the docs dir): the
+  // page links the reproduction, the API and the scripting guide.
+  http.Get(R"(/docs/(.+))", [&s](const httplib::Request& req, httplib::Response& res) {
+    serve_doc(s.docs_dir, req.path, res);
+  });
 
   // Static files only from the web root; httplib rejects paths with "..",
   // and screen_request lets through only the page's own files.

@@ -41,6 +41,12 @@ bool is_page_file(const std::string& path) {
          path == "/node_modules/uplot/dist/uPlot.min.css" || std::regex_match(path, js);
 }
 
+bool is_docs_file(const std::string& path) {
+  static const std::regex doc(
+      "/docs/([a-z0-9_-]+\\.md|figures/[a-z0-9_.-]+\\.(png|svg)|examples/[a-z0-9_-]+\\.ipynb)");
+  return std::regex_match(path, doc);
+}
+
 std::optional<ApiError> screen_request(const httplib::Request& req,
                                        const std::filesystem::path& web_root) {
   for (const auto& [name, value] : req.headers) {
@@ -87,10 +93,10 @@ std::optional<ApiError> screen_request(const httplib::Request& req,
     }
   }
   const bool api = req.path == "/api" || req.path.rfind("/api/", 0) == 0;
-  if (!api && (req.method == "GET" || req.method == "HEAD")) {
+  if (!api && (req.method == "GET" || req.method == "HEAD") && !is_docs_file(req.path)) {
     if (!is_page_file(req.path)) {
       return ApiError(404, "no file " + req.path.substr(0, 80) + " (granserve serves the page's "
-                                                                 "own files and /api/ only)",
+                                                                 "own files, /docs/ and /api/ only)",
                       "path");
     }
     if (!web_root.empty() && req.path != "/") {

@@ -38,5 +38,8 @@ std::string trim_blanks(const std::string& s);
 /// Whether `path` (a request path, already decoded) names one of the page's
 /// own files.
 bool is_page_file(const std::string& path);
+/// Whether `path` is a document served under /docs/: a top-level .md of
+/// docs/, a figure (docs/figures/*.png|svg) or a notebook of docs/examples.
+bool is_docs_file(const std::string& path);
 
 }  // namespace gran

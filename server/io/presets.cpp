@@ -28,6 +28,11 @@ fs::path default_web_root() {
   return fs::path(GRAN_SOURCE_DIR) / "web";
 }
 
+fs::path default_docs_dir() {
+  if (const char* env = std::getenv("GRAN_DOCS_DIR"); env && *env) return env;
+  return fs::path(GRAN_SOURCE_DIR) / "docs";
+}
+
 json read_json_file(const fs::path& file) {
   std::ifstream in(file);
   if (!in) throw FieldError("", file.string() + ": cannot be read");

@@ -15,6 +15,9 @@ namespace gran {
 std::filesystem::path default_presets_dir();
 /// $GRAN_WEB_ROOT if set, else the source tree's web/.
 std::filesystem::path default_web_root();
+/// The documentation granserve serves under /docs/ (GRAN_DOCS_DIR, else the
+/// source tree's docs/).
+std::filesystem::path default_docs_dir();
 
 /// Reads and parses a JSON file; throws FieldError("", "FILE: ...") with the
 /// parser's position when it does not parse or cannot be read.

@@ -505,6 +505,36 @@ TEST(Hostile, OnlyThePagesOwnFilesAreServed) {
   fs::remove_all(root);
 }
 
+// The page linked docs/reproduction.md as text the server did not serve
+// (404). The documentation is served read-only under /docs/: top-level
+// Markdown, figures and notebooks, never another file of the tree, never
+// through a symbolic link.
+TEST(Hostile, TheDocsAreServedAndNothingElseOfTheTree) {
+  namespace fs = std::filesystem;
+  const fs::path docs = fs::temp_directory_path() / ("gran_docs_" + std::to_string(::getpid()));
+  fs::remove_all(docs);
+  fs::create_directories(docs / "figures");
+  std::ofstream(docs / "reproduction.md") << "# Reproduction\n";
+  std::ofstream(docs / "figures" / "fig_a.png") << "\x89PNG";
+  std::ofstream(docs / "notes.sh") << "echo no";
+  fs::create_symlink("/etc/hostname", docs / "leak.md");
+  ::setenv("GRAN_DOCS_DIR", docs.c_str(), 1);
+  {
+    ServerGuard g;
+    const Reply md = get(g, "/docs/reproduction.md");
+    EXPECT_EQ(md.status, 200);
+    EXPECT_EQ(md.text, "# Reproduction\n");
+    EXPECT_NE(md.headers.find("Content-Type")->second.find("text/plain"), std::string::npos);
+    EXPECT_EQ(get(g, "/docs/figures/fig_a.png").headers.find("Content-Type")->second, "image/png");
+    for (const char* no : {"/docs/leak.md", "/docs/notes.sh", "/docs/../CMakeLists.txt",
+                           "/docs/missing.md", "/docs/figures/../reproduction.md", "/docs/"}) {
+      EXPECT_EQ(get(g, no).status, 404) << no;
+    }
+  }
+  ::unsetenv("GRAN_DOCS_DIR");
+  fs::remove_all(docs);
+}
+
 // Class 13: a JSON body sent as a form (curl -d's default) over 8 KiB got a
 // 413 saying "larger than 64 MiB"; the message now names the form limit.
 // A body is JSON: one labelled as a form (curl -d without -H) is refused

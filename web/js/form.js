@@ -146,7 +146,8 @@ function showReproduces(claims) {
     const src = el('li', { class: 'source' });
     const seeds = by.seeds?.length ? `seeds ${by.seeds.join(', ')}` : 'the preset\'s seed';
     src.textContent = `Measured on ${seeds} by "${by.command}" at commit ${by.commit}; ` +
-      'the runs and figures are in docs/reproduction.md.';
+      'the runs and figures are in ';
+    src.append(el('a', { href: '/docs/reproduction.md', target: '_blank' }, 'docs/reproduction.md'), '.');
     list.append(src);
   }
 }
