@@ -78,8 +78,11 @@ test('the page plots the analyses of a session', { timeout: 180000 }, async (t) 
     assert.equal(await page.getAttribute('#an-energy', 'data-state'), 'plotted', energyNote);
     assert.ok(await page.$('#an-energy canvas'), 'energy: no canvas');
     assert.match(energyNote, /windows of \d+ cycles/);
+    // The strip of stays says what it is; the regime line says what it drops.
+    assert.equal(await page.isVisible('#stays-legend'), true, 'the stays strip has a legend');
     await page.waitForFunction(() => /Regime: /.test(document.getElementById('an-status').textContent));
     assert.match(await page.textContent('#an-status'), /symmetric|bistable|asymmetric|oscillating/);
+    assert.match(await page.textContent('#an-status'), /after the first 10 % as transient/);
 
     mkdirSync(artifacts, { recursive: true });
     const shot = join(artifacts, 'analysis.png');

@@ -98,8 +98,9 @@ function plotResidence(r) {
   // range fitted around them (lo > 0) rather than from 0.
   const zoomed = h.lo > 0 ? `; the times are nearly equal, so the axis spans ${fmt(h.lo)}–` +
     `${fmt(h.hi)} ${unit}, not from 0` : '';
-  note('residence', `${r.times.length} complete times, ${r.switches} switches; ML mean ` +
-    `${fmt(r.mean)} (${Math.round(100 * r.fit.confidence)} % CI ${fmt(r.ci[0])}–${fmt(r.ci[1])}); ` +
+  note('residence', `${r.times.length} complete times, ${r.switches} switches over the whole ` +
+    `series; ML mean ${fmt(r.mean)} ${unit} (${Math.round(100 * r.fit.confidence)} % CI ` +
+    `${fmt(r.ci[0])}–${fmt(r.ci[1])} ${unit}); ` +
     `decided ${fmt(100 * r.decided_fraction, 2)} % of the samples${zoomed}`, 'plotted');
 }
 
@@ -253,7 +254,10 @@ export async function refresh() {
   const regimeKind = list.find((k) => k.name === 'regime');
   const regime = (regimeKind ? api.analysis(cur.id, 'regime', paramsOf(regimeKind, threshold))
     : Promise.reject(new Error('the server lists no regime analysis')))
-    .then((g) => `${g.regime} (confidence ${fmt(g.confidence, 2)}): ${g.reason}`)
+    // The classifier drops the first `discard` of the series as transient,
+    // so its counts may differ from the residence note's (whole series).
+    .then((g) => `${g.regime} (confidence ${fmt(g.confidence, 2)}, after the first ` +
+      `${fmt(100 * (g.features?.discard ?? 0.1), 2)} % as transient): ${g.reason}`)
     .catch((e) => e.message);
   await Promise.all(jobs);
   const text = await regime;

@@ -280,6 +280,9 @@ function showModelUnits(model) {
   $('st-events-name').textContent = mf ? 'solver steps' : 'events';
   $('st-eps-unit').textContent = mf ? 'steps/s' : 'events/s';
   for (const e of document.querySelectorAll('.edmd-only')) e.hidden = mf;
+  for (const o of $('chart-window').options) {
+    if (Number(o.value) > 0) o.textContent = `the last ${o.value} ${mf ? 'τ_s' : 'cycles'}`;
+  }
 }
 
 /** Fills the status line from GET /api/sessions/{id} or a stream status event. */

@@ -46,6 +46,8 @@ export class OccupationChart {
   setStays(stays) {
     this.stays = stays ?? [];
     this.el.dataset.stays = String(this.stays.length);
+    const legend = document.getElementById('stays-legend');
+    if (legend) legend.hidden = this.stays.length === 0;
     this.schedule();
   }
 
