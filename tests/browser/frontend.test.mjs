@@ -181,6 +181,18 @@ test('the page runs a preset session: chart points from the stream and a live sn
       } else {
         assert.deepEqual(mp4, { status: 200, type: 'video/mp4', text: '' });
       }
+      // Clicking the link says what happens (a movie took 6-40 s with nothing
+      // on the page): "making the movie", then ready (or why not).
+      await page.evaluate(() => {
+        const a = document.getElementById('dl-movie');
+        a.href = `${a.href}&every=100&width=96&height=64`;
+      });
+      await page.click('#dl-movie');
+      await page.waitForFunction(() => /movie ready|no movie/.test(
+        document.getElementById('dl-progress').textContent), null, { timeout: 60000 });
+      const said = await page.textContent('#dl-progress');
+      if (mp4.status === 501) assert.match(said, /libavcodec-dev/);
+      else assert.match(said, /movie ready: s\d+-cycles-/);
 
       mkdirSync(artifacts, { recursive: true });
       const shot = join(artifacts, 'frontend.png');

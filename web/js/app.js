@@ -4,7 +4,7 @@
 // (js/downloads.js) are modules of their own, sharing js/page_state.js.
 import { api, urls } from './api.js';
 import { OccupationChart } from './chart.js';
-import { setDownloads } from './downloads.js';
+import { initDownloads, setDownloads } from './downloads.js';
 import {
   choosePreset, diff, formEdited, loadPresets, readForm, updateControlParameter, updateHints,
 } from './form.js';
@@ -364,6 +364,7 @@ async function main() {
   chart = new OccupationChart($('chart'));
   snapshot = new SnapshotView($('snapshot'));
   setOnPaced(showStatus);
+  initDownloads();
   window.granserve = {
     get points() { return chart.points; },
     get snapshotsLoaded() { return snapshot.loaded; },
