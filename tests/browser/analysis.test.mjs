@@ -160,7 +160,7 @@ test('the page computes, draws and cancels phase diagrams', { timeout: 180000 },
     const { problems, rejected } = watchConsole(page);
     await page.goto(`${shared.server.base}/`);
     await page.waitForFunction(() => document.getElementById('preset').options.length > 0);
-    assert.equal(await page.isVisible('#phase-view'), false, 'hidden for an event-driven preset');
+    assert.equal(await page.isVisible('#phase-view'), true, 'there for an event-driven preset too');
     await page.selectOption('#preset', 'mft_solut-A');
     await page.waitForSelector('#phase-view', { state: 'visible' });
     await page.selectOption('#preset', 'phase1');

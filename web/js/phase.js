@@ -63,8 +63,13 @@ function hatch(ctx, x, y, w, h) {
   ctx.restore();
 }
 
+// The panel is always there (it was hidden unless a mean-field preset or
+// session was selected, and the page starts on an event-driven one, so
+// nobody found it); it opens by itself when the mean field is chosen.
 function updateVisibility() {
-  $('phase-view').hidden = presetModel !== 'meanfield' && sessionModel !== 'meanfield';
+  $('phase-view').hidden = false;
+  const details = $('phase-view').closest('details');
+  if (details && (presetModel === 'meanfield' || sessionModel === 'meanfield')) details.open = true;
 }
 
 function setState(state, text = '') {
@@ -156,9 +161,9 @@ function showProgress(s) {
   const gridRuns = p.grid_runs ?? 0;
   const frac = Number.isFinite(p.grid_fraction) ? p.grid_fraction : 0;
   // The grid's share while it runs; then the bisection, whose length is not
-  // known in advance: an indeterminate bar, not a full one.
-  if (s.state === 'running' && frac >= 1) $('pd-progress').removeAttribute('value');
-  else $('pd-progress').value = s.state === 'done' ? 1 : frac;
+  // known in advance: the bar stays full (it jumped back to an empty,
+  // indeterminate one) and the text says what is being done.
+  $('pd-progress').value = s.state === 'done' || frac >= 1 ? 1 : frac;
   let text = `job ${s.id}: ${s.state}`;
   if (s.state === 'running') {
     text += frac < 1
