@@ -109,10 +109,10 @@ test('the sweep panel runs a sweep, plots it and links its CSV', { timeout: 3000
     const expect = (key) => oracle.points
       .map((p) => ({ x: p.values['drive.frequency'], seed: p.seed, y: key(p.record) }))
       .sort((a, b) => a.x - b.x || a.seed - b.seed);
-    const heavy = expect((r) => r.heavy_left_mean);
+    const heavy = expect((r) => r.heavy_left_sd);
     let shown = await plotData(page);
     assert.equal(shown.x, 'drive.frequency');
-    assert.equal(shown.y, 'heavy_left_mean');
+    assert.equal(shown.y, 'heavy_left_sd', 'the default: the spread, which tells clustering apart');
     assert.deepEqual(shown.data[0], heavy.map((e) => e.x));
     assert.deepEqual(shown.data[1], heavy.map((e) => e.y));
     assert.equal(shown.data[1].filter((v) => v != null).length, 6);

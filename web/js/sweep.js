@@ -31,9 +31,13 @@ const MAX_SEEDS = 1000;  // gransim sweep's bound on --seeds; the server's 256 p
 
 // The record's fields (core/analysis/sweep_record.h), named as points.csv's
 // columns; the temperatures are added per species of the preset.
+// The default is the spread of the heavy grains' left fraction: ~0 when
+// they are spread evenly, ~0.5 when they cluster on one side and switch.
+// (The mean is ~0.5 whether the state is symmetric or bistable.)
+const DEFAULT_QUANTITY = 'heavy_left_sd';
 const QUANTITIES = [
+  { key: 'heavy_left_sd', label: 'heavy_left_sd', text: 'heaviest species: left fraction, sd (0: even, 0.5: clustered)' },
   { key: 'heavy_left_mean', label: 'heavy_left_mean', text: 'heaviest species: left fraction, mean' },
-  { key: 'heavy_left_sd', label: 'heavy_left_sd', text: 'heaviest species: left fraction, sd' },
   { key: 'light_left_mean', label: 'light_left_mean', text: 'lightest species: left fraction, mean' },
   { key: 'light_left_sd', label: 'light_left_sd', text: 'lightest species: left fraction, sd' },
   { key: 'switches', label: 'switches', text: 'switches of the heaviest species' },
@@ -225,7 +229,7 @@ async function cancel() {
 /** The quantities of the select: the record's fields, then T of each species. */
 function fillQuantities(speciesNames) {
   const select = $('sw-quantity');
-  const keep = select.value || 'heavy_left_mean';
+  const keep = select.value || DEFAULT_QUANTITY;
   const all = QUANTITIES.concat(speciesNames.map((name, k) => ({
     key: `temperature.${k}`, label: `T_${name} (erg)`, text: `temperature of ${name}, time average (erg)`,
   })));
@@ -238,7 +242,7 @@ function fillQuantities(speciesNames) {
     opt.textContent = `${q.label}: ${q.text}`;
     select.append(opt);
   }
-  select.value = all.some((q) => q.key === keep) ? keep : 'heavy_left_mean';
+  select.value = all.some((q) => q.key === keep) ? keep : DEFAULT_QUANTITY;
   return all;
 }
 
