@@ -16,6 +16,21 @@ std::runtime_error failure(const std::string& what, const std::filesystem::path&
   return std::runtime_error(what + " " + path.string() + ": " + std::strerror(err));
 }
 
+// Writes all of `bytes` (again after an interrupted or partial write);
+// false with errno set when the system refuses.
+bool write_all(int fd, std::string_view bytes) {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
 }  // namespace
 
 void append_file_durably(const std::filesystem::path& path, std::uint64_t keep,
@@ -31,15 +46,7 @@ void append_file_durably(const std::filesystem::path& path, std::uint64_t keep,
   // the caller's to have checked: it counted from what it read).
   if (::ftruncate(fd, static_cast<off_t>(keep)) != 0) throw give_up("cannot truncate");
   if (::lseek(fd, static_cast<off_t>(keep), SEEK_SET) < 0) throw give_up("cannot seek in");
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw give_up("cannot write");
-    }
-    done += static_cast<std::size_t>(n);
-  }
+  if (!write_all(fd, bytes)) throw give_up("cannot write");
   if (::fsync(fd) != 0) throw give_up("cannot flush");
   if (::close(fd) != 0) throw failure("cannot close", path, errno);
 }
@@ -55,15 +62,7 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view t
     ::unlink(tmp.c_str());
     return failure(what, tmp, err);
   };
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw give_up("cannot write");
-    }
-    done += static_cast<std::size_t>(n);
-  }
+  if (!write_all(fd, text)) throw give_up("cannot write");
   if (::fsync(fd) != 0) throw give_up("cannot flush");
   if (::close(fd) != 0) {
     const int err = errno;
