@@ -75,6 +75,17 @@ constexpr double kMaxRunWait = 3600.0;
 /// Runs that may wait for their end at once (each holds an HTTP thread).
 constexpr int kMaxWaitingRuns = 8;
 
+/// "timeout": seconds in (0, kMaxRunWait], else 400 naming it.
+double read_timeout(const json& t) {
+  if (!t.is_number() || !(t.get<double>() > 0.0 && t.get<double>() <= kMaxRunWait)) {
+    throw ApiError(400,
+                   "timeout = " + show_json(t) + ": allowed a number of seconds in (0, " +
+                       shortest(kMaxRunWait) + "]",
+                   "timeout");
+  }
+  return t.get<double>();
+}
+
 RunRequest run_request(const json& body) {
   RunRequest r;
   ObjectReader in(body, "");
@@ -99,15 +110,11 @@ RunRequest run_request(const json& body) {
     r.wait = w->get<bool>();
   }
   if (const json* t = in.get("timeout")) {
-    if (!t->is_number() || !(t->get<double>() > 0.0 && t->get<double>() <= kMaxRunWait)) {
-      throw ApiError(400, "timeout = " + show_json(*t) + ": allowed a number of seconds in (0, " +
-                              shortest(kMaxRunWait) + "]",
-                     "timeout");
-    }
+    const double timeout = read_timeout(*t);
     if (!r.wait) {
       throw ApiError(400, "timeout: only with \"wait\": true", "timeout");
     }
-    r.timeout = t->get<double>();
+    r.timeout = timeout;
   }
   in.finish();
   return r;
@@ -179,6 +186,26 @@ void append_sample_ndjson(std::string& out, const SeriesLayout& layout,
   out += "}\n";
 }
 
+/// The keys of an NDJSON line: "seq" and the CSV's columns.
+std::vector<std::string> ndjson_keys(const SeriesLayout& layout) {
+  std::vector<std::string> keys{"seq"};
+  for (const std::string& c : layout.columns()) keys.push_back(c);
+  return keys;
+}
+
+/// Appends the samples of `rows` (the first is sample `first`) whose index
+/// is a multiple of `every`, as CSV lines, or as NDJSON lines with `keys`.
+void append_rows(std::string& out, const SeriesLayout& layout, bool csv,
+                 const std::vector<std::string>& keys, std::uint64_t first,
+                 const std::vector<double>& rows, std::uint64_t every) {
+  const std::size_t width = static_cast<std::size_t>(layout.width());
+  for (std::uint64_t i = 0; i < rows.size() / width; ++i) {
+    if ((first + i) % every != 0) continue;
+    csv ? append_sample_csv(out, layout, first + i, rows.data() + i * width)
+        : append_sample_ndjson(out, layout, keys, first + i, rows.data() + i * width);
+  }
+}
+
 /// Rows of a download read at a time: memory stays bounded (a few MB)
 /// whatever the length, spilled blocks included.
 constexpr std::uint64_t kDownloadBlockRows = 20000;
@@ -190,10 +217,12 @@ void stream_occupation(const std::shared_ptr<Session>& session, std::uint64_t si
   const std::uint64_t end = std::max(since, session->sample_count());
   res.set_header("X-Total-Samples", std::to_string(end));
   struct Cursor {
-    std::uint64_t next;
+    std::uint64_t next = 0;
     bool header_sent = false;
+    std::vector<std::string> keys;  // NDJSON's, from the first block's layout
   };
-  auto cursor = std::make_shared<Cursor>(Cursor{since});
+  auto cursor = std::make_shared<Cursor>();
+  cursor->next = since;
   res.status = 200;
   res.set_chunked_content_provider(
       csv ? "text/csv" : "application/x-ndjson",
@@ -205,20 +234,14 @@ void stream_occupation(const std::shared_ptr<Session>& session, std::uint64_t si
             session->copy_rows(first, std::min(kDownloadBlockRows, end - first), rows, &layout);
         std::string out;
         if (!cursor->header_sent) {
-          if (csv) out += csv_header(layout);
+          if (csv) {
+            out += csv_header(layout);
+          } else {
+            cursor->keys = ndjson_keys(layout);
+          }
           cursor->header_sent = true;
         }
-        const std::size_t width = static_cast<std::size_t>(layout.width());
-        std::vector<std::string> keys;
-        if (!csv) {
-          keys.push_back("seq");
-          for (const std::string& c : layout.columns()) keys.push_back(c);
-        }
-        for (std::uint64_t i = 0; i < rows.size() / width; ++i) {
-          if ((first + i) % every != 0) continue;
-          csv ? append_sample_csv(out, layout, first + i, rows.data() + i * width)
-              : append_sample_ndjson(out, layout, keys, first + i, rows.data() + i * width);
-        }
+        append_rows(out, layout, csv, cursor->keys, first, rows, every);
         if (!out.empty() && !sink.write(out.data(), out.size())) return false;  // client gone
         cursor->next = next;
         if (next >= end || next == first) sink.done();
@@ -256,10 +279,7 @@ void send_occupation(const std::shared_ptr<Session>& session, const Query& q,
                            ",\"total\":" + std::to_string(total) + "}}";
   if (format == "csv") {
     out += csv_header(layout);
-    for (std::uint64_t i = 0; i < n; ++i) {
-      if ((since + i) % every != 0) continue;
-      append_sample_csv(out, layout, since + i, rows.data() + i * width);
-    }
+    append_rows(out, layout, true, {}, since, rows, every);
     out += "# page: samples " + std::to_string(since) + " to " + std::to_string(next) +
            " (exclusive) of " + std::to_string(total) + "; the next page is since=" +
            std::to_string(next) + "\n";
@@ -268,12 +288,7 @@ void send_occupation(const std::shared_ptr<Session>& session, const Query& q,
     return;
   }
   if (format == "ndjson") {
-    std::vector<std::string> keys{"seq"};
-    for (const std::string& c : layout.columns()) keys.push_back(c);
-    for (std::uint64_t i = 0; i < n; ++i) {
-      if ((since + i) % every != 0) continue;
-      append_sample_ndjson(out, layout, keys, since + i, rows.data() + i * width);
-    }
+    append_rows(out, layout, false, ndjson_keys(layout), since, rows, every);
     out += page + "\n";
     res.status = 200;
     res.set_content(out, "application/x-ndjson");
@@ -399,19 +414,11 @@ void install_control_routes(const AddRoute& route, const Context& ctx) {
   route("POST", sid + "/wait", [ctx, waiting](const httplib::Request& req, httplib::Response& res) {
     auto session = ctx->sessions.get(req.matches[1]);
     check_query(req, {});
-    double timeout = 60.0;
+    double timeout = RunRequest{}.timeout;
     {
       const json body = parse_json_object(req.body);
       ObjectReader in(body, "");
-      if (const json* t = in.get("timeout")) {
-        if (!t->is_number() || !(t->get<double>() > 0.0 && t->get<double>() <= kMaxRunWait)) {
-          throw ApiError(400, "timeout = " + show_json(*t) +
-                                  ": allowed a number of seconds in (0, " +
-                                  shortest(kMaxRunWait) + "]",
-                         "timeout");
-        }
-        timeout = t->get<double>();
-      }
+      if (const json* t = in.get("timeout")) timeout = read_timeout(*t);
       in.finish();
     }
     const WaitSlot slot(*waiting);
