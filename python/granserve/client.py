@@ -207,19 +207,30 @@ class Server:
         return job
 
 
-class Session:
-    """One session of the server: `id` as the server named it."""
+class _Resource:
+    """What the server keeps under `_base`/ID: a session or a job."""
+
+    _base = ""
 
     def __init__(self, server: Server, id: str):
         self.server = server
         self.id = id
-        self._path = f"/api/sessions/{requests.utils.quote(id, safe='')}"
+        self._path = f"{self._base}/{requests.utils.quote(id, safe='')}"
 
     def __repr__(self) -> str:
-        return f"Session({self.id!r})"
+        return f"{type(self).__name__}({self.id!r})"
 
     def status(self) -> Dict[str, Any]:
         return self.server.json("GET", self._path)
+
+    def delete(self) -> None:
+        self.server.request("DELETE", self._path)
+
+
+class Session(_Resource):
+    """One session of the server: `id` as the server named it."""
+
+    _base = "/api/sessions"
 
     def config(self) -> Dict[str, Any]:
         """The resolved config (every key, defaults included)."""
@@ -283,9 +294,6 @@ class Session:
     def reset(self) -> Dict[str, Any]:
         return self.server.json("POST", self._path + "/reset")
 
-    def delete(self) -> None:
-        self.server.request("DELETE", self._path)
-
     def occupation(self, since: int = 0, every: int = 1, as_frame: bool = True):
         """Every sample from `since` (one in `every`), in the one column
         schema: a pandas DataFrame, or a list of dicts without pandas (or
@@ -330,31 +338,16 @@ class Session:
     def trajectory(self, path: Union[str, os.PathLike], **params: Any) -> str:
         """Writes frames of the run (from, to, every: cycles) in extended XYZ
         to `path` (ase.io.read(path, index=":") reads them); returns it."""
-        return _trajectory(self, path, params)
+        res = self.server.request("GET", self._path + "/trajectory", params=params or None,
+                                  stream=True, timeout=max(self.server.timeout, 700.0))
+        with open(path, "wb") as f:
+            for block in res.iter_content(1 << 20):  # streamed: a trajectory may be GBs
+                f.write(block)
+        return os.fspath(path)
 
 
-def _trajectory(session: "Session", path: Union[str, os.PathLike], params: Dict[str, Any]) -> str:
-    res = session.server.request("GET", session._path + "/trajectory", params=params or None,
-                                 stream=True, timeout=max(session.server.timeout, 700.0))
-    with open(path, "wb") as f:
-        for block in res.iter_content(1 << 20):
-            f.write(block)
-    return os.fspath(path)
-
-
-class _Job:
-    _base = ""
-
-    def __init__(self, server: Server, id: str):
-        self.server = server
-        self.id = id
-        self._path = f"{self._base}/{requests.utils.quote(id, safe='')}"
-
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}({self.id!r})"
-
-    def status(self) -> Dict[str, Any]:
-        return self.server.json("GET", self._path)
+class _Job(_Resource):
+    """A job the server runs (a sweep, a phase diagram), polled until done."""
 
     def wait(self, timeout: Optional[float] = None) -> Dict[str, Any]:
         """Polls until the job is no longer queued or running; its status.
@@ -367,9 +360,6 @@ class _Job:
         if status["state"] == "failed":
             raise ApiError(409, f"{self!r} failed: {status.get('error')}", None, "failed")
         return status
-
-    def delete(self) -> None:
-        self.server.request("DELETE", self._path)
 
 
 class Sweep(_Job):
