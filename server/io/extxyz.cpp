@@ -1,24 +1,18 @@
 #include "server/io/extxyz.h"
 
 #include <cctype>
-#include <charconv>
 #include <cmath>
-#include <system_error>
 #include <utility>
+
+#include "core/util/format.h"
 
 namespace gran {
 
 namespace {
 
-void number(std::string& out, double x) {
-  if (!std::isfinite(x)) {
-    out += "nan";
-    return;
-  }
-  char buf[32];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x);
-  out.append(buf, ec == std::errc() ? end : buf);
-}
+// The project's one number format (shortest round-trip text), "nan" for
+// what is not finite (extended XYZ has no null).
+void number(std::string& out, double x) { out += std::isfinite(x) ? shortest(x) : "nan"; }
 
 // A quoted list of numbers, e.g. barrier_x="20 40".
 template <class Get>
