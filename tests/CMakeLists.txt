@@ -63,6 +63,7 @@ foreach(t http_server http_api http_stream analysis_api analysis_tasks session_b
   gran_add_test(${t}_test http/${t}_test.cpp LIBS gran_http)
 endforeach()
 gran_add_test(movie_api_test http/movie_api_test.cpp LIBS gran_http ${GRAN_TEST_MOVIE})
+gran_add_test(frame_stream_test http/frame_stream_test.cpp LIBS gran_http JPEG::JPEG)
 # server/cli
 foreach(t cli_model cli_analyze reproduce plots)
   gran_add_test(${t}_test cli/${t}_test.cpp LIBS gran_cli)

@@ -4,6 +4,7 @@ add_library(gran_http STATIC
   api_errors.cpp
   analysis_routes.cpp
   movie_routes.cpp
+  frame_routes.cpp
   phase_routes.cpp
   sweep_routes.cpp
   meta_routes.cpp

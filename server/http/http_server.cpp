@@ -242,6 +242,16 @@ void HttpServer::Impl::install_routes() {
   install_analysis_routes(add, *sessions, *analyses);
   install_movie_routes(
       add, MovieRoutes{sessions.get(), analyses.get(), [this] { return stopping.load(); }});
+  install_frame_routes(add, FrameRoutes{sessions.get(), [this] { return stopping.load(); },
+                                        [this] {
+                                          if (streams.fetch_add(1) >= max_streams()) {
+                                            streams.fetch_sub(1);
+                                            return false;
+                                          }
+                                          guard->streaming();  // an open stream has no deadline
+                                          return true;
+                                        },
+                                        [this] { streams.fetch_sub(1); }});
   install_phase_routes(add, *phases);
   install_sweep_routes(add, *sweeps);
 }

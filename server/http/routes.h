@@ -5,7 +5,8 @@
 //   meta_routes.cpp      /api/health, /api/openapi.json, /api/presets
 //   session_routes.cpp   /api/sessions and /api/sessions/{id}/...
 //   analysis_routes.cpp  /api/sessions/{id}/analysis/..., /api/analyses
-//   movie_routes.cpp     /api/sessions/{id}/movie
+//   movie_routes.cpp     /api/sessions/{id}/movie, .../trajectory
+//   frame_routes.cpp     /api/sessions/{id}/frames
 //   phase_routes.cpp     /api/phase-diagrams
 //   sweep_routes.cpp     /api/sweeps
 #pragma once
@@ -67,6 +68,21 @@ void install_session_routes(const AddRoute& route, SessionRoutes context);
 /// /api/analyses). `sessions` and `tasks` must outlive the routes.
 void install_analysis_routes(const AddRoute& route, SessionManager& sessions,
                              AnalysisTasks& tasks);
+
+/// What the frame stream uses (frame_routes.cpp); `sessions` must outlive
+/// the routes.
+struct FrameRoutes {
+  SessionManager* sessions = nullptr;
+  /// True once the server stops: the streams end.
+  std::function<bool()> stopping;
+  /// Takes one of the server's open streams for this connection (false when
+  /// all are taken); close_stream() gives it back.
+  std::function<bool()> open_stream;
+  std::function<void()> close_stream;
+};
+/// GET /api/sessions/{id}/frames: the session's pictures as MJPEG, live or
+/// replayed from a cycle.
+void install_frame_routes(const AddRoute& route, FrameRoutes context);
 
 /// What the movie route uses; `sessions` must outlive the routes.
 struct MovieRoutes {

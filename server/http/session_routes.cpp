@@ -21,9 +21,11 @@
 #include "server/http/api_errors.h"
 #include "server/http/http_query.h"
 #include "server/http/routes.h"
+#include "server/io/errors.h"
 #include "server/io/json_reader.h"
 #include "server/render/render_worker.h"
 #include "server/render/renderer.h"
+#include "server/sessions/replay.h"
 #include "server/sessions/sample_series.h"
 #include "server/sessions/session.h"
 #include "server/sessions/session_manager.h"
@@ -316,16 +318,37 @@ void send_occupation(const std::shared_ptr<Session>& session, const Query& q,
   res.set_content(out, "application/json");
 }
 
-/// GET .../snapshot.png: the session's disks and barrier, rendered off-screen.
+/// GET .../snapshot.png: the session's disks and barrier, rendered off-screen;
+/// with ?cycle= the state at that cycle of the stored run, replayed on this
+/// thread from the checkpoint before it (the scrubber's picture; at most a
+/// checkpoint's interval of replay, about a second of the worker's running).
 void send_snapshot(Session& session, const Query& q, RenderWorker& renderer,
-                   httplib::Response& res) {
+                   const std::function<bool()>& stopping, httplib::Response& res) {
   const int width = static_cast<int>(q.integer("width", 800, 1, kMaxRenderSize));
   const bool captioned = q.choice("caption", "0", {"0", "1"}) == "1";
   const int height = static_cast<int>(
       q.integer("height", 600, captioned ? kMinCaptionedHeight : 1, kMaxRenderSize));
-  Snapshot snap = session.snapshot();
+  const bool bed = q.choice("crop", "box", {"box", "bed"}) == "bed";
+  Snapshot snap;
+  if (q.has("cycle")) {
+    const double cycle = q.real(
+        "cycle", 0.0, [](double x) { return x >= 0.0; }, "a cycle >= 0");
+    RunRecord record = session.run_record();
+    try {
+      check_replay_range(record, cycle, cycle);
+    } catch (const DomainError& e) {  // it names from: here the parameter is cycle
+      const std::string what = e.what();
+      throw DomainError(e.kind(), "cycle" + what.substr(what.find(" = ")), "cycle");
+    }
+    Replay replay(std::move(record), [&] { return stopping() || session.closed(); });
+    snap = replay.at(cycle);
+  } else {
+    snap = session.snapshot();
+  }
   std::string caption = captioned ? snapshot_caption(snap, session.preset()) : "";
-  auto png = renderer.submit(std::move(snap), width, height, std::move(caption));
+  const double view_top = bed ? bed_top(snap) : 0.0;
+  res.set_header("X-Snapshot-Cycle", shortest(snap.cycle));
+  auto png = renderer.submit(std::move(snap), width, height, std::move(caption), view_top);
   if (!png) throw ApiError(503, "the renderer is busy; retry shortly");
   if (png->wait_for(kRenderTimeout) != std::future_status::ready) {
     throw ApiError(503, "rendering took longer than 30 s");
@@ -491,10 +514,9 @@ void install_data_routes(const AddRoute& route, const Context& ctx) {
     send_json(res, 200, body);
   });
 
-  route("GET", sid + "/snapshot.png", [ctx](const httplib::Request& req,
-                                             httplib::Response& res) {
-    const Query q(req, {"width", "height", "caption"});
-    send_snapshot(*ctx->sessions.get(req.matches[1]), q, ctx->renderer, res);
+  route("GET", sid + "/snapshot.png", [ctx](const httplib::Request& req, httplib::Response& res) {
+    const Query q(req, {"width", "height", "caption", "crop", "cycle"});
+    send_snapshot(*ctx->sessions.get(req.matches[1]), q, ctx->renderer, ctx->stopping, res);
   });
 
   route("GET", sid + "/state", [ctx](const httplib::Request& req, httplib::Response& res) {

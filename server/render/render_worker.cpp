@@ -17,10 +17,11 @@ RenderWorker::~RenderWorker() {
 }
 
 std::optional<std::future<std::string>> RenderWorker::submit(Snapshot snapshot, int width,
-                                                             int height, std::string caption) {
+                                                             int height, std::string caption,
+                                                             double view_top) {
   std::lock_guard lock(mu_);
   if (stopping_ || jobs_.size() >= max_queued_) return std::nullopt;
-  jobs_.push_back({std::move(snapshot), width, height, std::move(caption), {}});
+  jobs_.push_back({std::move(snapshot), width, height, std::move(caption), view_top, {}});
   std::future<std::string> png = jobs_.back().png.get_future();
   cv_.notify_one();
   return png;
@@ -35,7 +36,8 @@ void RenderWorker::main() {
     jobs_.pop_front();
     lock.unlock();
     try {
-      job.png.set_value(render_snapshot_png(job.snapshot, job.width, job.height, job.caption));
+      job.png.set_value(
+          render_snapshot_png(job.snapshot, job.width, job.height, job.caption, job.view_top));
     } catch (...) {
       job.png.set_exception(std::current_exception());
     }

@@ -23,16 +23,17 @@ class RenderWorker {
   RenderWorker(const RenderWorker&) = delete;
   RenderWorker& operator=(const RenderWorker&) = delete;
 
-  /// The PNG bytes (render_snapshot_png()), later; std::nullopt when
-  /// max_queued jobs already wait.
+  /// The PNG bytes (render_snapshot_png(), `view_top` as there), later;
+  /// std::nullopt when max_queued jobs already wait.
   std::optional<std::future<std::string>> submit(Snapshot snapshot, int width, int height,
-                                                 std::string caption = "");
+                                                 std::string caption = "", double view_top = 0.0);
 
  private:
   struct Job {
     Snapshot snapshot;
     int width = 0, height = 0;
     std::string caption;
+    double view_top = 0.0;
     std::promise<std::string> png;
   };
   void main();

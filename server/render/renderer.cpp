@@ -52,13 +52,15 @@ struct View {
   double x0 = 0.0;        // pixel x of world x = 0
   double y0 = 0.0;        // pixel y of world z = 0
   double z_lo = 0.0;      // lowest world z in view
+  double top = 0.0;       // highest world z in view: the lid, or below it when cropped
   double px(double x) const { return x0 + scale * x; }
   double py(double z) const { return y0 + scale * z; }
 };
 
-View make_view(const Snapshot& s, int width, int height) {
+View make_view(const Snapshot& s, int width, int height, double view_top) {
   const double w = s.box_width > 0.0 ? s.box_width : 1.0;
-  const double h = s.box_height > 0.0 ? s.box_height : 1.0;
+  const double box_h = s.box_height > 0.0 ? s.box_height : 1.0;
+  const double h = view_top > 0.0 ? std::min(view_top, box_h) : box_h;
   const double pad = std::max(0.04 * std::max(w, h), 1.5 * std::abs(s.base_z));
   const double z_lo = -pad;
   const double margin = std::max(2.0, 0.03 * std::min(width, height));
@@ -67,6 +69,7 @@ View make_view(const Snapshot& s, int width, int height) {
   View v;
   v.scale = std::min(avail_w / w, avail_h / (h - z_lo));
   v.z_lo = z_lo;
+  v.top = h;
   v.x0 = 0.5 * (width - v.scale * w);
   v.y0 = 0.5 * (height - v.scale * (h - z_lo)) - v.scale * z_lo;
   return v;
@@ -158,12 +161,14 @@ void open_disk(double cx, double cy, double r, double line, const Rgb& c) {
 }
 
 void draw_scene(const Snapshot& s, const View& v) {
-  const double w = s.box_width, h = s.box_height;
+  const double w = s.box_width, h = v.top;
   const double wall = std::max(1.5, 0.004 * v.scale * std::max(w, h));  // px
-  // Box: side walls from the bottom of the view to the lid, and the lid.
-  fill_rect(v.px(0.0) - wall, v.py(v.z_lo), v.px(0.0), v.py(h) + wall, kWall);
-  fill_rect(v.px(w), v.py(v.z_lo), v.px(w) + wall, v.py(h) + wall, kWall);
-  fill_rect(v.px(0.0) - wall, v.py(h), v.px(w) + wall, v.py(h) + wall, kWall);
+  // Box: side walls from the bottom of the view to the lid, and the lid
+  // (not when the view is cropped below it: the walls run out of the picture).
+  const bool lid = h >= s.box_height;
+  fill_rect(v.px(0.0) - wall, v.py(v.z_lo), v.px(0.0), v.py(h) + (lid ? wall : 0.0), kWall);
+  fill_rect(v.px(w), v.py(v.z_lo), v.px(w) + wall, v.py(h) + (lid ? wall : 0.0), kWall);
+  if (lid) fill_rect(v.px(0.0) - wall, v.py(h), v.px(w) + wall, v.py(h) + wall, kWall);
   // Barriers: at least two pixels wide so that a zero-thickness wall shows.
   for (const BarrierView& b : s.barriers) {
     const double half = std::max(1.0, 0.5 * v.scale * b.thickness);
@@ -271,10 +276,22 @@ int scene_height(int height, bool captioned) {
 
 }  // namespace
 
-PixelMap snapshot_pixel_map(const Snapshot& snapshot, int width, int height, bool captioned) {
+double bed_top(const Snapshot& snapshot) {
+  double top = 0.0, radius = 0.0;
+  for (const DiskView& d : snapshot.disks) {
+    top = std::max(top, d.z + d.radius);
+    radius = std::max(radius, d.radius);
+  }
+  for (const BarrierView& b : snapshot.barriers) top = std::max(top, b.height);
+  top += 2.0 * radius;  // room above the highest grain
+  return snapshot.box_height > 0.0 ? std::min(top, snapshot.box_height) : top;
+}
+
+PixelMap snapshot_pixel_map(const Snapshot& snapshot, int width, int height, bool captioned,
+                            double view_top) {
   // The scene's rows are the bottom ones in OpenGL's frame, so only its
   // height changes: image y = height - (v.y0 + scale z) as without a band.
-  const View v = make_view(snapshot, width, scene_height(height, captioned));
+  const View v = make_view(snapshot, width, scene_height(height, captioned), view_top);
   PixelMap m;
   m.scale = v.scale;
   m.x0 = v.x0;
@@ -290,7 +307,7 @@ Rgb species_colour(std::uint16_t species) {
 }
 
 RgbImage render_snapshot_rgb(const Snapshot& snapshot, int width, int height,
-                             const std::string& caption) {
+                             const std::string& caption, double view_top) {
   if (width < 1 || width > kMaxRenderSize || height < 1 || height > kMaxRenderSize) {
     throw std::invalid_argument("width and height must be in 1.." +
                                 std::to_string(kMaxRenderSize) + " pixels, got " +
@@ -316,7 +333,7 @@ RgbImage render_snapshot_rgb(const Snapshot& snapshot, int width, int height,
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   glClearColor(kBackground[0], kBackground[1], kBackground[2], 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
-  draw_scene(snapshot, make_view(snapshot, width, scene_height(height, captioned)));
+  draw_scene(snapshot, make_view(snapshot, width, scene_height(height, captioned), view_top));
   glFinish();
   if (const GLenum err = glGetError(); err != GL_NO_ERROR) {
     throw std::runtime_error("renderer: OpenGL error " + std::to_string(err));
@@ -335,8 +352,8 @@ RgbImage render_snapshot_rgb(const Snapshot& snapshot, int width, int height,
 }
 
 std::string render_snapshot_png(const Snapshot& snapshot, int width, int height,
-                                const std::string& caption) {
-  return encode_png(render_snapshot_rgb(snapshot, width, height, caption));
+                                const std::string& caption, double view_top) {
+  return encode_png(render_snapshot_rgb(snapshot, width, height, caption, view_top));
 }
 
 }  // namespace gran

@@ -40,9 +40,14 @@ struct PixelMap {
 };
 
 /// The mapping render_snapshot_png() uses for this snapshot and size; with
-/// `captioned`, the box fits below the caption band.
-PixelMap snapshot_pixel_map(const Snapshot& snapshot, int width, int height,
-                            bool captioned = false);
+/// `captioned`, the box fits below the caption band; `view_top` as there.
+PixelMap snapshot_pixel_map(const Snapshot& snapshot, int width, int height, bool captioned = false,
+                            double view_top = 0.0);
+
+/// The height (cm) a picture cropped to the bed shows: the highest grain's
+/// top or the barrier's, whichever is higher, plus two radii, at most the
+/// lid. A vibrated bed fills a few percent of the paper's tall boxes.
+double bed_top(const Snapshot& snapshot);
 
 /// Renders `snapshot` to a width x height picture. A non-empty `caption`
 /// (UTF-8, e.g. snapshot_caption()) is written in a band at the top
@@ -50,15 +55,17 @@ PixelMap snapshot_pixel_map(const Snapshot& snapshot, int width, int height,
 /// Throws std::invalid_argument naming the size when width or height is
 /// outside 1..kMaxRenderSize, or the height is below kMinCaptionedHeight
 /// with a caption; CaptionUnavailable when there is no font;
-/// std::runtime_error when OSMesa fails.
+/// std::runtime_error when OSMesa fails. A `view_top` above 0 and below the
+/// lid crops the view there (e.g. bed_top()): the box's side walls run out
+/// of the picture and the lid is not drawn.
 /// Thread-safe: each calling thread gets its own OSMesa context (kept for
 /// its next calls, destroyed when the thread ends).
 RgbImage render_snapshot_rgb(const Snapshot& snapshot, int width, int height,
-                             const std::string& caption = "");
+                             const std::string& caption = "", double view_top = 0.0);
 
 /// render_snapshot_rgb() encoded as a PNG; returns its bytes. Throws as
 /// render_snapshot_rgb() does, and std::runtime_error when libpng fails.
 std::string render_snapshot_png(const Snapshot& snapshot, int width, int height,
-                                const std::string& caption = "");
+                                const std::string& caption = "", double view_top = 0.0);
 
 }  // namespace gran

@@ -158,6 +158,31 @@ TEST(Renderer, DrawsDisksOfBothSpeciesBarrierAndBaseWhereTheSnapshotPutsThem) {
   expect_colour(img.at(2.0, 2.0), kWhite, "margin");
 }
 
+// A vibrated bed fills the bottom few percent of the paper's tall boxes: the
+// crop to the bed (bed_top()) shows it larger, without a lid that is not there.
+TEST(Renderer, CropsToTheBedWithoutDrawingALid) {
+  Snapshot s = known_snapshot();
+  s.box_height = 200.0;  // ten times the known box: the grains sit near its base
+  // The highest grain's top (z 10 + r 1) is above the barrier (6): plus two radii.
+  EXPECT_DOUBLE_EQ(bed_top(s), 13.0);
+  const int w = 400, h = 200;
+  const double top = bed_top(s);
+  const PixelMap whole = snapshot_pixel_map(s, w, h);
+  const PixelMap cropped = snapshot_pixel_map(s, w, h, false, top);
+  EXPECT_GT(cropped.scale, 5.0 * whole.scale);  // 13 + pad cm in view instead of 200 + pad
+  const Image img = decode(render_snapshot_png(s, w, h, "", top));
+  // The heavy disk on the right, filled, where the cropped map puts it.
+  const DiskView& heavy = s.disks[2];
+  expect_colour(img.at(cropped.x(heavy.x), cropped.y(heavy.z)), species_colour(1), "heavy disk");
+  // No lid: half a pixel above the view's top (where a lid is drawn), background.
+  expect_colour(img.at(cropped.x(s.box_width / 2), cropped.y(top) - 0.5), kWhite, "no lid");
+  // Uncropped, the lid is drawn.
+  const Image full = decode(render_snapshot_png(s, w, h));
+  EXPECT_LT(full.at(whole.x(s.box_width / 2), whole.y(s.box_height) - 0.5)[0], 0.5f) << "the lid";
+  // A view_top above the lid is the whole box.
+  EXPECT_DOUBLE_EQ(snapshot_pixel_map(s, w, h, false, 500.0).scale, whole.scale);
+}
+
 TEST(Renderer, FollowsTheBaseHeight) {
   Snapshot s = known_snapshot();
   const int w = 400, h = 300;
