@@ -62,7 +62,9 @@ export const api = {
   },
   session: (id) => request('GET', `/api/sessions/${enc(id)}`),
   create: (body) => request('POST', '/api/sessions', body),
-  run: (id, cycles) => request('POST', `/api/sessions/${enc(id)}/run`, { cycles }),
+  /** `pace` (optional): run in watch mode at that many simulated seconds a wall second. */
+  run: (id, cycles, pace) =>
+    request('POST', `/api/sessions/${enc(id)}/run`, pace ? { cycles, pace } : { cycles }),
   pause: (id) => request('POST', `/api/sessions/${enc(id)}/pause`),
   /** Watch mode: simulated seconds per wall second, null as fast as possible. */
   pace: (id, pace) => request('POST', `/api/sessions/${enc(id)}/pace`, { pace }),
@@ -92,8 +94,11 @@ export const urls = {
   ndjson: (id) => `/api/sessions/${enc(id)}/occupation?format=ndjson`,
   state: (id) => `/api/sessions/${enc(id)}/state`,
   observables: (id) => `/api/sessions/${enc(id)}/observables`,
-  snapshot: (id, w, h, caption = false) =>
-    `/api/sessions/${enc(id)}/snapshot.png?width=${w}&height=${h}${caption ? '&caption=1' : ''}`,
+  snapshot: (id, w, h, caption = false, cycle = null) =>
+    `/api/sessions/${enc(id)}/snapshot.png?width=${w}&height=${h}${caption ? '&caption=1' : ''}` +
+    `${cycle !== null ? `&cycle=${cycle}` : ''}`,
+  /** The MJPEG frame stream: live, or a replay with `from` (and `pace`). */
+  frames: (id, params) => `/api/sessions/${enc(id)}/frames${query(params)}`,
   // The whole stored run (the server's default range), captioned.
   movie: (id) => `/api/sessions/${enc(id)}/movie?caption=1`,
   // A sweep's points table, gransim sweep's points.csv.

@@ -308,11 +308,14 @@ function showStatus(info) {
   else $('st-progress').value = Number.isFinite(frac) ? frac : 0;
   showSeriesSize(info);
   $('run').disabled = running || building;
+  $('watch').disabled = building || state.current.model !== 'edmd' ||
+    (running && state.info.pace != null);
   $('pause').disabled = !running;
   $('reset').disabled = building;
   $('delete').disabled = false;
+  snapshot.setStatus(state.info);
   snapshot.setRunning(running);
-  // A paced run is watched: its picture refreshes as fast as it comes.
+  // A paced run is watched: the server's frame stream shows it.
   snapshot.setWatching(running && state.info.pace != null);
 }
 
@@ -335,7 +338,7 @@ function forgetCurrent() {
   $('session-title').textContent = 'No session selected';
   document.dispatchEvent(new CustomEvent('granserve:session', { detail: null }));
   $('state').textContent = '–';
-  for (const id of ['run', 'pause', 'reset', 'delete']) $(id).disabled = true;
+  for (const id of ['run', 'watch', 'pause', 'reset', 'delete']) $(id).disabled = true;
   $('downloads').hidden = true;
   $('live-controls').hidden = true;
   snapshot.show(null);
@@ -362,12 +365,18 @@ function showSessionTitle() {
 
 async function main() {
   chart = new OccupationChart($('chart'));
-  snapshot = new SnapshotView($('snapshot'));
+  snapshot = new SnapshotView({ img: $('snapshot'), scrub: $('scrub'), live: $('sc-live'),
+    play: $('sc-play'), pace: $('sc-pace'), where: $('sc-where') });
   setOnPaced(showStatus);
   initDownloads();
   window.granserve = {
     get points() { return chart.points; },
     get snapshotsLoaded() { return snapshot.loaded; },
+    /** The picture's mode (live, scrub, replay), pictures a second and cycle shown. */
+    get picture() {
+      return { mode: snapshot.mode, streaming: snapshot.reader.isOpen, frames: snapshot.reader.frames,
+        fps: snapshot.fps, cycle: snapshot.shownCycle };
+    },
     get sessionId() { return state.current?.id ?? null; },
     get chartRange() {
       const x = chart.plot?.scales?.x;
@@ -405,6 +414,19 @@ async function main() {
     // An empty field runs until paused.
     const raw = $('cycles').value.trim();
     await api.run(state.current.id, raw === '' ? null : Number(raw));
+    await pollStatus();
+  }));
+  // Watch: real time (pace 1), from a run started here or one going on.
+  $('watch').addEventListener('click', () => guarded(async () => {
+    const cur = state.current;
+    if (state.info?.state === 'running') {
+      await api.pace(cur.id, 1);
+    } else {
+      const raw = $('cycles').value.trim();
+      await api.run(cur.id, raw === '' ? null : Number(raw), 1);
+    }
+    snapshot.goLive();
+    if ($('pace')) $('pace').value = '1';
     await pollStatus();
   }));
   $('pause').addEventListener('click', () => guarded(async () => {

@@ -1,0 +1,116 @@
+// Watching the grains (issue #25, item 1): on a fresh start the user presses
+// Watch on the default session and the picture becomes the server's frame
+// stream (GET .../frames, MJPEG) of a run at real time; then pauses, drags
+// the scrubber back to a cycle of the stored run and sees the grains there
+// (snapshot.png?cycle=), and replays from it (GET .../frames?from=) to its
+// end. Screenshots at 1024 and 1920 px go to $GRAN_ARTIFACTS.
+//
+// Not a timing test: the pictures a second are printed (the figure the
+// issue asks for, >= 20 at 25 asked), and only "more than the polled
+// snapshot's ~3 a second" is asserted, which any machine that runs the
+// stream at all reaches.
+import assert from 'node:assert/strict';
+import { mkdirSync } from 'node:fs';
+import { join } from 'node:path';
+import { test } from 'node:test';
+
+import { artifacts, launchBrowser, serverForTests, watchConsole } from './harness.mjs';
+
+const shared = serverForTests();
+
+/** The picture as pixels: the <img> drawn on a canvas (same origin: readable). */
+async function pixels(page) {
+  return page.evaluate(() => {
+    const img = document.getElementById('snapshot');
+    const c = document.createElement('canvas');
+    c.width = img.naturalWidth;
+    c.height = img.naturalHeight;
+    const g = c.getContext('2d');
+    g.drawImage(img, 0, 0);
+    return Array.from(g.getImageData(0, 0, c.width, c.height).data.filter((_, i) => i % 4 === 0));
+  });
+}
+
+/** Pixels of the red channel that differ by more than JPEG noise (40 of 255). */
+function changed(a, b) {
+  let n = 0;
+  for (let i = 0; i < Math.min(a.length, b.length); i += 1) if (Math.abs(a[i] - b[i]) > 40) n += 1;
+  return n;
+}
+
+for (const width of [1024, 1920]) {
+  test(`Watch shows the grains move, the scrubber goes back and replays (${width} px)`,
+    { timeout: 180000 }, async () => {
+      const browser = await launchBrowser({ width, height: 1000 });
+      try {
+        const page = await browser.context.newPage();
+        const { problems } = watchConsole(page);
+        const { call } = shared;
+        // A fresh default session for each width (the first is the server's own).
+        const list = (await call('GET', '/api/sessions')).body.sessions;
+        for (const s of list) await call('DELETE', `/api/sessions/${s.id}`);
+        assert.equal((await call('POST', '/api/sessions', { preset: 'snapshot' })).status, 201);
+        await page.goto(shared.server.base);
+        await page.waitForFunction(() => window.granserve?.sessionId != null);
+        await page.waitForFunction(() => !document.getElementById('watch').disabled);
+        // 2000 cycles at real time (~47 Hz) would take 40 s: the test pauses first.
+        await page.click('#watch');
+        await page.waitForFunction(() => window.granserve.picture.streaming &&
+          window.granserve.picture.frames >= 5, null, { timeout: 30000 });
+        const before = await pixels(page);
+        const f0 = await page.evaluate(() => window.granserve.picture.frames);
+        const t0 = Date.now();
+        await page.waitForTimeout(2000);
+        const f1 = await page.evaluate(() => window.granserve.picture.frames);
+        const fps = (f1 - f0) / ((Date.now() - t0) / 1000);
+        console.log(`# ${width} px: ${fps.toFixed(1)} pictures a second from the frame stream (25 asked)`);
+        assert.ok(fps > 4, `${fps} pictures a second: no better than the polled snapshot`);
+        const after = await pixels(page);
+        assert.ok(changed(before, after) > 100, 'the grains moved between two pictures 2 s apart');
+        const id = await page.evaluate(() => window.granserve.sessionId);
+        const status = (await call('GET', `/api/sessions/${id}`)).body;
+        assert.equal(status.pace, 1, 'Watch runs at real time');
+        assert.match(await page.textContent('#sc-where'), /live, watching/);
+        mkdirSync(artifacts, { recursive: true });
+        await page.screenshot({ path: join(artifacts, `watch-${width}.png`), fullPage: true });
+
+        // Pause, then drag the scrubber back to the first third of the run.
+        await page.click('#pause');
+        await page.waitForFunction(() => !window.granserve.picture.streaming);
+        await page.waitForFunction(() => !document.getElementById('scrub').disabled);
+        const target = await page.evaluate(() => {
+          const s = document.getElementById('scrub');
+          const c = Math.round(Number(s.max) / 3);
+          s.value = String(c);
+          s.dispatchEvent(new Event('input'));
+          return Number(s.value);
+        });
+        await page.waitForFunction((c) => window.granserve.picture.mode === 'scrub' &&
+          Math.abs(window.granserve.picture.cycle - c) < 1e-3, target, { timeout: 30000 });
+        assert.match(await page.textContent('#sc-where'), /of the stored run/);
+        const scrubbed = await pixels(page);
+        assert.ok(changed(after, scrubbed) > 100, 'the picture at the earlier cycle differs');
+
+        // Replay from there at x20 to the end of the stored run.
+        await page.selectOption('#sc-pace', '20');
+        await page.click('#sc-play');
+        await page.waitForFunction(() => window.granserve.picture.mode === 'replay');
+        await page.waitForFunction((c) => window.granserve.picture.cycle > c + 1, target,
+          { timeout: 30000 });
+        await page.waitForFunction(() => window.granserve.picture.mode === 'scrub',
+          null, { timeout: 60000 });
+        assert.match(await page.textContent('#sc-where'), /replay ended at cycle/);
+        const end = await page.evaluate(() => ({ cycle: window.granserve.picture.cycle,
+          max: Number(document.getElementById('scrub').max) }));
+        // The replay shows every every = 20 * 47 / 25 = 38 cycles: its last
+        // picture is within one step of the run's end.
+        assert.ok(end.cycle > end.max - 40, `replay ended at ${end.cycle} of ${end.max}`);
+        // Live again.
+        await page.click('#sc-live');
+        await page.waitForFunction(() => window.granserve.picture.mode === 'live');
+        assert.deepEqual(problems, []);
+      } finally {
+        await browser.close();
+      }
+    });
+}
