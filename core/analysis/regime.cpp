@@ -122,6 +122,8 @@ SeriesRegime classify_regime(const std::vector<double>& t_all, const std::vector
   const std::vector<ResidenceInterval> iv = residence_intervals(h);
   r.residence_cv = std::numeric_limits<double>::quiet_NaN();
   r.switches = iv.empty() ? 0 : static_cast<int>(iv.size()) - 1;
+  r.residence_mean =
+      r.switches >= 1 ? fit_exponential(iv).mean : std::numeric_limits<double>::quiet_NaN();
 
   // Rule 1: a spectral peak well above the Lorentzian of the same level, in
   // the Welch spectrum or, for series holding few periods, the periodogram of

@@ -94,6 +94,9 @@ struct SeriesRegime {
   double decided_fraction = 0.0;  ///< q
   int switches = 0;               ///< k
   double residence_cv = 0.0;      ///< cv of the complete residence times (NaN if < 2)
+  /// ML mean residence time (fit_exponential, the last stay right-censored)
+  /// over the analysed stretch, on the series' clock; NaN without a switch.
+  double residence_mean = 0.0;
   double peak_ratio = 0.0;        ///< rho (0 when not computable)
   double peak_ratio_whole = 0.0;  ///< rho_1, one segment (the whole stretch)
   double peak_frequency = 0.0;    ///< frequency of the largest ratio, per time unit of t

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -63,11 +64,21 @@ HardenedSignal harden(const std::vector<double>& t, const std::vector<double>& f
   return h;
 }
 
-HardenedSignal harden(const OccupationSeries& series, int mu, double threshold, bool use_cycles) {
+HardenedSignal harden(const OccupationSeries& series, int mu, double threshold, bool use_cycles,
+                      double discard) {
   if (series.compartments != 2)
     throw std::invalid_argument("harden: the series has " + std::to_string(series.compartments) +
                                 " compartments; the hardened signal needs 2");
-  return harden(series_clock(series, use_cycles), left_fraction(series, mu), threshold);
+  if (!(discard >= 0.0 && discard < 1.0))
+    throw std::invalid_argument("harden: discard = " + std::to_string(discard) +
+                                ": must be in [0, 1)");
+  std::vector<double> t = series_clock(series, use_cycles);
+  std::vector<double> f = left_fraction(series, mu);
+  const auto skip =
+      static_cast<std::ptrdiff_t>(std::floor(discard * static_cast<double>(t.size())));
+  t.erase(t.begin(), t.begin() + skip);
+  f.erase(f.begin(), f.begin() + skip);
+  return harden(t, f, threshold);
 }
 
 std::vector<double> hardened_values(const HardenedSignal& h, double high, double low) {

@@ -55,9 +55,12 @@ struct HardenedSignal {
 HardenedSignal harden(const std::vector<double>& t, const std::vector<double>& fraction_left,
                       double threshold);
 
-/// Hardens species mu of a two-compartment series on the given clock.
+/// Hardens species mu of a two-compartment series on the given clock,
+/// after dropping the leading `discard` fraction of its samples (in [0, 1):
+/// the first floor(discard * n), as classify_regime() drops them, so that
+/// both count the same switches).
 HardenedSignal harden(const OccupationSeries& series, int mu, double threshold,
-                      bool use_cycles = false);
+                      bool use_cycles = false, double discard = 0.0);
 
 /// The hardened signal as numbers from the first decided sample on: `high`
 /// when left, `low` when right (the paper's dichotomic N2(t): N2 and 0).

@@ -40,14 +40,15 @@ json exponential_fit_json(const ExponentialFit& f) {
 }
 
 json residence_json(const OccupationSeries& series, const SeriesPick& pick, double confidence,
-                    Censoring censoring, int bins) {
-  const HardenedSignal h = harden(series, pick.species, pick.threshold, pick.cycles);
+                    Censoring censoring, int bins, double discard) {
+  const HardenedSignal h = harden(series, pick.species, pick.threshold, pick.cycles, discard);
   const auto iv = residence_intervals(h);
   const ExponentialFit fit = fit_exponential(iv, confidence, censoring);
   const std::vector<double> times = complete_times(iv);
   const Histogram hist = residence_histogram(times, bins);
   json j = series_json(series, pick);
   j["analysis"] = "residence";
+  j["discard"] = discard;
   j["times"] = json_numbers(times);
   j["mean"] = json_number(fit.mean);
   j["ci"] = {json_number(fit.ci_lo), json_number(fit.ci_hi)};
@@ -181,6 +182,7 @@ json regime_json(const OccupationSeries& series, const SeriesPick& pick,
                    {"decided_fraction", r.decided_fraction},
                    {"switches", r.switches},
                    {"residence_cv", json_number(r.residence_cv)},
+                   {"residence_mean", json_number(r.residence_mean)},
                    {"peak_ratio", json_number(r.peak_ratio)},
                    {"peak_ratio_whole", json_number(r.peak_ratio_whole)},
                    {"peak_frequency", r.peak_frequency}};

@@ -44,10 +44,12 @@ nlohmann::json series_json(const OccupationSeries& series, const SeriesPick& pic
 /// The "fit" object of the residence analysis.
 nlohmann::json exponential_fit_json(const ExponentialFit& fit);
 
-/// The residence analysis (series_json() plus "analysis", "times", "mean",
-/// "ci", "fit", "switches", "decided_fraction", "censored", "histogram").
+/// The residence analysis (series_json() plus "analysis", "discard", "times",
+/// "mean", "ci", "fit", "switches", "decided_fraction", "censored",
+/// "histogram"), after dropping the leading `discard` fraction of the samples.
 nlohmann::json residence_json(const OccupationSeries& series, const SeriesPick& pick,
-                              double confidence, Censoring censoring, int bins);
+                              double confidence, Censoring censoring, int bins,
+                              double discard = 0.0);
 
 struct SpectrumRequest {
   /// welch.segment = 0 chooses the segment from the data: the whole series

@@ -61,8 +61,10 @@ std::function<nlohmann::json()> prepare_residence(const OccupationSeries& s, con
   const double confidence = read_confidence(p);
   const Censoring censoring = read_censoring(p);
   const int bins = static_cast<int>(p.integer("bins", 20, 1, 100000));
-  return [&s, pick, confidence, censoring, bins] {
-    return residence_json(s, pick, confidence, censoring, bins);
+  const double discard = p.real(
+      "discard", 0.0, [](double x) { return x >= 0.0 && x < 1.0; }, "a number in [0, 1)");
+  return [&s, pick, confidence, censoring, bins, discard] {
+    return residence_json(s, pick, confidence, censoring, bins, discard);
   };
 }
 
@@ -101,11 +103,14 @@ const AnalysisParam kCensoring{"censoring",
                                "last | drop: the right-censored last interval in the likelihood "
                                "(default) or complete intervals only"};
 
+// clang-format off: one entry a few lines, as a table reads
 const AnalysisEntry kAnalyses[] = {
     {"residence", "residence times of the hardened signal, exponential ML fit and its interval",
      "series",
      {kSpecies, kThreshold, kClock, kConfidence, kCensoring,
-      {"bins", "histogram bins, 1 to 100000 (default 20)"}},
+      {"bins", "histogram bins, 1 to 100000 (default 20)"},
+      {"discard", "leading fraction dropped as transient, in [0, 1) (default 0; the regime's 0.1 "
+                  "gives the regime's switches)"}},
      residence_samples, prepare_residence},
     {"spectrum", "Welch PSD of the hardened signal beside the synthetic dichotomic signal's and the Lorentzian",
      "series",
@@ -131,6 +136,7 @@ const AnalysisEntry kAnalyses[] = {
      {{"mu", "reduced_mass (default) | mass_fraction: eq. f21's mu"},
       {"count", "per_participant (default) | per_collision: the weights of dK"}}},
 };
+// clang-format on
 
 }  // namespace
 

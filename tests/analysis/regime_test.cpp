@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/analysis/residence.h"
 #include "core/analysis/spectrum.h"
 
 namespace gran {
@@ -53,6 +54,27 @@ TEST(Regime, TelegraphSwitchingIsBistable) {
   EXPECT_GT(r.switches, 30);
   EXPECT_GT(r.confidence, 0.6);
   EXPECT_LT(r.peak_ratio, 10.0);  // no periodicity: the spectrum falls off
+}
+
+// The page shows the regime's switches beside the residence analysis'
+// mean: with the same discard the two count the same stays, and the
+// regime's residence_mean is the residence analysis' ML mean (the last stay
+// right-censored) on the same stretch. Without the discard the counts may
+// differ (the first 10 % of this series holds ~8 switches).
+TEST(Regime, ItsSwitchesAndMeanStayAreTheResidenceAnalysisOfTheSameStretch) {
+  const std::vector<double> p = synthetic_dichotomic(40000, 1.0, 500.0, 0.1, 0.9, 3);
+  const OccupationSeries s = binomial_series(p, 2);
+  const SeriesRegime r = classify_regime(s, -1, {}, true);
+  const std::vector<ResidenceInterval> iv = residence_intervals(harden(s, 1, 0.8, true, 0.1));
+  ASSERT_GE(iv.size(), 2U);
+  EXPECT_EQ(r.switches, static_cast<int>(iv.size()) - 1);
+  EXPECT_DOUBLE_EQ(r.residence_mean, fit_exponential(iv).mean);
+  // The stretch is the last 90 %: its first stay starts at or after sample 4000.
+  EXPECT_GE(iv.front().start, 4000.0);
+  const std::vector<ResidenceInterval> whole = residence_intervals(harden(s, 1, 0.8, true));
+  EXPECT_GT(whole.size(), iv.size());
+  EXPECT_THROW(harden(s, 1, 0.8, true, 1.0), std::invalid_argument);
+  EXPECT_THROW(harden(s, 1, 0.8, true, -0.1), std::invalid_argument);
 }
 
 TEST(Regime, LockedOnOneSideIsAsymmetric) {
