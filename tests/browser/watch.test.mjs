@@ -114,3 +114,58 @@ for (const width of [1024, 1920]) {
       }
     });
 }
+
+// The regime follows the run (issue #25, item 3): refreshed while the
+// session runs, at most every 3 s, and its switches and mean stay are the
+// residence analysis' on the same stretch (the first 10 % dropped).
+test('the regime badge follows the run and agrees with the residence analysis',
+  { timeout: 180000 }, async () => {
+    const browser = await launchBrowser({ width: 1280, height: 1000 });
+    try {
+      const page = await browser.context.newPage();
+      const { problems } = watchConsole(page);
+      const { call } = shared;
+      const list = (await call('GET', '/api/sessions')).body.sessions;
+      for (const s of list) await call('DELETE', `/api/sessions/${s.id}`);
+      const created = await call('POST', '/api/sessions', { preset: 'panels4-C' });
+      assert.equal(created.status, 201);
+      const id = created.body.id;
+      await page.goto(shared.server.base);
+      await page.waitForFunction((sid) => window.granserve?.sessionId === sid, id);
+      // 60000 cycles: about 3 s at full speed here, longer on a slow machine.
+      await page.fill('#cycles', '60000');
+      await page.click('#run');
+      const t0 = Date.now();
+      const seen = new Set();
+      while ((await call('GET', `/api/sessions/${id}`)).body.state === 'running') {
+        const text = await page.textContent('#regime-badge');
+        const m = /on the last ([\d,]+) of/.exec(text);
+        if (m) seen.add(m[1]);
+        await page.waitForTimeout(250);
+      }
+      const seconds = (Date.now() - t0) / 1000;
+      const calls = await page.evaluate(() => window.granserve.regimeCalls);
+      // One call at the start, then one at least every 3 s.
+      assert.ok(calls <= seconds / 3 + 3, `${calls} regime calls in ${seconds} s`);
+      if (seconds > 7) assert.ok(seen.size >= 2, `the badge never moved during ${seconds} s: ${[...seen]}`);
+      // After the run: the badge catches up with the last samples.
+      const total = (await call('GET', `/api/sessions/${id}`)).body.samples;
+      for (let k = 0; k < 80; k += 1) {
+        if (Number(await page.getAttribute('#regime-badge', 'data-samples')) === total) break;
+        await page.waitForTimeout(250);
+      }
+      assert.equal(Number(await page.getAttribute('#regime-badge', 'data-samples')), total);
+      const residence = (await call('GET',
+        `/api/sessions/${id}/analysis/residence?discard=0.1`)).body;
+      const switches = Number(await page.getAttribute('#regime-badge', 'data-switches'));
+      assert.equal(switches, residence.switches, 'the badge and the residence analysis count alike');
+      const text = await page.textContent('#regime-badge');
+      assert.match(text, /first 10 % dropped as transient/);
+      if (residence.switches >= 1) {
+        assert.match(text, new RegExp(`mean stay ${Math.round(residence.mean).toLocaleString('en-US')} cycles`));
+      }
+      assert.deepEqual(problems, []);
+    } finally {
+      await browser.close();
+    }
+  });

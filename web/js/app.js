@@ -11,11 +11,13 @@ import {
 import { buildLiveControls, setOnPaced } from './live.js';
 import { state } from './page_state.js';
 import { fmt, fmtCount, sampleCounts, setEdmdDefaults } from './physics.js';
+import { RegimeBadge } from './regime.js';
 import { SnapshotView } from './snapshot.js';
 import { $, el, flatten, guarded } from './ui.js';
 
 let chart;
 let snapshot;
+let regime;
 
 // ------------------------------------------------------------ sessions ------
 
@@ -132,6 +134,7 @@ async function selectSession(id, created) {
   $('meanfield-view').hidden = model !== 'meanfield';
   showModelUnits(model);
   $('snapshot-box').hidden = model === 'meanfield';
+  regime.show(id, model);
   setDownloads(id, model);
   buildLiveControls(showSessionTitle);
   for (const tr of $('sessions').querySelectorAll('tr[data-id]')) {
@@ -314,6 +317,7 @@ function showStatus(info) {
   $('reset').disabled = building;
   $('delete').disabled = false;
   snapshot.setStatus(state.info);
+  regime.update(state.info);
   snapshot.setRunning(running);
   // A paced run is watched: the server's frame stream shows it.
   snapshot.setWatching(running && state.info.pace != null);
@@ -342,6 +346,7 @@ function forgetCurrent() {
   $('downloads').hidden = true;
   $('live-controls').hidden = true;
   snapshot.show(null);
+  regime.show(null);
 }
 
 /** "Session s1 · snapshot · R = 130": the session's id, preset and its
@@ -365,6 +370,7 @@ function showSessionTitle() {
 
 async function main() {
   chart = new OccupationChart($('chart'));
+  regime = new RegimeBadge($('regime-badge'));
   snapshot = new SnapshotView({ img: $('snapshot'), scrub: $('scrub'), live: $('sc-live'),
     play: $('sc-play'), pace: $('sc-pace'), where: $('sc-where') });
   setOnPaced(showStatus);
@@ -372,6 +378,7 @@ async function main() {
   window.granserve = {
     get points() { return chart.points; },
     get snapshotsLoaded() { return snapshot.loaded; },
+    get regimeCalls() { return regime.calls; },
     /** The picture's mode (live, scrub, replay), pictures a second and cycle shown. */
     get picture() {
       return { mode: snapshot.mode, streaming: snapshot.reader.isOpen, frames: snapshot.reader.frames,
