@@ -17,9 +17,10 @@ namespace gran {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-JobFiles::JobFiles(std::string data_dir, std::string dir, char prefix, std::string noun)
+JobFiles::JobFiles(std::string data_dir, std::string dir, char prefix, std::string noun,
+                   char legacy_prefix)
     : data_dir_(std::move(data_dir)), dir_(std::move(dir)), noun_(std::move(noun)),
-      prefix_(prefix) {}
+      prefix_(prefix), legacy_prefix_(legacy_prefix) {}
 
 std::uint64_t JobFiles::number_of(const std::string& id) const {
   if (id.size() < 2 || id[0] != prefix_ || id[1] == '0') return 0;  // s01 is not s1
@@ -98,13 +99,28 @@ JobFiles::Restored JobFiles::restore_each(
   std::sort(files.begin(), files.end());
   for (const fs::path& file : files) {
     try {
-      const json doc = read_json_file(file);
+      json doc = read_json_file(file);
       if (doc.at("version") != 1)
         throw std::runtime_error("version " + doc.at("version").dump() + ", allowed 1");
-      const std::string id = doc.at("id").get<std::string>();
+      const std::string saved_id = doc.at("id").get<std::string>();
+      if (file.stem() != saved_id)
+        throw std::runtime_error("id " + saved_id + " is not the file's name");
+      // An id of an older granserve ("s3" for a sweep) is the same job, now "w3".
+      std::string id = saved_id;
+      const bool legacy = legacy_prefix_ != 0 && id.size() >= 2 && id[0] == legacy_prefix_;
+      if (legacy) id[0] = prefix_;
       const std::uint64_t number = number_of(id);
-      if (number == 0 || id != id_of(number) || file.stem() != id)
-        throw std::runtime_error("id " + id + " is not the file's name");
+      if (number == 0 || id != id_of(number))
+        throw std::runtime_error("id " + saved_id + " is not one of a " + noun_);
+      if (legacy) {
+        if (fs::exists(file_of(id)))
+          throw std::runtime_error("its new name " + file_of(id).filename().string() + " is taken");
+        doc["id"] = id;
+        write_file_atomically(file_of(id), doc.dump() + "\n");
+        fs::remove(file);
+        log << "granserve: " << noun_ << " " << saved_id << " is now " << id << " ("
+            << file_of(id).string() << ")\n";
+      }
       JobBase header;
       header.number = number;
       header.id = id;

@@ -43,7 +43,10 @@ class JobFiles {
  public:
   /// Jobs "<prefix><number>" kept in DATA/<dir> (`data_dir` empty: none kept);
   /// `noun` names one in messages ("sweep", "phase diagram").
-  JobFiles(std::string data_dir, std::string dir, char prefix, std::string noun);
+  /// `legacy_prefix` (0: none): ids an older granserve gave, restored under
+  /// `prefix` with the same number (restore_each() renames their files).
+  JobFiles(std::string data_dir, std::string dir, char prefix, std::string noun,
+           char legacy_prefix = 0);
 
   bool enabled() const { return !data_dir_.empty(); }
   std::string id_of(std::uint64_t number) const { return prefix_ + std::to_string(number); }
@@ -89,6 +92,7 @@ class JobFiles {
 
   std::string data_dir_, dir_, noun_;
   char prefix_;
+  char legacy_prefix_;
   mutable std::mutex problem_mu_;
   mutable std::string problem_;
 };

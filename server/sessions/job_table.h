@@ -48,6 +48,9 @@ struct JobTableNames {
   std::string plural;  ///< "sweeps"
   std::string path;    ///< "/api/sweeps"
   std::string limit;   ///< the name of the bound in the list answer: "max_sweeps"
+  /// The prefix of ids saved by an older granserve (0: none): such files are
+  /// restored under the current prefix, same number, and renamed.
+  char legacy_prefix = 0;
 };
 
 template <class Job>
@@ -62,7 +65,8 @@ class JobTable {
   /// declare the table after what `run` uses, so that it stops first.
   JobTable(std::string data_dir, JobTableNames names, int max_jobs, Runner run)
       : names_(std::move(names)),
-        files_(std::move(data_dir), names_.dir, names_.prefix, names_.noun),
+        files_(std::move(data_dir), names_.dir, names_.prefix, names_.noun,
+               names_.legacy_prefix),
         max_jobs_(max_jobs),
         run_(std::move(run)) {
     worker_ = std::thread([this] { worker_main(); });

@@ -173,7 +173,7 @@ SweepJobs::SweepJobs(const PresetStore& presets, std::string data_dir, int max_s
                      int max_points)
     : presets_(presets),
       max_points_(max_points),
-      table_(std::move(data_dir), {"sweeps", 's', "sweep", "sweeps", "/api/sweeps", "max_sweeps"},
+      table_(std::move(data_dir), {"sweeps", 'w', "sweep", "sweeps", "/api/sweeps", "max_sweeps", 's'},
              max_sweeps, [this](Job& job, JobTable<Job>::Lock& lock) { return run(job, lock); }) {}
 
 SweepJobs::~SweepJobs() = default;

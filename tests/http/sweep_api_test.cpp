@@ -57,12 +57,12 @@ TEST(SweepApi, ASweepGivesTheRecordsOfGransimSweep) {
   const Reply r = post(g, "/api/sweeps", body);
   ASSERT_EQ(r.status, 202) << r.text;
   EXPECT_EQ(r.body["jobs"], jobs);
-  EXPECT_EQ(r.body["id"], "s1");
-  EXPECT_EQ(r.headers.find("Location")->second, "/api/sweeps/s1");
+  EXPECT_EQ(r.body["id"], "w1");
+  EXPECT_EQ(r.headers.find("Location")->second, "/api/sweeps/w1");
   EXPECT_EQ(r.body["progress"]["points"], 4);
   EXPECT_FALSE(r.body.contains("points"));
 
-  const json done = wait_for_sweep(g, "s1");
+  const json done = wait_for_sweep(g, "w1");
   ASSERT_EQ(done["state"], "done") << done.dump();
   EXPECT_EQ(done["progress"]["done"], 4);
   EXPECT_EQ(done["progress"]["fraction"], 1.0);
@@ -95,12 +95,12 @@ TEST(SweepApi, ASweepGivesTheRecordsOfGransimSweep) {
   EXPECT_EQ(points[3]["values"]["drive.frequency"], 50);
   EXPECT_EQ(points[1]["seed"], 2);
 
-  const Reply csv = get(g, "/api/sweeps/s1?format=csv");
+  const Reply csv = get(g, "/api/sweeps/w1?format=csv");
   ASSERT_EQ(csv.status, 200);
   EXPECT_NE(csv.headers.find("Content-Type")->second.find("text/csv"), std::string::npos);
   EXPECT_EQ(csv.text.rfind("id,drive.frequency,seed,status,heavy_left_mean", 0), 0u) << csv.text;
   EXPECT_EQ(std::count(csv.text.begin(), csv.text.end(), '\n'), 5);
-  expect_error(get(g, "/api/sweeps/s1?format=xml"), 400, "format");
+  expect_error(get(g, "/api/sweeps/w1?format=xml"), 400, "format");
 
   const Reply list = get(g, "/api/sweeps");
   ASSERT_EQ(list.status, 200);
@@ -198,24 +198,24 @@ TEST(SweepApi, SweepsAreBoundedAndDeleteCancelsPromptly) {
   EXPECT_NE(over.text.find("max_sweeps"), std::string::npos) << over.text;
 
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (get(g, "/api/sweeps/s1").body["state"] != "running" &&
+  while (get(g, "/api/sweeps/w1").body["state"] != "running" &&
          std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(50));  // inside its first point
   const auto deleted = std::chrono::steady_clock::now();
-  ASSERT_EQ(del(g, "/api/sweeps/s1").status, 204);
-  expect_error(get(g, "/api/sweeps/s1"), 404, "id");
-  expect_error(del(g, "/api/sweeps/s1"), 404, "id");
+  ASSERT_EQ(del(g, "/api/sweeps/w1").status, 204);
+  expect_error(get(g, "/api/sweeps/w1"), 404, "id");
+  expect_error(del(g, "/api/sweeps/w1"), 404, "id");
   // The worker leaves s1 within a chunk of events and runs the tiny ones.
-  const json next = wait_for_sweep(g, "s8");
+  const json next = wait_for_sweep(g, "w8");
   EXPECT_EQ(next["state"], "done") << next.dump();
   const double waited =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - deleted).count();
   EXPECT_LT(waited, 10.0);
   const Reply again = post(g, "/api/sweeps", tiny);
   ASSERT_EQ(again.status, 202) << again.text;
-  EXPECT_EQ(again.body["id"], "s9");  // ids are never reused
+  EXPECT_EQ(again.body["id"], "w9");  // ids are never reused
 }
 
 TEST(SweepApi, OpenApiDocumentNamesTheSweepRoutes) {
@@ -232,7 +232,7 @@ TEST(SweepApi, OpenApiDocumentNamesTheSweepRoutes) {
 }
 
 // --data-dir: granserve stopped while a sweep runs keeps it in
-// DATA/sweeps/s1.json; the next granserve on the same dir lists it again and
+// DATA/sweeps/w1.json; the next granserve on the same dir lists it again and
 // runs only the points not done (their wall times are the ones of before),
 // to the records a run without a restart gives; ids are not reused; DELETE
 // removes the file; a damaged file is set aside, not loaded, not deleted.
@@ -251,23 +251,23 @@ TEST(SweepApi, SweepsSurviveARestartAndResume) {
     ASSERT_EQ(post(g, "/api/sweeps", body).status, 202);
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
     while (std::chrono::steady_clock::now() < deadline) {
-      before = get(g, "/api/sweeps/s1").body;
+      before = get(g, "/api/sweeps/w1").body;
       if (before["progress"]["done"].get<int>() >= 1) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     ASSERT_GE(before["progress"]["done"].get<int>(), 1) << before.dump();
     g.stop();
   }
-  const json saved = json::parse(std::ifstream(dir / "sweeps/s1.json"));
+  const json saved = json::parse(std::ifstream(dir / "sweeps/w1.json"));
   EXPECT_EQ(saved["state"], "queued");
   int done_before = 0;
   for (const json& p : saved["points"]) done_before += p["status"] == "done";
   ASSERT_GE(done_before, 1);
   ASSERT_LT(done_before, 4) << "every point finished before the stop; the test needs longer points";
-  std::ofstream(dir / "sweeps/s7.json") << "{\"version\": 1, \"id\": ";  // cut short
+  std::ofstream(dir / "sweeps/w7.json") << "{\"version\": 1, \"id\": ";  // cut short
   {
     ServerGuard g(options);
-    const json after = wait_for_sweep(g, "s1");
+    const json after = wait_for_sweep(g, "w1");
     ASSERT_EQ(after["state"], "done") << after.dump();
     EXPECT_EQ(after["progress"]["done"], 4);
     for (std::size_t k = 0; k < 4; ++k) {
@@ -279,22 +279,36 @@ TEST(SweepApi, SweepsSurviveARestartAndResume) {
     // The records are those of the same sweep run without a restart.
     const Reply fresh = post(g, "/api/sweeps", body);
     ASSERT_EQ(fresh.status, 202) << fresh.text;
-    EXPECT_EQ(fresh.body["id"], "s2");
-    const json whole = wait_for_sweep(g, "s2");
+    EXPECT_EQ(fresh.body["id"], "w2");
+    const json whole = wait_for_sweep(g, "w2");
     for (std::size_t k = 0; k < 4; ++k)
       EXPECT_EQ(after["points"][k]["record"], whole["points"][k]["record"]) << k;
-    EXPECT_TRUE(fs::exists(dir / "sweeps/s7.json.unreadable"));
+    EXPECT_TRUE(fs::exists(dir / "sweeps/w7.json.unreadable"));
     EXPECT_EQ(get(g, "/api/sweeps").body["sweeps"].size(), 2u);
-    ASSERT_EQ(del(g, "/api/sweeps/s2").status, 204);
-    EXPECT_FALSE(fs::exists(dir / "sweeps/s2.json"));
+    ASSERT_EQ(del(g, "/api/sweeps/w2").status, 204);
+    EXPECT_FALSE(fs::exists(dir / "sweeps/w2.json"));
   }
   {
     ServerGuard g(options);
     const json list = get(g, "/api/sweeps").body["sweeps"];
     ASSERT_EQ(list.size(), 1u);
-    EXPECT_EQ(list[0]["id"], "s1");
+    EXPECT_EQ(list[0]["id"], "w1");
     EXPECT_EQ(list[0]["state"], "done");
-    EXPECT_EQ(post(g, "/api/sweeps", small_sweep()).body["id"], "s3");  // s2 is not reused
+    EXPECT_EQ(post(g, "/api/sweeps", small_sweep()).body["id"], "w3");  // w2 is not reused
+  }
+  // A sweep saved by a granserve whose sweep ids were s1, s2, ... (they
+  // looked like session ids) comes back as w5, its file renamed.
+  {
+    json legacy = json::parse(std::ifstream(dir / "sweeps/w1.json"));
+    legacy["id"] = "s5";
+    std::ofstream(dir / "sweeps/s5.json") << legacy.dump();
+    ServerGuard g(options);
+    const Reply r = get(g, "/api/sweeps/w5");
+    ASSERT_EQ(r.status, 200) << r.text;
+    EXPECT_EQ(r.body["state"], "done");
+    EXPECT_FALSE(fs::exists(dir / "sweeps/s5.json"));
+    EXPECT_EQ(json::parse(std::ifstream(dir / "sweeps/w5.json"))["id"], "w5");
+    EXPECT_EQ(post(g, "/api/sweeps", small_sweep()).body["id"], "w6");
   }
 }
 
