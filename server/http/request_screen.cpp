@@ -36,14 +36,15 @@ std::string trim_blanks(const std::string& s) {
 
 bool is_page_file(const std::string& path) {
   static const std::regex js("/js/[a-z0-9_-]+\\.js");
-  return path == "/" || path == "/index.html" || path == "/style.css" ||
+  return path == "/" || path == "/index.html" || path == "/docs.html" || path == "/style.css" ||
          path == "/node_modules/uplot/dist/uPlot.esm.js" ||
-         path == "/node_modules/uplot/dist/uPlot.min.css" || std::regex_match(path, js);
+         path == "/node_modules/uplot/dist/uPlot.min.css" ||
+         path == "/node_modules/marked/lib/marked.esm.js" || std::regex_match(path, js);
 }
 
 bool is_docs_file(const std::string& path) {
   static const std::regex doc(
-      "/docs/([a-z0-9_-]+\\.md|figures/[a-z0-9_.-]+\\.(png|svg)|examples/[a-z0-9_-]+\\.ipynb)");
+      "/docs/([a-z0-9_-]+\\.md|figures/[A-Za-z0-9_.-]+\\.(png|svg)|examples/[a-z0-9_-]+\\.ipynb)");
   return std::regex_match(path, doc);
 }
 

@@ -89,7 +89,7 @@ export function choosePreset(name) {
   const paper = doc.paper ?? summary.paper;
   $('preset-paper').textContent = paper ? `Paper: ${paper}` : '';
   showDepartures(summary);
-  showReproduces(summary.reproduces ?? []);
+  showReproduces(summary.reproduces ?? [], name);
   buildForm();
   updateControlParameter();
   // js/phase.js shows its panel for mean-field presets.
@@ -129,7 +129,7 @@ const CLAIM_MARKS = {
 // What the paper reports and whether this preset, at the default drive,
 // shows it: one line per claim, written by the run that measured it
 // (gransim reproduce --write-claims; docs/reproduction.md has the runs).
-function showReproduces(claims) {
+function showReproduces(claims, presetName) {
   const list = $('preset-reproduces');
   list.replaceChildren();
   for (const c of claims) {
@@ -147,7 +147,10 @@ function showReproduces(claims) {
     const seeds = by.seeds?.length ? `seeds ${by.seeds.join(', ')}` : 'the preset\'s seed';
     src.textContent = `Measured on ${seeds} by "${by.command}" at commit ${by.commit}; ` +
       'the runs and figures are in ';
-    src.append(el('a', { href: '/docs/reproduction.md', target: '_blank' }, 'docs/reproduction.md'), '.');
+    // The preset's own section: its family's heading (panels4-C: "panels4 (...)").
+    const family = presetName.replace(/-[A-D]$/, '');
+    src.append(el('a', { href: `/docs.html?doc=reproduction.md&section=${encodeURIComponent(family)}`,
+      target: '_blank' }, 'docs/reproduction.md'), '.');
     list.append(src);
   }
 }
