@@ -107,9 +107,9 @@ struct FrameStream {
   }
 };
 
-std::string make_part(const Snapshot& s, const FrameSpec& spec) {
-  const RgbImage image =
-      render_snapshot_rgb(s, spec.width, spec.height, "", spec.bed ? bed_top(s) : 0.0);
+/// `view_top`: 0 for the whole box, else where the cropped view ends.
+std::string make_part(const Snapshot& s, const FrameSpec& spec, double view_top) {
+  const RgbImage image = render_snapshot_rgb(s, spec.width, spec.height, "", view_top);
   const std::string jpeg = encode_jpeg(image, spec.quality);
   std::string part = std::string("--") + kBoundary + "\r\nContent-Type: image/jpeg\r\n";
   part += "Content-Length: " + std::to_string(jpeg.size()) + "\r\n";
@@ -129,6 +129,7 @@ void produce(FrameStream& stream, const std::shared_ptr<Session>& session, Frame
     std::unique_ptr<Replay> replay;
     if (record) replay = std::make_unique<Replay>(std::move(*record), stopped);
     double last_cycle = NAN, last_t = NAN;
+    double view_top = 0.0;
     Clock::time_point last_sent{};
     auto next = Clock::now();
     for (std::int64_t k = 0; !stopped(); ++k) {
@@ -148,7 +149,10 @@ void produce(FrameStream& stream, const std::shared_ptr<Session>& session, Frame
         last_cycle = snap->cycle;
         last_t = snap->t;
         last_sent = Clock::now();
-        stream.publish(make_part(*snap, spec));
+        // Cropped to the bed: the highest view yet, so that the picture does
+        // not jump with every grain thrown up.
+        if (spec.bed) view_top = std::max(view_top, bed_top(*snap));
+        stream.publish(make_part(*snap, spec, view_top));
       }
       next += period;
       const auto now = Clock::now();

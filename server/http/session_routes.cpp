@@ -326,7 +326,7 @@ void send_snapshot(Session& session, const Query& q, RenderWorker& renderer,
                    const std::function<bool()>& stopping, httplib::Response& res) {
   const int width = static_cast<int>(q.integer("width", 800, 1, kMaxRenderSize));
   const bool captioned = q.choice("caption", "0", {"0", "1"}) == "1";
-  const int height = static_cast<int>(
+  int height = static_cast<int>(
       q.integer("height", 600, captioned ? kMinCaptionedHeight : 1, kMaxRenderSize));
   const bool bed = q.choice("crop", "box", {"box", "bed"}) == "bed";
   Snapshot snap;
@@ -347,6 +347,12 @@ void send_snapshot(Session& session, const Query& q, RenderWorker& renderer,
   }
   std::string caption = captioned ? snapshot_caption(snap, session.preset()) : "";
   const double view_top = bed ? bed_top(snap) : 0.0;
+  if (bed && !q.has("height")) {
+    // Cropped without a height: as high as the bed's view needs at this width.
+    height = fitted_height(snap, width, view_top);
+    if (captioned) height = std::max(kMinCaptionedHeight, height + caption_band_height(height));
+    height = std::min(height, kMaxRenderSize);
+  }
   res.set_header("X-Snapshot-Cycle", shortest(snap.cycle));
   auto png = renderer.submit(std::move(snap), width, height, std::move(caption), view_top);
   if (!png) throw ApiError(503, "the renderer is busy; retry shortly");

@@ -287,6 +287,22 @@ double bed_top(const Snapshot& snapshot) {
   return snapshot.box_height > 0.0 ? std::min(top, snapshot.box_height) : top;
 }
 
+int fitted_height(const Snapshot& s, int width, double view_top) {
+  // make_view's geometry solved for the height: the scale set by the width,
+  // the margin 3 % of the smaller side (at least 2 px).
+  const double w = s.box_width > 0.0 ? s.box_width : 1.0;
+  const double box_h = s.box_height > 0.0 ? s.box_height : 1.0;
+  const double h = view_top > 0.0 ? std::min(view_top, box_h) : box_h;
+  const double pad = std::max(0.04 * std::max(w, h), 1.5 * std::abs(s.base_z));
+  double height = width;
+  for (int k = 0; k < 3; ++k) {  // the margin depends on the height: settle it
+    const double margin = std::max(2.0, 0.03 * std::min<double>(width, height));
+    const double scale = std::max(1.0, width - 2.0 * margin) / w;
+    height = scale * (h + pad) + 2.0 * margin;
+  }
+  return std::clamp(static_cast<int>(std::ceil(height)), 1, kMaxRenderSize);
+}
+
 PixelMap snapshot_pixel_map(const Snapshot& snapshot, int width, int height, bool captioned,
                             double view_top) {
   // The scene's rows are the bottom ones in OpenGL's frame, so only its

@@ -44,6 +44,11 @@ struct PixelMap {
 PixelMap snapshot_pixel_map(const Snapshot& snapshot, int width, int height, bool captioned = false,
                             double view_top = 0.0);
 
+/// The picture height at which a `width`-pixel picture of `snapshot` (its
+/// view up to `view_top` as render_snapshot_rgb() takes it) has no empty
+/// band above and below the box, within 1..kMaxRenderSize.
+int fitted_height(const Snapshot& snapshot, int width, double view_top = 0.0);
+
 /// The height (cm) a picture cropped to the bed shows: the highest grain's
 /// top or the barrier's, whichever is higher, plus two radii, at most the
 /// lid. A vibrated bed fills a few percent of the paper's tall boxes.

@@ -179,6 +179,15 @@ TEST(Renderer, CropsToTheBedWithoutDrawingALid) {
   // Uncropped, the lid is drawn.
   const Image full = decode(render_snapshot_png(s, w, h));
   EXPECT_LT(full.at(whole.x(s.box_width / 2), whole.y(s.box_height) - 0.5)[0], 0.5f) << "the lid";
+  // fitted_height(): the height at which the cropped view fills the picture,
+  // the same margin (3 % of the smaller side) on all four sides, to a pixel.
+  const int fit = fitted_height(s, w, top);
+  const PixelMap fitted = snapshot_pixel_map(s, w, fit, false, top);
+  const double margin = 0.03 * std::min(w, fit);
+  EXPECT_NEAR(fitted.x(0.0), margin, 1.0);
+  EXPECT_NEAR(fitted.y(top), margin, 1.0);
+  EXPECT_NEAR(fit - fitted.y(fitted.z_lo), margin, 1.0);
+  EXPECT_LT(fit, w / 2);  // 13 cm of bed in a 40 cm wide box
   // A view_top above the lid is the whole box.
   EXPECT_DOUBLE_EQ(snapshot_pixel_map(s, w, h, false, 500.0).scale, whole.scale);
 }
