@@ -240,13 +240,21 @@ void install_frame_routes(const AddRoute& route, FrameRoutes context) {
             }
             session->snapshot();  // 409 now, for models without particles
           }
-          if (!shared->context.open_stream()) {
+          auto stream = std::make_shared<FrameStream>();
+          // A client that goes stops the stream at once (the watchdog's
+          // look), not at the next picture's write.
+          const std::weak_ptr<FrameStream> watched = stream;
+          if (!shared->context.open_stream([watched] {
+                if (auto s = watched.lock()) {
+                  s->stop = true;
+                  s->cv.notify_all();
+                }
+              })) {
             res.set_header("Connection", "close");
             throw ApiError(503,
                            "too many open streams (--threads - 2, shared with the occupation "
                            "streams); close one");
           }
-          auto stream = std::make_shared<FrameStream>();
           {
             std::lock_guard lock(shared->mu);
             std::weak_ptr<FrameStream>& slot = shared->by_session[session->id()];

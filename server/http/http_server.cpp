@@ -243,12 +243,13 @@ void HttpServer::Impl::install_routes() {
   install_movie_routes(
       add, MovieRoutes{sessions.get(), analyses.get(), [this] { return stopping.load(); }});
   install_frame_routes(add, FrameRoutes{sessions.get(), [this] { return stopping.load(); },
-                                        [this] {
+                                        [this](std::function<void()> on_gone) {
                                           if (streams.fetch_add(1) >= max_streams()) {
                                             streams.fetch_sub(1);
                                             return false;
                                           }
                                           guard->streaming();  // an open stream has no deadline
+                                          guard->set_client_gone(std::move(on_gone));
                                           return true;
                                         },
                                         [this] { streams.fetch_sub(1); }});
@@ -267,6 +268,11 @@ void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint
                             ", --threads - 2); close one or poll /occupation?since=K");
   }
   guard->streaming();  // an open stream has no deadline
+  // A client that goes frees its stream within a poll (0.25 s), not at the
+  // next write: an idle session writes only a keepalive every 15 s, and a
+  // closed tab held one of the few streams that long.
+  auto gone = std::make_shared<std::atomic<bool>>(false);
+  guard->set_client_gone([gone] { *gone = true; });
   struct Cursor {
     std::uint64_t next = 0;
     std::uint64_t version = UINT64_MAX;
@@ -282,8 +288,9 @@ void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint
   res.set_header("X-Accel-Buffering", "no");
   res.set_chunked_content_provider(
       "text/event-stream",
-      [this, session, cursor, every](std::size_t, httplib::DataSink& sink) {
+      [this, session, cursor, every, gone](std::size_t, httplib::DataSink& sink) {
         Cursor& c = *cursor;
+        if (*gone) return false;
         if (stopping || session->closed()) {
           sink.done();
           return true;
@@ -323,6 +330,7 @@ void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint
         if (c.out.empty()) {
           // Nothing new: wait a little (never for the simulation), then look again.
           session->wait_for_news(c.next, c.version, kStreamPoll);
+          if (*gone) return false;
           if (stopping || session->closed()) {
             sink.done();
             return true;

@@ -76,8 +76,9 @@ struct FrameRoutes {
   /// True once the server stops: the streams end.
   std::function<bool()> stopping;
   /// Takes one of the server's open streams for this connection (false when
-  /// all are taken); close_stream() gives it back.
-  std::function<bool()> open_stream;
+  /// all are taken) and calls `on_gone` if its client hangs up;
+  /// close_stream() gives it back.
+  std::function<bool(std::function<void()> on_gone)> open_stream;
   std::function<void()> close_stream;
 };
 /// GET /api/sessions/{id}/frames: the session's pictures as MJPEG, live or

@@ -191,6 +191,22 @@ TEST(FrameStream, AClosedClientGivesItsStreamBack) {
   EXPECT_EQ(g.server().open_streams(), 0);
 }
 
+// A paused session's stream writes once a second; a client that goes frees
+// its stream at the watchdog's look, before that write.
+TEST(FrameStream, AClientThatGoesFromAPausedSessionFreesItsStream) {
+  ServerGuard g;
+  run_cycles(g, "s1", 5);
+  {
+    const auto [status, body] = read_stream(g, "/api/sessions/s1/frames?width=32&height=32", 1);
+    ASSERT_EQ(status, 200);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (g.server().open_streams() > 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(g.server().open_streams(), 0);
+}
+
 TEST(FrameStream, BadParametersAreRefusedByName) {
   ServerGuard g;
   run_cycles(g, "s1", 20);

@@ -144,6 +144,33 @@ TEST(HttpStream, VanishedClientReleasesItsStream) {
   EXPECT_EQ(post(g, "/api/sessions/s1/pause", json::object()).status, 200);
 }
 
+// A browser tab closed on an idle session: nothing is written to its stream
+// for 15 s (the keepalive), and a write was the only way to notice; the
+// connection guard's hang-up watch frees it within a poll. With the few
+// streams a server has, a test page that opened and closed a few tabs got
+// 503 for its next stream.
+TEST(HttpStream, AClientThatGoesFromAnIdleSessionFreesItsStreamAtOnce) {
+  gran::ServerOptions o = test_options();
+  o.threads = 4;  // at most 2 streams
+  ServerGuard g(o);
+  for (int round = 0; round < 3; ++round) {
+    {
+      RawClient a(g.port(), stream_request("/api/sessions/s1/stream"));
+      RawClient b(g.port(), stream_request("/api/sessions/s1/stream"));
+      ASSERT_FALSE(a.read_some().empty());
+      ASSERT_FALSE(b.read_some().empty());
+      EXPECT_EQ(g.server().open_streams(), 2);
+    }  // both closed, the session idle: no write would come for 15 s
+    // The watchdog looks every 0.2 s and the stream every 0.25 s; 5 s is
+    // far below the 15 s keepalive that freed them before.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (g.server().open_streams() > 0 && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    EXPECT_EQ(g.server().open_streams(), 0) << "round " << round;
+  }
+}
+
 TEST(HttpStream, TooManyStreamsGive503AndTheApiStaysUp) {
   gran::ServerOptions o = test_options();
   o.threads = 4;  // at most 2 streams
