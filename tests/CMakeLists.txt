@@ -93,11 +93,13 @@ add_test(NAME browser_docs
   COMMAND ${GRAN_NODE} --test --test-reporter=tap ${GRAN_SOURCE_DIR}/tests/browser/docs.test.mjs)
 add_test(NAME browser_sweep
   COMMAND ${GRAN_NODE} --test --test-reporter=tap ${GRAN_SOURCE_DIR}/tests/browser/sweep.test.mjs)
+add_test(NAME browser_charts
+  COMMAND ${GRAN_NODE} --test --test-reporter=tap ${GRAN_SOURCE_DIR}/tests/browser/charts.test.mjs)
 # Faults of a real granserve process: SIGKILL mid-run, a full disk (a 2 MiB
 # tmpfs, root only; skipped with the reason otherwise), a garbage data dir.
 add_test(NAME fault_tests
   COMMAND ${GRAN_NODE} --test --test-reporter=tap ${GRAN_SOURCE_DIR}/tests/fault/fault.test.mjs)
-set_tests_properties(browser_physics browser_frontend browser_analysis browser_watch browser_docs browser_sweep fault_tests
+set_tests_properties(browser_physics browser_frontend browser_analysis browser_watch browser_docs browser_sweep browser_charts fault_tests
   PROPERTIES
   ENVIRONMENT "GRAN_SOURCE_DIR=${GRAN_SOURCE_DIR};GRANSERVE=$<TARGET_FILE:granserve>;GRAN_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts"
   SKIP_REGULAR_EXPRESSION "# SKIP" TIMEOUT 300)

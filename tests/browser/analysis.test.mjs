@@ -34,7 +34,8 @@ test('the page plots the analyses of a session', { timeout: 180000 }, async (t) 
       if (s.body.state !== 'running') break;
       await new Promise((r) => setTimeout(r, 100));
     }
-    const r = await call('GET', `/api/sessions/${id}/analysis/residence?threshold=0.6`);
+    // As the page asks it: the first 10 % dropped as transient.
+    const r = await call('GET', `/api/sessions/${id}/analysis/residence?threshold=0.6&discard=0.1`);
     if (r.status === 200 && r.body.times.length >= 1) break;  // a complete stay
   }
   t.diagnostic(`panels4-B ran ${cycles} cycles`);
@@ -68,7 +69,7 @@ test('the page plots the analyses of a session', { timeout: 180000 }, async (t) 
       assert.ok(await page.$(`#an-${box} canvas`), `${box}: no canvas`);
     }
     // The residence analysis' stays are marked on the occupation chart.
-    const stays = (await call('GET', `/api/sessions/${id}/analysis/residence?threshold=0.6`)).body.intervals;
+    const stays = (await call('GET', `/api/sessions/${id}/analysis/residence?threshold=0.6&discard=0.1`)).body.intervals;
     assert.ok(stays.length >= 2, `panels4-B at 0.6 after ${cycles} cycles: ${stays.length} stays`);
     await page.waitForFunction((n) => document.getElementById('chart').dataset.stays === String(n),
       stays.length);

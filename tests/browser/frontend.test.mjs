@@ -147,13 +147,13 @@ test('the page runs a preset session: chart points from the stream and a live sn
         .slice(1).map((e) => e.textContent));
       assert.match(await page.textContent('#chart'), /left_heavy \/ heavy/);
       for (const v of shares) assert.ok(Number(v) >= 0 && Number(v) <= 1, `share ${v}`);
-      // Both compartments: the right one dashed, in the legend too.
+      // Both compartments: two panels, the left one above the right one
+      // (tests/browser/charts.test.mjs zooms them together).
       await page.selectOption('#chart-view', 'both');
       await page.waitForFunction(() => document.getElementById('chart').dataset.view === 'both');
-      const dashes = await page.evaluate(() => [...document.querySelectorAll('#chart .u-legend .u-marker')]
-        .map((m) => m.style.borderStyle || m.style.border));
-      assert.ok(dashes.some((d) => /dashed/.test(d)) && dashes.some((d) => /solid/.test(d)),
-        `legend markers ${dashes.join(' | ')}`);
+      const panels = await page.evaluate(() => [...document.querySelectorAll('#chart .chart-panel')]
+        .map((p) => [...p.querySelectorAll('.u-legend .u-label')].slice(1).map((l) => l.textContent)));
+      assert.deepEqual(panels, [['left_light', 'left_heavy'], ['right_light', 'right_heavy']]);
       // The last 100 cycles of the 400 run: the x axis starts at the latest
       // point - 100, not at 0.
       await page.selectOption('#chart-window', '100');

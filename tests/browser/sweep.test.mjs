@@ -96,7 +96,7 @@ test('the sweep panel runs a sweep, plots it and links its CSV', { timeout: 3000
     assert.equal(await page.getAttribute('#sweep-view', 'data-state'), 'done',
       await page.textContent('#sw-error'));
     assert.equal(await page.isVisible('#sw-error'), false, 'the old error is cleared');
-    assert.match(await page.textContent('#sw-status'), /^sweep s\d+ done: 6 \/ 6 points done, in /);
+    assert.match(await page.textContent('#sw-status'), /^sweep w\d+ done: 6 \/ 6 points done, in /);
     assert.equal(await page.getAttribute('#sweep-view', 'data-done'), '6');
     assert.equal(await page.getAttribute('#sweep-view', 'data-points'), '6');
 
@@ -111,8 +111,9 @@ test('the sweep panel runs a sweep, plots it and links its CSV', { timeout: 3000
       .sort((a, b) => a.x - b.x || a.seed - b.seed);
     const heavy = expect((r) => r.heavy_left_sd);
     let shown = await plotData(page);
-    assert.equal(shown.x, 'drive.frequency');
-    assert.equal(shown.y, 'heavy_left_sd', 'the default: the spread, which tells clustering apart');
+    // The axes by the form's names, with their units.
+    assert.equal(shown.x, 'ν = drive.frequency (Hz)');
+    assert.equal(shown.y, 'heavy left fraction, sd (0 to 0.5)', 'the default: the spread, which tells clustering apart');
     assert.deepEqual(shown.data[0], heavy.map((e) => e.x));
     assert.deepEqual(shown.data[1], heavy.map((e) => e.y));
     assert.equal(shown.data[1].filter((v) => v != null).length, 6);
@@ -128,7 +129,7 @@ test('the sweep panel runs a sweep, plots it and links its CSV', { timeout: 3000
     await page.selectOption('#sw-quantity', 'temperature.1');
     await page.waitForFunction(() => document.getElementById('sw-plot').dataset.quantity === 'temperature.1');
     shown = await plotData(page);
-    assert.equal(shown.y, 'T_heavy (erg)');
+    assert.equal(shown.y, 'T of heavy, time average (erg)');
     assert.deepEqual(shown.data[1], expect((r) => r.temperature[1]).map((e) => e.y));
     assert.equal(await page.getAttribute('#sw-plot', 'data-markers'), '6');
     await page.selectOption('#sw-quantity', 'heavy_left_mean');
@@ -169,7 +170,7 @@ test('failed points are listed, not plotted; Cancel stops a sweep', { timeout: 3
     // A preset does not stall within a short run, so the server's answer is
     // rewritten here: point 1 of a 2-point sweep reported failed, as the
     // server reports a stalled run (status "failed" and its message).
-    await page.route(/\/api\/sweeps\/s\d+$/, async (route) => {
+    await page.route(/\/api\/sweeps\/w\d+$/, async (route) => {
       const res = await route.fetch();
       const body = await res.json();
       if (body.points?.[1]) {
@@ -194,7 +195,7 @@ test('failed points are listed, not plotted; Cancel stops a sweep', { timeout: 3
     assert.deepEqual(failed, ['point 1 (drive.frequency=50, seed 1) failed: stalled (test)']);
     assert.equal(await page.getAttribute('#sw-plot', 'data-markers'), '1');
     assert.deepEqual((await plotData(page)).data[0], [40]);
-    await page.unroute(/\/api\/sweeps\/s\d+$/);
+    await page.unroute(/\/api\/sweeps\/w\d+$/);
 
     // Cancel: panels4-C for 10^6 cycles a point would run for many minutes;
     // the DELETE stops it within a chunk of events and the server forgets it.

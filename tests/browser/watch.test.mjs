@@ -18,6 +18,17 @@ import { artifacts, launchBrowser, serverForTests, watchConsole } from './harnes
 
 const shared = serverForTests();
 
+/** Deletes every session and creates one of `preset`; resolves with its id. */
+async function onlySession(preset) {
+  const { call } = shared;
+  for (const s of (await call('GET', '/api/sessions')).body.sessions) {
+    await call('DELETE', `/api/sessions/${s.id}`);
+  }
+  const created = await call('POST', '/api/sessions', { preset });
+  assert.equal(created.status, 201, JSON.stringify(created.body));
+  return created.body.id;
+}
+
 /** The picture as pixels: the <img> drawn on a canvas (same origin: readable). */
 async function pixels(page) {
   return page.evaluate(() => {
@@ -47,9 +58,7 @@ for (const width of [1024, 1920]) {
         const { problems } = watchConsole(page);
         const { call } = shared;
         // A fresh default session for each width (the first is the server's own).
-        const list = (await call('GET', '/api/sessions')).body.sessions;
-        for (const s of list) await call('DELETE', `/api/sessions/${s.id}`);
-        assert.equal((await call('POST', '/api/sessions', { preset: 'snapshot' })).status, 201);
+        await onlySession('snapshot');
         await page.goto(shared.server.base);
         await page.waitForFunction(() => window.granserve?.sessionId != null);
         await page.waitForFunction(() => !document.getElementById('watch').disabled);
@@ -125,11 +134,7 @@ test('the regime badge follows the run and agrees with the residence analysis',
       const page = await browser.context.newPage();
       const { problems } = watchConsole(page);
       const { call } = shared;
-      const list = (await call('GET', '/api/sessions')).body.sessions;
-      for (const s of list) await call('DELETE', `/api/sessions/${s.id}`);
-      const created = await call('POST', '/api/sessions', { preset: 'panels4-C' });
-      assert.equal(created.status, 201);
-      const id = created.body.id;
+      const id = await onlySession('panels4-C');
       await page.goto(shared.server.base);
       await page.waitForFunction((sid) => window.granserve?.sessionId === sid, id);
       // 60000 cycles: about 3 s at full speed here, longer on a slow machine.
@@ -169,3 +174,56 @@ test('the regime badge follows the run and agrees with the residence analysis',
       await browser.close();
     }
   });
+
+// Nothing longer than a second without a sign (issue #25, item 2): while
+// the analyses compute, the page shows each one's progress as GET
+// /api/analyses lists it, in the status line and in the waiting box. The
+// spectrum is held back 2.5 s by the test (a long series takes that long on
+// the server: 7.7 s for 1e6 samples) and /api/analyses answers, meanwhile,
+// what the server lists for such a spectrum; the analyses themselves are
+// the server's.
+test('the analyses show their progress while they compute', { timeout: 120000 }, async () => {
+  const browser = await launchBrowser({ width: 1280, height: 1000 });
+  try {
+    const page = await browser.context.newPage();
+    const { problems } = watchConsole(page);
+    const { call } = shared;
+    const id = await onlySession('snapshot');
+    assert.equal((await call('POST', `/api/sessions/${id}/run`, { cycles: 500, wait: true })).status, 200);
+    let release;
+    const held = new Promise((r) => { release = r; });
+    await page.route('**/analysis/spectrum*', async (route) => {
+      await held;
+      await route.continue();
+    });
+    await page.route('**/api/analyses', async (route) => {
+      const real = await (await route.fetch()).json();
+      real.running = [...(real.running ?? []),
+        { session: id, analysis: 'spectrum', seconds: 1.5, progress: 0.42 }];
+      await route.fulfill({ json: real });
+    });
+    await page.goto(shared.server.base);
+    await page.waitForFunction((sid) => window.granserve?.sessionId === sid, id);
+    await page.click('#an-refresh');
+    await page.waitForFunction(() => /spectrum 42 %/.test(document.getElementById('an-status').textContent),
+      null, { timeout: 10000 });
+    assert.match(await page.textContent('#an-spectrum .an-note'), /computing on the server… 42 %/);
+    assert.equal(await page.isVisible('#an-progress'), true);
+    await page.unroute('**/api/analyses');
+    release();
+    await page.waitForFunction(() => /^Regime: /.test(document.getElementById('an-status').textContent),
+      null, { timeout: 30000 });
+    // The spectrum's own answer replaced the progress (a plot, or why not).
+    assert.equal(await page.getAttribute('#an-spectrum', 'data-busy'), null);
+    assert.doesNotMatch(await page.textContent('#an-spectrum .an-note'), /computing/);
+    assert.equal(await page.isVisible('#an-progress'), false);
+    // The residence panel and the badge drop the same transient.
+    assert.match(await page.textContent('#an-residence .an-note'),
+      /after the first 10 % of the series \(dropped as transient\)|No complete residence time/);
+    // 500 clustered cycles have no switch: the spectrum answers 409 ("no
+    // complete residence time"), which the page shows; nothing else may fail.
+    assert.deepEqual(problems.filter((p) => !/status of 409/.test(p)), []);
+  } finally {
+    await browser.close();
+  }
+});

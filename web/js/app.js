@@ -6,7 +6,7 @@ import { api, urls } from './api.js';
 import { OccupationChart } from './chart.js';
 import { initDownloads, setDownloads } from './downloads.js';
 import {
-  choosePreset, diff, formEdited, loadPresets, readForm, updateControlParameter, updateHints,
+  choosePreset, diff, formEdited, loadPresets, presetTitle, readForm, updateControlParameter, updateHints,
 } from './form.js';
 import { buildLiveControls, setOnPaced } from './live.js';
 import { state } from './page_state.js';
@@ -316,6 +316,11 @@ function showStatus(info) {
   $('pause').disabled = !running;
   $('reset').disabled = building;
   $('delete').disabled = false;
+  // The server's config is the truth: a live change from another client (a
+  // script, another tab) shows in the title and R as from a slider here.
+  if (info.config) state.current.config = info.config;
+  if (info.derived) state.current.derived = info.derived;
+  showSessionTitle();  // a live change since (its title names it)
   snapshot.setStatus(state.info);
   regime.update(state.info);
   snapshot.setRunning(running);
@@ -355,7 +360,7 @@ function showSessionTitle() {
   const cur = state.current;
   if (!cur) return;
   const parts = [`Session ${cur.id}`];
-  parts.push(cur.preset ? cur.preset : 'custom config');
+  parts.push(presetTitle(cur));
   const d = cur.derived ?? {};
   if (cur.model === 'meanfield') {
     const r = d.R_MF ?? cur.config?.R_MF;

@@ -1,9 +1,15 @@
 // The live occupation chart, drawn with uPlot: by default the paper's view,
-// N_mu(t) of each species in the left compartment; on request also the
-// rightmost compartment (dashed) or each species' share on the left, over
-// all the run or its last N cycles. Points arrive one by one from the
-// stream; the chart redraws at most once per animation frame.
+// N_mu(t) of each species in the left compartment; on request the left and
+// the rightmost compartment in two panels one above the other (one panel of
+// four lines was a tangle at 3e5 cycles), or each species' share on the
+// left, over all the run or its last N cycles. Points arrive one by one from
+// the stream; the chart redraws at most once per animation frame. The panels
+// share their time axis: a zoom (drag) or its reset (double-click) in one is
+// done in both. "Save as PNG / SVG" (js/export.js) saves what is shown.
 import uPlot from '../node_modules/uplot/dist/uPlot.esm.js';
+import { canvasPng, fileStem, saveButtons, seriesLegend, stackCanvases, svgDocument, uplotBody, xml }
+  from './export.js';
+import { state } from './page_state.js';
 
 // Species colours follow the snapshot (server/render/renderer.cpp): light dark
 // blue, heavy black, then the Okabe-Ito hues.
@@ -11,8 +17,13 @@ const SPECIES_COLOURS = ['#1f4080', '#111111', '#e69f00', '#56b4e9', '#009e73', 
   '#0072b2', '#d55e00', '#cc79a7'];
 
 /** What the chart can show (index.html's #chart-view): the left compartment
- *  (the paper's view), left and right, or each species' share on the left. */
+ *  (the paper's view), left and right in two panels, or each species' share
+ *  on the left. */
 const CHART_VIEWS = new Set(['left', 'both', 'fraction']);
+
+/** What each view is called in the saved pictures' titles and file names. */
+const VIEW_NAMES = { left: 'left compartment', both: 'left and right compartments',
+  fraction: 'share on the left' };
 
 export class OccupationChart {
   /** `el`: the container; `xLabel`: the time axis' label. */
@@ -21,6 +32,17 @@ export class OccupationChart {
     this.plot = null;
     this.view = 'left';
     this.window = 0;  // cycles (or τ_s) shown up to the latest point; 0: all
+    this.plots = [];
+    this.tools = document.createElement('div');
+    this.tools.className = 'chart-tools';
+    const hint = document.createElement('span');
+    hint.className = 'note zoom-hint';
+    hint.textContent = 'Drag across the chart to zoom in on a time span; double-click it to see the whole span again.';
+    this.tools.append(hint);
+    saveButtons(this.tools, () => this.saved());
+    el.after(this.tools);
+    // For the browser tests: the panels shown (uPlot instances).
+    window.granserveCharts = { ...window.granserveCharts, occupation: () => this.plots };
     this.reset({ species: ['light', 'heavy'], compartments: 2, xLabel: 't / T (cycles)' });
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(el);
@@ -30,7 +52,8 @@ export class OccupationChart {
   reset({ species, compartments, xLabel }) {
     this.species = species.length ? species : ['light', 'heavy'];
     this.compartments = Math.max(1, compartments || 2);
-    this.xLabel = xLabel;
+    // The mean field's clock, typeset (app.js names it "τ_s").
+    this.xLabel = xLabel.replace(/τ_s/g, 'τₛ');
     // Every sample is kept raw (x, left and right counts per species); the
     // series drawn are derived from it for the current view.
     this.raw = { x: [], left: this.species.map(() => []), right: this.species.map(() => []) };
@@ -65,27 +88,32 @@ export class OccupationChart {
   }
 
   /**
-   * The series of the view: [{label, species, side, dash}]. Labels are the
-   * download's column names (left_heavy: species by name, compartment by
-   * side; c0_heavy, c1_heavy, .. when there are not two compartments).
+   * The panels of the view, each {side, series: [{label, s, side}]}: one
+   * panel, or the left and the rightmost compartment one above the other.
+   * Labels are the download's column names (left_heavy: species by name,
+   * compartment by side; c0_heavy, c1_heavy, .. when there are not two
+   * compartments).
    */
   layout() {
     const view = this.compartments > 1 ? this.view : 'left';
     const two = this.compartments === 2;
     const left = two ? 'left' : 'c0';
-    const out = [];
-    this.species.forEach((name, s) => {
-      if (view === 'fraction') {
-        out.push({ label: `${left}_${name} / ${name}`, s, side: 'fraction' });
-        return;
-      }
-      out.push({ label: `${left}_${name}`, s, side: 'left' });
-    });
-    if (view === 'both') {
-      const right = two ? 'right' : `c${this.compartments - 1}`;
-      this.species.forEach((name, s) => out.push({ label: `${right}_${name}`, s, side: 'right', dash: [6, 4] }));
+    const right = two ? 'right' : `c${this.compartments - 1}`;
+    if (view === 'fraction') {
+      return [{ side: 'fraction', series: this.species.map((name, s) =>
+        ({ label: `${left}_${name} / ${name}`, s, side: 'fraction' })) }];
     }
-    return out;
+    const panel = (side, prefix) => ({ side, series: this.species.map((name, s) =>
+      ({ label: `${prefix}_${name}`, s, side })) });
+    return view === 'both' ? [panel('left', left), panel('right', right)] : [panel('left', left)];
+  }
+
+  /** The y axis' label of a panel, with its unit. */
+  yLabel(side) {
+    if (side === 'fraction') return 'share on the left (0 to 1)';
+    const two = this.compartments === 2;
+    const where = side === 'left' ? (two ? 'left' : 'first') : (two ? 'right' : 'last');
+    return `N, ${where} (grains)`;
   }
 
   value(entry, i) {
@@ -99,28 +127,47 @@ export class OccupationChart {
   }
 
   build() {
-    if (this.plot) this.plot.destroy();
-    this.series = this.layout();
-    this.data = [this.raw.x.slice()];
-    for (const e of this.series) {
-      this.data.push(this.raw.x.map((_, i) => this.value(e, i)));
-    }
-    const fraction = this.series[0]?.side === 'fraction';
+    for (const p of this.plots) p.destroy();
+    this.el.textContent = '';
+    this.panels = this.layout();
+    this.series = this.panels.flatMap((p) => p.series);
+    this.data = this.panels.map((p) => [this.raw.x.slice(),
+      ...p.series.map((e) => this.raw.x.map((_, i) => this.value(e, i)))]);
+    const stacked = this.panels.length > 1;
+    this.plots = this.panels.map((panel, k) => {
+      const box = document.createElement('div');
+      box.className = 'chart-panel';
+      box.dataset.side = panel.side;
+      this.el.append(box);
+      return new uPlot(this.options(panel, k, stacked), this.data[k], box);
+    });
+    this.plot = this.plots[0];
+    this.el.dataset.view = this.view;
+    this.el.dataset.panels = String(this.plots.length);
+    this.empty = document.createElement('div');
+    this.empty.className = 'chart-empty';
+    this.empty.textContent = 'No samples yet: run the session.';
+    this.empty.hidden = this.points > 0;
+    this.el.querySelector('.u-over')?.append(this.empty);
+    if (this.points > 0) this.schedule();  // the legend shows the latest values
+  }
+
+  /** uPlot's options for panel `k` of the view. */
+  options(panel, k, stacked) {
+    const fraction = panel.side === 'fraction';
     const series = [{ label: this.xLabel, value: (u, v) => (v == null ? '–' : v.toFixed(1)) }];
-    for (const e of this.series) {
+    for (const e of panel.series) {
       series.push({
         label: e.label,
         stroke: SPECIES_COLOURS[e.s % SPECIES_COLOURS.length],
         width: 1.5,
-        dash: e.dash,
         points: { show: false },
         value: (u, v) => (v == null ? '–' : Number(v.toPrecision(fraction ? 3 : 4)).toString()),
       });
     }
-    const dashed = this.series.map((e) => (e.dash ? 'dashed' : 'solid'));
-    const opts = {
+    return {
       width: this.width(),
-      height: this.height(),
+      height: stacked ? this.panelHeight() : this.height(),
       series,
       scales: {
         x: { time: false, range: (u, lo, hi) => this.xRange(lo, hi) },
@@ -128,22 +175,27 @@ export class OccupationChart {
       },
       axes: [
         { label: this.xLabel, grid: { stroke: '#eceff3' } },
-        { label: fraction ? 'fraction in the left compartment' : 'number of grains',
-          grid: { stroke: '#eceff3' } },
+        { label: this.yLabel(panel.side), grid: { stroke: '#eceff3' } },
       ],
-      // The legend's marker shows the line's dash (solid left, dashed right).
-      legend: { live: true, markers: { dash: (u, i) => (i > 0 ? dashed[i - 1] : 'solid') } },
-      cursor: { drag: { x: true, y: false } },
-      hooks: { draw: [(u) => this.drawMarkers(u)] },
+      legend: { live: true },
+      // One cursor for the stacked panels, and one zoom (below).
+      cursor: { drag: { x: true, y: false }, sync: { key: 'granserve-occupation', setSeries: false } },
+      hooks: {
+        draw: [(u) => this.drawMarkers(u)],
+        setScale: [(u, key) => this.shareZoom(u, key)],
+      },
     };
-    this.plot = new uPlot(opts, this.data, this.el);
-    this.el.dataset.view = this.view;
-    this.empty = document.createElement('div');
-    this.empty.className = 'chart-empty';
-    this.empty.textContent = 'No samples yet: run the session.';
-    this.empty.hidden = this.points > 0;
-    this.el.querySelector('.u-over')?.append(this.empty);
-    if (this.points > 0) this.schedule();  // the legend shows the latest values
+  }
+
+  /** Puts the x range of the panel the user zoomed on the other panels. */
+  shareZoom(from, key) {
+    if (key !== 'x' || this.sharing || this.plots.length < 2) return;
+    this.sharing = true;
+    const { min, max } = from.scales.x;
+    for (const p of this.plots) {
+      if (p !== from && (p.scales.x.min !== min || p.scales.x.max !== max)) p.setScale('x', { min, max });
+    }
+    this.sharing = false;
   }
 
   /** The x range: the last `window` units up to the latest point, or all. */
@@ -163,8 +215,14 @@ export class OccupationChart {
     return Math.max(220, Math.min(380, Math.round(this.width() * 0.45)));
   }
 
+  /** A stacked panel's height: two of them a little taller than one chart. */
+  panelHeight() {
+    return Math.max(190, Math.round(this.height() * 0.62));
+  }
+
   resize() {
-    if (this.plot) this.plot.setSize({ width: this.width(), height: this.height() });
+    const height = this.plots.length > 1 ? this.panelHeight() : this.height();
+    for (const p of this.plots) p.setSize({ width: this.width(), height });
   }
 
   /** Number of points received since the last reset(). */
@@ -181,8 +239,10 @@ export class OccupationChart {
       this.raw.left[s].push(counts[0]?.[s] ?? null);
       this.raw.right[s].push(counts[last]?.[s] ?? null);
     }
-    this.data[0].push(x);
-    this.series.forEach((e, k) => this.data[k + 1].push(this.value(e, i)));
+    this.panels.forEach((p, k) => {
+      this.data[k][0].push(x);
+      p.series.forEach((e, j) => this.data[k][j + 1].push(this.value(e, i)));
+    });
     this.el.dataset.points = String(this.points);
     if (this.empty) this.empty.hidden = true;
     this.schedule();
@@ -208,12 +268,57 @@ export class OccupationChart {
     this.pending = true;
     requestAnimationFrame(() => {
       this.pending = false;
-      this.plot.setData(this.data);
-      // Away from the cursor the legend shows the latest values.
-      if (this.plot.cursor.left == null || this.plot.cursor.left < 0) {
-        this.plot.setLegend({ idx: this.points - 1 });
-      }
+      this.plots.forEach((p, k) => {
+        p.setData(this.data[k]);
+        // Away from the cursor the legend shows the latest values.
+        if (p.cursor.left == null || p.cursor.left < 0) p.setLegend({ idx: this.points - 1 });
+      });
     });
+  }
+
+  /** What "save as PNG / SVG" saves: the panels shown, titled by session and view. */
+  saved() {
+    if (!this.plots.length) return null;
+    const cur = state.current;
+    const title = `${cur ? `Session ${cur.id}${cur.preset ? ` (${cur.preset})` : ''}: ` : ''}` +
+      `occupation numbers, ${VIEW_NAMES[this.view]}`;
+    const legend = this.plots.flatMap((p) => seriesLegend(p));
+    const name = fileStem(cur?.id, 'occupation', this.view);
+    return {
+      name,
+      png: () => canvasPng(stackCanvases(this.plots.map((p) => p.ctx.canvas)),
+        { title, legend, cssWidth: this.plot.width }),
+      svg: () => {
+        let y = 0;
+        const body = this.plots.map((p) => {
+          const g = `<g class="panel" transform="translate(0 ${y})">${uplotBody(p, (u, box) => this.markersSvg(u, box))}</g>`;
+          y += p.height;
+          return g;
+        }).join('\n');
+        return svgDocument({ width: this.plot.width, height: y, title, body, legend });
+      },
+    };
+  }
+
+  /** The live changes and the stays strip as SVG (what drawMarkers paints). */
+  markersSvg(u, box) {
+    const out = [];
+    const x = (v) => box.left + u.valToPos(v, 'x');
+    for (const s of this.stays ?? []) {
+      const a = Math.max(box.left, x(s.start));
+      const b = Math.min(box.left + box.width, x(s.end));
+      if (!(b > a)) continue;
+      out.push(`<rect x="${a.toFixed(1)}" y="${box.top}" width="${(b - a).toFixed(1)}" height="6" ` +
+        `fill="${s.side === 'left' ? 'rgba(31,64,128,0.55)' : 'rgba(120,120,120,0.45)'}"/>`);
+    }
+    for (const m of this.markers) {
+      const px = x(m.x);
+      if (px < box.left || px > box.left + box.width) continue;
+      out.push(`<line x1="${px.toFixed(1)}" y1="${box.top}" x2="${px.toFixed(1)}" y2="${box.top + box.height}" ` +
+        'stroke="#b03a2e" stroke-dasharray="3 3"/>' + (m.label ? `<text x="${(px + 4).toFixed(1)}" ` +
+        `y="${box.top + 12}" fill="#b03a2e" font-size="11">${xml(m.label)}</text>` : ''));
+    }
+    return out.join('');
   }
 
   drawMarkers(u) {

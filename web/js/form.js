@@ -36,6 +36,66 @@ const MEANFIELD_FIELDS = [
   { path: 'u_s', label: 'u<sub>s</sub>', title: 'threshold speed (speed unit)', unit: '' },
 ];
 
+const SUBSCRIPTS = { 0: '₀', 1: '₁', 2: '₂', x: 'ₓ', s: 'ₛ' };
+
+/** A field's label as plain text: "L<sub>x</sub>" as "Lₓ", "&nu;" as "ν",
+ *  "R<sub>MF</sub>" as "R_MF" (no subscript capitals in Unicode). */
+function plainLabel(html) {
+  return html.replace(/&nu;/g, 'ν').replace(/&tau;/g, 'τ').replace(/<sub>([^<]*)<\/sub>/g,
+    (m, sub) => ([...sub].every((c) => SUBSCRIPTS[c])
+      ? [...sub].map((c) => SUBSCRIPTS[c]).join('') : `_${sub}`));
+}
+
+/**
+ * A parameter by its dotted key, as the form names it: {name (plain text,
+ * "ν"), unit ("Hz", "" when it has none)}; a key the form does not show, and
+ * the species' columns, by their key.
+ */
+export function parameterLabel(path) {
+  const f = EDMD_FIELDS.concat(MEANFIELD_FIELDS).find((x) => x.path === path);
+  if (f) return { name: plainLabel(f.label), unit: f.unit ?? '' };
+  const m = /^species\.(\d+)\.(\w+)$/.exec(path);
+  if (m) {
+    const name = state.preset?.species?.[Number(m[1])]?.name ?? `species ${Number(m[1]) + 1}`;
+    return { name: `${name} ${m[2]}`, unit: { mass: 'g', diameter: 'cm' }[m[2]] ?? '' };
+  }
+  return { name: path, unit: '' };
+}
+
+/** The dotted keys where two documents differ ("species.1.count"; species by index). */
+export function changedKeys(base, doc, prefix = '') {
+  const out = [];
+  const keys = new Set([...Object.keys(base ?? {}), ...Object.keys(doc ?? {})]);
+  for (const k of keys) {
+    if (!prefix && state.schema?.metadata_keys?.includes(k)) continue;
+    const a = base?.[k];
+    const b = doc?.[k];
+    const key = prefix ? `${prefix}.${k}` : k;
+    if (a && b && typeof a === 'object' && typeof b === 'object') out.push(...changedKeys(a, b, key));
+    else if (JSON.stringify(a) !== JSON.stringify(b)) out.push(key);
+  }
+  return out;
+}
+
+/**
+ * "panels4-C, edited: Lₓ, ν": the session's preset and the keys where its
+ * config now differs from it, whether edited in the form before it was
+ * created or changed since with a live slider (each live change is also
+ * marked on the chart). The server keeps neither a title (POST
+ * /api/sessions takes none) nor the config it was created with (a live
+ * change records every live key's value after it), so the two cannot be
+ * told apart here.
+ */
+export function presetTitle(session) {
+  if (!session?.preset) return 'custom config';
+  const preset = state.presets?.find((p) => p.name === session.preset);
+  if (!preset) return session.preset;
+  const keys = changedKeys(preset.parameters ?? preset.config ?? {}, session.config ?? {});
+  if (!keys.length) return session.preset;
+  const names = [...new Set(keys.map((k) => parameterLabel(k).name))];
+  return `${session.preset}, edited: ${names.join(', ')}`;
+}
+
 /** The keys of `edited` that differ from `base` (whole arrays when changed). */
 export function diff(base, edited) {
   const out = {};

@@ -14,6 +14,7 @@
 // app.js announces them with `granserve:preset` {name, model} and
 // `granserve:session` {id, model} | null.
 import { api } from './api.js';
+import { canvasPng, fileStem, saveButtons, svgDocument, xml } from './export.js';
 import { pollJob } from './jobs.js';
 import { fmt } from './physics.js';
 
@@ -230,56 +231,28 @@ function logTicks(lo, hi) {
   return out;
 }
 
-function marker(ctx, kind, x, y) {
-  ctx.save();
-  ctx.setLineDash([]);
-  ctx.lineWidth = 1.5;
-  ctx.strokeStyle = '#000';
-  ctx.beginPath();
-  if (kind === 'hopf') {
-    ctx.fillStyle = '#fff';
-    ctx.arc(x, y, 5, 0, 2 * Math.PI);
-  } else {  // pitchfork: a triangle
-    ctx.fillStyle = '#000';
-    ctx.moveTo(x, y - 6);
-    ctx.lineTo(x + 5.5, y + 4);
-    ctx.lineTo(x - 5.5, y + 4);
-    ctx.closePath();
-  }
-  ctx.fill();
-  ctx.stroke();
-  ctx.restore();
+// The figure is a list of shapes (a scene), drawn on the canvas and written
+// as SVG by the same code: {rect: x, y, w, h, fill, hatch}, {path: points,
+// stroke, width, dash, closed, fill}, {circle: x, y, r, fill, stroke, width},
+// {text, x, y, align, baseline, size, rotate, sub}. Coordinates in CSS pixels.
+
+const SUBSCRIPT = { 0: '₀', 1: '₁', 2: '₂', 3: '₃', 4: '₄', 5: '₅', 6: '₆', 7: '₇', 8: '₈', 9: '₉' };
+/** "m2/m1" as "m₂/m₁": the digits after a letter as subscripts. */
+const subscriptDigits = (name) => name.replace(/([A-Za-z])(\d+)/g,
+  (m, a, d) => a + [...d].map((c) => SUBSCRIPT[c]).join(''));
+
+function markerShapes(kind, x, y) {
+  if (kind === 'hopf') return [{ circle: true, x, y, r: 5, fill: '#fff', stroke: '#000', width: 1.5 }];
+  return [{ path: [[x, y - 6], [x + 5.5, y + 4], [x - 5.5, y + 4]], closed: true, fill: '#000',
+    stroke: '#000', width: 1.5 }];  // pitchfork: a triangle
 }
 
-/** Draws `result` (the gransim phase document) and fills the legend. */
-function draw(result) {
+/** The scene of `result` in a `cssW` x `cssH` box, with what the legend needs. */
+function scene(result, cssW, cssH) {
   const xs = result.x;
   const ys = result.R_MF;
   const grid = result.grid ?? [];
-  if (!Array.isArray(xs) || !Array.isArray(ys) || !xs.length || !ys.length) {
-    throw new Error('the result has no x or R_MF grid');
-  }
-  const canvas = $('pd-canvas');
-  // As wide as the phase panel's content box (never wider: at 1024 px the
-  // panel is ~500 px); style.css also caps it at 100 % of its container.
-  const panel = $('phase-view');
-  const cs = panel ? getComputedStyle(panel) : null;
-  const inset = cs ? ['paddingLeft', 'paddingRight', 'borderLeftWidth', 'borderRightWidth']
-    .reduce((sum, k) => sum + (parseFloat(cs[k]) || 0), 0) : 0;
-  const outer = panel ? panel.getBoundingClientRect().width : 0;
-  const room = outer > 0 ? Math.floor(outer - inset) - 2 : 640;
-  const cssW = Math.max(240, Math.min(760, room));
-  const cssH = Math.round(cssW * 0.62);
-  const dpr = window.devicePixelRatio || 1;
-  canvas.style.width = `${cssW}px`;
-  canvas.style.height = `${cssH}px`;
-  canvas.width = Math.round(cssW * dpr);
-  canvas.height = Math.round(cssH * dpr);
-  const ctx = canvas.getContext('2d');
-  ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
-  ctx.fillStyle = BACKGROUND;
-  ctx.fillRect(0, 0, cssW, cssH);
-
+  const shapes = [{ rect: true, x: 0, y: 0, w: cssW, h: cssH, fill: BACKGROUND }];
   const m = { left: 62, right: 16, top: 14, bottom: 46 };
   const w = cssW - m.left - m.right;
   const h = cssH - m.top - m.bottom;
@@ -302,102 +275,236 @@ function draw(result) {
     const right = Math.round(px(xe[i + 1]));
     const top = Math.round(py(ye[j + 1]));
     const bottom = Math.round(py(ye[j]));
-    ctx.fillStyle = colourOf(cls);
-    ctx.fillRect(left, top, right - left, bottom - top);
-    if (p.converged === false) {
-      hatch(ctx, left, top, right - left, bottom - top);
-      ++unsettled;
-    }
+    const hatched = p.converged === false;
+    if (hatched) ++unsettled;
+    shapes.push({ rect: true, cell: true, regime: cls, x: left, y: top, w: right - left, h: bottom - top,
+      fill: colourOf(cls), hatch: hatched });
   }
-  canvas.dataset.unconverged = String(unsettled);
 
-  // Transitions: one line per (below, above) pair through its columns.
-  ctx.save();
-  ctx.beginPath();
-  ctx.rect(m.left, m.top, w, h);
-  ctx.clip();
+  // Transitions: one line per (below, above) pair through its columns, over
+  // a white halo; then the Hopf and pitchfork points.
   const lines = new Map();
   for (const t of result.transitions ?? []) {
     const key = `${t.below}|${t.above}`;
     if (!lines.has(key)) lines.set(key, []);
     lines.get(key).push(t);
   }
+  const clip = { x: m.left, y: m.top, w, h };
   for (const [key, pts] of lines) {
     pts.sort((a, b) => a.x - b.x);
-    const path = () => {
-      ctx.beginPath();
-      pts.forEach((t, k) => (k ? ctx.lineTo(px(t.x), py(t.R_MF)) : ctx.moveTo(px(t.x), py(t.R_MF))));
-    };
-    ctx.setLineDash(LINE_DASH[key] ?? []);
-    ctx.lineWidth = 4.5;
-    ctx.strokeStyle = 'rgba(255,255,255,0.85)';
-    path();
-    ctx.stroke();
-    ctx.lineWidth = 2;
-    ctx.strokeStyle = '#000';
-    path();
-    ctx.stroke();
-    ctx.setLineDash([]);
-    ctx.fillStyle = '#000';
-    for (const t of pts) {
-      ctx.beginPath();
-      ctx.arc(px(t.x), py(t.R_MF), 2.5, 0, 2 * Math.PI);
-      ctx.fill();
-    }
+    const path = pts.map((t) => [px(t.x), py(t.R_MF)]);
+    const dash = LINE_DASH[key] ?? [];
+    shapes.push({ path, stroke: 'rgba(255,255,255,0.85)', width: 4.5, dash, clip });
+    shapes.push({ path, stroke: '#000', width: 2, dash, clip, line: key });
+    for (const [x, y] of path) shapes.push({ circle: true, x, y, r: 2.5, fill: '#000', clip });
   }
-  for (const p of result.hopf ?? []) marker(ctx, 'hopf', px(p.x), py(p.R_MF));
-  for (const p of result.pitchfork ?? []) marker(ctx, 'pitchfork', px(p.x), py(p.R_MF));
-  ctx.restore();
+  for (const p of result.hopf ?? []) shapes.push(...markerShapes('hopf', px(p.x), py(p.R_MF)));
+  for (const p of result.pitchfork ?? []) shapes.push(...markerShapes('pitchfork', px(p.x), py(p.R_MF)));
 
-  // Axes.
-  ctx.strokeStyle = '#1d232b';
-  ctx.lineWidth = 1;
-  ctx.setLineDash([]);
-  ctx.strokeRect(m.left + 0.5, m.top + 0.5, w - 1, h - 1);
-  ctx.fillStyle = '#1d232b';
-  ctx.font = '12px system-ui, sans-serif';
-  ctx.textAlign = 'center';
-  ctx.textBaseline = 'top';
+  // Axes: the frame, ticks and their values, the labels with their units.
+  shapes.push({ rect: true, x: m.left + 0.5, y: m.top + 0.5, w: w - 1, h: h - 1, stroke: INK });
   for (const t of linearTicks(x0, x1)) {
     const x = Math.round(px(t)) + 0.5;
-    ctx.beginPath();
-    ctx.moveTo(x, m.top + h);
-    ctx.lineTo(x, m.top + h + 5);
-    ctx.stroke();
-    ctx.fillText(fmt(t), x, m.top + h + 7);
+    shapes.push({ path: [[x, m.top + h], [x, m.top + h + 5]], stroke: INK, width: 1 });
+    shapes.push({ text: fmt(t), x, y: m.top + h + 7, align: 'center', baseline: 'top', size: 12 });
   }
-  ctx.textAlign = 'right';
-  ctx.textBaseline = 'middle';
   for (const t of logTicks(ye[0], ye.at(-1))) {
     const y = Math.round(py(t)) + 0.5;
-    ctx.beginPath();
-    ctx.moveTo(m.left - 5, y);
-    ctx.lineTo(m.left, y);
-    ctx.stroke();
-    ctx.fillText(fmt(t), m.left - 7, y);
+    shapes.push({ path: [[m.left - 5, y], [m.left, y]], stroke: INK, width: 1 });
+    shapes.push({ text: fmt(t), x: m.left - 7, y, align: 'right', baseline: 'middle', size: 12 });
   }
-  const xName = result.x_name ?? (result.axis === 'heavy_fraction' ? 'N2/N' : 'm2/m1');
-  ctx.font = '13px system-ui, sans-serif';
-  ctx.textAlign = 'center';
-  ctx.textBaseline = 'bottom';
-  ctx.fillText(`${xName}  (${result.axis ?? 'x'})`, m.left + w / 2, cssH - 4);
-  ctx.save();
-  ctx.translate(14, m.top + h / 2);
-  ctx.rotate(-Math.PI / 2);
-  ctx.textBaseline = 'middle';
-  ctx.fillText(`${result.y_name ?? 'R_MF'}  (log scale)`, 0, 0);
-  ctx.restore();
+  const xName = subscriptDigits(result.x_name ?? (result.axis === 'heavy_fraction' ? 'N2/N' : 'm2/m1'));
+  const what = String(result.axis ?? 'x').replace(/_/g, ' ');
+  shapes.push({ text: `${xName}, ${what} (dimensionless)`, x: m.left + w / 2, y: cssH - 4,
+    align: 'center', baseline: 'bottom', size: 13, axis: 'x' });
+  // R_MF: "MF" has no Unicode subscript letters, so it is set smaller and lower.
+  const yName = result.y_name ?? 'R_MF';
+  const [base, sub] = yName === 'R_MF' ? ['R', 'MF'] : [yName, ''];
+  shapes.push({ text: base, sub, after: ', log scale (dimensionless)', x: 14, y: m.top + h / 2,
+    align: 'center', baseline: 'middle', size: 13, rotate: -90, axis: 'y' });
+  return { shapes, counts, unsettled, lines, cells: grid.length };
+}
 
-  canvas.dataset.drawn = String(grid.length);
-  fillLegend(counts, unsettled, lines, result);
+const INK = '#1d232b';
+
+/** Paints `shapes` on `ctx`. */
+function paint(ctx, shapes) {
+  for (const sh of shapes) {
+    ctx.save();
+    if (sh.clip) {
+      ctx.beginPath();
+      ctx.rect(sh.clip.x, sh.clip.y, sh.clip.w, sh.clip.h);
+      ctx.clip();
+    }
+    ctx.setLineDash(sh.dash ?? []);
+    ctx.lineWidth = sh.width ?? 1;
+    if (sh.rect) {
+      if (sh.fill) {
+        ctx.fillStyle = sh.fill;
+        ctx.fillRect(sh.x, sh.y, sh.w, sh.h);
+      }
+      if (sh.stroke) {
+        ctx.strokeStyle = sh.stroke;
+        ctx.strokeRect(sh.x, sh.y, sh.w, sh.h);
+      }
+      if (sh.hatch) hatch(ctx, sh.x, sh.y, sh.w, sh.h);
+    } else if (sh.path) {
+      ctx.beginPath();
+      sh.path.forEach(([x, y], k) => (k ? ctx.lineTo(x, y) : ctx.moveTo(x, y)));
+      if (sh.closed) ctx.closePath();
+      if (sh.fill) {
+        ctx.fillStyle = sh.fill;
+        ctx.fill();
+      }
+      ctx.strokeStyle = sh.stroke ?? INK;
+      ctx.stroke();
+    } else if (sh.circle) {
+      ctx.beginPath();
+      ctx.arc(sh.x, sh.y, sh.r, 0, 2 * Math.PI);
+      if (sh.fill) {
+        ctx.fillStyle = sh.fill;
+        ctx.fill();
+      }
+      if (sh.stroke) {
+        ctx.strokeStyle = sh.stroke;
+        ctx.stroke();
+      }
+    } else if (sh.text !== undefined) {
+      ctx.fillStyle = INK;
+      ctx.translate(sh.x, sh.y);
+      if (sh.rotate) ctx.rotate((sh.rotate * Math.PI) / 180);
+      ctx.textBaseline = sh.baseline ?? 'alphabetic';
+      const font = (px) => `${px}px system-ui, sans-serif`;
+      ctx.font = font(sh.size ?? 12);
+      const small = Math.round((sh.size ?? 12) * 0.75);
+      const wBase = ctx.measureText(sh.text).width;
+      ctx.font = font(small);
+      const wSub = sh.sub ? ctx.measureText(sh.sub).width : 0;
+      ctx.font = font(sh.size ?? 12);
+      const wAfter = sh.after ? ctx.measureText(sh.after).width : 0;
+      const total = wBase + wSub + wAfter;
+      let x = sh.align === 'center' ? -total / 2 : sh.align === 'right' ? -total : 0;
+      ctx.textAlign = 'left';
+      ctx.fillText(sh.text, x, 0);
+      x += wBase;
+      if (sh.sub) {
+        ctx.font = font(small);
+        ctx.fillText(sh.sub, x, (sh.size ?? 12) * 0.3);
+        x += wSub;
+        ctx.font = font(sh.size ?? 12);
+      }
+      if (sh.after) ctx.fillText(sh.after, x, 0);
+    }
+    ctx.restore();
+  }
+}
+
+const BASELINES = { top: 'hanging', middle: 'central', bottom: 'text-after-edge' };
+const ANCHORS = { center: 'middle', right: 'end', left: 'start' };
+
+/** The SVG markup of `shapes` (the hatch is a pattern, the clip a clipPath). */
+function shapesSvg(shapes) {
+  const n = (v) => Number(v.toFixed(2));
+  const pts = (path) => path.map(([x, y]) => `${n(x)},${n(y)}`).join(' ');
+  const dash = (d) => (d?.length ? ` stroke-dasharray="${d.join(' ')}"` : '');
+  const out = [`<defs><pattern id="pd-hatch" width="7" height="7" patternUnits="userSpaceOnUse" ` +
+    `patternTransform="rotate(-45)"><line x1="0" y1="0" x2="0" y2="7" stroke="${HATCH}" stroke-width="1"/>` +
+    '</pattern></defs>'];
+  const clips = new Map();
+  for (const sh of shapes) {
+    let clip = '';
+    if (sh.clip) {
+      const key = JSON.stringify(sh.clip);
+      if (!clips.has(key)) {
+        clips.set(key, `pd-clip-${clips.size}`);
+        out.push(`<clipPath id="${clips.get(key)}"><rect x="${n(sh.clip.x)}" y="${n(sh.clip.y)}" ` +
+          `width="${n(sh.clip.w)}" height="${n(sh.clip.h)}"/></clipPath>`);
+      }
+      clip = ` clip-path="url(#${clips.get(key)})"`;
+    }
+    const stroke = sh.stroke ? ` stroke="${sh.stroke}" stroke-width="${sh.width ?? 1}"${dash(sh.dash)}` : '';
+    if (sh.rect) {
+      const box = `x="${n(sh.x)}" y="${n(sh.y)}" width="${n(sh.w)}" height="${n(sh.h)}"`;
+      const data = sh.cell ? ` class="cell" data-regime="${xml(sh.regime)}"` : '';
+      out.push(`<rect${data} ${box} fill="${sh.fill ?? 'none'}"${stroke}${clip}/>`);
+      if (sh.hatch) out.push(`<rect class="hatch" ${box} fill="url(#pd-hatch)"/>`);
+    } else if (sh.path) {
+      const tag = sh.closed ? 'polygon' : 'polyline';
+      const data = sh.line ? ` class="transition" data-line="${xml(sh.line)}"` : '';
+      out.push(`<${tag}${data} points="${pts(sh.path)}" fill="${sh.fill ?? 'none'}"${stroke}${clip}/>`);
+    } else if (sh.circle) {
+      out.push(`<circle cx="${n(sh.x)}" cy="${n(sh.y)}" r="${sh.r}" fill="${sh.fill ?? 'none'}"${stroke}${clip}/>`);
+    } else if (sh.text !== undefined) {
+      const rot = sh.rotate ? ` transform="rotate(${sh.rotate} ${n(sh.x)} ${n(sh.y)})"` : '';
+      const cls = sh.axis ? ` class="axis-label" data-axis="${sh.axis}"` : '';
+      const sub = sh.sub ? `<tspan font-size="${Math.round((sh.size ?? 12) * 0.75)}" dy="${(sh.size ?? 12) * 0.3}">` +
+        `${xml(sh.sub)}</tspan>${sh.after ? `<tspan dy="${-(sh.size ?? 12) * 0.3}">${xml(sh.after)}</tspan>` : ''}`
+        : xml(sh.after ?? '');
+      out.push(`<text${cls} x="${n(sh.x)}" y="${n(sh.y)}" font-size="${sh.size ?? 12}" fill="${INK}" ` +
+        `text-anchor="${ANCHORS[sh.align] ?? 'start'}" dominant-baseline="${BASELINES[sh.baseline] ?? 'auto'}"` +
+        `${rot}>${xml(sh.text)}${sub}</text>`);
+    }
+  }
+  return out.join('\n');
+}
+
+let drawn = null;  // {result, scene, cssW, cssH, legend} of the figure shown
+
+/** Draws `result` (the gransim phase document) and fills the legend. */
+function draw(result) {
+  const xs = result.x;
+  const ys = result.R_MF;
+  if (!Array.isArray(xs) || !Array.isArray(ys) || !xs.length || !ys.length) {
+    throw new Error('the result has no x or R_MF grid');
+  }
+  const canvas = $('pd-canvas');
+  // As wide as the phase panel's content box (never wider: at 1024 px the
+  // panel is ~500 px); style.css also caps it at 100 % of its container.
+  const panel = $('phase-view');
+  const cs = panel ? getComputedStyle(panel) : null;
+  const inset = cs ? ['paddingLeft', 'paddingRight', 'borderLeftWidth', 'borderRightWidth']
+    .reduce((sum, k) => sum + (parseFloat(cs[k]) || 0), 0) : 0;
+  const outer = panel ? panel.getBoundingClientRect().width : 0;
+  const room = outer > 0 ? Math.floor(outer - inset) - 2 : 640;
+  const cssW = Math.max(240, Math.min(760, room));
+  const cssH = Math.round(cssW * 0.62);
+  const dpr = window.devicePixelRatio || 1;
+  canvas.style.width = `${cssW}px`;
+  canvas.style.height = `${cssH}px`;
+  canvas.width = Math.round(cssW * dpr);
+  canvas.height = Math.round(cssH * dpr);
+  const ctx = canvas.getContext('2d');
+  ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+  const sc = scene(result, cssW, cssH);
+  paint(ctx, sc.shapes);
+  canvas.dataset.unconverged = String(sc.unsettled);
+  canvas.dataset.drawn = String(sc.cells);
+  const legend = fillLegend(sc.counts, sc.unsettled, sc.lines, result);
+  drawn = { result, scene: sc, cssW, cssH, legend };
   setDownload(result);
   $('pd-figure').hidden = false;
 }
 
+/** What "save as PNG / SVG" saves: the figure with its legend. */
+function saved() {
+  if (!drawn) return null;
+  const { result, scene: sc, cssW, cssH, legend } = drawn;
+  const figure = result.figure ?? result.preset ?? $('pd-preset').value;
+  const title = `Mean-field phase diagram ${figure}, ${result.x.length} × ${result.R_MF.length} grid`;
+  return {
+    name: fileStem('phase', figure, `${result.x.length}x${result.R_MF.length}`),
+    png: () => canvasPng($('pd-canvas'), { title, legend, cssWidth: cssW }),
+    svg: () => svgDocument({ width: cssW, height: cssH, title, body: shapesSvg(sc.shapes), legend }),
+  };
+}
+
+/** Fills the page's legend; answers the same entries for the saved pictures (js/export.js). */
 function fillLegend(counts, unsettled, lines, result) {
   const ul = $('pd-legend');
   ul.textContent = '';
-  const item = (attrs, swatch, text) => {
+  const entries = [];
+  const item = (attrs, swatch, text, entry) => {
+    entries.push({ label: text, ...entry });
     const li = document.createElement('li');
     for (const [k, v] of Object.entries(attrs)) li.dataset[k] = v;
     li.append(swatch, document.createTextNode(text));
@@ -409,7 +516,8 @@ function fillLegend(counts, unsettled, lines, result) {
     s.className = 'swatch';
     s.style.background = colourOf(r);
     item({ regime: r, colour: colourOf(r) }, s,
-      `${r} (${counts[r]} point${counts[r] === 1 ? '' : 's'})`);
+      `${r} (${counts[r]} point${counts[r] === 1 ? '' : 's'})`,
+    { marker: 'square', stroke: colourOf(r), fill: colourOf(r) });
   }
   const svg = (inner) => {
     const s = document.createElementNS('http://www.w3.org/2000/svg', 'svg');
@@ -423,7 +531,8 @@ function fillLegend(counts, unsettled, lines, result) {
     item({ hatch: 'unconverged' }, svg(`<rect x="8" y="0" width="14" height="12" fill="#fff"
       stroke="rgb(0 0 0 / 0.25)"/><path d="M8 12 L20 0 M8 5 L13 0 M15 12 L22 5" stroke="${HATCH}"/>`),
     `hatched: no verdict within the run's horizon, best guess shown (${unsettled} point` +
-      `${unsettled === 1 ? '' : 's'}; "converged": false in the JSON)`);
+      `${unsettled === 1 ? '' : 's'}; "converged": false in the JSON)`,
+    { marker: 'square', stroke: HATCH, fill: '#ffffff' });
   }
   for (const [key, pts] of lines) {
     const [below, above] = key.split('|');
@@ -431,16 +540,19 @@ function fillLegend(counts, unsettled, lines, result) {
     const dash = (LINE_DASH[key] ?? []).join(' ');
     item({ line: key }, svg(`<line x1="1" y1="6" x2="29" y2="6" stroke="#000" stroke-width="2"
       stroke-dasharray="${dash}"/><circle cx="15" cy="6" r="2.5"/>`),
-    `${below} → ${above}${onsets ? ` (${onsets})` : ''}`);
+    `${below} → ${above}${onsets ? ` (${onsets})` : ''}`,
+    { stroke: '#000', width: 2, dash: LINE_DASH[key] ?? [], marker: 'dot' });
   }
   if (result.hopf?.length) {
     item({ point: 'hopf' }, svg('<circle cx="15" cy="6" r="4.5" fill="#fff" stroke="#000" stroke-width="1.5"/>'),
-      `Hopf point of the symmetric state (${result.hopf.length})`);
+      `Hopf point of the symmetric state (${result.hopf.length})`,
+    { stroke: '#000', marker: 'ring', line: false });
   }
   if (result.pitchfork?.length) {
     item({ point: 'pitchfork' }, svg('<path d="M15 1 L20 10 L10 10 Z" stroke="#000" stroke-width="1.5"/>'),
-      `pitchfork point (${result.pitchfork.length})`);
+      `pitchfork point (${result.pitchfork.length})`, { stroke: '#000', marker: 'dot', line: false });
   }
+  return entries;
 }
 
 function setDownload(result) {
@@ -460,6 +572,7 @@ function setup() {
   for (const id of ['pd-nx', 'pd-ny']) $(id).max = String(MAX_GRID);
   $('pd-compute').addEventListener('click', () => compute());
   $('pd-cancel').addEventListener('click', () => cancel());
+  saveButtons($('pd-figure'), saved);
   document.addEventListener('granserve:preset', (e) => {
     presetModel = e.detail?.model ?? null;
     const name = e.detail?.name;

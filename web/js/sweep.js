@@ -22,6 +22,8 @@
 // {id, model} | null, as for js/phase.js.
 import uPlot from '../node_modules/uplot/dist/uPlot.esm.js';
 import { api, urls } from './api.js';
+import { fileStem, saveButtons, uplotPng, uplotSvg } from './export.js';
+import { parameterLabel } from './form.js';
 import { pollJob } from './jobs.js';
 import { fmt } from './physics.js';
 
@@ -35,13 +37,20 @@ const MAX_SEEDS = 1000;  // gransim sweep's bound on --seeds; the server's 256 p
 // they are spread evenly, ~0.5 when they cluster on one side and switch.
 // (The mean is ~0.5 whether the state is symmetric or bistable.)
 const DEFAULT_QUANTITY = 'heavy_left_sd';
+// `axis` is the plot's y label, with its unit.
 const QUANTITIES = [
-  { key: 'heavy_left_sd', label: 'heavy_left_sd', text: 'heaviest species: left fraction, sd (0: even, 0.5: clustered)' },
-  { key: 'heavy_left_mean', label: 'heavy_left_mean', text: 'heaviest species: left fraction, mean' },
-  { key: 'light_left_mean', label: 'light_left_mean', text: 'lightest species: left fraction, mean' },
-  { key: 'light_left_sd', label: 'light_left_sd', text: 'lightest species: left fraction, sd' },
-  { key: 'switches', label: 'switches', text: 'switches of the heaviest species' },
-  { key: 'regime_confidence', label: 'regime_confidence', text: 'confidence of the regime label' },
+  { key: 'heavy_left_sd', label: 'heavy_left_sd', text: 'heaviest species: left fraction, sd (0: even, 0.5: clustered)',
+    axis: 'heavy left fraction, sd (0 to 0.5)' },
+  { key: 'heavy_left_mean', label: 'heavy_left_mean', text: 'heaviest species: left fraction, mean',
+    axis: 'heavy left fraction, mean (0 to 1)' },
+  { key: 'light_left_mean', label: 'light_left_mean', text: 'lightest species: left fraction, mean',
+    axis: 'light left fraction, mean (0 to 1)' },
+  { key: 'light_left_sd', label: 'light_left_sd', text: 'lightest species: left fraction, sd',
+    axis: 'light left fraction, sd (0 to 0.5)' },
+  { key: 'switches', label: 'switches', text: 'switches of the heaviest species',
+    axis: 'switches of the heavy grains (per run)' },
+  { key: 'regime_confidence', label: 'regime_confidence', text: 'confidence of the regime label',
+    axis: 'regime confidence (0 to 1)' },
 ];
 const MARKER = '#1f4080';
 const MEAN = '#d55e00';
@@ -231,7 +240,8 @@ function fillQuantities(speciesNames) {
   const select = $('sw-quantity');
   const keep = select.value || DEFAULT_QUANTITY;
   const all = QUANTITIES.concat(speciesNames.map((name, k) => ({
-    key: `temperature.${k}`, label: `T_${name} (erg)`, text: `temperature of ${name}, time average (erg)`,
+    key: `temperature.${k}`, label: `T(${name})`, text: `temperature of ${name}, time average (erg)`,
+    axis: `T of ${name}, time average (erg)`,
   })));
   if (select.dataset.list === JSON.stringify(all.map((q) => q.key + q.label))) return all;
   select.dataset.list = JSON.stringify(all.map((q) => q.key + q.label));
@@ -318,7 +328,10 @@ function drawPoints() {
   const box = $('sw-plot');
   if (plot) plot.destroy();
   box.textContent = '';
-  const xLabel = `${axis.key}${log ? ' (log scale)' : ''}`;
+  // "ν = drive.frequency (Hz), log scale": the form's name and unit of the key.
+  const param = parameterLabel(axis.key);
+  const xLabel = `${param.name === axis.key ? axis.key : `${param.name} = ${axis.key}`}` +
+    ` (${param.unit || (numeric ? 'dimensionless' : 'choice')})${log ? ', log scale' : ''}`;
   const xAxis = { label: xLabel, grid: { stroke: '#eceff3' } };
   let xScale;
   if (numeric) {
@@ -352,11 +365,11 @@ function drawPoints() {
     width: Math.max(300, (box.clientWidth || 600) - 4),
     height: 280,
     scales: { x: xScale, y: { auto: true } },
-    axes: [xAxis, { label: q.label, grid: { stroke: '#eceff3' },
+    axes: [xAxis, { label: q.axis, grid: { stroke: '#eceff3' },
       size: (u, v) => 30 + 8 * Math.max(3, ...(v ?? []).map((t) => String(t).length)) }],
     series: [
       { label: axis.key, value: (u, v) => (v == null ? '–' : numeric ? fmt(v, 4) : String(values[v])) },
-      { label: `${q.label}, one point per seed`, stroke: MARKER, fill: MARKER, paths: () => null,
+      { label: `${q.label}, one point per seed`, stroke: MARKER, fill: MARKER, paths: () => null, svg: 'points',
         points: { show: true, size: 8, stroke: MARKER, fill: 'rgba(31,64,128,0.35)' },
         value: (u, v) => fmt(v, 4) },
       { label: 'mean over seeds', stroke: MEAN, width: 2, spanGaps: true,
@@ -391,9 +404,21 @@ function drawPoints() {
   list.hidden = !failed.length;
 }
 
+/** What "save as PNG / SVG" saves: the plot, titled by sweep and quantity. */
+function saved() {
+  const status = shown?.status;
+  if (!plot || !status) return null;
+  const q = $('sw-quantity').value;
+  const title = `Sweep ${status.id} of ${status.preset ?? 'a preset'}: ` +
+    `${plot.axes[1].label} against ${status.axes?.[0]?.key ?? 'the axis'}`;
+  return { name: fileStem('sweep', status.id, q), png: () => uplotPng(plot, { title }),
+    svg: () => uplotSvg(plot, { title }) };
+}
+
 // ------------------------------------------------------------------ setup ---
 
 function setup() {
+  saveButtons($('sw-figure').querySelector('figcaption'), saved);
   window.granserveSweep = {
     plot: () => plot,
     status: () => shown?.status ?? null,
