@@ -304,7 +304,9 @@ test('the sweep plot and the phase diagram save as PNG and SVG', { timeout: 2400
     const sweep = await page.evaluate(() => {
       const u = window.granserveSweep.plot();
       return { id: window.granserveSweep.status().id, x: u.axes[0].label, y: u.axes[1].label,
-        width: u.ctx.canvas.width, marker: u.series[1].stroke(u, 1), mean: u.series[2].stroke(u, 2) };
+        width: u.ctx.canvas.width, markers: u.series.slice(1, -1).map((x, i) => x.stroke(u, i + 1)),
+        counts: u.data.slice(1, -1).map((d) => d.filter((v) => v != null).length),
+        mean: u.series.at(-1).stroke(u, u.series.length - 1) };
     });
     assert.match(sweep.x, /ν = drive\.frequency \(Hz\)/);
     assert.match(sweep.y, HAS_UNIT);
@@ -315,11 +317,13 @@ test('the sweep plot and the phase diagram save as PNG and SVG', { timeout: 2400
     let svg = await readSvg(page, file.bytes.toString('utf8'));
     assert.equal(svg.error, null);
     assert.deepEqual(svg.axisLabels, [sweep.x, sweep.y]);
-    // The markers as points only, the mean as a line with points.
-    assert.equal(svg.points.length, 2);
-    assert.equal(svg.points[0].n, 2, 'one marker per point');
+    // The markers as points only (one group per regime, in its colour), the
+    // mean as a line with points.
+    assert.equal(svg.points.length, sweep.markers.length + 1);
+    assert.deepEqual(svg.points.slice(0, -1).map((p) => p.n), sweep.counts, 'one marker per point');
+    assert.equal(sweep.counts.reduce((a, b) => a + b, 0), 2);
     assert.deepEqual(svg.lines.map((l) => l.stroke), [sweep.mean]);
-    assert.equal(svg.points[0].stroke, sweep.marker);
+    assert.deepEqual(svg.points.slice(0, -1).map((p) => p.stroke), sweep.markers);
 
     // A 6 x 6 phase1 diagram: one SVG rect per grid cell, in its regime's colour.
     await page.selectOption('#pd-preset', 'phase1');

@@ -40,9 +40,16 @@ async function openPage(context) {
   return { page, problems, rejected };
 }
 
+// The plot as x, the markers (one series per regime, merged back into one
+// column: each point is in exactly one) and the means (the last series).
 const plotData = (page) => page.evaluate(() => {
   const u = window.granserveSweep.plot();
-  return u && { data: u.data, x: u.axes[0].label, y: u.axes[1].label };
+  if (!u) return u;
+  const marks = u.data.slice(1, -1);
+  const merged = u.data[0].map((_, i) => marks.map((m) => m[i]).find((v) => v != null) ?? null);
+  const markerSeries = u.series.slice(1, -1).map((s) => ({ label: s.label, stroke: s.stroke(u, 1) }));
+  return { data: [u.data[0], merged, u.data.at(-1)], x: u.axes[0].label, y: u.axes[1].label,
+    each: marks.map((m) => m.filter((v) => v != null).length), markerSeries };
 });
 
 test('the sweep panel runs a sweep, plots it and links its CSV', { timeout: 300000 }, async (t) => {
@@ -118,6 +125,16 @@ test('the sweep panel runs a sweep, plots it and links its CSV', { timeout: 3000
     assert.deepEqual(shown.data[1], heavy.map((e) => e.y));
     assert.equal(shown.data[1].filter((v) => v != null).length, 6);
     assert.equal(await page.getAttribute('#sw-plot', 'data-markers'), '6');
+    // Coloured by regime: one marker series per regime the records have,
+    // each holding that regime's points, in distinct colours.
+    const regimes = [...new Set(oracle.points.map((p) => p.record.regime))];
+    const order = ['symmetric', 'asymmetric', 'bistable', 'oscillating', ''];
+    regimes.sort((a, b) => order.indexOf(a) - order.indexOf(b));
+    assert.equal(await page.getAttribute('#sw-plot', 'data-regimes'),
+      regimes.map((r) => r || 'none').join(','));
+    assert.deepEqual(shown.each, regimes.map((r) => oracle.points.filter((p) => p.record.regime === r).length));
+    assert.deepEqual(shown.markerSeries.map((m) => m.label.split(' (')[0]), regimes.map((r) => r || 'no regime'));
+    assert.equal(new Set(shown.markerSeries.map((m) => m.stroke)).size, regimes.length);
     const means = shown.data[2].filter((v) => v != null);
     assert.equal(means.length, 3);
     // The page's mean of two doubles against this one: same operations, but
@@ -221,6 +238,39 @@ test('failed points are listed, not plotted; Cancel stops a sweep', { timeout: 3
     assert.equal(await page.isVisible('#sw-csv'), false, 'no link to a forgotten sweep');
     await page.screenshot({ path: join(artifacts, 'sweep-page.png'), fullPage: true });
     t.diagnostic(`screenshot: ${join(artifacts, 'sweep-page.png')}`);
+    assert.deepEqual(problems, []);
+  } finally {
+    await browser.close();
+  }
+});
+
+// The default sweep teaches the right lesson (issue #25, item 5): on the
+// default preset (snapshot or panels4-C: the panels4 mixture), Start with the
+// form as it comes sweeps the box width over the paper's four panels (Lx =
+// 62, 80, 120, 160 sigma), 20000 cycles a point, and the points cross from
+// clustered to symmetric: more than one regime colour, and the heavy
+// fraction's spread falls from the narrowest box to the widest (measured:
+// 0.47 and 0 at 31 cm, 0.12 at 80 cm, seeds 1 and 2). About 12 s here.
+test('the default sweep shows a regime change', { timeout: 300000 }, async () => {
+  const browser = await launchBrowser({ width: 1280, height: 1000 });
+  try {
+    const { page, problems } = await openPage(browser.context);
+    await page.waitForSelector('#sweep-view', { state: 'visible' });
+    // The form's preset (the default session's, snapshot) or the panel's own
+    // default (panels4-C): the same mixture either way.
+    assert.match(await page.inputValue('#sw-preset'), /^(snapshot|panels4-[A-D])$/);
+    assert.equal(await page.inputValue('#sw-key'), 'box.width');
+    await page.click('#sw-start');
+    await page.waitForFunction(() => document.getElementById('sweep-view').dataset.state === 'done',
+      null, { timeout: 240000 });
+    const regimes = (await page.getAttribute('#sw-plot', 'data-regimes')).split(',');
+    assert.ok(regimes.length >= 2, `one regime only: ${regimes}`);
+    const shown = await plotData(page);
+    assert.equal(shown.x, 'Lₓ = box.width (cm)');
+    const at = (w) => shown.data[1].filter((_, i) => shown.data[0][i] === w);
+    const mean = (a) => a.reduce((x, y) => x + y, 0) / a.length;
+    assert.ok(mean(at(31)) > mean(at(80)) + 0.1,
+      `heavy left sd ${mean(at(31))} at 31 cm, ${mean(at(80))} at 80 cm`);
     assert.deepEqual(problems, []);
   } finally {
     await browser.close();

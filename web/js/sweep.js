@@ -53,6 +53,12 @@ const QUANTITIES = [
     axis: 'regime confidence (0 to 1)' },
 ];
 const MARKER = '#1f4080';
+// The points' colour says their regime (the record's label, as the regime
+// badge under the occupation chart colours it).
+const REGIMES = [
+  ['symmetric', '#2f7d32'], ['asymmetric', '#b26a00'], ['bistable', '#1f4080'],
+  ['oscillating', '#6a3d9a'], ['', '#8a8f98'],
+];
 const MEAN = '#d55e00';
 
 let presets = [];       // GET /api/presets' summaries
@@ -89,6 +95,35 @@ function showError(message) {
 
 // ------------------------------------------------------------------ form ---
 
+// The default axis of a sweep on a preset: the paper's own control across
+// its transition, so that the default sweep shows a regime change. The
+// panels4 family (and snapshot, the same mixture) crosses it in the box
+// width: Lx = 160, 120, 80, 62 sigma (sigma = 0.5 cm) go from symmetric to
+// oscillating to clustered; panels4dp (m2/m1 = 2) its own widths; panels4-freq
+// the frequency at Lx = 68 sigma (37, 47, 50, 52 Hz). 20000 cycles a point:
+// a stay lasts ~1e4 cycles at the default drive. Others sweep the frequency.
+const DEFAULT_AXES = [
+  [/^(panels4-[A-D]|snapshot)$/, 'box.width', '31,40,60,80'],
+  [/^panels4dp-/, 'box.width', '80,100,110,120'],
+  [/^panels4-freq-/, 'drive.frequency', '37,47,50,52'],
+];
+
+/** The default axis of `preset` ({key, values}). */
+export function defaultAxis(preset) {
+  const hit = DEFAULT_AXES.find(([re]) => re.test(preset ?? ''));
+  return hit ? { key: hit[1], values: hit[2] } : { key: 'drive.frequency', values: '40:55:4' };
+}
+
+let axisEdited = false;  // the user typed an axis: a preset change keeps it
+
+/** Puts `preset`'s default axis in the form, unless the user wrote one. */
+function suggestAxis() {
+  if (axisEdited) return;
+  const { key, values } = defaultAxis($('sw-preset').value);
+  $('sw-key').value = key;
+  $('sw-values').value = values;
+}
+
 function fillPresets() {
   const select = $('sw-preset');
   const keep = select.value;
@@ -103,6 +138,7 @@ function fillPresets() {
   const want = [keep, formPreset?.model === 'edmd' ? formPreset.name : null, 'panels4-C']
     .find((n) => n && presets.some((p) => p.name === n));
   if (want) select.value = want;
+  suggestAxis();
 }
 
 /** "S0:S1" (inclusive) or "S" as an array of seeds; "" as undefined (the
@@ -310,7 +346,7 @@ function drawPoints() {
     if (pt.status !== 'done') continue;
     const y = valueOf(pt.record, q.key);
     if (y === null) missing.push(pt);
-    else entries.push({ x: xOf(pt.values?.[axis.key]), y, seed: pt.seed });
+    else entries.push({ x: xOf(pt.values?.[axis.key]), y, seed: pt.seed, regime: pt.record?.regime ?? '' });
   }
   entries.sort((a, b) => a.x - b.x || a.seed - b.seed);
   // The mean over the seeds once per axis value, at its first entry (the
@@ -323,7 +359,10 @@ function drawPoints() {
     means[i] = sum / (j - i);
     i = j;
   }
-  const data = [entries.map((e) => e.x), entries.map((e) => e.y), means];
+  // One series of markers per regime the points have, in the table's order.
+  const regimes = REGIMES.filter(([name]) => entries.some((e) => e.regime === name));
+  const data = [entries.map((e) => e.x),
+    ...regimes.map(([name]) => entries.map((e) => (e.regime === name ? e.y : null))), means];
 
   const box = $('sw-plot');
   if (plot) plot.destroy();
@@ -369,9 +408,10 @@ function drawPoints() {
       size: (u, v) => 30 + 8 * Math.max(3, ...(v ?? []).map((t) => String(t).length)) }],
     series: [
       { label: axis.key, value: (u, v) => (v == null ? '–' : numeric ? fmt(v, 4) : String(values[v])) },
-      { label: `${q.label}, one point per seed`, stroke: MARKER, fill: MARKER, paths: () => null, svg: 'points',
-        points: { show: true, size: 8, stroke: MARKER, fill: 'rgba(31,64,128,0.35)' },
-        value: (u, v) => fmt(v, 4) },
+      ...regimes.map(([name, colour]) => ({
+        label: `${name || 'no regime'} (one point per seed)`, stroke: colour, fill: colour,
+        paths: () => null, svg: 'points', value: (u, v) => fmt(v, 4),
+        points: { show: true, size: 8, stroke: colour, fill: `${colour}59` } })),
       { label: 'mean over seeds', stroke: MEAN, width: 2, spanGaps: true,
         points: { show: true, size: 5, fill: MEAN }, value: (u, v) => fmt(v, 4) },
     ],
@@ -379,6 +419,7 @@ function drawPoints() {
     cursor: { drag: { x: false, y: false } },
   }, data, box);
   box.dataset.markers = String(entries.length);
+  box.dataset.regimes = regimes.map(([name]) => name || 'none').join(',');
   box.dataset.means = String(means.filter((m) => m !== null).length);
   box.dataset.quantity = q.key;
   $('sw-figure').hidden = false;
@@ -425,6 +466,8 @@ function setup() {
     parseSeeds,
   };
   $('sw-start').addEventListener('click', () => start());
+  $('sw-preset').addEventListener('change', () => suggestAxis());
+  for (const id of ['sw-key', 'sw-values']) $(id).addEventListener('input', () => { axisEdited = true; });
   $('sw-cancel').addEventListener('click', () => cancel());
   $('sw-quantity').addEventListener('change', () => drawPoints());
   document.addEventListener('granserve:preset', (e) => {
@@ -432,6 +475,7 @@ function setup() {
     if (!sweep && formPreset?.model === 'edmd' &&
         [...$('sw-preset').options].some((o) => o.value === formPreset.name)) {
       $('sw-preset').value = formPreset.name;
+      suggestAxis();
     }
     updateVisibility();
   });
