@@ -31,8 +31,13 @@ async function onlySession(preset) {
 
 /** The picture as pixels: the <img> drawn on a canvas (same origin: readable). */
 async function pixels(page) {
-  return page.evaluate(() => {
+  return page.evaluate(async () => {
     const img = document.getElementById('snapshot');
+    // The page swaps pictures as they come: wait until the one in place is decoded.
+    for (let k = 0; k < 50 && !(img.complete && img.naturalWidth > 0); k += 1) {
+      await new Promise((r) => setTimeout(r, 20));
+    }
+    await img.decode().catch(() => {});
     const c = document.createElement('canvas');
     c.width = img.naturalWidth;
     c.height = img.naturalHeight;
@@ -85,6 +90,8 @@ for (const width of [1024, 1920]) {
 
         // Pause, then drag the scrubber back to the first third of the run.
         await page.click('#pause');
+        // The page has seen the pause (its status line) and closed the stream.
+        await page.waitForFunction(() => document.getElementById('state').textContent === 'paused');
         await page.waitForFunction(() => !window.granserve.picture.streaming);
         await page.waitForFunction(() => !document.getElementById('scrub').disabled);
         const target = await page.evaluate(() => {
@@ -223,6 +230,41 @@ test('the analyses show their progress while they compute', { timeout: 120000 },
     // 500 clustered cycles have no switch: the spectrum answers 409 ("no
     // complete residence time"), which the page shows; nothing else may fail.
     assert.deepEqual(problems.filter((p) => !/status of 409/.test(p)), []);
+  } finally {
+    await browser.close();
+  }
+});
+
+// Snapshots fit their box or, on request, the bed (issue #25, item 9): the
+// snapshot preset's box is 17 x 41 cm with its grains in the bottom fifth;
+// "crop to the bed" shows them in a picture wider than high, and the PNG
+// download follows.
+test('crop to the bed: the picture and its download end above the grains', { timeout: 120000 }, async () => {
+  const browser = await launchBrowser({ width: 1280, height: 1000 });
+  try {
+    const page = await browser.context.newPage();
+    const { problems } = watchConsole(page);
+    const id = await onlySession('snapshot');
+    assert.equal((await shared.call('POST', `/api/sessions/${id}/run`, { cycles: 200, wait: true })).status, 200);
+    await page.goto(shared.server.base);
+    await page.waitForFunction((sid) => window.granserve?.sessionId === sid, id);
+    await page.waitForFunction(() => document.getElementById('snapshot').naturalWidth > 0);
+    const whole = await page.evaluate(() => {
+      const img = document.getElementById('snapshot');
+      return img.naturalWidth / img.naturalHeight;
+    });
+    assert.ok(whole < 1, `the whole box is taller than wide: ${whole}`);
+    assert.doesNotMatch(await page.getAttribute('#dl-png', 'href'), /crop=bed/);
+    const before = await page.evaluate(() => window.granserve.snapshotsLoaded);
+    await page.check('#sc-crop');
+    await page.waitForFunction((n) => window.granserve.snapshotsLoaded > n, before);
+    const cropped = await page.evaluate(() => {
+      const img = document.getElementById('snapshot');
+      return img.naturalWidth / img.naturalHeight;
+    });
+    assert.ok(cropped > 1.2, `cropped to the bed, wider than high: ${cropped}`);
+    assert.match(await page.getAttribute('#dl-png', 'href'), /crop=bed/);
+    assert.deepEqual(problems, []);
   } finally {
     await browser.close();
   }

@@ -94,9 +94,10 @@ export const urls = {
   ndjson: (id) => `/api/sessions/${enc(id)}/occupation?format=ndjson`,
   state: (id) => `/api/sessions/${enc(id)}/state`,
   observables: (id) => `/api/sessions/${enc(id)}/observables`,
-  snapshot: (id, w, h, caption = false, cycle = null) =>
-    `/api/sessions/${enc(id)}/snapshot.png?width=${w}&height=${h}${caption ? '&caption=1' : ''}` +
-    `${cycle !== null ? `&cycle=${cycle}` : ''}`,
+  /** Cropped to the bed (`crop`), the server fits the height to it. */
+  snapshot: (id, w, h, caption = false, cycle = null, crop = false) =>
+    `/api/sessions/${enc(id)}/snapshot.png?width=${w}${crop ? '&crop=bed' : `&height=${h}`}` +
+    `${caption ? '&caption=1' : ''}${cycle !== null ? `&cycle=${cycle}` : ''}`,
   /** The MJPEG frame stream: live, or a replay with `from` (and `pace`). */
   frames: (id, params) => `/api/sessions/${enc(id)}/frames${query(params)}`,
   // The whole stored run (the server's default range), captioned.

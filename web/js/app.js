@@ -377,7 +377,9 @@ async function main() {
   chart = new OccupationChart($('chart'));
   regime = new RegimeBadge($('regime-badge'));
   snapshot = new SnapshotView({ img: $('snapshot'), scrub: $('scrub'), live: $('sc-live'),
-    play: $('sc-play'), pace: $('sc-pace'), where: $('sc-where') });
+    play: $('sc-play'), pace: $('sc-pace'), where: $('sc-where'), crop: $('sc-crop') });
+  // The PNG download follows the crop.
+  snapshot.onCrop = () => state.current && setDownloads(state.current.id, state.current.model);
   setOnPaced(showStatus);
   initDownloads();
   window.granserve = {

@@ -32,7 +32,8 @@ export function setDownloads(id, model) {
   // Downloads carry their stamp (t, cycle, preset, who is left); the live
   // picture on the page does not need one.
   const [w, h] = snapshotSize(state.current?.config?.box);
-  $('dl-png').href = urls.snapshot(id, w, h, true);
+  const crop = Boolean($('sc-crop')?.checked);  // the server fits the height to the bed
+  $('dl-png').href = urls.snapshot(id, crop ? 1600 : w, h, true, null, crop);
   $('dl-png').download = `granserve-${id}-snapshot.png`;
   // The server names the file (s1-cycles-0-250.mp4): the range is its own.
   $('dl-movie').hidden = model === 'meanfield';

@@ -49,8 +49,22 @@ export class SnapshotView {
       this.scrubTimer = setTimeout(() => this.refresh(), SCRUB_DELAY_MS);
     });
     els.live.addEventListener('click', () => this.goLive());
+    els.crop?.addEventListener('change', () => {
+      // A stream's size and view are set when it opens: open it again.
+      const replaying = this.mode === 'replay';
+      this.stopStream();
+      if (replaying) this.play();
+      else {
+        this.sync();
+        this.refresh();
+      }
+      this.onCrop?.(this.crop);
+    });
     els.play.addEventListener('click', () => this.play());
   }
+
+  /** Cropped to the bed (the checkbox): the picture ends above the grains. */
+  get crop() { return Boolean(this.els.crop?.checked); }
 
   get fps() {
     const n = this.frameTimes.length;
@@ -115,7 +129,8 @@ export class SnapshotView {
     const pace = Number(this.els.pace.value);
     const [w, h] = this.size(1920);
     this.describe(`replaying from cycle ${Math.round(from)} at pace ${pace}…`);
-    this.reader.open(urls.frames(this.id, { width: w, height: h, fps: FPS, from, pace }));
+    this.reader.open(urls.frames(this.id, { width: w, height: h, fps: FPS, from, pace,
+      crop: this.crop ? 'bed' : undefined }));
     this.els.play.disabled = true;
   }
 
@@ -125,7 +140,8 @@ export class SnapshotView {
     if (wantLive && !this.reader.isOpen) {
       const [w, h] = this.size(1920);
       this.frameTimes = [];
-      this.reader.open(urls.frames(this.id, { width: w, height: h, fps: FPS }));
+      this.reader.open(urls.frames(this.id, { width: w, height: h, fps: FPS,
+        crop: this.crop ? 'bed' : undefined }));
     } else if (!wantLive && this.mode === 'live' && this.reader.isOpen) {
       this.stopStream();
       this.schedule();
@@ -161,7 +177,10 @@ export class SnapshotView {
   size(limit) {
     const dpr = window.devicePixelRatio || 1;
     const w = Math.min(limit, Math.max(16, Math.round((this.img.parentElement.clientWidth || 480) * dpr)));
-    return [w, Math.min(limit, Math.max(16, Math.round(w * this.aspect)))];
+    // Cropped, a stream's frames are half as high as wide (a bed of the
+    // paper's mixture; snapshot.png fits its own height).
+    const aspect = this.crop ? 0.5 : this.aspect;
+    return [w, Math.min(limit, Math.max(16, Math.round(w * aspect)))];
   }
 
   schedule() {
@@ -238,7 +257,7 @@ export class SnapshotView {
     const cycle = mode === 'scrub' ? Number(this.els.scrub.value) : null;
     try {
       const [w, h] = this.size(4096);
-      const res = await fetch(urls.snapshot(id, w, h, false, cycle), { cache: 'no-store' });
+      const res = await fetch(urls.snapshot(id, w, h, false, cycle, this.crop), { cache: 'no-store' });
       if (this.id !== id || this.mode !== mode) return;
       if (!res.ok) {
         if (mode === 'scrub') {
