@@ -207,6 +207,23 @@ TEST(FrameStream, AClientThatGoesFromAPausedSessionFreesItsStream) {
   EXPECT_EQ(g.server().open_streams(), 0);
 }
 
+// SIGTERM never waits for a watcher: open live and replay streams end when
+// the server stops (their threads see the stop flag between pictures).
+TEST(FrameStream, StopEndsOpenStreamsPromptly) {
+  auto g = std::make_unique<ServerGuard>();
+  run_cycles(*g, "s1", 30);
+  RawClient live(g->port(), stream_request("/api/sessions/s1/frames?width=32&height=32"));
+  RawClient replay(g->port(),
+                   stream_request("/api/sessions/s1/frames?from=0&every=0.001&width=32&height=32"));
+  ASSERT_NE(live.read_some().find("200"), std::string::npos);
+  ASSERT_NE(replay.read_some().find("200"), std::string::npos);
+  const auto t0 = std::chrono::steady_clock::now();
+  g->stop();
+  // A picture (ms) and the provider's 1 s wait at most; the replay alone
+  // (30000 pictures) would take 20 minutes.
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+}
+
 TEST(FrameStream, BadParametersAreRefusedByName) {
   ServerGuard g;
   run_cycles(g, "s1", 20);
