@@ -67,9 +67,9 @@ test('the page runs a preset session: chart points from the stream and a live sn
         if (m.type() === 'error' && !handled) problems.push(`console error: ${m.text()}`);
       });
       page.on('requestfailed', (r) => {
-        // Streams and image fetches are cancelled on purpose when the page
-        // switches sessions or closes.
-        if (!/\/stream|snapshot\.png/.test(r.url())) problems.push(`request failed: ${r.url()}`);
+        // Streams (occupation and frames) and image fetches are cancelled on
+        // purpose when the page switches sessions, stops watching or closes.
+        if (!/\/stream|\/frames|snapshot\.png/.test(r.url())) problems.push(`request failed: ${r.url()}`);
       });
 
       await page.goto(`${server.base}/`);
