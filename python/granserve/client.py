@@ -318,12 +318,23 @@ class Session(_Resource):
         return self.server.json("GET", self._path + "/state",
                                 params={"samples": "true" if samples else "false"})
 
-    def snapshot(self, path: Union[str, os.PathLike], width: int = 800, height: int = 600,
-                 caption: bool = False) -> str:
-        """Writes the disks and barrier as a PNG to `path`; returns it."""
-        res = self.server.request("GET", self._path + "/snapshot.png",
-                                  params={"width": width, "height": height,
-                                          "caption": int(caption)})
+    def snapshot(self, path: Union[str, os.PathLike], width: int = 800,
+                 height: Optional[int] = 600, caption: bool = False,
+                 cycle: Optional[float] = None, crop: bool = False) -> str:
+        """Writes the disks and barrier as a PNG to `path`; returns it.
+
+        `cycle`: the state at that cycle of the stored run (replayed by the
+        server from its checkpoints) instead of now. `crop`: the view ends
+        above the bed (the highest grain or the barrier); with height=None
+        the server fits the height to it."""
+        params: Dict[str, Any] = {"width": width, "caption": int(caption)}
+        if height is not None:
+            params["height"] = height
+        if cycle is not None:
+            params["cycle"] = cycle
+        if crop:
+            params["crop"] = "bed"
+        res = self.server.request("GET", self._path + "/snapshot.png", params=params)
         return _write(path, res.content)
 
     def movie(self, path: Union[str, os.PathLike], **params: Any) -> str:

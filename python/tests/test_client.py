@@ -78,6 +78,16 @@ def test_analyses_and_pictures(server, tmp_path):
     png = s.snapshot(tmp_path / "s.png", width=320, height=240, caption=True)
     with open(png, "rb") as f:
         assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+    # Cropped to the bed with the height left to the server: panels4-C's
+    # 40 x 41 cm box holds its grains low, so the picture is wider than high.
+    bed = s.snapshot(tmp_path / "bed.png", width=400, height=None, crop=True, cycle=1000)
+    with open(bed, "rb") as f:
+        head = f.read(24)
+    width, height = int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+    assert width == 400 and height < width, (width, height)
+    with pytest.raises(ApiError) as e:
+        s.snapshot(tmp_path / "no.png", cycle=1e9)
+    assert e.value.status == 409 and e.value.field == "cycle"
     try:
         movie = s.movie(tmp_path / "s.mp4", to=10, width=64, height=64, caption=False)
     except ApiError as e:  # a granserve built without libav answers 501
