@@ -32,12 +32,20 @@ async function onlySession(preset) {
 /** The picture as pixels: the <img> drawn on a canvas (same origin: readable). */
 async function pixels(page) {
   return page.evaluate(async () => {
-    const img = document.getElementById('snapshot');
-    // The page swaps pictures as they come: wait until the one in place is decoded.
-    for (let k = 0; k < 50 && !(img.complete && img.naturalWidth > 0); k += 1) {
-      await new Promise((r) => setTimeout(r, 20));
+    const shown = document.getElementById('snapshot');
+    // The page swaps pictures 25 times a second: an <img> between two has no
+    // size. Copy the one in place (its URL) and draw the copy once decoded.
+    let img = null;
+    for (let k = 0; k < 100 && !img; k += 1) {
+      const copy = new Image();
+      copy.src = shown.src;
+      try {
+        await copy.decode();
+        if (copy.naturalWidth > 0) img = copy;
+      } catch {
+        await new Promise((r) => setTimeout(r, 20));  // revoked meanwhile: the next one
+      }
     }
-    await img.decode().catch(() => {});
     const c = document.createElement('canvas');
     c.width = img.naturalWidth;
     c.height = img.naturalHeight;
