@@ -393,6 +393,32 @@ void Simulation::Impl::validate_loaded() const {
     if (!(e.time == kNever || (finite(e.time) && e.time >= k.t))) {
       bad(disk + "event time " + shortest(e.time) + " before its own time or not finite");
     }
+    // Its next event is never later than its next crossing of its own
+    // cell's boundary, which every prediction includes: a later one (a
+    // damaged file, found by fuzz_state) lets the disk fly out of its cell
+    // unseen. The crossing is computed afresh from the state now, so a
+    // saved one may differ from it by round-off: 1e-9 of the time, 1e-12 s.
+    {
+      const std::uint32_t col = grid.column(saved), row = grid.row(saved);
+      double crossing = kNever;
+      if (now.vx > 0.0 && grid.right(col) != INFINITY) {
+        crossing = std::min(crossing, line_x(now.x, now.vx, grid.right(col) + cross_eps));
+      } else if (now.vx < 0.0 && grid.left(col) != -INFINITY) {
+        crossing = std::min(crossing, line_x(now.x, now.vx, grid.left(col) - cross_eps));
+      }
+      if (grid.top(row) != INFINITY) {
+        crossing = std::min(crossing, level_z(now.z, now.vz, sys.g, grid.top(row) + cross_eps, +1));
+      }
+      if (grid.bottom(row) != -INFINITY) {
+        crossing =
+            std::min(crossing, level_z(now.z, now.vz, sys.g, grid.bottom(row) - cross_eps, -1));
+      }
+      const double at = t_now + crossing;
+      if (crossing != kNever && e.time > at + 1e-9 * std::fabs(at) + 1e-12) {
+        bad(disk + "event at t = " + shortest(e.time) + ", after its next cell crossing at t = " +
+            shortest(at) + " (every prediction includes the crossing)");
+      }
+    }
     if (e.kind == EventKind::kDiskDisk && (e.j >= n || e.j == i)) {
       bad(disk + "partner index " + std::to_string(e.j) + ", allowed 0.." +
           std::to_string(n - 1) + " other than itself");

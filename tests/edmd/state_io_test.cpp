@@ -249,16 +249,24 @@ TEST(StateIo, ReadsVersionOneToSixStates) {
 // The state fuzzer's find (tests/fuzz/corpus/state/disk-outside-its-cell.state):
 // every field in range, but a disk 1.1 cm outside the row of its cell, one
 // cell away, which the field checks admit (the crossing hysteresis). It
-// loaded, and broke the engine's invariants; it is refused now.
+// loaded, and broke the engine's invariants; it is refused now (its disk's
+// next event also comes after its next crossing, which is checked first).
+// And the second find (event-after-crossing.state, 2026-12-24): every disk
+// in its cell, but disk 8's next event stored 1 s after its next cell
+// crossing; it loaded, and the disk flew out of its cell unseen.
 TEST(StateIo, AStateBreakingTheInvariantsIsRefused) {
-  std::ifstream in(std::string(GRAN_SOURCE_DIR) +
-                   "/tests/fuzz/corpus/state/disk-outside-its-cell.state");
-  ASSERT_TRUE(in.good());
-  try {
-    (void)Simulation::load(in);
-    ADD_FAILURE() << "loaded";
-  } catch (const StateError& e) {
-    EXPECT_NE(std::string(e.what()).find("invariants do not hold"), std::string::npos) << e.what();
+  for (const char* name : {"disk-outside-its-cell.state", "event-after-crossing.state"}) {
+    std::ifstream in(std::string(GRAN_SOURCE_DIR) + "/tests/fuzz/corpus/state/" + name);
+    ASSERT_TRUE(in.good()) << name;
+    try {
+      (void)Simulation::load(in);
+      ADD_FAILURE() << name << " loaded";
+    } catch (const StateError& e) {
+      const std::string what = e.what();
+      EXPECT_TRUE(what.find("invariants do not hold") != std::string::npos ||
+                  what.find("after its next cell crossing") != std::string::npos)
+          << name << ": " << what;
+    }
   }
 }
 
