@@ -146,6 +146,11 @@ struct HttpServer::Impl {
   /// Runs the route's handler for `req`; false when no route matches.
   bool dispatch(const httplib::Request& req, httplib::Response& res) const;
   int max_streams() const { return std::max(0, options.threads - 2); }
+  /// Takes one of the open streams for this connection (false when all are
+  /// taken): no deadline for it any more, and `on_gone` is called if its
+  /// client hangs up. close_stream() gives it back.
+  bool open_stream(std::function<void()> on_gone);
+  void close_stream() { streams.fetch_sub(1); }
 
   void stream(const std::shared_ptr<Session>& session, std::uint64_t from, std::uint64_t every,
               httplib::Response& res);
@@ -244,35 +249,36 @@ void HttpServer::Impl::install_routes() {
       add, MovieRoutes{sessions.get(), analyses.get(), [this] { return stopping.load(); }});
   install_frame_routes(add, FrameRoutes{sessions.get(), [this] { return stopping.load(); },
                                         [this](std::function<void()> on_gone) {
-                                          if (streams.fetch_add(1) >= max_streams()) {
-                                            streams.fetch_sub(1);
-                                            return false;
-                                          }
-                                          guard->streaming();  // an open stream has no deadline
-                                          guard->set_client_gone(std::move(on_gone));
-                                          return true;
+                                          return open_stream(std::move(on_gone));
                                         },
-                                        [this] { streams.fetch_sub(1); }});
+                                        [this] { close_stream(); }});
   install_phase_routes(add, *phases);
   install_sweep_routes(add, *sweeps);
 }
 
-void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint64_t from,
-                              std::uint64_t every, httplib::Response& res) {
+bool HttpServer::Impl::open_stream(std::function<void()> on_gone) {
   if (streams.fetch_add(1) >= max_streams()) {
     streams.fetch_sub(1);
+    return false;
+  }
+  guard->streaming();  // an open stream has no deadline
+  guard->set_client_gone(std::move(on_gone));
+  return true;
+}
+
+void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint64_t from,
+                              std::uint64_t every, httplib::Response& res) {
+  // A client that goes frees its stream within a poll (0.25 s), not at the
+  // next write: an idle session writes only a keepalive every 15 s, and a
+  // closed tab held one of the few streams that long.
+  auto gone = std::make_shared<std::atomic<bool>>(false);
+  if (!open_stream([gone] { *gone = true; })) {
     // A refused stream frees its connection (and thread) at once, instead of
     // keeping it alive for the next request.
     res.set_header("Connection", "close");
     throw ApiError(503, "too many open streams (" + std::to_string(max_streams()) +
                             ", --threads - 2); close one or poll /occupation?since=K");
   }
-  guard->streaming();  // an open stream has no deadline
-  // A client that goes frees its stream within a poll (0.25 s), not at the
-  // next write: an idle session writes only a keepalive every 15 s, and a
-  // closed tab held one of the few streams that long.
-  auto gone = std::make_shared<std::atomic<bool>>(false);
-  guard->set_client_gone([gone] { *gone = true; });
   struct Cursor {
     std::uint64_t next = 0;
     std::uint64_t version = UINT64_MAX;
@@ -343,7 +349,7 @@ void HttpServer::Impl::stream(const std::shared_ptr<Session>& session, std::uint
         c.last_write = now;
         return sink.write(c.out.data(), c.out.size());
       },
-      [this](bool) { streams.fetch_sub(1); });
+      [this](bool) { close_stream(); });
 }
 
 namespace {
