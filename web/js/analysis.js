@@ -13,7 +13,7 @@ import uPlot from '../node_modules/uplot/dist/uPlot.esm.js';
 import { api } from './api.js';
 import { fileStem, saveButtons, uplotPng, uplotSvg } from './export.js';
 import { state } from './page_state.js';
-import { fmt } from './physics.js';
+import { fmt, TRANSIENT_DISCARD as DISCARD } from './physics.js';
 
 const $ = (id) => document.getElementById(id);
 const COLOURS = { light: '#1f4080', heavy: '#111111', fit: '#d55e00', other: '#009e73',
@@ -337,11 +337,6 @@ async function analysisKinds() {
 /** Only the occupation series exists for the mean field: no particles. */
 const needsParticles = (kind) => kind.reads !== 'series';
 
-// The transient dropped before the residence times and the regime: one
-// definition for both (the regime's default), so that they count the same
-// switches as the regime badge under the chart (js/regime.js).
-const DISCARD = 0.1;
-
 /** The threshold and the discard, for the kinds that take them. */
 function paramsOf(kind, threshold) {
   const has = (name) => kind.params.some((p) => p.name === name);
@@ -419,7 +414,7 @@ export async function refresh() {
   const regime = (regimeKind ? api.analysis(cur.id, 'regime', paramsOf(regimeKind, threshold))
     : Promise.reject(new Error('the server lists no regime analysis')))
     // The classifier drops the first `discard` of the series as transient,
-    // as the residence panel does (DISCARD).
+    // as the residence panel does (TRANSIENT_DISCARD of physics.js).
     .then((g) => `${g.regime} (confidence ${fmt(g.confidence, 2)}, after the first ` +
       `${fmt(100 * (g.features?.discard ?? 0.1), 2)} % as transient): ${g.reason}`)
     .catch((e) => e.message);

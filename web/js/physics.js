@@ -136,3 +136,9 @@ export function sampleCounts(sample) {
   if (Array.isArray(sample.counts)) return sample.counts;
   return [];
 }
+
+// The transient the page drops before the residence times and the regime
+// (the regime analysis' own default): one definition for the regime badge
+// (js/regime.js) and the analyses panel (js/analysis.js), so that both count
+// the same switches.
+export const TRANSIENT_DISCARD = 0.1;

@@ -7,10 +7,9 @@
 // switches and mean stay are those of that stretch: the residence panel of
 // the analyses below uses the same stretch, so the two agree.
 import { api } from './api.js';
-import { fmt, fmtCount } from './physics.js';
+import { fmt, fmtCount, TRANSIENT_DISCARD as DISCARD } from './physics.js';
 
 const REFRESH_MS = 3000;
-const DISCARD = 0.1;
 // The regime needs 32 samples after the discard: no call before.
 const MIN_SAMPLES = Math.ceil(32 / (1 - DISCARD));
 
