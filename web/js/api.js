@@ -11,6 +11,18 @@ export class ApiError extends Error {
   }
 }
 
+/** The ApiError of a failed response: the server's message and field, or
+ *  "`what`: HTTP n" when its body is not granserve's error. */
+export async function apiErrorOf(res, what) {
+  let err = null;
+  try {
+    err = (await res.json())?.error;
+  } catch {
+    err = null;
+  }
+  return new ApiError(res.status, err?.message ?? `${what}: HTTP ${res.status}`, err?.field);
+}
+
 async function request(method, path, body) {
   const init = { method, headers: {} };
   if (body !== undefined) {
@@ -24,19 +36,13 @@ async function request(method, path, body) {
     throw new ApiError(0, `cannot reach granserve: ${e.message}`);
   }
   if (res.status === 204) return null;
+  if (!res.ok) throw await apiErrorOf(res, `${method} ${path}`);
   const text = await res.text();
-  let json = null;
   try {
-    json = text ? JSON.parse(text) : null;
+    return text ? JSON.parse(text) : null;
   } catch {
-    json = null;
+    return null;
   }
-  if (!res.ok) {
-    const err = json?.error;
-    throw new ApiError(res.status, err?.message ?? `${method} ${path}: HTTP ${res.status}`,
-      err?.field);
-  }
-  return json;
 }
 
 const enc = encodeURIComponent;

@@ -2,6 +2,8 @@
 // one JPEG a part with X-Cycle and X-Time headers) with fetch, so that the
 // page knows each picture's cycle, counts the pictures and hears the end of
 // a replay, which an <img> pointed at the stream would hide.
+import { apiErrorOf } from './api.js';
+
 const CRLF2 = [13, 10, 13, 10];
 
 function indexOf(buf, pattern, from = 0) {
@@ -57,9 +59,8 @@ export class FrameReader {
       return;
     }
     if (!res.ok) {
-      let message = `HTTP ${res.status}`;
-      try { message = (await res.json()).error?.message ?? message; } catch { /* not JSON */ }
-      if (live()) this.end({ error: message });
+      const error = (await apiErrorOf(res, 'frames')).message;
+      if (live()) this.end({ error });
       return;
     }
     const reader = res.body.getReader();

@@ -11,7 +11,7 @@
 // Pictures are swapped only when decoded, so the image never flickers; a
 // picture that arrives while one decodes waits, and only the newest does.
 import { FrameReader } from './frames.js';
-import { urls } from './api.js';
+import { apiErrorOf, urls } from './api.js';
 
 const PERIOD_MS = 300;  // ~3 pictures per second while running, not watched
 const FPS = 25;
@@ -261,8 +261,7 @@ export class SnapshotView {
       if (this.id !== id || this.mode !== mode) return;
       if (!res.ok) {
         if (mode === 'scrub') {
-          let message = `HTTP ${res.status}`;
-          try { message = (await res.json()).error?.message ?? message; } catch { /* not JSON */ }
+          const { message } = await apiErrorOf(res, 'snapshot');
           this.describe(`cycle ${Math.round(cycle)}: ${message}`);
         }
         return;
