@@ -14,6 +14,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <set>
+#include <utility>
 #include <vector>
 
 namespace gran {
@@ -32,6 +33,13 @@ int local_port(int fd) {
   if (a.ss_family == AF_INET) return ntohs(reinterpret_cast<sockaddr_in*>(&a)->sin_port);
   if (a.ss_family == AF_INET6) return ntohs(reinterpret_cast<sockaddr_in6*>(&a)->sin6_port);
   return -1;
+}
+
+// The inode of the socket `fd` names now (0: not a socket).
+unsigned long socket_inode(int fd) {
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISSOCK(st.st_mode)) return 0;
+  return static_cast<unsigned long>(st.st_ino);
 }
 
 bool connected(int fd) {
@@ -128,7 +136,9 @@ class ConnectionGuard::Queue final : public httplib::TaskQueue {
       std::lock_guard lock(guard_.mu_);
       Conn c;
       c.phase = Phase::kParked;
-      c.fd = guard_.find_new_socket_locked();
+      const Socket sock = guard_.find_new_socket_locked();
+      c.fd = sock.fd;
+      c.ino = sock.ino;
       c.since = Clock::now();
       id = guard_.next_++;
       fd = c.fd;
@@ -303,27 +313,34 @@ void ConnectionGuard::set_port(int port) {
 
 httplib::TaskQueue* ConnectionGuard::make_queue() { return new Queue(*this, threads_); }
 
-int ConnectionGuard::find_new_socket_locked() const {
-  if (port_ < 0) return -1;
-  std::set<int> known;
-  for (const auto& [id, c] : conns_) known.insert(c.fd);
-  std::vector<int> candidates;
+ConnectionGuard::Socket ConnectionGuard::find_new_socket_locked() const {
+  if (port_ < 0) return {};
+  // A registered connection's socket may be closed, and its number given to
+  // the socket just accepted, before its registration ends: a socket is
+  // known by its number and its inode, never by its number alone (that once
+  // registered a new connection under an older one's socket, parked it on
+  // the wrong descriptor, and its request waited head_seconds for a thread).
+  std::set<std::pair<int, unsigned long>> known;
+  for (const auto& [id, c] : conns_) known.emplace(c.fd, c.ino);
+  std::vector<Socket> candidates;
   if (DIR* d = ::opendir("/proc/self/fd")) {
     while (dirent* e = ::readdir(d)) {
       char* end = nullptr;
-      const long fd = std::strtol(e->d_name, &end, 10);
-      if (end == e->d_name || *end != '\0' || known.count(static_cast<int>(fd))) continue;
-      struct stat st {};
-      if (::fstat(static_cast<int>(fd), &st) != 0 || !S_ISSOCK(st.st_mode)) continue;
-      if (local_port(static_cast<int>(fd)) == port_ && connected(static_cast<int>(fd))) {
-        candidates.push_back(static_cast<int>(fd));
-      }
+      const long number = std::strtol(e->d_name, &end, 10);
+      if (end == e->d_name || *end != '\0') continue;
+      const int fd = static_cast<int>(number);
+      const unsigned long ino = socket_inode(fd);
+      if (ino == 0 || known.count({fd, ino})) continue;
+      if (local_port(fd) == port_ && connected(fd)) candidates.push_back({fd, ino});
     }
     ::closedir(d);
   }
-  // accept() returns the lowest free number; several candidates only when an
-  // earlier connection was not registered (none should be): take the newest.
-  return candidates.empty() ? -1 : *std::max_element(candidates.begin(), candidates.end());
+  // Only the listening thread accepts, and it registers each socket before
+  // the next accept(): the one unknown socket of our port is the new one.
+  // Several would mean a socket came in another way; guessing among them
+  // parks a connection on another's socket, so none is taken (the
+  // connection then goes to a thread at once, unparked).
+  return candidates.size() == 1 ? candidates.front() : Socket{};
 }
 
 void ConnectionGuard::set_phase(Phase phase) {
@@ -364,6 +381,9 @@ void ConnectionGuard::watch() {
     for (const auto& [id, c] : conns_) waiting += c.phase == Phase::kHead ? 1 : 0;
     const bool crowded = 2 * waiting > threads_;
     for (auto& [id, c] : conns_) {
+      // Between a connection's close and the end of its registration, its
+      // number may name the next connection's socket: that one is not ours.
+      if (c.fd >= 0 && socket_inode(c.fd) != c.ino) continue;
       if (c.gone && c.fd >= 0 && client_hung_up(c.fd)) {
         // The handler's work is abandoned; it answers into a closed socket.
         std::function<void()> gone = std::move(c.gone);

@@ -83,14 +83,21 @@ class ConnectionGuard {
  private:
   class Queue;
   enum class Phase { kParked, kQueued, kHead, kBody, kHandling, kStreaming };
+  // A socket is named by its descriptor and its inode: a descriptor number
+  // is reused as soon as it is closed, an open socket's inode is its own.
+  struct Socket {
+    int fd = -1;
+    unsigned long ino = 0;
+  };
   struct Conn {
     int fd = -1;
+    unsigned long ino = 0;  // the socket's inode (see Socket)
     Phase phase = Phase::kHead;
     std::chrono::steady_clock::time_point since;
     bool cut = false;
     std::function<void()> gone;  // see set_client_gone
   };
-  int find_new_socket_locked() const;
+  Socket find_new_socket_locked() const;
   void watch();
   void set_phase(Phase phase);
 
