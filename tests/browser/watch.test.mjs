@@ -164,10 +164,29 @@ test('the regime badge follows the run and agrees with the residence analysis',
         await page.waitForTimeout(250);
       }
       const seconds = (Date.now() - t0) / 1000;
-      const calls = await page.evaluate(() => window.granserve.regimeCalls);
-      // One call at the start, then one at least every 3 s.
-      assert.ok(calls <= seconds / 3 + 3, `${calls} regime calls in ${seconds} s`);
-      if (seconds > 7) assert.ok(seen.size >= 2, `the badge never moved during ${seconds} s: ${[...seen]}`);
+      const runEnd = await page.evaluate(() => performance.now());
+      const log = await page.evaluate(() => window.granserve.regimeLog);
+      // The cost bound: a call starts no sooner than max(3 s, 5x the last
+      // call's time) after the last one ended (10 ms: timer round-off).
+      for (let k = 1; k < log.length; k += 1) {
+        const gap = log[k].start - log[k - 1].end;
+        assert.ok(gap >= log[k - 1].wait - 10, `call ${k} came ${gap} ms after the last, its wait was ${log[k - 1].wait}`);
+      }
+      // It follows the run: while the run goes on, each call is followed by
+      // the next within its wait plus 1.5 s (the 500 ms tick, a slow page).
+      // On a slow machine a call may take seconds, and the wait is then 5x
+      // as long: a run shorter than that shows one call, rightly.
+      for (let k = 0; k < log.length; k += 1) {
+        const due = log[k].end + log[k].wait + 1500;
+        if (due >= runEnd) break;
+        assert.ok(k + 1 < log.length && log[k + 1].start <= due,
+          `no regime call in the ${Math.round(runEnd - log[k].end)} ms after call ${k} (wait ${log[k].wait} ms)`);
+      }
+      const during = log.filter((c) => c.end < runEnd - 500).length;
+      if (during >= 2) assert.ok(seen.size >= 2, `${during} calls during ${seconds} s, the badge showed only ${[...seen]}`);
+      // This machine runs 60000 cycles in about 3 s at full speed: the run
+      // lasts long enough for the rule above to be tested at least once.
+      assert.ok(log.length >= 1, `no regime call during ${seconds} s`);
       // After the run: the badge catches up with the last samples.
       const total = (await call('GET', `/api/sessions/${id}`)).body.samples;
       for (let k = 0; k < 80; k += 1) {

@@ -385,7 +385,7 @@ async function main() {
   window.granserve = {
     get points() { return chart.points; },
     get snapshotsLoaded() { return snapshot.loaded; },
-    get regimeCalls() { return regime.calls; },
+    get regimeLog() { return regime.log.slice(); },
     /** The picture's mode (live, scrub, replay), pictures a second and cycle shown. */
     get picture() {
       return { mode: snapshot.mode, streaming: snapshot.reader.isOpen, frames: snapshot.reader.frames,

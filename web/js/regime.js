@@ -22,7 +22,7 @@ export class RegimeBadge {
     this.analysed = -1;      // the samples the badge shows
     this.busy = false;
     this.nextAt = 0;         // performance.now() before which no call starts
-    this.calls = 0;          // calls made (read by the browser test)
+    this.log = [];           // the last calls' {start, end, wait} in ms (the test)
     setInterval(() => this.tick(), 500);
   }
 
@@ -56,15 +56,17 @@ export class RegimeBadge {
     try {
       const r = await api.analysis(id, 'regime', { discard: DISCARD });
       if (this.id === id) this.render(r);
-      this.calls += 1;
     } catch (e) {
       if (this.id === id) {
         this.el.dataset.regime = '';
         this.el.innerHTML = `<span class="note">regime: ${escapeHtml(e.message)}</span>`;
       }
     } finally {
-      const took = performance.now() - t0;
-      this.nextAt = performance.now() + Math.max(REFRESH_MS, 5 * took);
+      const end = performance.now();
+      const wait = Math.max(REFRESH_MS, 5 * (end - t0));
+      this.nextAt = end + wait;
+      this.log.push({ start: t0, end, wait });
+      if (this.log.length > 64) this.log.shift();
       this.analysed = samples;
       this.busy = false;
     }
