@@ -12,7 +12,7 @@ GRAN_JOBS="${GRAN_JOBS:-$(nproc)}"
 # the movies of GET .../movie, which answers 501 without them; OpenMPI runs
 # gransim sweep under mpirun, which builds without it on local threads).
 GRAN_PACKAGES=(build-essential cmake pkg-config libeigen3-dev libsundials-dev
-  libcpp-httplib-dev nlohmann-json3-dev libosmesa6-dev libpng-dev libjpeg62-turbo-dev libgtest-dev
+  libcpp-httplib-dev nlohmann-json3-dev libosmesa6-dev libpng-dev libjpeg62-turbo-dev libhwy-dev libgtest-dev
   libbenchmark-dev gnuplot-nox libfftw3-dev libfreetype-dev libfontconfig-dev
   fonts-dejavu-core libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
   libopenmpi-dev openmpi-bin)

@@ -19,7 +19,7 @@ target_link_libraries(gran_test_support PUBLIC gran_io gran_edmd PRIVATE gran_wa
 # tests/<folder> mirrors core/<folder> and server/<folder>.
 # core/edmd
 foreach(t event_queue cell_grid simulation state_io observers exact_averages windows kinetic_theory predict drive collide
-          base_law config)
+          base_law config pair_scan)
   gran_add_test(${t}_test edmd/${t}_test.cpp LIBS gran_edmd)
 endforeach()
 gran_add_test(invariants_test edmd/invariants_test.cpp LIBS gran_edmd gran_test_support)

@@ -3,6 +3,7 @@ add_library(gran_edmd STATIC
   config.cpp
   drive.cpp
   predict.cpp
+  pair_scan.cpp
   collide.cpp
   event_queue.cpp
   cell_grid.cpp
@@ -19,5 +20,7 @@ if(GRAN_VALIDATE)
   endif()
   target_compile_definitions(gran_edmd PRIVATE GRAN_VALIDATE_EVERY=${GRAN_VALIDATE_EVERY})
 endif()
-target_link_libraries(gran_edmd PUBLIC gran_util Eigen3::Eigen PRIVATE gran_warnings)
+# The pair kernel's lanes must round as disk_disk() does: no fused multiply-add.
+set_source_files_properties(pair_scan.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+target_link_libraries(gran_edmd PUBLIC gran_util Eigen3::Eigen PRIVATE gran_warnings hwy::hwy)
 gran_layer(gran_edmd core/edmd ALLOW core/util FORBID ${GRAN_CORE_FORBID})

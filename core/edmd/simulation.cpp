@@ -50,6 +50,7 @@
 #include <sstream>
 
 #include "core/edmd/collide.h"
+#include "core/edmd/pair_scan.h"
 #include "core/edmd/simulation_impl.h"
 #include "core/edmd/state_io.h"
 #include "core/util/format.h"
@@ -293,6 +294,7 @@ void Simulation::Impl::predict_scan(std::uint32_t i, EventKind crossing) {
     case EventKind::kCellDown: dr_lo = dr_hi = -1; pair = ev_pair[i]; break;
     default: break;
   }
+  std::size_t m = 0;  // candidates gathered into scan
   for (int dr = dr_lo; dr <= dr_hi; ++dr) {
     int rr = 0, wrap_z = 0;
     if (!grid.neighbour_row(row, dr, rr, wrap_z)) continue;
@@ -304,13 +306,25 @@ void Simulation::Impl::predict_scan(std::uint32_t i, EventKind crossing) {
       for (std::uint32_t j = grid.head(grid.cell_index(cc, rr)); j != CellGrid::kNone;
            j = grid.next(j)) {
         if (j == i) continue;
+        if (m == scan.capacity()) scan.grow();
         const Kinematics o = sys.state_at(j, t_now);
-        const double dt = disk_disk(o.x + shift_x - k.x, o.z + shift_z - k.z, o.vx - k.vx,
-                                    o.vz - k.vz, r + sys.radius(j));
-        const double te = t_now + dt;
-        if (te < pair.time) pair = {te, j, sys.kin[j].counter};
+        scan.dx[m] = o.x + shift_x - k.x;
+        scan.dz[m] = o.z + shift_z - k.z;
+        scan.dvx[m] = o.vx - k.vx;
+        scan.dvz[m] = o.vz - k.vz;
+        scan.contact[m] = r + sys.radius(j);
+        scan.j[m] = j;
+        ++m;
       }
     }
+  }
+  // All candidates in one pass (pair_scan.h): the same event, partner and
+  // tie-break as disk_disk() on each in the order gathered.
+  if (m > 0) {
+    const EarliestContact e = earliest_contact(
+        {scan.dx.data(), scan.dz.data(), scan.dvx.data(), scan.dvz.data(), scan.contact.data(), m},
+        t_now);
+    if (e.time < pair.time) pair = {e.time, scan.j[e.k], sys.kin[scan.j[e.k]].counter};
   }
   ev_pair[i] = pair;
   if (pair.time < best.time) {
@@ -797,7 +811,7 @@ std::size_t Simulation::memory_bytes() const {
       sizeof(std::uint64_t) * o.collisions.capacity();
   return sizeof(Impl) + m.sys.memory_bytes() + m.grid.memory_bytes() + m.queue.memory_bytes() +
          m.ev.capacity() * sizeof(EventRecord) + m.ev_pair.capacity() * sizeof(Impl::BestPair) +
-         m.col_bar_lo.capacity() * 4 + obs_bytes;
+         m.col_bar_lo.capacity() * 4 + m.scan.memory_bytes() + obs_bytes;
 }
 
 // A GRAN_VALIDATE build calls this inside the loop: a violation is our bug

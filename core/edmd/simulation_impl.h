@@ -3,6 +3,7 @@
 // simulation_state.cpp. Private to core/edmd; include simulation.h instead.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <iosfwd>
 #include <vector>
@@ -63,6 +64,21 @@ struct Simulation::Impl {
     std::uint32_t counter = 0;
   };
   std::vector<BestPair> ev_pair;
+  // The candidates of the prediction being made, gathered for the pair
+  // kernel (pair_scan.h): partner minus disk, as structure of arrays. Grown
+  // to the largest neighbourhood seen; its contents last one prediction.
+  struct PairScratch {
+    std::vector<double> dx, dz, dvx, dvz, contact;
+    std::vector<std::uint32_t> j;
+    std::size_t capacity() const { return j.size(); }
+    void grow() {
+      const std::size_t n = std::max<std::size_t>(64, 2 * j.size());
+      for (auto* v : {&dx, &dz, &dvx, &dvz, &contact}) v->resize(n);
+      j.resize(n);
+    }
+    std::size_t memory_bytes() const { return j.capacity() * (5 * sizeof(double) + 4); }
+  };
+  PairScratch scan;
 
   BaseMotion base;
   bool has_base = true;  // false when periodic in z

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/edmd/drive.h"
+#include "core/edmd/pair_scan.h"
 #include "core/edmd/predict.h"
 
 namespace {
@@ -93,5 +94,62 @@ BENCHMARK(BM_BaseContact)
     ->Arg(static_cast<int>(gran::Waveform::kSawtooth))
     ->Arg(static_cast<int>(gran::Waveform::kSine))
     ->Arg(static_cast<int>(gran::Waveform::kNone));
+
+// One prediction's pair tests over a batch of n candidates (the disks of a
+// neighbourhood: 8 in small cells, 90 for the paper's system without a
+// grid): the loop of disk_disk() the engine used, and the SIMD kernel of
+// pair_scan.h that replaced it, on the same batches. Per batch; divide by n
+// for a pair.
+struct Batch {
+  std::vector<double> dx, dz, dvx, dvz, contact;
+};
+std::vector<Batch> batches(int n) {
+  std::vector<Batch> out(256);
+  std::size_t k = 0;
+  const auto s = states(-2.0, 2.0, -2.0, 2.0, 50.0, 256 * n);
+  for (Batch& b : out) {
+    for (int m = 0; m < n; ++m, ++k) {
+      b.dx.push_back(s[k].x);
+      b.dz.push_back(s[k].z);
+      b.dvx.push_back(s[k].vx);
+      b.dvz.push_back(s[k].vz);
+      b.contact.push_back(0.5);
+    }
+  }
+  return out;
+}
+
+void BM_PairLoop(benchmark::State& state) {
+  const auto bs = batches(static_cast<int>(state.range(0)));
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Batch& b = bs[i++ & 255];
+    double best = kNever;
+    std::size_t at = 0;
+    for (std::size_t k = 0; k < b.dx.size(); ++k) {
+      const double te = 1.0 + gran::disk_disk(b.dx[k], b.dz[k], b.dvx[k], b.dvz[k], b.contact[k]);
+      if (te < best) {
+        best = te;
+        at = k;
+      }
+    }
+    benchmark::DoNotOptimize(best);
+    benchmark::DoNotOptimize(at);
+  }
+}
+BENCHMARK(BM_PairLoop)->Arg(8)->Arg(32)->Arg(90);
+
+void BM_PairKernel(benchmark::State& state) {
+  const auto bs = batches(static_cast<int>(state.range(0)));
+  state.SetLabel(gran::pair_scan_target());
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Batch& b = bs[i++ & 255];
+    benchmark::DoNotOptimize(gran::earliest_contact(
+        {b.dx.data(), b.dz.data(), b.dvx.data(), b.dvz.data(), b.contact.data(), b.dx.size()},
+        1.0));
+  }
+}
+BENCHMARK(BM_PairKernel)->Arg(8)->Arg(32)->Arg(90);
 
 }  // namespace
