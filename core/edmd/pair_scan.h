@@ -1,27 +1,30 @@
-// The disk-disk tests of one prediction in one pass over structure-of-arrays
-// data, with SIMD chosen at run time (Google Highway: libhwy-dev).
+// The disk-disk tests of one prediction against every other disk in one
+// pass over structure-of-arrays data, with SIMD chosen at run time (Google
+// Highway: libhwy-dev). The engine uses it when few disks share a closed box
+// (no grid: every pair is tested, and there are no cell crossings).
 //
-// A prediction tests its disk against every candidate of its neighbourhood.
-// Written as a loop of disk_disk() calls, each test is a chain of branches
-// (approaching? overlapping? a miss?) that the CPU mispredicts about half
-// the time. Here the caller first gathers the candidates' offsets and
-// relative velocities into arrays; earliest_contact() then computes every
-// candidate's root with the same operations as disk_disk(), lane by lane,
-// selects with masks instead of branches, and keeps the earliest.
+// Written as a loop of state_at() and disk_disk() calls, each test is a
+// chain of branches (approaching? overlapping? a miss?) that the CPU
+// mispredicts about half the time, after a gather through the 48-byte
+// records. Here the trajectories are arrays: earliest_contact_all() moves
+// every candidate to now on its parabola and computes its root with the
+// same operations as disk_disk(), lane by lane, selects with masks instead
+// of branches, and keeps the earliest.
 //
 // Same result as the scalar loop, bit for bit: each lane performs
-// disk_disk()'s IEEE operations in its order (sqrt and division are
-// correctly rounded in every instruction set; the file is compiled with
-// -ffp-contract=off, so no multiply-add is fused), compares t0 + dt as the
-// loop does, and at equal times keeps the first candidate, as the loop's
-// strict "earlier than" does. tests/edmd/pair_scan_test.cpp holds this
-// against disk_disk() on random, grazing, touching and tied candidates.
+// state_at()'s and disk_disk()'s IEEE operations in their order (sqrt and
+// division are correctly rounded in every instruction set; the file is
+// compiled with -ffp-contract=off, so no multiply-add is fused), compares
+// t_now + dt as the loop does, and at equal times keeps the first candidate,
+// as the loop's strict "earlier than" does. tests/edmd/pair_scan_test.cpp
+// holds this against the loop on random, grazing, touching and tied
+// candidates, on every instruction set the machine has.
 //
 // Why Highway and not xsimd (both are Debian packages): Highway compiles the
-// kernel once per instruction set (SSE2/SSSE3/SSE4, AVX2, AVX-512) and picks
-// the best one the machine has when first called, so one portable binary
-// uses AVX-512 where it exists. xsimd 8 picks its instruction set when
-// compiling (-march), which a package built for any x86-64 cannot do.
+// kernel once per instruction set (SSSE3, SSE4, AVX2, AVX-512) and picks the
+// best one the machine has when first called, so one portable binary uses
+// AVX-512 where it exists. xsimd 8 picks its instruction set when compiling
+// (-march), which a package built for any x86-64 cannot do.
 #pragma once
 
 #include <cstddef>
@@ -31,28 +34,41 @@
 
 namespace gran {
 
-/// The candidates of one prediction: partner minus disk, offsets dx, dz and
-/// relative velocity dvx, dvz, and the contact distance (sum of radii).
-struct PairBatch {
-  const double* dx = nullptr;
-  const double* dz = nullptr;
-  const double* dvx = nullptr;
-  const double* dvz = nullptr;
-  const double* contact = nullptr;
+/// The earliest contact: its time t_now + dt and the partner.
+struct EarliestContact {
+  double time = kNever;  ///< kNever when no candidate meets the disk
+  std::size_t k = 0;     ///< the partner's index; the first one at that time
+};
+
+/// Every disk's trajectory as structure of arrays: the state at the disk's
+/// own time t (as System::kin holds it) and its radius. The engine keeps
+/// this copy when it tests all pairs (a box with no grid to speak of).
+struct TrajectoryArrays {
+  const double* x = nullptr;
+  const double* z = nullptr;
+  const double* vx = nullptr;
+  const double* vz = nullptr;
+  const double* t = nullptr;
+  const double* r = nullptr;
   std::size_t n = 0;
 };
 
-/// The earliest contact of a batch: the time t0 + dt and the candidate.
-struct EarliestContact {
-  double time = kNever;  ///< kNever when no candidate meets the disk
-  std::size_t k = 0;     ///< index into the batch; the first one at that time
+/// The disk being predicted: its state at t_now, its radius and its index
+/// (which is no candidate of its own).
+struct ScanDisk {
+  double x = 0.0, z = 0.0, vx = 0.0, vz = 0.0, r = 0.0;
+  std::size_t self = 0;
 };
 
-/// The earliest t0 + disk_disk(dx[k], dz[k], dvx[k], dvz[k], contact[k])
-/// over the batch, and the first k that reaches it.
-EarliestContact earliest_contact(const PairBatch& batch, double t0);
+/// The earliest contact of `disk` with every other disk of `all` (self
+/// may be >= all.n: then none is left out), each moved to t_now on its
+/// parabola as System::state_at() does (gravity g), with disk_disk()'s root
+/// on the offsets partner minus disk: the same as that loop in index order,
+/// bit for bit.
+EarliestContact earliest_contact_all(const TrajectoryArrays& all, const ScanDisk& disk,
+                                     double t_now, double g);
 
-/// The instruction set earliest_contact() runs with on this machine.
+/// The instruction set earliest_contact_all() runs with on this machine.
 const char* pair_scan_target();
 
 }  // namespace gran

@@ -82,6 +82,8 @@ void Simulation::Impl::init(const SimConfig& c, const SamplingDef& s) {
   if (!issues.empty()) throw ConfigError(issues);
 
   build_geometry();
+  all_pairs_chosen = cfg.grid.cell_side == 0.0 && sys.size() <= kAllPairsDisks &&
+                     !cfg.box.periodic_x && !cfg.box.periodic_z;
   build_grid();
   place_initial();
   setup_observers();
@@ -135,8 +137,12 @@ void Simulation::Impl::build_grid() {
     cell_side = kCellSpacingFactor * std::sqrt(lx * lz / std::max(1u, sys.size()));
   }
   const double s = std::max(2.0 * r_max * kCellSlack, cell_side);
+  // Few disks in a closed box: no grid (all pairs, see simulation_impl.h),
+  // one cell for the whole box, so no crossings at all: every disk's base
+  // contact is predicted (as row 0's are) and every event is physical.
+  const bool few = all_pairs_chosen;
   std::vector<ConfigIssue> issues;
-  std::uint32_t nx = std::max<std::uint32_t>(1, static_cast<std::uint32_t>(lx / s));
+  std::uint32_t nx = few ? 1 : std::max<std::uint32_t>(1, static_cast<std::uint32_t>(lx / s));
   nx = std::min<std::uint32_t>(nx, 1u << 15);
   if (cfg.box.periodic_x && nx < 3) {
     issues.push_back({"box.width", shortest(lx),
@@ -158,13 +164,24 @@ void Simulation::Impl::build_grid() {
     const double zb = base.z_max() + r_max + 2.0 * cross_eps;
     const double span = lz - zb;
     const std::uint32_t rows_above =
-        span > s ? std::min<std::uint32_t>(static_cast<std::uint32_t>(span / s), 1u << 15) : 0;
+        few        ? 0
+        : span > s ? std::min<std::uint32_t>(static_cast<std::uint32_t>(span / s), 1u << 15)
+                   : 0;
     nz = 1 + rows_above;
     cz = rows_above > 0 ? span / rows_above : s;
     z0 = zb - cz;
   }
   if (!issues.empty()) throw ConfigError(issues);
   grid.build(sys.size(), 0.0, cx, nx, cfg.box.periodic_x, z0, cz, nz, cfg.box.periodic_z);
+  // One column and at most two rows (one cell for few disks; a fixed side
+  // can give the base row and one above): every disk's 3 x 3 cells hold all
+  // the others.
+  all_pairs = nx == 1 && nz <= 2 && !cfg.box.periodic_x && !cfg.box.periodic_z;
+  if (all_pairs) {
+    traj.resize(sys.size());
+  } else {
+    traj.clear();
+  }
 
   col_bar_lo.assign(nx, 0);
   col_bar_hi.assign(nx, 0);
@@ -221,6 +238,7 @@ void Simulation::Impl::setup_observers() {
 }
 
 void Simulation::Impl::predict_all() {
+  refresh_all_trajectories();
   for (std::uint32_t i = 0; i < sys.size(); ++i) predict(i);
 }
 
@@ -235,6 +253,63 @@ void Simulation::Impl::predict_after_crossing(std::uint32_t i, EventKind crossin
   } else {
     predict_scan(i, crossing);
   }
+}
+
+// The pair tests through the cell lists: all 3 x 3 cells around disk i's,
+// or after a crossing only the row or column of cells that came into reach
+// (`pair` then holds the best pair of the cells left behind, still valid).
+// A few candidates each (the adaptive cells hold 0.35 disks): disk_disk()
+// on each; gathering them for the SIMD kernel was measured no faster here
+// (docs/performance.md).
+inline void Simulation::Impl::scan_cells(std::uint32_t i, const Kinematics& k_in, double r,
+                                         EventKind crossing, BestPair& pair_out) {
+  // Locals, not the references: a store to the pair could alias the disk's
+  // state for the compiler, which then reloads it for every candidate (the
+  // periodic gas ran 11 % slower so).
+  const Kinematics k = k_in;
+  BestPair pair = pair_out;
+  const std::uint32_t cell = grid.cell_of(i);
+  const std::uint32_t col = grid.column(cell), row = grid.row(cell);
+  int dr_lo = -1, dr_hi = 1, dc_lo = -1, dc_hi = 1;
+  switch (crossing) {
+    case EventKind::kCellRight:
+      dc_lo = dc_hi = 1;
+      pair = ev_pair[i];
+      break;
+    case EventKind::kCellLeft:
+      dc_lo = dc_hi = -1;
+      pair = ev_pair[i];
+      break;
+    case EventKind::kCellUp:
+      dr_lo = dr_hi = 1;
+      pair = ev_pair[i];
+      break;
+    case EventKind::kCellDown:
+      dr_lo = dr_hi = -1;
+      pair = ev_pair[i];
+      break;
+    default: break;
+  }
+  for (int dr = dr_lo; dr <= dr_hi; ++dr) {
+    int rr = 0, wrap_z = 0;
+    if (!grid.neighbour_row(row, dr, rr, wrap_z)) continue;
+    const double shift_z = wrap_z * cfg.box.height;
+    for (int dc = dc_lo; dc <= dc_hi; ++dc) {
+      int cc = 0, wrap_x = 0;
+      if (!grid.neighbour_column(col, dc, cc, wrap_x)) continue;
+      const double shift_x = wrap_x * cfg.box.width;
+      for (std::uint32_t j = grid.head(grid.cell_index(cc, rr)); j != CellGrid::kNone;
+           j = grid.next(j)) {
+        if (j == i) continue;
+        const Kinematics o = sys.state_at(j, t_now);
+        const double dt = disk_disk(o.x + shift_x - k.x, o.z + shift_z - k.z, o.vx - k.vx,
+                                    o.vz - k.vz, r + sys.radius(j));
+        const double te = t_now + dt;
+        if (te < pair.time) pair = {te, j, sys.kin[j].counter};
+      }
+    }
+  }
+  pair_out = pair;
 }
 
 void Simulation::Impl::predict_scan(std::uint32_t i, EventKind crossing) {
@@ -282,49 +357,24 @@ void Simulation::Impl::predict_scan(std::uint32_t i, EventKind crossing) {
   if (!cfg.box.periodic_z && grid.top(row) + cross_eps > cfg.box.height - r) {
     consider(level_z(k.z, k.vz, g, cfg.box.height - r, +1), EventKind::kWallTop);
   }
-  // Neighbours (periodic images by cell offset): all 3 x 3 cells, or after
-  // a crossing only the row or column of cells that came into reach, the
-  // best pair of the cells left behind and kept being still valid.
+  // Neighbours: all other disks when there is no grid to speak of, else
+  // through the cell lists (periodic images by cell offset).
   BestPair pair;
-  int dr_lo = -1, dr_hi = 1, dc_lo = -1, dc_hi = 1;
-  switch (crossing) {
-    case EventKind::kCellRight: dc_lo = dc_hi = 1; pair = ev_pair[i]; break;
-    case EventKind::kCellLeft: dc_lo = dc_hi = -1; pair = ev_pair[i]; break;
-    case EventKind::kCellUp: dr_lo = dr_hi = 1; pair = ev_pair[i]; break;
-    case EventKind::kCellDown: dr_lo = dr_hi = -1; pair = ev_pair[i]; break;
-    default: break;
-  }
-  std::size_t m = 0;  // candidates gathered into scan
-  for (int dr = dr_lo; dr <= dr_hi; ++dr) {
-    int rr = 0, wrap_z = 0;
-    if (!grid.neighbour_row(row, dr, rr, wrap_z)) continue;
-    const double shift_z = wrap_z * cfg.box.height;
-    for (int dc = dc_lo; dc <= dc_hi; ++dc) {
-      int cc = 0, wrap_x = 0;
-      if (!grid.neighbour_column(col, dc, cc, wrap_x)) continue;
-      const double shift_x = wrap_x * cfg.box.width;
-      for (std::uint32_t j = grid.head(grid.cell_index(cc, rr)); j != CellGrid::kNone;
-           j = grid.next(j)) {
-        if (j == i) continue;
-        if (m == scan.capacity()) scan.grow();
-        const Kinematics o = sys.state_at(j, t_now);
-        scan.dx[m] = o.x + shift_x - k.x;
-        scan.dz[m] = o.z + shift_z - k.z;
-        scan.dvx[m] = o.vx - k.vx;
-        scan.dvz[m] = o.vz - k.vz;
-        scan.contact[m] = r + sys.radius(j);
-        scan.j[m] = j;
-        ++m;
+  if (all_pairs) {
+    refresh_trajectory(i);
+    if (crossing == EventKind::kNone) {
+      const TrajectoryArrays all{traj.x.data(), traj.z.data(), traj.vx.data(), traj.vz.data(),
+                                 traj.t.data(), traj.r.data(), traj.x.size()};
+      const EarliestContact e = earliest_contact_all(all, {k.x, k.z, k.vx, k.vz, r, i}, t_now, g);
+      if (e.time < pair.time) {
+        const auto j = static_cast<std::uint32_t>(e.k);
+        pair = {e.time, j, sys.kin[j].counter};
       }
+    } else {
+      pair = ev_pair[i];  // every other disk was a candidate already
     }
-  }
-  // All candidates in one pass (pair_scan.h): the same event, partner and
-  // tie-break as disk_disk() on each in the order gathered.
-  if (m > 0) {
-    const EarliestContact e = earliest_contact(
-        {scan.dx.data(), scan.dz.data(), scan.dvx.data(), scan.dvz.data(), scan.contact.data(), m},
-        t_now);
-    if (e.time < pair.time) pair = {e.time, scan.j[e.k], sys.kin[scan.j[e.k]].counter};
+  } else {
+    scan_cells(i, k, r, crossing, pair);
   }
   ev_pair[i] = pair;
   if (pair.time < best.time) {
@@ -407,6 +457,7 @@ inline bool Simulation::Impl::on_disk_disk(std::uint32_t i, const Event& e) {
   obs.on_disk_disk(obs.compartment_of(cx), sys.kin[i].species, sys.kin[j].species, lost,
                    sys.radius(i) + sys.radius(j), dp);
   if (obs.lay.pressure) obs.on_kinetic_change(t, -lost);
+  refresh_trajectory(j);  // i's prediction tests j's new trajectory
   predict(i);
   predict(j);
   return true;
@@ -568,6 +619,7 @@ void Simulation::Impl::rebuild_grid() {
 void Simulation::Impl::check_cell_side() {
   const std::uint32_t n = sys.size();
   if (n < 2 || cfg.grid.cell_side > 0.0) return;  // a fixed side was asked for
+  if (all_pairs_chosen) return;                   // no grid to adapt
   // The density a disk sees: the other disks in the 3 x 3 cells around its
   // own, per unit area of those cells. A single cell would not do: a cell
   // about one diameter wide holds at most one centre in a dense gas (the
@@ -811,7 +863,7 @@ std::size_t Simulation::memory_bytes() const {
       sizeof(std::uint64_t) * o.collisions.capacity();
   return sizeof(Impl) + m.sys.memory_bytes() + m.grid.memory_bytes() + m.queue.memory_bytes() +
          m.ev.capacity() * sizeof(EventRecord) + m.ev_pair.capacity() * sizeof(Impl::BestPair) +
-         m.col_bar_lo.capacity() * 4 + m.scan.memory_bytes() + obs_bytes;
+         m.col_bar_lo.capacity() * 4 + m.traj.memory_bytes() + obs_bytes;
 }
 
 // A GRAN_VALIDATE build calls this inside the loop: a violation is our bug
@@ -823,7 +875,8 @@ void Simulation::Impl::validate() {
   // of state_hash), and a validation build must follow the same bits.
   EngineView v = view();
   v.t_previous_check = t_validated;
-  const std::vector<std::string> problems = gran::check_invariants(v);
+  std::vector<std::string> problems = gran::check_invariants(v);
+  for (std::string& p : trajectory_copy_problems()) problems.push_back(std::move(p));
   t_validated = t_now;
   if (problems.empty()) return;
   std::fprintf(stderr, "GRAN_VALIDATE: invariants broken after event %llu (t = %.17g s):\n",
@@ -832,8 +885,23 @@ void Simulation::Impl::validate() {
   std::abort();
 }
 
+std::vector<std::string> Simulation::Impl::trajectory_copy_problems() const {
+  std::vector<std::string> out;
+  if (!all_pairs) return out;
+  if (traj.x.size() != sys.size()) return {"the all-pairs copy holds the wrong number of disks"};
+  for (std::uint32_t i = 0; i < sys.size() && out.size() < 4; ++i) {
+    const Kinematics& k = sys.kin[i];
+    if (traj.x[i] != k.x || traj.z[i] != k.z || traj.vx[i] != k.vx || traj.vz[i] != k.vz ||
+        traj.t[i] != k.t || traj.r[i] != sys.radius(i)) {
+      out.push_back("disk " + std::to_string(i) + ": the all-pairs copy differs from its record");
+    }
+  }
+  return out;
+}
+
 std::vector<std::string> Simulation::check_invariants() const {
   std::vector<std::string> out = gran::check_invariants(impl_->view());
+  for (std::string& p : impl_->trajectory_copy_problems()) out.push_back(std::move(p));
   impl_->t_prev_check = impl_->t_now;
   return out;
 }

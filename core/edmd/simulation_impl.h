@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <iosfwd>
+#include <string>
 #include <vector>
 
 #include "core/edmd/cell_grid.h"
@@ -40,7 +41,12 @@ inline constexpr double kCellSpacingFactor = 0.5;
 inline constexpr std::uint64_t kCellCheckEvents = 1u << 16;
 inline constexpr double kCellTargetMates = 0.35;
 inline constexpr double kCellChangeRatio = 1.25;
-
+// Up to this many disks in a box with no periodic side, the adaptive grid is
+// no grid: one cell, every prediction tests all other disks in one SIMD pass
+// (earliest_contact_all()), and there are no cell crossings. Measured on
+// panels4-C scaled in width and count (docs/performance.md): all pairs ran
+// 1.4x the adaptive cells' speed at 90 disks, 1.06x at 180, 0.8x at 270.
+inline constexpr std::uint32_t kAllPairsDisks = 200;
 
 struct Simulation::Impl {
   SimConfig cfg;
@@ -64,21 +70,48 @@ struct Simulation::Impl {
     std::uint32_t counter = 0;
   };
   std::vector<BestPair> ev_pair;
-  // The candidates of the prediction being made, gathered for the pair
-  // kernel (pair_scan.h): partner minus disk, as structure of arrays. Grown
-  // to the largest neighbourhood seen; its contents last one prediction.
-  struct PairScratch {
-    std::vector<double> dx, dz, dvx, dvz, contact;
-    std::vector<std::uint32_t> j;
-    std::size_t capacity() const { return j.size(); }
-    void grow() {
-      const std::size_t n = std::max<std::size_t>(64, 2 * j.size());
-      for (auto* v : {&dx, &dz, &dvx, &dvz, &contact}) v->resize(n);
-      j.resize(n);
+  // All pairs: a box with no grid to speak of (one column and at most two
+  // rows, no periodic side; for few disks, kAllPairsDisks, one cell) tests
+  // each disk against every other in one SIMD pass (earliest_contact_all())
+  // on a structure-of-arrays copy of the trajectories, with no gather
+  // through the cell lists. The copy of a disk is refreshed whenever it is
+  // predicted (a changed trajectory always is) and, for the partner of a
+  // collision, before the first of the two predictions; predict_all() and a
+  // load refresh all. A crossing between two rows brings no new candidate:
+  // the best pair stands while valid.
+  bool all_pairs = false;
+  // The adaptive grid's choice of all pairs (few disks, no periodic side),
+  // made when the engine is built and kept in its state; all_pairs is the
+  // grid built that way (or a fixed side that happens to give one column).
+  bool all_pairs_chosen = false;
+  struct Trajectories {
+    std::vector<double> x, z, vx, vz, t, r;
+    void resize(std::size_t n) {
+      for (auto* v : {&x, &z, &vx, &vz, &t, &r}) v->assign(n, 0.0);
     }
-    std::size_t memory_bytes() const { return j.capacity() * (5 * sizeof(double) + 4); }
+    void clear() {
+      for (auto* v : {&x, &z, &vx, &vz, &t, &r}) *v = {};
+    }
+    void set(std::uint32_t i, const Kinematics& k, double radius) {
+      x[i] = k.x;
+      z[i] = k.z;
+      vx[i] = k.vx;
+      vz[i] = k.vz;
+      t[i] = k.t;
+      r[i] = radius;
+    }
+    std::size_t memory_bytes() const { return 6 * sizeof(double) * x.capacity(); }
   };
-  PairScratch scan;
+  Trajectories traj;
+  void refresh_trajectory(std::uint32_t i) {
+    if (all_pairs) traj.set(i, sys.kin[i], sys.radius(i));
+  }
+  void refresh_all_trajectories() {
+    if (!all_pairs) return;
+    for (std::uint32_t i = 0; i < sys.size(); ++i) traj.set(i, sys.kin[i], sys.radius(i));
+  }
+  /// The copy differs from the records (an invariant; empty when it holds).
+  std::vector<std::string> trajectory_copy_problems() const;
 
   BaseMotion base;
   bool has_base = true;  // false when periodic in z
@@ -159,6 +192,8 @@ struct Simulation::Impl {
   void predict_after_crossing(std::uint32_t i, EventKind crossing);
   /// crossing kNone: all; a crossing kind: the new row or column only.
   void predict_scan(std::uint32_t i, EventKind crossing);
+  void scan_cells(std::uint32_t i, const Kinematics& k, double r, EventKind crossing,
+                  BestPair& pair);
   void process(std::uint32_t i);
   bool on_disk_disk(std::uint32_t i, const Event& e);
   bool on_cell_crossing(std::uint32_t i, const Event& e);

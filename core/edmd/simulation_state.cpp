@@ -30,8 +30,10 @@ namespace {
 // the next crossing); 6: the observers' profile passages and windows
 // (Simulation::take_window; before: none taken, no passages counted); 7: the
 // event counts by kind name (before: the eleven kinds of then, by position),
-// so that a new event kind keeps every saved state readable.
-constexpr int kStateVersion = 7;
+// so that a new event kind keeps every saved state readable; 8: whether
+// the grid is "all pairs" (no grid to speak of for few disks; before: never,
+// the cells of the saved side, which a state keeps when it loads).
+constexpr int kStateVersion = 8;
 
 /// Writes each field to the state file.
 struct Saving {
@@ -145,6 +147,11 @@ void Simulation::Impl::visit_state(Visitor& v) {
     v.key("grid");
     v.f64(cell_side);
   }
+  if (v.version() >= 8) {
+    v.flag(all_pairs_chosen);
+  } else if constexpr (Visitor::kLoading) {
+    all_pairs_chosen = false;  // saved on cells: it goes on with them
+  }
   if constexpr (Visitor::kLoading) {
     stall_window = std::max<std::uint64_t>(1000000, 200ull * sys.size());
     // 0 (a file before version 4): build_grid's first guess, as then.
@@ -213,6 +220,7 @@ void Simulation::Impl::visit_state(Visitor& v) {
   }
   if constexpr (Visitor::kLoading) {
     validate_loaded();
+    refresh_all_trajectories();
     for (std::uint32_t i = 0; i < n; ++i) queue.update(i, loaded_time[i]);
     loaded_time = {};
     setup_observers();

@@ -9,6 +9,7 @@
 #include "core/edmd/drive.h"
 #include "core/edmd/pair_scan.h"
 #include "core/edmd/predict.h"
+#include "core/edmd/system.h"
 
 namespace {
 
@@ -95,42 +96,49 @@ BENCHMARK(BM_BaseContact)
     ->Arg(static_cast<int>(gran::Waveform::kSine))
     ->Arg(static_cast<int>(gran::Waveform::kNone));
 
-// One prediction's pair tests over a batch of n candidates (the disks of a
-// neighbourhood: 8 in small cells, 90 for the paper's system without a
-// grid): the loop of disk_disk() the engine used, and the SIMD kernel of
-// pair_scan.h that replaced it, on the same batches. Per batch; divide by n
-// for a pair.
-struct Batch {
-  std::vector<double> dx, dz, dvx, dvz, contact;
+// One prediction's pair tests against n other disks (the paper's 90 with
+// no grid; 8 and 32 for comparison): the loop of state_at() and disk_disk()
+// over the 48-byte records that the cell lists run, and the SIMD kernel of
+// pair_scan.h over the structure-of-arrays copy. Per prediction; divide by
+// n for a pair. Disks at local times up to 0.05 s back, under gravity.
+struct Disks {
+  gran::System sys;
+  std::vector<double> x, z, vx, vz, t, r;
 };
-std::vector<Batch> batches(int n) {
-  std::vector<Batch> out(256);
-  std::size_t k = 0;
-  const auto s = states(-2.0, 2.0, -2.0, 2.0, 50.0, 256 * n);
-  for (Batch& b : out) {
-    for (int m = 0; m < n; ++m, ++k) {
-      b.dx.push_back(s[k].x);
-      b.dz.push_back(s[k].z);
-      b.dvx.push_back(s[k].vx);
-      b.dvz.push_back(s[k].vz);
-      b.contact.push_back(0.5);
-    }
+Disks disks(int n) {
+  Disks d;
+  d.sys.g = 981.0;
+  d.sys.species_props = {{1.0, 0.25}};
+  d.sys.resize(static_cast<std::uint32_t>(n));
+  const auto s = states(0.0, 10.0, 0.0, 10.0, 50.0, n);
+  for (int j = 0; j < n; ++j) {
+    d.sys.kin[j] = {s[j].x, s[j].z, s[j].vx, s[j].vz, 1.0 - 0.05 * j / n, 0, 0};
+    d.x.push_back(s[j].x);
+    d.z.push_back(s[j].z);
+    d.vx.push_back(s[j].vx);
+    d.vz.push_back(s[j].vz);
+    d.t.push_back(1.0 - 0.05 * j / n);
+    d.r.push_back(0.25);
   }
-  return out;
+  return d;
 }
 
 void BM_PairLoop(benchmark::State& state) {
-  const auto bs = batches(static_cast<int>(state.range(0)));
-  std::size_t i = 0;
+  const int n = static_cast<int>(state.range(0));
+  const Disks d = disks(n);
+  std::uint32_t self = 0;
   for (auto _ : state) {
-    const Batch& b = bs[i++ & 255];
+    self = (self + 1) % static_cast<std::uint32_t>(n);
+    const gran::Kinematics k = d.sys.state_at(self, 1.0);
     double best = kNever;
-    std::size_t at = 0;
-    for (std::size_t k = 0; k < b.dx.size(); ++k) {
-      const double te = 1.0 + gran::disk_disk(b.dx[k], b.dz[k], b.dvx[k], b.dvz[k], b.contact[k]);
+    std::uint32_t at = 0;
+    for (std::uint32_t j = 0; j < static_cast<std::uint32_t>(n); ++j) {
+      if (j == self) continue;
+      const gran::Kinematics o = d.sys.state_at(j, 1.0);
+      const double te = 1.0 + gran::disk_disk(o.x - k.x, o.z - k.z, o.vx - k.vx, o.vz - k.vz, 0.5);
       if (te < best) {
         best = te;
-        at = k;
+        at = j;
       }
     }
     benchmark::DoNotOptimize(best);
@@ -140,14 +148,17 @@ void BM_PairLoop(benchmark::State& state) {
 BENCHMARK(BM_PairLoop)->Arg(8)->Arg(32)->Arg(90);
 
 void BM_PairKernel(benchmark::State& state) {
-  const auto bs = batches(static_cast<int>(state.range(0)));
+  const int n = static_cast<int>(state.range(0));
+  const Disks d = disks(n);
   state.SetLabel(gran::pair_scan_target());
-  std::size_t i = 0;
+  const gran::TrajectoryArrays all{d.x.data(), d.z.data(), d.vx.data(), d.vz.data(),
+                                   d.t.data(), d.r.data(), d.x.size()};
+  std::uint32_t self = 0;
   for (auto _ : state) {
-    const Batch& b = bs[i++ & 255];
-    benchmark::DoNotOptimize(gran::earliest_contact(
-        {b.dx.data(), b.dz.data(), b.dvx.data(), b.dvz.data(), b.contact.data(), b.dx.size()},
-        1.0));
+    self = (self + 1) % static_cast<std::uint32_t>(n);
+    const gran::Kinematics k = d.sys.state_at(self, 1.0);
+    benchmark::DoNotOptimize(
+        gran::earliest_contact_all(all, {k.x, k.z, k.vx, k.vz, 0.25, self}, 1.0, 981.0));
   }
 }
 BENCHMARK(BM_PairKernel)->Arg(8)->Arg(32)->Arg(90);

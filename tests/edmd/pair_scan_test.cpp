@@ -1,7 +1,8 @@
 // The SIMD pair kernel (core/edmd/pair_scan.h) against the scalar loop of
-// disk_disk() it replaces, bit for bit, and against a brute-force stepper:
-// random batches of every length around the lane widths (1..8 doubles), with
-// grazing, touching, overlapping, separating and tied candidates mixed in.
+// state_at() and disk_disk() it replaces, bit for bit, and against a
+// brute-force stepper: random batches of every length around the lane widths
+// (1..8 doubles), with grazing, touching, overlapping, separating and tied
+// candidates mixed in, and disks on their parabolas at earlier local times.
 #include "core/edmd/pair_scan.h"
 
 #include <gtest/gtest.h>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "core/edmd/predict.h"
+#include "core/edmd/system.h"
 
 namespace gran {
 namespace {
@@ -29,13 +31,21 @@ struct Batch {
     contact.push_back(c);
   }
   std::size_t size() const { return dx.size(); }
-  PairBatch view() const {
-    return {dx.data(), dz.data(), dvx.data(), dvz.data(), contact.data(), dx.size()};
-  }
 };
 
-// What predict_scan() did before the kernel: disk_disk() on each candidate
-// in order, the first strictly earlier one kept.
+// The kernel on a batch of offsets and relative velocities: candidates at
+// those positions and velocities at t0 itself (so state_at() moves none)
+// around a disk at rest at the origin with radius 0 (so the contact is the
+// candidate's radius), the disk itself not among them (self = n).
+EarliestContact kernel(const Batch& b, double t0) {
+  const std::vector<double> t(b.size(), t0);
+  return earliest_contact_all(
+      {b.dx.data(), b.dz.data(), b.dvx.data(), b.dvz.data(), t.data(), b.contact.data(), b.size()},
+      {0.0, 0.0, 0.0, 0.0, 0.0, b.size()}, t0, 981.0);
+}
+
+// What predict_scan() does through the cell lists: disk_disk() on each
+// candidate in order, the first strictly earlier one kept.
 EarliestContact scalar_loop(const Batch& b, double t0) {
   EarliestContact best;
   for (std::size_t k = 0; k < b.size(); ++k) {
@@ -99,9 +109,69 @@ void compare_with_the_loop(int& met, int& ties) {
     }
     const double t0 = round % 2 == 0 ? 0.0 : 1234.5678 * round;
     const EarliestContact want = scalar_loop(b, t0);
-    const EarliestContact got = earliest_contact(b.view(), t0);
+    const EarliestContact got = kernel(b, t0);
     // Exactly equal times, not near: the kernel promises the same rounding.
     ASSERT_EQ(got.time, want.time) << "round " << round << " n " << b.size();
+    if (want.time < kNever) {
+      ASSERT_EQ(got.k, want.k) << "round " << round;
+      ++met;
+    }
+  }
+}
+
+// earliest_contact_all() against what predict_scan() does through the cell
+// lists: each other disk moved to t_now by System::state_at(), gathered in
+// index order, disk_disk() on each. Disks at local times before t_now, under
+// gravity, some touching the disk now.
+void compare_all_pairs_with_the_loop(int& met) {
+  std::mt19937_64 rng(424242);
+  std::uniform_real_distribution<double> pos(0.0, 10.0), vel(-50.0, 50.0), age(0.0, 0.05);
+  met = 0;
+  for (int round = 0; round < 1500; ++round) {
+    const std::uint32_t n = 1 + static_cast<std::uint32_t>(round % 41);
+    System sys;
+    sys.g = round % 4 == 0 ? 0.0 : 981.0;
+    sys.species_props = {{1.0, 0.25}, {2.0, 0.4}};
+    sys.resize(n);
+    const double t_now = 10.0 + round;
+    for (std::uint32_t j = 0; j < n; ++j) {
+      Kinematics& k = sys.kin[j];
+      k = {pos(rng),
+           pos(rng),
+           vel(rng),
+           vel(rng),
+           t_now - age(rng),
+           0,
+           static_cast<std::uint16_t>(j % 2)};
+    }
+    const std::uint32_t self = static_cast<std::uint32_t>(round) % n;
+    const Kinematics me = sys.state_at(self, t_now);
+    if (n > 2 && round % 5 == 0) {  // a partner touching the disk now, moving in
+      const std::uint32_t j = (self + 1) % n;
+      const double c = sys.radius(self) + sys.radius(j);
+      sys.kin[j] = {me.x + c, me.z, me.vx - 1.0, me.vz, t_now, 0, sys.kin[j].species};
+    }
+    EarliestContact want;
+    for (std::uint32_t j = 0; j < n; ++j) {
+      if (j == self) continue;
+      const Kinematics o = sys.state_at(j, t_now);
+      const double te = t_now + disk_disk(o.x + 0.0 - me.x, o.z + 0.0 - me.z, o.vx - me.vx,
+                                          o.vz - me.vz, sys.radius(self) + sys.radius(j));
+      if (te < want.time) want = {te, j};
+    }
+    std::vector<double> x(n), z(n), vx(n), vz(n), t(n), r(n);
+    for (std::uint32_t j = 0; j < n; ++j) {
+      x[j] = sys.kin[j].x;
+      z[j] = sys.kin[j].z;
+      vx[j] = sys.kin[j].vx;
+      vz[j] = sys.kin[j].vz;
+      t[j] = sys.kin[j].t;
+      r[j] = sys.radius(j);
+    }
+    const EarliestContact got =
+        earliest_contact_all({x.data(), z.data(), vx.data(), vz.data(), t.data(), r.data(), n},
+                             {me.x, me.z, me.vx, me.vz, sys.radius(self), self}, t_now, sys.g);
+    ASSERT_EQ(got.time, want.time) << "round " << round << " n " << n;
     if (want.time < kNever) {
       ASSERT_EQ(got.k, want.k) << "round " << round;
       ++met;
@@ -126,6 +196,9 @@ TEST(PairScan, SameEventAsTheScalarLoopBitForBitOnEveryInstructionSet) {
     compare_with_the_loop(met, ties);
     EXPECT_GT(met, 2000) << hwy::TargetName(t);  // most batches meet: not a comparison of kNever's
     EXPECT_GT(ties, 1000) << hwy::TargetName(t);
+    int met_all = 0;
+    compare_all_pairs_with_the_loop(met_all);
+    EXPECT_GT(met_all, 300) << hwy::TargetName(t);
     ++tested;
   }
   hwy::SetSupportedTargetsForTest(0);  // back to the machine's own
@@ -134,10 +207,10 @@ TEST(PairScan, SameEventAsTheScalarLoopBitForBitOnEveryInstructionSet) {
 }
 
 TEST(PairScan, AnEmptyBatchAndOneOfNoMeetingsGiveNever) {
-  EXPECT_EQ(earliest_contact(Batch{}.view(), 3.0).time, kNever);
+  EXPECT_EQ(kernel(Batch{}, 3.0).time, kNever);
   Batch b;
   for (int k = 0; k < 13; ++k) b.add(2.0 + k, 0.0, 1.0, 0.0, 0.5);  // all separating
-  EXPECT_EQ(earliest_contact(b.view(), 3.0).time, kNever);
+  EXPECT_EQ(kernel(b, 3.0).time, kNever);
 }
 
 TEST(PairScan, EqualTimesInDifferentLanesKeepTheFirstCandidate) {
@@ -146,13 +219,13 @@ TEST(PairScan, EqualTimesInDifferentLanesKeepTheFirstCandidate) {
   // meets (a tail lane on 4- and 8-wide vectors).
   Batch same;
   for (int k = 0; k < 9; ++k) same.add(3.0, 0.0, -1.0, 0.0, 1.0);
-  EarliestContact e = earliest_contact(same.view(), 10.0);
+  EarliestContact e = kernel(same, 10.0);
   EXPECT_EQ(e.time, 12.0);
   EXPECT_EQ(e.k, 0u);
   Batch last;
   for (int k = 0; k < 8; ++k) last.add(3.0, 0.0, 1.0, 0.0, 1.0);
   last.add(3.0, 0.0, -1.0, 0.0, 1.0);
-  e = earliest_contact(last.view(), 0.0);
+  e = kernel(last, 0.0);
   EXPECT_EQ(e.time, 2.0);
   EXPECT_EQ(e.k, 8u);
 }
@@ -173,7 +246,7 @@ TEST(PairScan, TheEarliestContactHasNoOverlapBeforeIt) {
       if (x * x + z * z < 0.5 * 0.5) x += 2.0;  // start apart
       b.add(x, z, vel(rng), vel(rng), 0.5);
     }
-    const EarliestContact e = earliest_contact(b.view(), 0.0);
+    const EarliestContact e = kernel(b, 0.0);
     const double horizon = e.time < kNever ? e.time : 5.0;
     const int steps = static_cast<int>(horizon / 1e-4) + 1;
     for (std::size_t k = 0; k < b.size(); ++k) {

@@ -7,6 +7,7 @@
 #include "tests/support/periodic_gas.h"
 
 #include <cmath>
+#include <map>
 #include <sstream>
 
 namespace gran {
@@ -191,12 +192,13 @@ TEST(Simulation, DriveChangeWaitsForTheMeanHeightAndKeepsTheBaseContinuous) {
 // oscillation between checks), the same choices in every run of the same
 // config and seed, and across a save and load.
 SimConfig dense_bed_config() {
-  // 90 disks in a 17 cm wide box, gently shaken: a bed a few layers deep
-  // at the base (the snapshot preset's system), in a box 41 cm tall whose
-  // mean spacing would give 1.4 cm cells.
+  // 300 disks in a 57 cm wide box, gently shaken: a bed a few layers deep
+  // at the base (the snapshot preset's system, 3.35 times as wide and as
+  // many: up to kAllPairsDisks = 200 disks the engine uses no grid at all),
+  // in a box 41 cm tall whose mean spacing would give 1.4 cm cells.
   SimConfig c;
-  c.species = {{"light", 60, 6.545e-2, 0.5}, {"heavy", 30, 5.236e-1, 0.5}};
-  c.box.width = 17.0;
+  c.species = {{"light", 200, 6.545e-2, 0.5}, {"heavy", 100, 5.236e-1, 0.5}};
+  c.box.width = 57.0;
   c.box.height = 41.2;
   c.compartments = 2;
   c.barrier.height = 6.0;
@@ -210,7 +212,7 @@ SimConfig dense_bed_config() {
 TEST(Simulation, CellSideShrinksInADenseBedAndSettlesInAUniformGas) {
   Simulation bed(dense_bed_config());
   const double first = bed.cell_side();
-  EXPECT_NEAR(first, 0.5 * std::sqrt(17.0 * 41.2 / 90), 1e-9);  // the first guess
+  EXPECT_NEAR(first, 0.5 * std::sqrt(57.0 * 41.2 / 300), 1e-9);  // the first guess
   bed.advance(600 / 47.0);
   // Disks touch in the bed: the cells come down towards the diameter.
   EXPECT_LT(bed.cell_side(), 0.75 * first);
@@ -257,6 +259,38 @@ TEST(Simulation, AdaptedCellsGiveTheSameBitsAcrossRunsAndASaveAndLoad) {
   a.advance(800 / 47.0);
   c.advance(800 / 47.0);
   EXPECT_EQ(c.state_hash(), a.state_hash());
+}
+
+// Few disks (the paper's 90, a closed box): no grid, one cell, and each
+// prediction tests all other disks (earliest_contact_all()). No cell
+// crossing is left: every event is physical (the cells of 1.4 cm made 72 %
+// of panels4-C's events crossings, docs/performance.md). A save and load
+// keep the bits (the copy of the trajectories the scan reads is rebuilt
+// from the state), and the invariants hold, the copy's agreement with the
+// records included.
+TEST(Simulation, FewDisksAreTestedAllPairsAndKeepTheirBitsAcrossASaveAndLoad) {
+  SimConfig c;  // the paper's Section V defaults: 90 disks
+  c.box.width = 40.0;
+  c.barrier.height = 6.0;
+  c.seed = 5;
+  Simulation a(c), b(c);
+  a.advance(600 / 47.0);
+  b.advance(600 / 47.0);
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+  std::map<std::string, std::uint64_t> n;
+  for (const auto& [kind, count] : a.observables().events_by_kind) n[kind] = count;
+  EXPECT_EQ(n["cell_left"] + n["cell_right"] + n["cell_up"] + n["cell_down"], 0u);
+  EXPECT_GT(n["disk_disk"], 10000u);
+  EXPECT_GT(n["base"], 1000u);  // every disk's base contact predicted, not row 0's only
+  EXPECT_TRUE(a.check_invariants().empty());
+  std::stringstream saved;
+  a.save(saved);
+  Simulation d = Simulation::load(saved);
+  EXPECT_EQ(d.state_hash(), a.state_hash());
+  a.advance(900 / 47.0);
+  d.advance(900 / 47.0);
+  EXPECT_EQ(d.state_hash(), a.state_hash());
+  EXPECT_TRUE(d.check_invariants().empty());
 }
 
 TEST(Simulation, AFixedCellSideIsKeptAndABadOneNamed) {

@@ -25,6 +25,15 @@ SimConfig vibrated() {
   return c;
 }
 
+// The paper's 90 disks have one cell (all pairs): "a cell far from the
+// position" is crafted on an engine of 300 disks, on cells.
+SimConfig vibrated_on_cells() {
+  SimConfig c = vibrated();
+  c.box.width = 140.0;
+  for (SpeciesDef& sd : c.species) sd.count = sd.count * 7 / 2;
+  return c;
+}
+
 // state_hash() walks the same list of fields as save() and load()
 // (core/edmd/simulation_state.cpp): the loaded engine hashes as the saved one
 // at once, samples and observers included, and a change to any of them is
@@ -170,10 +179,22 @@ void drop_version_7(std::vector<std::string>& tok) {
   *count = std::to_string(kVersion6Kinds);
 }
 
-TEST(StateIo, ReadsVersionOneToSixStates) {
-  for (int version : {1, 2, 3, 4, 5, 6}) {
+// Version 8 added, after the grid's cell side, whether the grid is "all
+// pairs" (few disks: no grid to speak of): a state of before was on cells,
+// and goes on with them. The flag is dropped from a state on cells.
+void drop_version_8(std::vector<std::string>& tok) {
+  const auto grid = std::find(tok.begin(), tok.end(), "@grid");
+  ASSERT_NE(grid, tok.end());
+  ASSERT_EQ(*(grid + 2), "0") << "the state to convert must be on cells";
+  tok.erase(grid + 2);
+}
+
+TEST(StateIo, ReadsVersionOneToSevenStates) {
+  for (int version : {1, 2, 3, 4, 5, 6, 7}) {
     for (double base : {1.0, 0.8}) {
-      SimConfig c = vibrated();
+      // Above kAllPairsDisks (200), so that the engine is on cells as every
+      // engine of those versions was: 3.5 times the paper's 90 disks and width.
+      SimConfig c = vibrated_on_cells();
       c.drive.scale = 1.0;
       c.restitution.base_law = base == 1.0 ? BaseLaw::kElastic : BaseLaw::kConstant;
       c.restitution.base = base;
@@ -187,9 +208,10 @@ TEST(StateIo, ReadsVersionOneToSixStates) {
       std::vector<std::string> tok;
       for (std::string t; in >> t;) tok.push_back(t);
       ASSERT_EQ(tok[0], "gransim-state");
-      ASSERT_EQ(tok[1], "7");
+      ASSERT_EQ(tok[1], "8");
       tok[1] = std::to_string(version);
-      drop_version_7(tok);
+      drop_version_8(tok);
+      if (version <= 6) drop_version_7(tok);
       if (version <= 5) drop_version_6(tok);
       if (version <= 4) drop_version_5(tok);
       // Version 4 added the grid's cell side: "@grid" and one number, and
@@ -324,8 +346,8 @@ TEST(StateIo, EventCountsByNameKeepOldStatesReadable) {
 // A state file is input: crafted values are refused with a StateError, not
 // trusted (each of these crashed the server, corrupted its heap or hung a
 // worker before the checks). Each case edits one token of a real save.
-TEST(StateIo, RefusesCraftedIndicesCountsAndTimes) {
-  Simulation a(vibrated());
+void expect_crafted_states_refused(const SimConfig& config, bool on_cells) {
+  Simulation a(config);
   a.advance(30 / 47.0);
   std::stringstream saved;
   a.save(saved);
@@ -361,13 +383,15 @@ TEST(StateIo, RefusesCraftedIndicesCountsAndTimes) {
       {"z far below the base", with(2, "-0x1.eabp+12")},
       {"vx inf", with(3, "inf")},
       {"local time in the future", with(5, "0x1p+40")},
-      {"cell far from the position", with(7, "0")},
+      {"a cell the grid has not", with(7, "4000000000")},
       {"event time -inf", with(8, "-inf")},
       {"event kind 200", with(11, "200")},
       {"partner 4e9", with_partner("4000000000")},
       {"partner itself", with_partner("0")},
   };
-  for (const auto& [what, state] : cases) {
+  std::vector<std::pair<std::string, std::string>> all = cases;
+  if (on_cells) all.emplace_back("cell far from the position", with(7, "0"));
+  for (const auto& [what, state] : all) {
     SCOPED_TRACE(what);
     std::istringstream s(state);
     EXPECT_THROW(Simulation::load(s), StateError);
@@ -375,6 +399,11 @@ TEST(StateIo, RefusesCraftedIndicesCountsAndTimes) {
   // The untouched text still loads.
   std::istringstream good(text);
   EXPECT_NO_THROW(Simulation::load(good));
+}
+
+TEST(StateIo, RefusesCraftedIndicesCountsAndTimes) {
+  expect_crafted_states_refused(vibrated(), false);
+  expect_crafted_states_refused(vibrated_on_cells(), true);
 }
 
 TEST(StateIo, RestoreKeepsAPendingDriveChange) {
