@@ -426,6 +426,39 @@ void Simulation::Impl::validate_loaded() const {
         bad(disk + "event at t = " + shortest(e.time) + ", after its next cell crossing at t = " +
             shortest(at) + " (every prediction includes the crossing)");
       }
+      // Nor later than its next wall, base or barrier contact, which the
+      // prediction includes under the same conditions on its cell: a later
+      // one lets it fly through (with one cell for few disks, no crossing
+      // bounds it).
+      const double r = sys.radius(i);
+      const double slack = 1e-9 * std::fabs(e.time) + 1e-12;
+      double contact = kNever;
+      if (!cfg.box.periodic_x) {
+        if (col == 0 && now.vx < 0.0) contact = std::min(contact, t_now + line_x(now.x, now.vx, r));
+        if (col + 1 == grid.nx() && now.vx > 0.0) {
+          contact = std::min(contact, t_now + line_x(now.x, now.vx, cfg.box.width - r));
+        }
+      }
+      if (!cfg.box.periodic_z && grid.top(row) + cross_eps > cfg.box.height - r) {
+        contact = std::min(contact, t_now + level_z(now.z, now.vz, sys.g, cfg.box.height - r, +1));
+      }
+      if (row < barrier_rows) {
+        for (std::uint32_t b = col_bar_lo[col]; b < col_bar_hi[col]; ++b) {
+          const BarrierHit hit = disk_barrier(now.x, now.z, now.vx, now.vz, sys.g, r, barriers[b],
+                                              e.time + slack - t_now);
+          if (hit.part != BarrierPart::kNone) contact = std::min(contact, t_now + hit.dt);
+        }
+      }
+      if (has_base && row == 0 && contact > e.time + slack) {
+        const BaseContact c =
+            next_base_contact(now.z, now.vz, sys.g, t_now, base, r, e.time + slack);
+        contact = std::min(contact, std::max(c.t, t_now));
+      }
+      if (e.time > contact + 1e-9 * std::fabs(contact) + 1e-12) {
+        bad(disk + "event at t = " + shortest(e.time) +
+            ", after its contact with a wall, the base " +
+            "or the barrier at t = " + shortest(contact) + " (every prediction includes it)");
+      }
     }
     if (e.kind == EventKind::kDiskDisk && (e.j >= n || e.j == i)) {
       bad(disk + "partner index " + std::to_string(e.j) + ", allowed 0.." +
@@ -449,6 +482,31 @@ void Simulation::Impl::validate_loaded() const {
             (none ? " without a partner" : " before its event or not finite"));
       }
     }
+  }
+  // No two disks meet before the earlier of their events: each prediction
+  // tests its neighbours, so a contact is always the event of one of the
+  // two (or of a disk that changes first). A later pair of events (a
+  // damaged file) lets them pass through each other.
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const Kinematics a = sys.state_at(i, t_now);
+    const std::uint32_t cell = grid.cell_of(i);
+    grid.for_each_neighbour_cell(
+        grid.column(cell), grid.row(cell), [&](std::uint32_t cc, std::uint32_t rr, int wx, int wz) {
+          for (std::uint32_t j = grid.head(grid.cell_index(cc, rr)); j != CellGrid::kNone;
+               j = grid.next(j)) {
+            if (j <= i) continue;
+            const Kinematics o = sys.state_at(j, t_now);
+            const double dt =
+                disk_disk(o.x + wx * cfg.box.width - a.x, o.z + wz * cfg.box.height - a.z,
+                          o.vx - a.vx, o.vz - a.vz, sys.radius(i) + sys.radius(j));
+            if (dt == kNever) continue;
+            const double meet = t_now + dt, first = std::min(loaded_time[i], loaded_time[j]);
+            if (first > meet + 1e-9 * std::fabs(meet) + 1e-12) {
+              bad("disks " + std::to_string(i) + " and " + std::to_string(j) + " meet at t = " +
+                  shortest(meet) + ", before either's event (t = " + shortest(first) + ")");
+            }
+          }
+        });
   }
   for (std::size_t a = 0; a < cfg.species.size(); ++a) {
     if (per_species[a] != cfg.species[a].count) {

@@ -385,6 +385,9 @@ void expect_crafted_states_refused(const SimConfig& config, bool on_cells) {
       {"local time in the future", with(5, "0x1p+40")},
       {"a cell the grid has not", with(7, "4000000000")},
       {"event time -inf", with(8, "-inf")},
+      // Its next event put off by 2^40 s: it would fly through the base,
+      // a wall or another disk unseen (with one cell no crossing bounds it).
+      {"event put off past its next contact", with(8, "0x1p+40")},
       {"event kind 200", with(11, "200")},
       {"partner 4e9", with_partner("4000000000")},
       {"partner itself", with_partner("0")},
