@@ -271,23 +271,13 @@ inline void Simulation::Impl::scan_cells(std::uint32_t i, const Kinematics& k_in
   const std::uint32_t cell = grid.cell_of(i);
   const std::uint32_t col = grid.column(cell), row = grid.row(cell);
   int dr_lo = -1, dr_hi = 1, dc_lo = -1, dc_hi = 1;
+  // After a crossing, the best pair of the cells left behind stands.
+  if (crossing != EventKind::kNone) pair = ev_pair[i];
   switch (crossing) {
-    case EventKind::kCellRight:
-      dc_lo = dc_hi = 1;
-      pair = ev_pair[i];
-      break;
-    case EventKind::kCellLeft:
-      dc_lo = dc_hi = -1;
-      pair = ev_pair[i];
-      break;
-    case EventKind::kCellUp:
-      dr_lo = dr_hi = 1;
-      pair = ev_pair[i];
-      break;
-    case EventKind::kCellDown:
-      dr_lo = dr_hi = -1;
-      pair = ev_pair[i];
-      break;
+    case EventKind::kCellRight: dc_lo = dc_hi = 1; break;
+    case EventKind::kCellLeft: dc_lo = dc_hi = -1; break;
+    case EventKind::kCellUp: dr_lo = dr_hi = 1; break;
+    case EventKind::kCellDown: dr_lo = dr_hi = -1; break;
     default: break;
   }
   for (int dr = dr_lo; dr <= dr_hi; ++dr) {
