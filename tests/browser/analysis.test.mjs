@@ -18,17 +18,18 @@ const call = (...args) => shared.call(...args);
 
 test('the page plots the analyses of a session', { timeout: 180000 }, async (t) => {
   // panels4-B at the default drive: the heavy fraction crosses the 60 %
-  // threshold now and then (one to four switches per 1000 cycles, by seed).
-  // The run goes on in chunks of 200 cycles until the residence analysis has
-  // a complete stay to plot (at most 10000 cycles, ~1 s of simulation), so that the
-  // test does not hang on one trajectory's luck.
+  // threshold now and then (1 to 3 switches in the first 10000 cycles on
+  // its seed, depending on the engine's trajectory). The run goes on in
+  // chunks of 1000 cycles until the residence analysis has a complete stay
+  // to plot (at most 60000 cycles, about 1 s of simulation a 10000), so that
+  // the test does not hang, or fail, on one trajectory's luck.
   const created = await call('POST', '/api/sessions', { preset: 'panels4-B', sample_every: 0.25 });
   assert.equal(created.status, 201, JSON.stringify(created.body));
   const id = created.body.id;
   let cycles = 0;
-  for (let chunk = 0; chunk < 50; chunk++) {
-    assert.equal((await call('POST', `/api/sessions/${id}/run`, { cycles: 200 })).status, 200);
-    cycles += 200;
+  for (let chunk = 0; chunk < 60; chunk++) {
+    assert.equal((await call('POST', `/api/sessions/${id}/run`, { cycles: 1000 })).status, 200);
+    cycles += 1000;
     for (let i = 0; i < 600; i++) {
       const s = await call('GET', `/api/sessions/${id}`);
       if (s.body.state !== 'running') break;

@@ -289,7 +289,12 @@ test('crop to the bed: the picture and its download end above the grains', { tim
       const img = document.getElementById('snapshot');
       return img.naturalWidth / img.naturalHeight;
     });
-    assert.ok(cropped > 1.2, `cropped to the bed, wider than high: ${cropped}`);
+    // The crop ends two radii above the highest grain or the barrier
+    // (renderer_test holds that to a pixel): the bed of this preset fills
+    // the bottom fifth, but one grain thrown up at that instant can make it
+    // taller than wide (0.87 against 0.71 uncropped, on the trajectory of
+    // the all-pairs engine). What holds whatever the instant: less height.
+    assert.ok(cropped > whole, `cropped to the bed: ${cropped}, uncropped ${whole}`);
     assert.match(await page.getAttribute('#dl-png', 'href'), /crop=bed/);
     assert.deepEqual(problems, []);
   } finally {

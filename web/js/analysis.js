@@ -125,7 +125,8 @@ function plotResidence(r) {
   if (r.times.length === 0) {
     // No histogram of nothing: say what is missing and what would give it.
     note('residence', `No complete residence time yet: ${r.switches} switch` +
-      `${r.switches === 1 ? '' : 'es'} of the heavy grains (80 % on one side), and a complete ` +
+      `${r.switches === 1 ? '' : 'es'} of the heavy grains (${fmt(100 * (r.threshold ?? 0.8), 2)} % ` +
+      'on one side), and a complete ' +
       `time needs a stay that starts and ends inside the series. Decided ` +
       `${fmt(100 * r.decided_fraction, 2)} % of the samples` +
       (r.switches === 0 && r.decided_fraction > 0.9
