@@ -309,44 +309,7 @@ void Simulation::Impl::predict_scan(std::uint32_t i, EventKind crossing) {
   const std::uint32_t cell = grid.cell_of(i);
   const std::uint32_t col = grid.column(cell), row = grid.row(cell);
   Event best;
-  auto consider = [&](double dt, EventKind kind) {
-    const double te = t_now + dt;
-    if (te < best.time) {
-      best.time = te;
-      best.kind = kind;
-      best.j = 0;
-      best.counter = 0;
-    }
-  };
-
-  // Cell crossings, each boundary moved out by the hysteresis cross_eps.
-  if (k.vx > 0.0) {
-    const double b = grid.right(col);
-    if (b != INFINITY) consider(line_x(k.x, k.vx, b + cross_eps), EventKind::kCellRight);
-  } else if (k.vx < 0.0) {
-    const double b = grid.left(col);
-    if (b != -INFINITY) consider(line_x(k.x, k.vx, b - cross_eps), EventKind::kCellLeft);
-  }
-  {
-    const double top = grid.top(row);
-    if (top != INFINITY) {
-      consider(level_z(k.z, k.vz, g, top + cross_eps, +1), EventKind::kCellUp);
-    }
-    const double bot = grid.bottom(row);
-    if (bot != -INFINITY) {
-      consider(level_z(k.z, k.vz, g, bot - cross_eps, -1), EventKind::kCellDown);
-    }
-  }
-  // Walls.
-  if (!cfg.box.periodic_x) {
-    if (col == 0 && k.vx < 0.0) consider(line_x(k.x, k.vx, r), EventKind::kWallLeft);
-    if (col + 1 == grid.nx() && k.vx > 0.0) {
-      consider(line_x(k.x, k.vx, cfg.box.width - r), EventKind::kWallRight);
-    }
-  }
-  if (!cfg.box.periodic_z && grid.top(row) + cross_eps > cfg.box.height - r) {
-    consider(level_z(k.z, k.vz, g, cfg.box.height - r, +1), EventKind::kWallTop);
-  }
+  consider_bounds(k, r, col, row, best);
   // Neighbours: all other disks when there is no grid to speak of, else
   // through the cell lists (periodic images by cell offset).
   BestPair pair;
@@ -373,32 +336,7 @@ void Simulation::Impl::predict_scan(std::uint32_t i, EventKind crossing) {
     best.j = pair.j;
     best.counter = pair.counter;
   }
-  // Barriers (cells near one only), with the best time so far as horizon.
-  if (row < barrier_rows && col_bar_hi[col] > col_bar_lo[col]) {
-    for (std::uint32_t b = col_bar_lo[col]; b < col_bar_hi[col]; ++b) {
-      const BarrierHit hit =
-          disk_barrier(k.x, k.z, k.vx, k.vz, g, r, barriers[b], best.time - t_now);
-      if (hit.part != BarrierPart::kNone && t_now + hit.dt < best.time) {
-        best.time = t_now + hit.dt;
-        best.kind = EventKind::kBarrier;
-        best.j = b;
-        best.counter = 0;
-        best.part = static_cast<std::uint8_t>(hit.part);
-      }
-    }
-  }
-  // Base (row 0 only).
-  if (has_base && row == 0) {
-    const BaseContact c = next_base_contact(k.z, k.vz, g, t_now, base, r, best.time);
-    if (c.t < best.time) {
-      best.time = std::max(c.t, t_now);
-      best.kind = EventKind::kBase;
-      best.j = 0;
-      best.counter = 0;
-      best.part = 0;
-      best.base_velocity = c.vb;
-    }
-  }
+  consider_obstacles(k, r, col, row, best);
   ev[i] = EventRecord::of(best);
   queue.update(i, best.time);
 }

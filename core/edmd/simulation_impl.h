@@ -107,8 +107,7 @@ struct Simulation::Impl {
     if (all_pairs) traj.set(i, sys.kin[i], sys.radius(i));
   }
   void refresh_all_trajectories() {
-    if (!all_pairs) return;
-    for (std::uint32_t i = 0; i < sys.size(); ++i) traj.set(i, sys.kin[i], sys.radius(i));
+    for (std::uint32_t i = 0; all_pairs && i < sys.size(); ++i) refresh_trajectory(i);
   }
   /// The copy differs from the records (an invariant; empty when it holds).
   std::vector<std::string> trajectory_copy_problems() const;
@@ -194,6 +193,18 @@ struct Simulation::Impl {
   void predict_scan(std::uint32_t i, EventKind crossing);
   void scan_cells(std::uint32_t i, const Kinematics& k, double r, EventKind crossing,
                   BestPair& pair);
+  // The parts of a prediction that need no other disk, for the disk in
+  // (col, row) with state k at t_now and radius r; each keeps in `best` an
+  // event earlier than the one it holds. predict_scan() and the check of a
+  // loaded state (validate_loaded()) share them, so that the check holds a
+  // file to the very rules the predictions follow.
+  /// Crossings of its cell's boundaries, and the side and top walls.
+  void consider_bounds(const Kinematics& k, double r, std::uint32_t col, std::uint32_t row,
+                       Event& best) const;
+  /// The barriers near its cell and the base (row 0), searched up to
+  /// best.time as horizon.
+  void consider_obstacles(const Kinematics& k, double r, std::uint32_t col, std::uint32_t row,
+                          Event& best) const;
   void process(std::uint32_t i);
   bool on_disk_disk(std::uint32_t i, const Event& e);
   bool on_cell_crossing(std::uint32_t i, const Event& e);
@@ -249,5 +260,80 @@ struct Simulation::Impl {
   void validate_loaded() const;
   std::uint64_t hash() const;
 };
+
+// Inline here: predict_scan() calls them on every event, and the check of a
+// loaded state in simulation_state.cpp calls them too.
+inline void Simulation::Impl::consider_bounds(const Kinematics& k, double r, std::uint32_t col,
+                                              std::uint32_t row, Event& best) const {
+  const double g = sys.g;
+  auto consider = [&](double dt, EventKind kind) {
+    const double te = t_now + dt;
+    if (te < best.time) {
+      best.time = te;
+      best.kind = kind;
+      best.j = 0;
+      best.counter = 0;
+    }
+  };
+  // Cell crossings, each boundary moved out by the hysteresis cross_eps.
+  if (k.vx > 0.0) {
+    const double b = grid.right(col);
+    if (b != INFINITY) consider(line_x(k.x, k.vx, b + cross_eps), EventKind::kCellRight);
+  } else if (k.vx < 0.0) {
+    const double b = grid.left(col);
+    if (b != -INFINITY) consider(line_x(k.x, k.vx, b - cross_eps), EventKind::kCellLeft);
+  }
+  {
+    const double top = grid.top(row);
+    if (top != INFINITY) {
+      consider(level_z(k.z, k.vz, g, top + cross_eps, +1), EventKind::kCellUp);
+    }
+    const double bot = grid.bottom(row);
+    if (bot != -INFINITY) {
+      consider(level_z(k.z, k.vz, g, bot - cross_eps, -1), EventKind::kCellDown);
+    }
+  }
+  // Walls.
+  if (!cfg.box.periodic_x) {
+    if (col == 0 && k.vx < 0.0) consider(line_x(k.x, k.vx, r), EventKind::kWallLeft);
+    if (col + 1 == grid.nx() && k.vx > 0.0) {
+      consider(line_x(k.x, k.vx, cfg.box.width - r), EventKind::kWallRight);
+    }
+  }
+  if (!cfg.box.periodic_z && grid.top(row) + cross_eps > cfg.box.height - r) {
+    consider(level_z(k.z, k.vz, g, cfg.box.height - r, +1), EventKind::kWallTop);
+  }
+}
+
+inline void Simulation::Impl::consider_obstacles(const Kinematics& k, double r, std::uint32_t col,
+                                                 std::uint32_t row, Event& best) const {
+  const double g = sys.g;
+  // Barriers (cells near one only), with the best time so far as horizon.
+  if (row < barrier_rows && col_bar_hi[col] > col_bar_lo[col]) {
+    for (std::uint32_t b = col_bar_lo[col]; b < col_bar_hi[col]; ++b) {
+      const BarrierHit hit =
+          disk_barrier(k.x, k.z, k.vx, k.vz, g, r, barriers[b], best.time - t_now);
+      if (hit.part != BarrierPart::kNone && t_now + hit.dt < best.time) {
+        best.time = t_now + hit.dt;
+        best.kind = EventKind::kBarrier;
+        best.j = b;
+        best.counter = 0;
+        best.part = static_cast<std::uint8_t>(hit.part);
+      }
+    }
+  }
+  // Base (row 0 only).
+  if (has_base && row == 0) {
+    const BaseContact c = next_base_contact(k.z, k.vz, g, t_now, base, r, best.time);
+    if (c.t < best.time) {
+      best.time = std::max(c.t, t_now);
+      best.kind = EventKind::kBase;
+      best.j = 0;
+      best.counter = 0;
+      best.part = 0;
+      best.base_velocity = c.vb;
+    }
+  }
+}
 
 }  // namespace gran

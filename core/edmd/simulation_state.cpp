@@ -401,63 +401,34 @@ void Simulation::Impl::validate_loaded() const {
     if (!(e.time == kNever || (finite(e.time) && e.time >= k.t))) {
       bad(disk + "event time " + shortest(e.time) + " before its own time or not finite");
     }
-    // Its next event is never later than its next crossing of its own
-    // cell's boundary, which every prediction includes: a later one (a
-    // damaged file, found by fuzz_state) lets the disk fly out of its cell
-    // unseen. The crossing is computed afresh from the state now, so a
-    // saved one may differ from it by round-off: 1e-9 of the time, 1e-12 s.
+    // Its next event is never later than what every prediction includes:
+    // its next crossing of its own cell's boundary, wall, barrier or base
+    // contact (predict_scan()'s own rules, consider_bounds() and
+    // consider_obstacles()). A later one (a damaged file, found by
+    // fuzz_state) lets the disk fly out of its cell, or through a wall or
+    // the base, unseen; with one cell for few disks no crossing bounds it.
+    // They are computed afresh from the state now, so a saved one may
+    // differ by round-off: 1e-9 of the time, 1e-12 s. The barrier and the
+    // base are searched up to the stored event, as a prediction searches
+    // them up to its best so far.
     {
       const std::uint32_t col = grid.column(saved), row = grid.row(saved);
-      double crossing = kNever;
-      if (now.vx > 0.0 && grid.right(col) != INFINITY) {
-        crossing = std::min(crossing, line_x(now.x, now.vx, grid.right(col) + cross_eps));
-      } else if (now.vx < 0.0 && grid.left(col) != -INFINITY) {
-        crossing = std::min(crossing, line_x(now.x, now.vx, grid.left(col) - cross_eps));
-      }
-      if (grid.top(row) != INFINITY) {
-        crossing = std::min(crossing, level_z(now.z, now.vz, sys.g, grid.top(row) + cross_eps, +1));
-      }
-      if (grid.bottom(row) != -INFINITY) {
-        crossing =
-            std::min(crossing, level_z(now.z, now.vz, sys.g, grid.bottom(row) - cross_eps, -1));
-      }
-      const double at = t_now + crossing;
-      if (crossing != kNever && e.time > at + 1e-9 * std::fabs(at) + 1e-12) {
-        bad(disk + "event at t = " + shortest(e.time) + ", after its next cell crossing at t = " +
-            shortest(at) + " (every prediction includes the crossing)");
-      }
-      // Nor later than its next wall, base or barrier contact, which the
-      // prediction includes under the same conditions on its cell: a later
-      // one lets it fly through (with one cell for few disks, no crossing
-      // bounds it).
       const double r = sys.radius(i);
-      const double slack = 1e-9 * std::fabs(e.time) + 1e-12;
-      double contact = kNever;
-      if (!cfg.box.periodic_x) {
-        if (col == 0 && now.vx < 0.0) contact = std::min(contact, t_now + line_x(now.x, now.vx, r));
-        if (col + 1 == grid.nx() && now.vx > 0.0) {
-          contact = std::min(contact, t_now + line_x(now.x, now.vx, cfg.box.width - r));
-        }
-      }
-      if (!cfg.box.periodic_z && grid.top(row) + cross_eps > cfg.box.height - r) {
-        contact = std::min(contact, t_now + level_z(now.z, now.vz, sys.g, cfg.box.height - r, +1));
-      }
-      if (row < barrier_rows) {
-        for (std::uint32_t b = col_bar_lo[col]; b < col_bar_hi[col]; ++b) {
-          const BarrierHit hit = disk_barrier(now.x, now.z, now.vx, now.vz, sys.g, r, barriers[b],
-                                              e.time + slack - t_now);
-          if (hit.part != BarrierPart::kNone) contact = std::min(contact, t_now + hit.dt);
-        }
-      }
-      if (has_base && row == 0 && contact > e.time + slack) {
-        const BaseContact c =
-            next_base_contact(now.z, now.vz, sys.g, t_now, base, r, e.time + slack);
-        contact = std::min(contact, std::max(c.t, t_now));
-      }
-      if (e.time > contact + 1e-9 * std::fabs(contact) + 1e-12) {
-        bad(disk + "event at t = " + shortest(e.time) +
-            ", after its contact with a wall, the base " +
-            "or the barrier at t = " + shortest(contact) + " (every prediction includes it)");
+      Event next;
+      consider_bounds(now, r, col, row, next);
+      Event obstacle;
+      obstacle.time = std::min(next.time, e.time + 1e-9 * std::fabs(e.time) + 1e-12);
+      consider_obstacles(now, r, col, row, obstacle);
+      if (obstacle.kind != EventKind::kNone) next = obstacle;
+      if (next.kind != EventKind::kNone &&
+          e.time > next.time + 1e-9 * std::fabs(next.time) + 1e-12) {
+        const int kind = static_cast<int>(next.kind);
+        const bool crossing = kind >= static_cast<int>(EventKind::kCellLeft) &&
+                              kind <= static_cast<int>(EventKind::kCellUp);
+        bad(disk + "event at t = " + shortest(e.time) + ", after its next " +
+            (crossing ? std::string("cell crossing")
+                      : std::string("contact (") + kEventKindNames[kind] + ")") +
+            " at t = " + shortest(next.time) + " (every prediction includes it)");
       }
     }
     if (e.kind == EventKind::kDiskDisk && (e.j >= n || e.j == i)) {
