@@ -35,24 +35,19 @@ HWY_INLINE V contact_times(D d, V dx, V dz, V dvx, V dvz, V contact, V t0) {
 
 // The per-lane earliest (best, best_k) reduced to the earliest over the
 // lanes and the first index reaching it (each lane holds its own first).
-// By hand over the stored lanes: Highway 1.0's MinOfLanes on its EMU128
-// target (the portable one clang builds) starts from the largest finite
-// double, so a vector of kNever came back as 1.8e308, not kNever.
+// No candidate at all is answered first: Highway 1.0's MinOfLanes on its
+// EMU128 target (the portable one clang builds) starts from the largest
+// finite double, so a vector of kNever came back as 1.8e308. (Reducing the
+// stored lanes by hand instead made panels4-C 1.14x slower.)
 template <class D, class V>
 HWY_INLINE EarliestContact reduce_earliest(D d, V best, V best_k) {
-  constexpr std::size_t kMax = 16;  // doubles: more than any x86 vector holds
-  double times[kMax], index[kMax];
-  hn::StoreU(best, d, times);
-  hn::StoreU(best_k, d, index);
+  const V never = hn::Set(d, kNever);
+  if (hn::AllTrue(d, hn::Eq(best, never))) return {};
+  const V time = hn::MinOfLanes(d, best);
+  const V first = hn::MinOfLanes(d, hn::IfThenElse(hn::Eq(best, time), best_k, hn::Set(d, 9e15)));
   EarliestContact out;
-  double first = 0.0;
-  for (std::size_t l = 0; l < hn::Lanes(d); ++l) {
-    if (times[l] < out.time || (times[l] == out.time && out.time < kNever && index[l] < first)) {
-      out.time = times[l];
-      first = index[l];
-    }
-  }
-  out.k = out.time == kNever ? 0 : static_cast<std::size_t>(first);
+  out.time = hn::GetLane(time);
+  out.k = static_cast<std::size_t>(hn::GetLane(first));
   return out;
 }
 
@@ -94,20 +89,14 @@ EarliestContact EarliestContactAllImpl(const TrajectoryArrays& all, const ScanDi
     k = hn::Add(k, step);
   }
   if (i < all.n) {
-    // The last, partial vector from a copy: Highway 1.0's MaskedLoad on
-    // SSE4 and AVX2 loads the whole vector and masks after, which reads
-    // past the arrays' end (AddressSanitizer's find). The lanes beyond the
-    // end hold zeros and are never candidates (FirstN below).
-    const std::size_t left = all.n - i;
-    constexpr std::size_t kMax = 16;  // doubles: more than any x86 vector holds
-    double tail[6][kMax] = {};
-    const double* const from[6] = {all.x, all.z, all.vx, all.vz, all.t, all.r};
-    for (std::size_t a = 0; a < 6; ++a) {
-      for (std::size_t m = 0; m < left; ++m) tail[a][m] = from[a][i + m];
-    }
-    const auto in = hn::FirstN(d, left);
-    V te = lane_times(hn::LoadU(d, tail[0]), hn::LoadU(d, tail[1]), hn::LoadU(d, tail[2]),
-                      hn::LoadU(d, tail[3]), hn::LoadU(d, tail[4]), hn::LoadU(d, tail[5]));
+    // The last, partial vector, from the arrays' padding (kTrajectoryPad):
+    // a whole load, its lanes from n on never candidates. (Not MaskedLoad:
+    // Highway 1.0's on SSE4 and AVX2 loads the whole vector and masks
+    // after, reading past unpadded arrays; nor a copy of the tail: that
+    // made panels4-C 1.3x slower.)
+    const auto in = hn::Lt(k, hn::Set(d, static_cast<double>(all.n)));
+    V te = lane_times(hn::LoadU(d, all.x + i), hn::LoadU(d, all.z + i), hn::LoadU(d, all.vx + i),
+                      hn::LoadU(d, all.vz + i), hn::LoadU(d, all.t + i), hn::LoadU(d, all.r + i));
     te = hn::IfThenElse(in, te, never);
     const auto earlier = hn::Lt(te, best);
     best = hn::IfThenElse(earlier, te, best);

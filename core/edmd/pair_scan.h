@@ -40,9 +40,18 @@ struct EarliestContact {
   std::size_t k = 0;     ///< the partner's index; the first one at that time
 };
 
+/// The arrays of TrajectoryArrays are padded: readable up to n rounded up to
+/// a multiple of this (more doubles than any x86 vector holds), so that the
+/// last vector is a whole load. What the padding holds is never a candidate.
+inline constexpr std::size_t kTrajectoryPad = 16;
+inline constexpr std::size_t padded_size(std::size_t n) {
+  return (n + kTrajectoryPad - 1) / kTrajectoryPad * kTrajectoryPad;
+}
+
 /// Every disk's trajectory as structure of arrays: the state at the disk's
-/// own time t (as System::kin holds it) and its radius. The engine keeps
-/// this copy when it tests all pairs (a box with no grid to speak of).
+/// own time t (as System::kin holds it) and its radius, each array padded
+/// to padded_size(n). The engine keeps this copy when it tests all pairs (a
+/// box with no grid to speak of).
 struct TrajectoryArrays {
   const double* x = nullptr;
   const double* z = nullptr;

@@ -317,7 +317,7 @@ void Simulation::Impl::predict_scan(std::uint32_t i, EventKind crossing) {
     refresh_trajectory(i);
     if (crossing == EventKind::kNone) {
       const TrajectoryArrays all{traj.x.data(), traj.z.data(), traj.vx.data(), traj.vz.data(),
-                                 traj.t.data(), traj.r.data(), traj.x.size()};
+                                 traj.t.data(), traj.r.data(), sys.size()};
       const EarliestContact e = earliest_contact_all(all, {k.x, k.z, k.vx, k.vz, r, i}, t_now, g);
       if (e.time < pair.time) {
         const auto j = static_cast<std::uint32_t>(e.k);
@@ -816,7 +816,9 @@ void Simulation::Impl::validate() {
 std::vector<std::string> Simulation::Impl::trajectory_copy_problems() const {
   std::vector<std::string> out;
   if (!all_pairs) return out;
-  if (traj.x.size() != sys.size()) return {"the all-pairs copy holds the wrong number of disks"};
+  if (traj.x.size() != padded_size(sys.size())) {
+    return {"the all-pairs copy holds the wrong number of disks"};
+  }
   for (std::uint32_t i = 0; i < sys.size() && out.size() < 4; ++i) {
     const Kinematics& k = sys.kin[i];
     if (traj.x[i] != k.x || traj.z[i] != k.z || traj.vx[i] != k.vx || traj.vz[i] != k.vz ||

@@ -14,6 +14,7 @@
 #include "core/edmd/event_queue.h"
 #include "core/edmd/invariants.h"
 #include "core/edmd/observers.h"
+#include "core/edmd/pair_scan.h"
 #include "core/edmd/predict.h"
 #include "core/edmd/simulation.h"
 #include "core/edmd/system.h"
@@ -86,8 +87,8 @@ struct Simulation::Impl {
   bool all_pairs_chosen = false;
   struct Trajectories {
     std::vector<double> x, z, vx, vz, t, r;
-    void resize(std::size_t n) {
-      for (auto* v : {&x, &z, &vx, &vz, &t, &r}) v->assign(n, 0.0);
+    void resize(std::size_t n) {  // padded for the kernel's last vector
+      for (auto* v : {&x, &z, &vx, &vz, &t, &r}) v->assign(padded_size(n), 0.0);
     }
     void clear() {
       for (auto* v : {&x, &z, &vx, &vz, &t, &r}) *v = {};

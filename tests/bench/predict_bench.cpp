@@ -120,6 +120,7 @@ Disks disks(int n) {
     d.t.push_back(1.0 - 0.05 * j / n);
     d.r.push_back(0.25);
   }
+  for (auto* v : {&d.x, &d.z, &d.vx, &d.vz, &d.t, &d.r}) v->resize(gran::padded_size(n), 0.0);
   return d;
 }
 
@@ -151,8 +152,13 @@ void BM_PairKernel(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const Disks d = disks(n);
   state.SetLabel(gran::pair_scan_target());
-  const gran::TrajectoryArrays all{d.x.data(), d.z.data(), d.vx.data(), d.vz.data(),
-                                   d.t.data(), d.r.data(), d.x.size()};
+  const gran::TrajectoryArrays all{d.x.data(),
+                                   d.z.data(),
+                                   d.vx.data(),
+                                   d.vz.data(),
+                                   d.t.data(),
+                                   d.r.data(),
+                                   static_cast<std::size_t>(n)};
   std::uint32_t self = 0;
   for (auto _ : state) {
     self = (self + 1) % static_cast<std::uint32_t>(n);

@@ -36,12 +36,20 @@ struct Batch {
 // The kernel on a batch of offsets and relative velocities: candidates at
 // those positions and velocities at t0 itself (so state_at() moves none)
 // around a disk at rest at the origin with radius 0 (so the contact is the
-// candidate's radius), the disk itself not among them (self = n).
+// candidate's radius), the disk itself not among them (self = n). The
+// arrays' padding (kTrajectoryPad) holds a candidate that overlaps the disk
+// and approaches it, the earliest of all if it were one: it must not be.
 EarliestContact kernel(const Batch& b, double t0) {
-  const std::vector<double> t(b.size(), t0);
-  return earliest_contact_all(
-      {b.dx.data(), b.dz.data(), b.dvx.data(), b.dvz.data(), t.data(), b.contact.data(), b.size()},
-      {0.0, 0.0, 0.0, 0.0, 0.0, b.size()}, t0, 981.0);
+  const std::size_t n = b.size(), padded = padded_size(n);
+  auto pad = [&](std::vector<double> v, double hostile) {
+    v.resize(padded, hostile);
+    return v;
+  };
+  const std::vector<double> x = pad(b.dx, 0.1), z = pad(b.dz, 0.0), vx = pad(b.dvx, -1.0),
+                            vz = pad(b.dvz, 0.0), t = pad(std::vector<double>(n, t0), t0),
+                            r = pad(b.contact, 1.0);
+  return earliest_contact_all({x.data(), z.data(), vx.data(), vz.data(), t.data(), r.data(), n},
+                              {0.0, 0.0, 0.0, 0.0, 0.0, n}, t0, 981.0);
 }
 
 // What predict_scan() does through the cell lists: disk_disk() on each
@@ -159,7 +167,11 @@ void compare_all_pairs_with_the_loop(int& met) {
                                           o.vz - me.vz, sys.radius(self) + sys.radius(j));
       if (te < want.time) want = {te, j};
     }
-    std::vector<double> x(n), z(n), vx(n), vz(n), t(n), r(n);
+    // Padded (kTrajectoryPad) with a disk overlapping this one and
+    // approaching it, which must not be taken for a candidate.
+    const std::size_t padded = padded_size(n);
+    std::vector<double> x(padded, me.x + 0.1), z(padded, me.z), vx(padded, me.vx - 1.0),
+        vz(padded, me.vz), t(padded, t_now), r(padded, 1.0);
     for (std::uint32_t j = 0; j < n; ++j) {
       x[j] = sys.kin[j].x;
       z[j] = sys.kin[j].z;
