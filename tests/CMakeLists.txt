@@ -115,15 +115,18 @@ add_test(NAME python_client
 set_tests_properties(python_client PROPERTIES
   ENVIRONMENT "GRANSERVE=$<TARGET_FILE:granserve>" TIMEOUT 600)
 
-# Benchmarks: report figures, never fail.
-add_executable(gran_bench
-  bench/bench_main.cpp
-  # benchmark sources
-  bench/engine_bench.cpp
-  bench/mean_field_bench.cpp
-  bench/predict_bench.cpp
-  bench/render_bench.cpp
-  bench/server_bench.cpp
-)
-target_link_libraries(gran_bench PRIVATE gran_http benchmark::benchmark gran_warnings)
-target_compile_definitions(gran_bench PRIVATE GRAN_SOURCE_DIR="${GRAN_SOURCE_DIR}")
+# Benchmarks: report figures, never fail. Not in a sanitizer build, whose
+# figures would mean nothing (and CI's sanitizer build is quicker without).
+if(NOT GRAN_SANITIZE)
+  add_executable(gran_bench
+    bench/bench_main.cpp
+    # benchmark sources
+    bench/engine_bench.cpp
+    bench/mean_field_bench.cpp
+    bench/predict_bench.cpp
+    bench/render_bench.cpp
+    bench/server_bench.cpp
+  )
+  target_link_libraries(gran_bench PRIVATE gran_http benchmark::benchmark gran_warnings)
+  target_compile_definitions(gran_bench PRIVATE GRAN_SOURCE_DIR="${GRAN_SOURCE_DIR}")
+endif()
