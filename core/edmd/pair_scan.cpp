@@ -67,40 +67,28 @@ EarliestContact EarliestContactAllImpl(const TrajectoryArrays& all, const ScanDi
   V best = never;
   V best_k = hn::Zero(d);
   V k = hn::Iota(d, 0.0);
-  // A lane: the partner moved to t_now as System::state_at() does, the
-  // offsets predict_scan() gathers, disk_disk()'s root; never for itself.
-  const auto lane_times = [&](V x, V z, V vx, V vz, V t, V r) {
-    const V dt = hn::Sub(t_now, t);
+  const V n = hn::Set(d, static_cast<double>(all.n));
+  // Whole vectors up to n rounded up: the arrays are padded (kTrajectoryPad)
+  // and a lane from n on is never a candidate. (Not MaskedLoad: Highway
+  // 1.0's on SSE4 and AVX2 loads the whole vector and masks after, reading
+  // past unpadded arrays; nor a copy of the tail: that made panels4-C 1.3x
+  // slower.) A lane: the partner moved to t_now as System::state_at() does,
+  // the offsets predict_scan() gathers, disk_disk()'s root; never for the
+  // disk itself.
+  for (std::size_t i = 0; i < all.n; i += lanes) {
+    const V x = hn::LoadU(d, all.x + i), z = hn::LoadU(d, all.z + i);
+    const V vx = hn::LoadU(d, all.vx + i), vz = hn::LoadU(d, all.vz + i);
+    const V dt = hn::Sub(t_now, hn::LoadU(d, all.t + i));
     const V ox = hn::Add(x, hn::Mul(vx, dt));
     const V oz = hn::Add(z, hn::Mul(hn::Sub(vz, hn::Mul(half_g, dt)), dt));
     const V ovz = hn::Sub(vz, hn::Mul(g, dt));
-    const V te = contact_times(d, hn::Sub(ox, kx), hn::Sub(oz, kz), hn::Sub(vx, kvx),
-                               hn::Sub(ovz, kvz), hn::Add(kr, r), t_now);
-    return hn::IfThenElse(hn::Eq(k, self), never, te);
-  };
-  std::size_t i = 0;
-  for (; i + lanes <= all.n; i += lanes) {
-    const V te =
-        lane_times(hn::LoadU(d, all.x + i), hn::LoadU(d, all.z + i), hn::LoadU(d, all.vx + i),
-                   hn::LoadU(d, all.vz + i), hn::LoadU(d, all.t + i), hn::LoadU(d, all.r + i));
+    V te = contact_times(d, hn::Sub(ox, kx), hn::Sub(oz, kz), hn::Sub(vx, kvx), hn::Sub(ovz, kvz),
+                         hn::Add(kr, hn::LoadU(d, all.r + i)), t_now);
+    te = hn::IfThenElse(hn::Or(hn::Eq(k, self), hn::Ge(k, n)), never, te);
     const auto earlier = hn::Lt(te, best);
     best = hn::IfThenElse(earlier, te, best);
     best_k = hn::IfThenElse(earlier, k, best_k);
     k = hn::Add(k, step);
-  }
-  if (i < all.n) {
-    // The last, partial vector, from the arrays' padding (kTrajectoryPad):
-    // a whole load, its lanes from n on never candidates. (Not MaskedLoad:
-    // Highway 1.0's on SSE4 and AVX2 loads the whole vector and masks
-    // after, reading past unpadded arrays; nor a copy of the tail: that
-    // made panels4-C 1.3x slower.)
-    const auto in = hn::Lt(k, hn::Set(d, static_cast<double>(all.n)));
-    V te = lane_times(hn::LoadU(d, all.x + i), hn::LoadU(d, all.z + i), hn::LoadU(d, all.vx + i),
-                      hn::LoadU(d, all.vz + i), hn::LoadU(d, all.t + i), hn::LoadU(d, all.r + i));
-    te = hn::IfThenElse(in, te, never);
-    const auto earlier = hn::Lt(te, best);
-    best = hn::IfThenElse(earlier, te, best);
-    best_k = hn::IfThenElse(earlier, k, best_k);
   }
   return reduce_earliest(d, best, best_k);
 }
