@@ -45,9 +45,12 @@ gran_install_packages() {
 # browser tests (gran_install_web browser), and the npm packages of
 # web/package-lock.json (uPlot, playwright-core), installed with npm ci when
 # web/node_modules is missing or older than the lock file.
-gran_install_web() {
+gran_install_node() {
   command -v node >/dev/null 2>&1 || gran_install_packages nodejs
   command -v npm >/dev/null 2>&1 || gran_install_packages npm
+}
+gran_install_web() {
+  gran_install_node
   if [ "${1:-}" = browser ]; then gran_install_packages chromium; fi
   local web="$GRAN_ROOT/web"
   if [ ! -f "$web/node_modules/.package-lock.json" ] ||
@@ -59,11 +62,28 @@ gran_install_web() {
 
 # gran_build [TARGET...]: configure and build the targets (default: all of
 # them, tests and benchmarks included). scripts/start builds granserve only.
+#
+# For all targets, what only the tests need (the Python packages, chromium,
+# the npm packages) is installed while the build runs: on a fresh machine
+# those installs took ~2 minutes (apt's history: Python 78 s, chromium 30 s),
+# most of it downloading and unpacking while a core was idle. The build needs
+# only node (CMake registers the browser tests with it) and python3, which
+# come first. gran_build waits for the installs and fails if they did, with
+# their log.
 gran_build() {
   gran_install_packages "${GRAN_PACKAGES[@]}"
+  local installs="" installs_log=""
   if [ "$#" -eq 0 ]; then
-    gran_install_packages "${GRAN_TEST_PACKAGES[@]}"
-    gran_install_web browser
+    gran_install_node
+    gran_install_packages python3
+    installs_log="$(mktemp)"
+    # A subshell of its own, so that set -e stops it at the first failure.
+    (
+      gran_install_packages "${GRAN_TEST_PACKAGES[@]}"
+      gran_install_web browser
+    ) >"$installs_log" 2>&1 &
+    installs=$!
+    gran_log "installing what the tests need in the background (pid $installs)"
   else
     gran_install_web
   fi
@@ -76,5 +96,15 @@ gran_build() {
     cmake --build "$GRAN_BUILD" -j "$GRAN_JOBS"
   else
     cmake --build "$GRAN_BUILD" -j "$GRAN_JOBS" --target "$@"
+  fi
+  if [ -n "$installs" ]; then
+    local rc=0
+    wait "$installs" || rc=$?
+    cat "$installs_log" >&2
+    rm -f "$installs_log"
+    if [ "$rc" -ne 0 ]; then
+      gran_log "installing what the tests need failed (exit $rc; its log is above)"
+      return "$rc"
+    fi
   fi
 }
