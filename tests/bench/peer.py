@@ -29,7 +29,6 @@ from round to round. Prints every round and a
 Markdown table of the medians, with each round's ratio's spread.
 """
 import argparse
-import json
 import os
 import statistics
 import struct
@@ -37,16 +36,15 @@ import subprocess
 import sys
 import time
 
+import ab  # tests/bench/ab.py: one gran_bench run, its benchmarks by name
+
 
 def ours(bench, n, min_time):
-    out = subprocess.run(
-        [bench, f"--benchmark_filter=BM_EnginePeriodic/{n}$", f"--benchmark_min_time={min_time}",
-         "--benchmark_format=json"],
-        check=True, capture_output=True, text=True).stdout
-    b = json.loads(out)["benchmarks"]
-    if len(b) != 1:
-        sys.exit(f"peer.py: {bench} has no benchmark BM_EnginePeriodic/{n}")
-    return b[0]["collisions_per_s"], b[0]["bytes_per_disk"]
+    name = f"BM_EnginePeriodic/{n}"
+    b = ab.run(bench, f"{name}$", min_time).get(name)
+    if b is None:
+        sys.exit(f"peer.py: {bench} has no benchmark {name}")
+    return b["collisions_per_s"], b["bytes_per_disk"]
 
 
 def symbols(binary):
@@ -97,12 +95,12 @@ def peer(binary, syms, n, window, timeout=600.0):
                 if p.poll() is not None or time.monotonic() - start > timeout:
                     sys.exit(f"peer.py: the peer at N = {n} ended or stalled before counting")
                 time.sleep(0.01)
-            w0, c0 = cpu_seconds(p.pid), read("ncol", "Q")
+            s0, c0 = cpu_seconds(p.pid), read("ncol", "Q")
             time.sleep(window)
-            w1, c1 = cpu_seconds(p.pid), read("ncol", "Q")
+            s1, c1 = cpu_seconds(p.pid), read("ncol", "Q")
         with open(f"/proc/{p.pid}/status") as status:
             hwm = next(int(l.split()[1]) for l in status if l.startswith("VmHWM"))
-        return (c1 - c0) / (w1 - w0), hwm * 1024.0 / n
+        return (c1 - c0) / (s1 - s0), hwm * 1024.0 / n
     finally:
         p.kill()
         p.wait()
